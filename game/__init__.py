@@ -1,0 +1,1 @@
+"""Sweet Water game runtime. Never imports from tools/."""

@@ -1,0 +1,204 @@
+"""Per-character animation state: the seed's AnimPer instances and the animate step.
+
+Characters of one model share its clips (a :class:`ClipBank`); each :class:`Animator`
+holds only its running instances. ``advance(dt)`` moves time on, ends one-shots and
+finished fades; the pose functions run sample + priority blend + compose.
+:func:`evaluate_animators` does the same for many characters in one batched call.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable
+
+import numpy as np
+
+from game.anim.blend import ClipBank, evaluate_batch
+from game.anim.clip import Clip
+from game.anim.quat import transform_matrices
+from game.anim.skeleton import Skeleton
+
+
+@dataclass
+class AnimInstance:
+    """One running animation on one character (the seed's AnimPer)."""
+
+    clip: Clip
+    clip_index: int
+    loop: bool
+    priority: int
+    order: int                 # start order: ties in priority put the later on top
+    time: float = 0.0          # seconds into the clip
+    speed: float = 1.0
+    paused: bool = False
+    running: bool = True
+    age: float = 0.0           # seconds since play(), for the fade-in
+    stopping: float | None = None   # seconds since stop() while fading out
+
+    @property
+    def name(self) -> str:
+        return self.clip.name
+
+    @property
+    def fade(self) -> float:
+        return self.clip.fade
+
+    def weight(self) -> float:
+        """Override weight in [0, 1]: fade-in after play, fade-out on stop or at a
+        one-shot's end."""
+        fade = self.clip.fade
+        if fade <= 0:
+            return 1.0
+        w = min(1.0, self.age / fade)
+        if not self.loop:
+            w = min(w, max(0.0, (self.clip.duration - self.time) / fade))
+        if self.stopping is not None:
+            w = min(w, max(0.0, 1.0 - self.stopping / fade))
+        return w
+
+
+class Animator:
+    """The running animations of one character and its current pose."""
+
+    def __init__(self, skeleton: Skeleton, clips: dict[str, Clip] | list[Clip],
+                 bank: ClipBank | None = None) -> None:
+        clip_list = list(clips.values()) if isinstance(clips, dict) else list(clips)
+        self.skeleton = skeleton
+        self.clips = {c.name: c for c in clip_list}
+        self.bank = bank or ClipBank.from_clips(clip_list)
+        self.instances: list[AnimInstance] = []
+        self._order = 0
+
+    @classmethod
+    def from_model(cls, model) -> "Animator":
+        """An animator for a ModelAsset; the clip bank is shared by all its characters."""
+        bank = getattr(model, "_clip_bank", None)
+        if bank is None:
+            bank = ClipBank.from_clips(list(model.clips.values()))
+            model._clip_bank = bank
+        return cls(model.skeleton, model.clips, bank)
+
+    # -- control ---------------------------------------------------------------
+    def play(self, name: str, *, restart: bool = True, speed: float = 1.0, time: float = 0.0,
+             loop: bool | None = None, priority: int | None = None) -> AnimInstance:
+        """Start (or restart) an animation; it goes on top of others of its priority."""
+        clip = self.clips.get(name)
+        if clip is None:
+            raise KeyError(f"no animation {name!r} (has: {', '.join(sorted(self.clips))})")
+        current = self.instance(name)
+        if current is not None:
+            if not restart and current.stopping is None:
+                return current
+            self.instances.remove(current)
+        self._order += 1
+        inst = AnimInstance(clip=clip, clip_index=self.bank.index(name),
+                            loop=clip.loop if loop is None else loop,
+                            priority=clip.priority if priority is None else priority,
+                            order=self._order, time=time, speed=speed)
+        self.instances.append(inst)
+        return inst
+
+    def stop(self, name: str, immediate: bool = False) -> None:
+        """Stop an animation: at once, or over its fade time when it has one."""
+        inst = self.instance(name)
+        if inst is None:
+            return
+        if immediate or inst.fade <= 0:
+            self.instances.remove(inst)
+        elif inst.stopping is None:
+            inst.stopping = 0.0
+
+    def stop_all(self) -> None:
+        self.instances.clear()
+
+    def instance(self, name: str) -> AnimInstance | None:
+        return next((i for i in self.instances if i.name == name), None)
+
+    def is_playing(self, name: str) -> bool:
+        inst = self.instance(name)
+        return inst is not None and inst.stopping is None
+
+    def advance(self, dt: float) -> None:
+        """Move every running animation on by dt seconds (frame-rate independent)."""
+        keep = []
+        for inst in self.instances:
+            inst.age += dt
+            if not inst.paused:
+                inst.time += dt * inst.speed
+            if inst.stopping is not None:
+                inst.stopping += dt
+                if inst.stopping >= inst.fade:
+                    inst.running = False
+            if not inst.loop and inst.time >= inst.clip.duration:
+                inst.time = inst.clip.duration
+                if not inst.paused:
+                    inst.running = False
+            if inst.running:
+                keep.append(inst)
+        self.instances = keep
+
+    # -- evaluation ------------------------------------------------------------
+    def layers(self) -> list[AnimInstance]:
+        """Running instances bottom to top: by priority, then start order."""
+        return sorted(self.instances, key=lambda i: (i.priority, i.order))
+
+    def layer_arrays(self, count: int | None = None) -> tuple[np.ndarray, ...]:
+        """(clip, time, weight, loop) arrays of the sorted layers, padded to ``count``."""
+        layers = self.layers()
+        n = max(1, len(layers) if count is None else count)
+        clip = np.zeros(n, dtype=np.int64)
+        time = np.zeros(n)
+        weight = np.zeros(n)
+        loop = np.zeros(n, dtype=bool)
+        for k, inst in enumerate(layers[:n]):
+            clip[k], time[k], weight[k], loop[k] = inst.clip_index, inst.time, inst.weight(), inst.loop
+        return clip, time, weight, loop
+
+    def model_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Model-space joint positions (J, 3) and rotations (J, 4); bind pose if idle."""
+        if not self.instances:
+            return (np.asarray(self.skeleton.bind_pos, dtype=np.float32).copy(),
+                    np.asarray(self.skeleton.bind_quat, dtype=np.float32).copy())
+        clip, time, weight, loop = self.layer_arrays()
+        pos, quat = evaluate_batch(self.bank, self.skeleton, clip[None], time[None],
+                                   weight[None], loop[None])
+        return pos[0], quat[0]
+
+    def model_matrices(self) -> np.ndarray:
+        """(J, 4, 4) model-space joint matrices of the current pose."""
+        pos, quat = self.model_pose()
+        return transform_matrices(pos, quat).astype(np.float32)
+
+    def skin_palette(self) -> np.ndarray:
+        """(J, 4, 4) skinning matrices: model matrix @ inverse bind."""
+        return (self.model_matrices() @ self.skeleton.inverse_bind).astype(np.float32)
+
+    def joint_drivers(self) -> list[str | None]:
+        """Which animation sets each joint (the top one with weight > 0), for overlays."""
+        drivers: list[str | None] = [None] * self.skeleton.num_joints
+        for k, inst in enumerate(self.layers()):
+            mask = np.ones(self.skeleton.num_joints, bool) if k == 0 else inst.clip.prioritized
+            if k and inst.weight() <= 0:
+                continue
+            for j in np.flatnonzero(mask):
+                drivers[j] = inst.name
+        return drivers
+
+
+def evaluate_animators(animators: Iterable[Animator]) -> tuple[np.ndarray, np.ndarray]:
+    """Model-space poses of many characters of ONE model in one batched evaluation."""
+    animators = list(animators)
+    if not animators:
+        raise ValueError("no animators")
+    first = animators[0]
+    count = max(1, max(len(a.instances) for a in animators))
+    rows = [a.layer_arrays(count) for a in animators]
+    clip = np.stack([r[0] for r in rows])
+    time = np.stack([r[1] for r in rows])
+    weight = np.stack([r[2] for r in rows])
+    loop = np.stack([r[3] for r in rows])
+    idle = np.array([not a.instances for a in animators])
+    pos, quat = evaluate_batch(first.bank, first.skeleton, clip, time, weight, loop)
+    if idle.any():
+        pos[idle] = first.skeleton.bind_pos
+        quat[idle] = first.skeleton.bind_quat
+    return pos, quat

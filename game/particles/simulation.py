@@ -1,0 +1,551 @@
+"""The particle simulation: one shared pool for every live emitter, fixed step.
+
+All particles of all effects live in one structure of arrays; emitter instances
+live in another. A step does a constant number of numpy calls whatever the number
+of emitters: emission, spawning, forces, collisions and deaths are each one
+vectorized pass (per shape type or force kind at most, never per emitter or per
+particle). Random values come from a counter-based hash (game.particles.rng), so
+the same effect and seed give the same particles bit for bit, and replaying from
+step 0 (or from a snapshot) reproduces any time exactly.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from game.particles import forces, rng
+from game.particles.compiled import CompiledEffect, EmitterSpec
+from game.particles.curves import LUT_SIZE
+from game.particles.shapes import sample_shapes, spread_directions
+from game.particles.templates import TRIGGER_IDS, TemplateTable
+
+DEFAULT_DT = 1.0 / 60.0
+NEVER = np.iinfo(np.int64).max // 4
+_L = LUT_SIZE
+_STREAMS = 13          # random values per new particle (see _spawn)
+_BOUNCE_EVENT_SPEED = 0.1  # slower contacts (resting particles) fire no collision events
+
+PARTICLE_COLUMNS = {
+    "pos": ((3,), "f4"), "vel": ((3,), "f4"), "age": ((), "f4"), "life": ((), "f4"),
+    "inv_life": ((), "f4"), "size0": ((), "f4"), "rot": ((), "f4"), "spin": ((), "f4"),
+    "color0": ((4,), "f4"), "tmpl": ((), "i4"), "inst": ((), "i4"), "lut": ((), "i4"),
+    "decay": ((), "f4"), "phi": ((), "f4"), "psi": ((), "f4"), "accel": ((3,), "f4"),
+    "fps": ((), "f4"), "frame0": ((), "f4"), "serial": ((), "u4"), "seed": ((), "u4"),
+}
+INSTANCE_COLUMNS = {
+    "tmpl": ((), "i8"), "origin": ((3,), "f8"), "start": ((), "i8"), "stop": ((), "i8"),
+    "serial": ((), "i8"), "seed": ((), "u4"), "live": ((), "i8"), "handle": ((), "i8"),
+    "active": ((), "u1"),
+}
+
+
+class _Slots:
+    """Emitter instances in reusable slots (particles refer to them by slot number)."""
+
+    def __init__(self, capacity: int = 64) -> None:
+        self.capacity = capacity
+        self.n = 0  # slots ever used (high-water mark)
+        self.data = {k: np.zeros((capacity, *t), d) for k, (t, d) in INSTANCE_COLUMNS.items()}
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.data[name][: self.n]
+
+    def allocate(self, count: int) -> np.ndarray:
+        """Slot numbers for ``count`` new instances: the lowest free ones, then new ones."""
+        free = np.flatnonzero(self.data["active"][: self.n] == 0)[:count]
+        extra = count - len(free)
+        if self.n + extra > self.capacity:
+            new = max(self.n + extra, self.capacity * 2)
+            for k, old in self.data.items():
+                grown = np.zeros((new, *old.shape[1:]), old.dtype)
+                grown[: self.n] = old[: self.n]
+                self.data[k] = grown
+            self.capacity = new
+        slots = np.concatenate([free, np.arange(self.n, self.n + extra)]).astype(np.int64)
+        self.n += extra
+        return slots
+
+    def snapshot(self) -> dict[str, np.ndarray]:
+        return {k: v[: self.n].copy() for k, v in self.data.items()}
+
+    def restore(self, snap: dict[str, np.ndarray]) -> None:
+        n = len(snap["tmpl"])
+        self.data = {k: np.zeros((max(n, 16), *t), d) for k, (t, d) in INSTANCE_COLUMNS.items()}
+        self.capacity = max(n, 16)
+        for k in self.data:
+            self.data[k][:n] = snap[k]
+        self.n = n
+
+
+@dataclass
+class RenderBatch:
+    """One emitter's particles, ready for the instanced sprite renderer."""
+
+    template: int
+    emitter: str
+    positions: np.ndarray   # (N, 3) f4, world space
+    sizes: np.ndarray       # (N,) f4
+    rotations: np.ndarray   # (N,) f4, radians
+    colors: np.ndarray      # (N, 4) f4, linear RGBA (straight alpha)
+    frames: np.ndarray      # (N,) f4, flipbook frame index
+    texture: str | None
+    blend: str
+    flipbook: tuple[int, int]  # (rows, cols)
+    soft_fade: float
+
+
+class ParticleSystem:
+    """Every playing effect's particles in one pool, advanced in fixed steps."""
+
+    def __init__(self, dt: float = DEFAULT_DT, capacity: int = 1024) -> None:
+        from game.particles.columns import Columns
+        self.dt = float(dt)
+        self.step_index = 0
+        self.particles = Columns(PARTICLE_COLUMNS, capacity)
+        self.instances = _Slots()
+        self._specs: list[EmitterSpec] = []
+        self._children: list[list[tuple[str, int]]] = []
+        self._offsets: dict[int, int] = {}
+        self._effects: dict[int, CompiledEffect] = {}
+        self.table = TemplateTable([], [], self.dt)
+        self._roots: dict[int, np.ndarray] = {}   # handle -> root slots
+        self._next_handle = 1
+        self._scratch = np.zeros((capacity, 3), np.float32)
+
+    # ------------------------------------------------------------------ effects
+    def register(self, compiled: CompiledEffect) -> int:
+        """Add an effect's emitters as templates (once); returns its first template id."""
+        key = id(compiled)
+        if key in self._offsets:
+            return self._offsets[key]
+        base = len(self._specs)
+        self._specs.extend(compiled.specs)
+        self._children.extend([[(t, base + c) for t, c in s.children] for s in compiled.specs])
+        self._offsets[key] = base
+        self._effects[key] = compiled
+        self.table = TemplateTable(self._specs, self._children, self.dt)
+        self._flags()
+        return base
+
+    def _flags(self) -> None:
+        t = self.table
+        self._any_collision = bool(t.collide.any())
+        self._any_turbulence = bool((t.turb_strength > 0).any())
+        self._any_vortex = bool((t.vortex_strength != 0).any())
+        self._any_speed_curve = bool(t.has_speed_curve.any())
+        self._any_spin_curve = bool(t.has_spin_curve.any())
+        self._any_local = bool(t.local.any())
+        self._any_children = {k: bool(v.any()) for k, v in t.has_children.items()}
+
+    def play(self, compiled: CompiledEffect, position: tuple[float, float, float] = (0.0, 0.0, 0.0),
+             seed: int = 0) -> int:
+        """Start an effect at a position; returns a handle for move/stop."""
+        base = self.register(compiled)
+        roots = [base + i for i in compiled.roots]
+        handle = self._next_handle
+        self._next_handle += 1
+        tmpl = np.array(roots, np.int64)
+        seeds = rng.combine(self.table.seed[tmpl], np.uint32(seed & 0xFFFFFFFF) ^ tmpl.astype(np.uint32))
+        slots = self._add_instances(tmpl, np.tile(np.asarray(position, np.float64), (len(roots), 1)),
+                                    seeds, handle, self.step_index)
+        self._roots[handle] = slots
+        prewarm = [k for k, t in enumerate(roots) if self.table.specs[t].emitter.emission.prewarm
+                   and self.table.looping[t]]
+        if prewarm:
+            self._prewarm(slots[prewarm])
+        return handle
+
+    def move(self, handle: int, position: tuple[float, float, float]) -> None:
+        """Move an effect's emitters (world-space particles stay, local ones follow)."""
+        slots = self._roots.get(handle)
+        if slots is not None:
+            self.instances.data["origin"][slots] = position
+
+    def stop(self, handle: int) -> None:
+        """Stop emitting; live particles finish their lives."""
+        slots = self._roots.pop(handle, None)
+        if slots is not None:
+            stop = self.instances.data["stop"]
+            stop[slots] = np.minimum(stop[slots], self.step_index)
+
+    def clear(self) -> None:
+        """Remove every particle and instance (templates stay registered)."""
+        self.particles.n = 0
+        self.instances = _Slots()
+        self._roots.clear()
+
+    @property
+    def count(self) -> int:
+        return self.particles.n
+
+    @property
+    def time(self) -> float:
+        return self.step_index * self.dt
+
+    def _add_instances(self, tmpl: np.ndarray, origin: np.ndarray, seed: np.ndarray,
+                       handle: int | np.ndarray, start: int) -> np.ndarray:
+        slots = self.instances.allocate(len(tmpl))
+        d = self.instances.data
+        d["tmpl"][slots] = tmpl
+        d["origin"][slots] = origin
+        d["start"][slots] = start
+        d["stop"][slots] = NEVER
+        d["serial"][slots] = 0
+        d["seed"][slots] = seed
+        d["live"][slots] = 0
+        d["handle"][slots] = handle
+        d["active"][slots] = 1
+        return slots
+
+    def _prewarm(self, slots: np.ndarray) -> None:
+        """Run these instances alone for one loop so they start full, then adopt the result."""
+        warm = ParticleSystem(self.dt, 256)
+        warm._specs, warm._children = self._specs, self._children
+        warm.table = self.table
+        warm._flags()
+        d = self.instances.data
+        tm = d["tmpl"][slots]
+        steps = int(np.ceil((self.table.duration[tm] + self.table.delay[tm]).max() / self.dt))
+        wslots = warm._add_instances(tm, d["origin"][slots], d["seed"][slots], 0, 0)
+        for _ in range(steps):
+            warm.step()
+        # the slots were copied in order: map warm slots to ours, child instances get new slots
+        wd = warm.instances.data
+        mapping = np.full(warm.instances.n, -1, np.int64)
+        mapping[wslots] = slots
+        extra = np.flatnonzero((mapping < 0) & (wd["active"][: warm.instances.n] == 1))
+        if len(extra):
+            mapping[extra] = self._add_instances(wd["tmpl"][extra], wd["origin"][extra], wd["seed"][extra],
+                                                 d["handle"][slots[0]], 0)
+        live = np.flatnonzero(mapping >= 0)
+        for k in ("serial", "live", "stop"):
+            d[k][mapping[live]] = wd[k][live]
+        d["start"][mapping[live]] = self.step_index - steps + wd["start"][live]
+        stop_set = wd["stop"][live] < NEVER
+        d["stop"][mapping[live][stop_set]] += self.step_index - steps
+        wp = warm.particles
+        values = {k: wp[k] for k in PARTICLE_COLUMNS}
+        values["inst"] = mapping[wp["inst"]].astype(np.int32)
+        self.particles.append(values, wp.n)
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, steps: int = 1) -> None:
+        for _ in range(steps):
+            self._emit()
+            self._integrate()
+            self._kill()
+            self._retire()
+            self.step_index += 1
+
+    def _emitted(self, tm: np.ndarray, te: np.ndarray, inst: np.ndarray) -> np.ndarray:
+        """Particles an instance has emitted by emitter time ``te`` (rate + bursts), int64."""
+        t = self.table
+        dur = t.duration[tm]
+        loops = np.where(t.looping[tm], np.floor(te / dur), 0.0)
+        x = np.minimum(te - loops * dur, dur)
+        pos = x / dur * (_L - 1)
+        i = np.minimum(pos.astype(np.int64), _L - 2)
+        f = pos - i
+        cum = t.rate_cum[tm, i] * (1.0 - f) + t.rate_cum[tm, i + 1] * f
+        total = np.floor(loops * t.rate_per_loop[tm] + cum + 1e-6).astype(np.int64)
+        nb = t.burst_start[tm + 1] - t.burst_start[tm]
+        pairs = int(nb.sum())
+        if pairs:
+            owner = np.repeat(np.arange(len(tm)), nb)
+            first = np.cumsum(nb) - nb
+            row = t.burst_start[tm][owner] + (np.arange(pairs) - first[owner])
+            per = t.burst_per_loop[row]
+            fired = np.ceil((x[owner] - t.burst_time[row]) / t.burst_interval[row])
+            fired = np.clip(np.where(x[owner] > t.burst_time[row], fired, 0), 0, per).astype(np.int64)
+            fired += loops[owner].astype(np.int64) * per
+            total += np.bincount(owner, weights=fired * t.burst_count[row], minlength=len(tm)).astype(np.int64)
+        return total
+
+    def _emit(self) -> None:
+        inst = self.instances
+        act = np.flatnonzero(inst["active"] == 1)
+        if not len(act):
+            return
+        d, t, dt = inst.data, self.table, self.dt
+        tm = d["tmpl"][act]
+        since = (self.step_index - d["start"][act]).astype(np.float64)
+        stop_t = np.where(d["stop"][act] >= NEVER, np.inf,
+                          (d["stop"][act] - d["start"][act]) * dt - t.delay[tm])
+        end_t = np.minimum(np.where(t.looping[tm], np.inf, t.duration[tm]), stop_t)
+        te0 = np.clip(since * dt - t.delay[tm], 0.0, end_t)
+        te1 = np.clip((since + 1.0) * dt - t.delay[tm], 0.0, end_t)
+        moving = te1 > te0
+        if not moving.any():
+            return
+        act, tm, te0, te1 = act[moving], tm[moving], te0[moving], te1[moving]
+        count = self._emitted(tm, te1, act) - self._emitted(tm, te0, act)
+        count = np.clip(np.minimum(count, t.max_particles[tm] - d["live"][act]), 0, None)
+        total = int(count.sum())
+        if total:
+            self._spawn(act, tm, count, total)
+
+    def _spawn(self, act: np.ndarray, tm: np.ndarray, count: np.ndarray, total: int) -> None:
+        d, t = self.instances.data, self.table
+        owner = np.repeat(np.arange(len(act)), count)
+        slot = act[owner]
+        tmpl = tm[owner]
+        first = np.cumsum(count) - count
+        serial = (d["serial"][slot] + (np.arange(total) - first[owner])).astype(np.uint32)
+        d["serial"][act] += count
+        d["live"][act] += count
+        seed = d["seed"][slot]
+        u = rng.uniforms(seed, serial, _STREAMS)
+        lerp = lambda lo, hi, k: lo[tmpl] + (hi[tmpl] - lo[tmpl]) * u[:, k]  # noqa: E731
+        offset, direction = sample_shapes(t.shape[tmpl], t.radius[tmpl], t.angle[tmpl], t.box[tmpl],
+                                          t.length[tmpl], t.surface[tmpl], u[:, 0:4])
+        frame = t.frame[tmpl]
+        offset = np.einsum("nij,nj->ni", frame, offset)
+        direction = np.einsum("nij,nj->ni", frame, direction)
+        spread = t.spread[tmpl]
+        if (spread > 0).any():
+            direction = spread_directions(direction.astype(np.float32), spread, u[:, 4], u[:, 5])
+        speed = lerp(t.speed_lo, t.speed_hi, 6)
+        life = lerp(t.life_lo, t.life_hi, 7)
+        local = t.local[tmpl]
+        origin = d["origin"][slot].astype(np.float32)
+        pos = np.where(local[:, None], offset, offset + origin).astype(np.float32)
+        frames = t.frames[tmpl]
+        fps = np.where(t.fps_mode[tmpl], t.fps[tmpl], frames / life)
+        frame0 = np.where(t.random_start[tmpl], np.floor(u[:, 12] * frames), 0.0)
+        values = {
+            "pos": pos, "vel": (direction * speed[:, None]).astype(np.float32),
+            "age": 0.0, "life": life, "inv_life": 1.0 / life,
+            "size0": lerp(t.size_lo, t.size_hi, 8), "rot": lerp(t.rot_lo, t.rot_hi, 9),
+            "spin": lerp(t.spin_lo, t.spin_hi, 10),
+            "color0": t.color_lo[tmpl] + (t.color_hi[tmpl] - t.color_lo[tmpl]) * u[:, 11:12],
+            "tmpl": tmpl, "inst": slot, "lut": tmpl * _L,
+            "decay": t.decay[tmpl], "phi": t.phi[tmpl], "psi": t.psi[tmpl], "accel": t.accel[tmpl],
+            "fps": fps, "frame0": frame0, "serial": serial, "seed": seed,
+        }
+        self.particles.append(values, total)
+        if self._any_children[TRIGGER_IDS["birth"]]:
+            self._fire(TRIGGER_IDS["birth"], tmpl, self._world(pos, slot, tmpl), seed, serial,
+                       d["handle"][slot])
+
+    def _world(self, pos: np.ndarray, slot: np.ndarray, tmpl: np.ndarray) -> np.ndarray:
+        if not self._any_local:
+            return pos
+        local = self.table.local[tmpl]
+        return np.where(local[:, None], pos + self.instances.data["origin"][slot].astype(np.float32), pos)
+
+    def _fire(self, trigger: int, parent_tmpl: np.ndarray, world_pos: np.ndarray, seed: np.ndarray,
+              serial: np.ndarray, handle: np.ndarray) -> None:
+        """Start the sub-emitters of ``trigger`` at each event's position."""
+        t = self.table
+        has = np.flatnonzero(t.has_children[trigger][parent_tmpl])
+        if not len(has):
+            return
+        pt = parent_tmpl[has]
+        starts, ends = t.child_start[trigger][pt], t.child_start[trigger][pt + 1]
+        nk = ends - starts
+        owner = np.repeat(has, nk)
+        k = np.arange(int(nk.sum())) - np.repeat(np.cumsum(nk) - nk, nk)
+        child = t.child_tmpl[trigger][np.repeat(starts, nk) + k]
+        child_seed = rng.combine(rng.combine(seed[owner], serial[owner]),
+                                 (child.astype(np.uint32) << np.uint32(2)) + np.uint32(trigger))
+        self._add_instances(child, world_pos[owner].astype(np.float64), child_seed, handle[owner],
+                            self.step_index + 1)
+
+    def _integrate(self) -> None:
+        p, t, dt = self.particles, self.table, np.float32(self.dt)
+        n = p.n
+        if not n:
+            return
+        if self._scratch.shape[0] < n:
+            self._scratch = np.zeros((p.capacity, 3), np.float32)
+        pos, vel, age = p["pos"], p["vel"], p["age"]
+        age += dt
+        if self._any_turbulence or self._any_vortex or t.attractors:
+            self._extra_forces(pos, vel, p["tmpl"], p["inst"])
+        tmp = self._scratch[:n]
+        collide = np.flatnonzero(t.collide[p["tmpl"]]) if self._any_collision else None
+        z_before = pos[collide, 2].copy() if collide is not None else None
+        phi, psi = p["phi"][:, None], p["psi"][:, None]
+        accel = p["accel"]
+        if self._any_speed_curve:
+            k = self._lut_index()
+            mult = t.lut_speed[k][:, None]
+            np.multiply(vel, phi * mult, out=tmp)
+            pos += tmp
+            np.multiply(accel, psi * mult, out=tmp)
+            pos += tmp
+        else:
+            np.multiply(vel, phi, out=tmp)
+            pos += tmp
+            np.multiply(accel, psi, out=tmp)
+            pos += tmp
+        vel *= p["decay"][:, None]
+        np.multiply(accel, phi, out=tmp)
+        vel += tmp
+        if self._any_spin_curve:
+            p["rot"][:] += p["spin"] * (dt * t.lut_spin[self._lut_index()])
+        else:
+            p["rot"][:] += p["spin"] * dt
+        if collide is not None and len(collide):
+            self._collide(collide, z_before)
+
+    def _lut_index(self) -> np.ndarray:
+        p = self.particles
+        t = np.minimum(p["age"] * p["inv_life"], 1.0)
+        return p["lut"] + (t * np.float32(_L - 1)).astype(np.int32)
+
+    def _extra_forces(self, pos: np.ndarray, vel: np.ndarray, tmpl: np.ndarray, inst: np.ndarray) -> None:
+        t, dt = self.table, np.float32(self.dt)
+        origin = None
+        if self._any_turbulence:
+            sel = np.flatnonzero(t.turb_strength[tmpl] > 0)
+            if len(sel):
+                ts = tmpl[sel]
+                phase = (np.float32(self.time) * t.turb_scroll[ts])[:, None] * np.float32([1.0, 0.7, 1.3, 0.9, 1.1, 0.8])
+                phase += (ts.astype(np.float32) * np.float32(2.17))[:, None]
+                acc = forces.curl_noise(pos[sel], t.turb_frequency[ts], phase)
+                vel[sel] += acc * (t.turb_strength[ts] * dt)[:, None]
+        if self._any_vortex:
+            sel = np.flatnonzero(t.vortex_strength[tmpl] != 0)
+            if len(sel):
+                ts = tmpl[sel]
+                origin = self.instances.data["origin"][inst[sel]].astype(np.float32)
+                center = np.where(t.local[ts][:, None], 0.0, origin) + t.vortex_center[ts]
+                vel[sel] += forces.vortex_accel(pos[sel], t.vortex_axis[ts], center, t.vortex_strength[ts]) * dt
+        for tm, position, strength, radius in t.attractors:
+            sel = np.flatnonzero(tmpl == tm)
+            if len(sel):
+                center = position if t.local[tm] else (
+                    self.instances.data["origin"][inst[sel]].astype(np.float32) + position)
+                vel[sel] += forces.attractor_accel(pos[sel], center, float(strength), float(radius)) * dt
+
+    def _collide(self, sel: np.ndarray, z_before: np.ndarray) -> None:
+        p, t = self.particles, self.table
+        pos, vel = p["pos"], p["vel"]
+        ts = p["tmpl"][sel]
+        q, v = pos[sel], vel[sel]
+        floor = t.floor_y[ts]
+        below = t.col_floor[ts] & (q[:, 1] < floor)
+        plane = t.plane_z[ts]
+        crossed = t.col_plane[ts] & ((z_before - plane) * (q[:, 2] - plane) < 0)
+        hit = below | crossed
+        if not hit.any():
+            return
+        normal_speed = np.where(below, np.abs(v[:, 1]), np.abs(v[:, 2]))
+        kill = hit & t.kill_on_hit[ts]
+        bounce, keep = t.bounce[ts], t.keep_tangent[ts]
+        fb = below & ~kill
+        q[fb, 1] = 2 * floor[fb] - q[fb, 1]
+        v[fb, 1] = -v[fb, 1] * bounce[fb]
+        v[fb, 0] *= keep[fb]
+        v[fb, 2] *= keep[fb]
+        pc = crossed & ~kill
+        q[pc, 2] = 2 * plane[pc] - q[pc, 2]
+        v[pc, 2] = -v[pc, 2] * bounce[pc]
+        v[pc, 0] *= keep[pc]
+        v[pc, 1] *= keep[pc]
+        pos[sel], vel[sel] = q, v
+        if kill.any():
+            p["age"][sel[kill]] = p["life"][sel[kill]]
+        trig = TRIGGER_IDS["collision"]
+        if self._any_children[trig]:
+            ev = sel[hit & (normal_speed > _BOUNCE_EVENT_SPEED)]
+            if len(ev):
+                slot = p["inst"][ev]
+                self._fire(trig, p["tmpl"][ev], self._world(pos[ev], slot, p["tmpl"][ev]), p["seed"][ev],
+                           p["serial"][ev], self.instances.data["handle"][slot])
+
+    def _kill(self) -> None:
+        p = self.particles
+        if not p.n:
+            return
+        dead = np.flatnonzero(p["age"] >= p["life"])
+        if not len(dead):
+            return
+        slot = p["inst"][dead]
+        live = self.instances.data["live"]
+        live[: self.instances.n] -= np.bincount(slot, minlength=self.instances.n)
+        trig = TRIGGER_IDS["death"]
+        if self._any_children[trig]:
+            tm = p["tmpl"][dead]
+            self._fire(trig, tm, self._world(p["pos"][dead], slot, tm), p["seed"][dead], p["serial"][dead],
+                       self.instances.data["handle"][slot])
+        p.remove(dead)
+
+    def _retire(self) -> None:
+        inst = self.instances
+        act = np.flatnonzero(inst["active"] == 1)
+        if not len(act):
+            return
+        d, t, dt = inst.data, self.table, self.dt
+        tm = d["tmpl"][act]
+        since = (self.step_index + 1 - d["start"][act]) * dt - t.delay[tm]
+        stop_t = np.where(d["stop"][act] >= NEVER, np.inf, (d["stop"][act] - d["start"][act]) * dt - t.delay[tm])
+        end_t = np.minimum(np.where(t.looping[tm], np.inf, t.duration[tm]), stop_t)
+        done = (since >= end_t) & (d["live"][act] <= 0)
+        if done.any():
+            d["active"][act[done]] = 0
+
+    @property
+    def active_instances(self) -> int:
+        return int((self.instances["active"] == 1).sum())
+
+    # ------------------------------------------------------------------ state
+    def snapshot(self) -> dict:
+        """Everything that changes while stepping (templates are shared, not copied)."""
+        return {"step": self.step_index, "particles": self.particles.snapshot(),
+                "instances": self.instances.snapshot(),
+                "roots": {h: s.copy() for h, s in self._roots.items()}, "next_handle": self._next_handle}
+
+    def restore(self, snap: dict) -> None:
+        self.step_index = snap["step"]
+        self.particles.restore(snap["particles"])
+        self.instances.restore(snap["instances"])
+        self._roots = {h: s.copy() for h, s in snap["roots"].items()}
+        self._next_handle = snap["next_handle"]
+
+    # ------------------------------------------------------------------ output
+    def render_arrays(self) -> dict[str, np.ndarray]:
+        """World positions, sizes, rotations, colours and frames of every live particle."""
+        p, t = self.particles, self.table
+        k = self._lut_index()
+        colors = t.lut_color[k]
+        colors *= p["color0"]
+        sizes = t.lut_size[k]
+        sizes *= p["size0"]
+        frames = np.floor(p["age"] * p["fps"] + p["frame0"])
+        frames %= np.maximum(t.frames[p["tmpl"]], 1.0)
+        pos = p["pos"]
+        if self._any_local:
+            pos = self._world(pos, p["inst"], p["tmpl"])
+        return {"positions": pos, "sizes": sizes, "rotations": p["rot"], "colors": colors,
+                "frames": frames.astype(np.float32), "templates": p["tmpl"], "ages": p["age"]}
+
+    def render_batches(self, camera_position: tuple[float, float, float] | None = None) -> list[RenderBatch]:
+        """One batch per emitter with live particles, each sorted by its sort mode."""
+        from game.particles.effect import BLENDS
+        if not self.particles.n:
+            return []
+        arrays = self.render_arrays()
+        tmpl, t = arrays["templates"], self.table
+        sort = t.sort[tmpl]
+        key = np.zeros(len(tmpl), np.float32)
+        if camera_position is not None and (sort == 1).any():
+            d = arrays["positions"] - np.asarray(camera_position, np.float32)
+            key = np.where(sort == 1, -(d * d).sum(axis=1), key)     # far to near
+        key = np.where(sort == 2, -arrays["ages"], key)              # oldest drawn first
+        key = np.where(sort == 3, arrays["ages"], key)               # youngest drawn first
+        order = np.lexsort((np.arange(len(tmpl)), key, tmpl))
+        sorted_tmpl = tmpl[order]
+        cuts = np.flatnonzero(np.diff(sorted_tmpl)) + 1
+        batches = []
+        for chunk in np.split(order, cuts):
+            tm = int(tmpl[chunk[0]])
+            e = t.specs[tm].emitter
+            batches.append(RenderBatch(
+                tm, e.name, np.ascontiguousarray(arrays["positions"][chunk], np.float32),
+                arrays["sizes"][chunk], arrays["rotations"][chunk], arrays["colors"][chunk],
+                arrays["frames"][chunk], e.render.texture, BLENDS[t.blend[tm]],
+                (e.flipbook.rows, e.flipbook.cols), e.render.soft_fade))
+        return batches

@@ -1,0 +1,138 @@
+"""OpenGL contexts and offscreen frames: the same drawing code runs in a window or headless.
+
+Headless rendering goes through EGL (Mesa llvmpipe works with no display at all), so
+tests, previews and the game's headless mode render for real.  A :class:`RenderTarget`
+is what every pass draws into: a linear HDR colour buffer (RGBA16F, so lighting and
+particle blending happen in linear light) plus a depth texture (read by soft particles),
+resolved by :meth:`RenderTarget.resolve` into an 8-bit sRGB-encoded image.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import moderngl
+import numpy as np
+
+GL_REQUIRED = 330
+
+
+class RenderUnavailable(RuntimeError):
+    """No OpenGL 3.3 context could be made (no EGL, no display): callers skip or report."""
+
+
+_headless: moderngl.Context | None = None
+
+
+def create_headless_context(shared: bool = True) -> moderngl.Context:
+    """An OpenGL 3.3+ core context through EGL with no window (cached unless shared=False)."""
+    global _headless
+    if shared and _headless is not None:
+        return _headless
+    try:
+        ctx = moderngl.create_standalone_context(backend="egl", require=GL_REQUIRED)
+    except Exception as exc:  # moderngl raises plain Exception subclasses from glcontext
+        raise RenderUnavailable(f"no headless OpenGL {GL_REQUIRED} context through EGL: {exc}") from exc
+    _prepare(ctx)
+    if shared:
+        _headless = ctx
+    return ctx
+
+
+def wrap_window_context() -> moderngl.Context:
+    """Attach to the OpenGL context current in this thread (pyglet window, Dear PyGui)."""
+    try:
+        ctx = moderngl.create_context(require=GL_REQUIRED)
+    except Exception as exc:
+        raise RenderUnavailable(f"no current OpenGL {GL_REQUIRED} context to attach to: {exc}") from exc
+    _prepare(ctx)
+    return ctx
+
+
+def _prepare(ctx: moderngl.Context) -> None:
+    # EGL transform feedback writes nothing until some framebuffer is bound (KNOWHOW.md).
+    if not hasattr(ctx, "_sw_dummy_fbo"):
+        ctx._sw_dummy_fbo = ctx.simple_framebuffer((4, 4))  # type: ignore[attr-defined]
+    ctx._sw_dummy_fbo.use()  # type: ignore[attr-defined]
+
+
+class RenderTarget:
+    """An offscreen frame of any size: HDR colour + depth for drawing, RGBA8 sRGB for output."""
+
+    def __init__(self, ctx: moderngl.Context, size: tuple[int, int]) -> None:
+        w, h = int(size[0]), int(size[1])
+        if w <= 0 or h <= 0:
+            raise ValueError(f"render target size must be positive, got {w}x{h}")
+        self.ctx = ctx
+        self.size = (w, h)
+        self.colour = ctx.texture((w, h), 4, dtype="f2")
+        self.depth = ctx.depth_texture((w, h))
+        self.colour.filter = self.depth.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self.scene_fbo = ctx.framebuffer([self.colour], self.depth)
+        # Particles sample the scene depth, so they draw into a colour-only framebuffer
+        # (sampling an attached depth buffer would be a feedback loop).
+        self.colour_only_fbo = ctx.framebuffer([self.colour])
+        self.output = ctx.texture((w, h), 4)
+        self.output_fbo = ctx.framebuffer([self.output])
+
+    def clear(self, colour: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)) -> None:
+        """Clear colour (linear RGBA) and depth."""
+        self.scene_fbo.use()
+        self.scene_fbo.clear(*colour, depth=1.0)
+
+    def resolve(self, library, exposure: float = 1.0) -> None:
+        """Encode the linear HDR colour into the 8-bit sRGB output (a full-screen pass)."""
+        from game.render.fullscreen import draw_fullscreen
+        prog = library.program("fullscreen.vert", "resolve.frag")
+        self.output_fbo.use()
+        self.ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
+        self.colour.use(0)
+        prog["u_colour"].value = 0
+        prog["u_exposure"].value = float(exposure)
+        draw_fullscreen(self.ctx, prog)
+
+    def read(self) -> np.ndarray:
+        """The resolved image as (H, W, 4) uint8 RGBA, top row first."""
+        w, h = self.size
+        data = np.frombuffer(self.output.read(alignment=1), dtype=np.uint8)
+        return data.reshape(h, w, 4)[::-1].copy()
+
+    def read_depth(self) -> np.ndarray:
+        """The depth buffer as (H, W) float32 window depth in [0, 1], top row first."""
+        w, h = self.size
+        data = np.frombuffer(self.depth.read(alignment=1), dtype=np.float32)
+        return data.reshape(h, w)[::-1].copy()
+
+    def release(self) -> None:
+        for obj in (self.scene_fbo, self.colour_only_fbo, self.output_fbo,
+                    self.colour, self.depth, self.output):
+            obj.release()
+
+
+def save_png(image: np.ndarray, path: str | os.PathLike[str]) -> None:
+    """Write an (H, W, 3|4) uint8 image as PNG atomically (temp file + rename)."""
+    from PIL import Image
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    Image.fromarray(np.ascontiguousarray(image)).save(tmp, format="PNG")
+    os.replace(tmp, path)
+
+
+def load_png(path: str | os.PathLike[str]) -> np.ndarray:
+    """Read a PNG as (H, W, 4) uint8 RGBA."""
+    from PIL import Image
+    with Image.open(path) as im:
+        return np.asarray(im.convert("RGBA")).copy()
+
+
+def srgb_to_linear(c: np.ndarray | float) -> np.ndarray:
+    """sRGB-encoded [0,1] values to linear light (the exact piecewise curve)."""
+    c = np.asarray(c, dtype=np.float32)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4).astype(np.float32)
+
+
+def linear_to_srgb(c: np.ndarray | float) -> np.ndarray:
+    """Linear light [0,1] to sRGB-encoded values."""
+    c = np.clip(np.asarray(c, dtype=np.float32), 0.0, 1.0)
+    return np.where(c <= 0.0031308, c * 12.92, 1.055 * c ** (1 / 2.4) - 0.055).astype(np.float32)

@@ -1,0 +1,16 @@
+"""One full-screen triangle, shared by post passes (the sRGB resolve)."""
+from __future__ import annotations
+
+import moderngl
+
+
+def draw_fullscreen(ctx: moderngl.Context, prog: moderngl.Program) -> None:
+    """Draw a single triangle covering the viewport; the vertex shader makes it from gl_VertexID."""
+    cache = ctx.extra if isinstance(ctx.extra, dict) else None
+    if cache is None:
+        ctx.extra = cache = {}
+    key = ("fullscreen_vao", prog.glo)
+    vao = cache.get(key)
+    if vao is None:
+        vao = cache[key] = ctx.vertex_array(prog, [])
+    vao.render(moderngl.TRIANGLES, vertices=3)

@@ -1,0 +1,290 @@
+"""The renderer facade: camera + draw items + lights -> a shadowed, lit frame, with stats.
+
+One call per frame::
+
+    stats = renderer.render(target, camera, items, lights, ambient=(0.05, 0.05, 0.06),
+                            scene_bounds=None, particles=[...], debug=lines)
+
+Items sharing a mesh and material are drawn as one instanced call (skinned ones too:
+each instance carries its own palette base into one shared palette texture). Groups are
+sorted by shader variant, then material, so state changes stay few. Shadow-casting
+lights (directional ``shadow=True``, spot ``shadow=True``; four at most) are rendered
+first into a depth atlas. ``FrameStats`` says what the frame cost.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import moderngl
+import numpy as np
+
+from game.render.camera import Camera, gl_matrix
+from game.render.debug import DebugLines, DebugRenderer
+from game.render.lights import MAX_SHADOWS, DirectionalLight, Light, SpotLight, pack_lights
+from game.render.materials import Material
+from game.render.meshes import GpuMesh
+from game.render.palette import PaletteTexture
+from game.render.particles import ParticleBatch, ParticleRenderer
+from game.render.shaders import ShaderLibrary
+from game.render.shadows import ShadowAtlas, fit_directional, spot_frustum
+from game.render.textures import default_textures
+
+UNIT_BASE, UNIT_NORMAL, UNIT_PALETTE, UNIT_SHADOW = 0, 1, 2, 3
+_IDENTITY = np.eye(4, dtype=np.float32)
+
+
+@dataclass(eq=False)
+class DrawItem:
+    """One thing to draw: a mesh, its material, a model transform, a palette when skinned."""
+    mesh: GpuMesh
+    material: Material
+    transform: np.ndarray = field(default_factory=lambda: _IDENTITY)
+    palette: np.ndarray | None = None   # (J, 4, 4) model @ inverse_bind, for skinned meshes
+    cast_shadow: bool = True
+
+
+@dataclass
+class FrameStats:
+    """What one frame cost; cpu_ms is Python time spent submitting (no GPU wait)."""
+    draw_calls: int = 0
+    shadow_draw_calls: int = 0
+    triangles: int = 0
+    instances: int = 0
+    particles: int = 0
+    shadow_maps: int = 0
+    cpu_ms: float = 0.0
+
+
+@dataclass(eq=False)
+class _Group:
+    mesh: GpuMesh
+    material: Material
+    cast_shadow: bool
+    transforms: list = field(default_factory=list)
+    bases: list = field(default_factory=list)
+    instance_data: np.ndarray | None = None
+
+
+class Renderer:
+    """Owns the GPU state shared across frames: programs, palette, shadow atlas, caches."""
+
+    def __init__(self, ctx: moderngl.Context, library: ShaderLibrary | None = None,
+                 shadow_resolution: int = 1024) -> None:
+        self.ctx = ctx
+        if library is None:
+            if not isinstance(ctx.extra, dict):
+                ctx.extra = {}
+            library = ctx.extra.setdefault("shader_library", ShaderLibrary(ctx))
+        self.library = library
+        self.palette = PaletteTexture(ctx)
+        self.atlas = ShadowAtlas(ctx, shadow_resolution)
+        self.lights_ubo = ctx.buffer(reserve=len(pack_lights([], (0, 0, 0), {}, [])), dynamic=True)
+        self.particles = ParticleRenderer(ctx, library)
+        self.debug = DebugRenderer(ctx, library)
+        self.defaults = default_textures(ctx)
+        self.polygon_offset = (1.5, 2.0)  # slope-scaled caster bias (factor, units)
+        self._instance_buffers: dict[tuple, moderngl.Buffer] = {}
+        self._vaos: dict[tuple, moderngl.VertexArray] = {}
+        self._reloads_seen = library.reloads
+        self.last_stats = FrameStats()
+
+    # -- development -------------------------------------------------------------
+    def hot_reload(self) -> list[str]:
+        """Recompile edited shaders (old ones kept on error); returns error lines."""
+        errors = self.library.reload_changed()
+        self._check_reloads()
+        return errors
+
+    def _check_reloads(self) -> None:
+        if self.library.reloads != self._reloads_seen:
+            for vao in self._vaos.values():
+                vao.release()
+            self._vaos.clear()
+            self._reloads_seen = self.library.reloads
+
+    # -- programs and vertex arrays ------------------------------------------------
+    def _program(self, material: Material, mesh: GpuMesh, depth_only: bool) -> moderngl.Program:
+        defines = {"SKINNED": None, "INFLUENCES": mesh.influences} if mesh.skinned else {}
+        frag = "depth.frag" if depth_only else f"{material.shader}.frag"
+        return self.library.program(f"{material.shader}.vert", frag, defines=defines)
+
+    def _vao(self, prog: moderngl.Program, mesh: GpuMesh, instances: moderngl.Buffer) -> moderngl.VertexArray:
+        key = (prog.glo, id(mesh), instances.glo)
+        vao = self._vaos.get(key)
+        if vao is None:
+            content = [(buf, fmt, *attrs) for buf, fmt, attrs in mesh.streams]
+            content.append((instances, "4f 4f 4f 4f 1f/i", "in_model0", "in_model1", "in_model2",
+                            "in_model3", "in_palette_base"))
+            vao = self.ctx.vertex_array(prog, content, mesh.index_buffer, index_element_size=4,
+                                        skip_errors=True)
+            self._vaos[key] = vao
+        return vao
+
+    def _instances(self, key: tuple, data: np.ndarray) -> moderngl.Buffer:
+        buf = self._instance_buffers.get(key)
+        if buf is None or buf.size < data.nbytes:
+            if buf is not None:
+                stale = [k for k in self._vaos if k[2] == buf.glo]
+                for k in stale:
+                    self._vaos.pop(k).release()
+                buf.release()
+            buf = self.ctx.buffer(reserve=max(data.nbytes, 68 * 4), dynamic=True)
+            self._instance_buffers[key] = buf
+        buf.write(data)
+        return buf
+
+    # -- the frame -----------------------------------------------------------------
+    def render(self, target, camera: Camera, items: list[DrawItem], lights: list[Light],
+               ambient: tuple[float, float, float] = (0.04, 0.04, 0.05),
+               scene_bounds: np.ndarray | None = None,
+               particles: list[ParticleBatch] = (), debug: DebugLines | None = None,
+               clear_colour: tuple[float, float, float, float] = (0.02, 0.02, 0.03, 1.0),
+               exposure: float = 1.0, wireframe: bool = False, resolve: bool = True) -> FrameStats:
+        """Draw one frame into target (a RenderTarget) and resolve it to sRGB."""
+        t0 = time.perf_counter()
+        self._check_reloads()
+        ctx = self.ctx
+        stats = FrameStats()
+        camera.aspect = target.size[0] / target.size[1]
+        groups = self._build_groups(items)
+
+        # shadows
+        slot_of: dict[int, int] = {}
+        shadow_data = []
+        for i, light in enumerate(lights):
+            if len(shadow_data) >= MAX_SHADOWS or not getattr(light, "shadow", False):
+                continue
+            slot = len(shadow_data)
+            res = self.atlas.slot_size
+            if isinstance(light, DirectionalLight):
+                vp, texel = fit_directional(light.direction, camera, scene_bounds, light.shadow_distance, res)
+                params = np.array([texel, 0.0, 0.0, 0.0], np.float32)
+            else:
+                vp, texel = spot_frustum(light.position, light.direction, light.outer_angle, light.range, res)
+                params = np.array([texel, 1.0, 0.0, 0.0], np.float32)
+            params[2] = 1.0 / (2 * res)  # one texel of the slot, in atlas uv
+            slot_of[i] = slot
+            shadow_data.append((self.atlas.atlas_matrix(slot, vp), self.atlas.slot_rect(slot), params, vp))
+        if shadow_data:
+            stats.shadow_draw_calls = self._shadow_pass(groups, [d[3] for d in shadow_data])
+            stats.shadow_maps = len(shadow_data)
+        self.lights_ubo.write(pack_lights(lights, ambient, slot_of, [d[:3] for d in shadow_data]))
+
+        # opaque pass
+        target.scene_fbo.use()
+        target.scene_fbo.clear(*clear_colour, depth=1.0)
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.disable(moderngl.BLEND)
+        ctx.wireframe = wireframe
+        view_proj = gl_matrix(camera.view_proj())
+        self.lights_ubo.bind_to_uniform_block(0)
+        self.atlas.texture.use(UNIT_SHADOW)
+        if self.palette.texture is not None:
+            self.palette.texture.use(UNIT_PALETTE)
+        current_prog = current_material = None
+        for g in groups:
+            prog = self._program(g.material, g.mesh, depth_only=False)
+            if prog is not current_prog:
+                current_prog = prog
+                current_material = None
+                prog["u_view_proj"].write(view_proj)
+                _set(prog, "u_camera_position", tuple(float(x) for x in camera.position))
+                _set(prog, "u_base_texture", UNIT_BASE)
+                _set(prog, "u_normal_texture", UNIT_NORMAL)
+                _set(prog, "u_palette", UNIT_PALETTE)
+                _set(prog, "u_shadow_atlas", UNIT_SHADOW)
+                if "Lights" in prog:
+                    prog["Lights"].binding = 0
+            if g.material is not current_material:
+                current_material = m = g.material
+                (m.base_texture or self.defaults["white"]).use(UNIT_BASE)
+                (m.normal_texture or self.defaults["flat_normal"]).use(UNIT_NORMAL)
+                _set(prog, "u_base_colour", tuple(float(x) for x in m.base_colour))
+                _set(prog, "u_normal_strength", float(m.normal_strength))
+                _set(prog, "u_specular", float(m.specular))
+                _set(prog, "u_shininess", float(m.shininess))
+                if m.double_sided:
+                    ctx.disable(moderngl.CULL_FACE)
+                else:
+                    ctx.enable(moderngl.CULL_FACE)
+            n = len(g.transforms)
+            vao = self._vao(prog, g.mesh, self._instance_buffers[("i", id(g.mesh), id(g.material), g.cast_shadow)])
+            vao.render(moderngl.TRIANGLES, vertices=g.mesh.triangle_count * 3, instances=n)
+            stats.draw_calls += 1
+            stats.instances += n
+            stats.triangles += g.mesh.triangle_count * n
+        ctx.wireframe = False
+        ctx.disable(moderngl.CULL_FACE)
+
+        if debug is not None and len(debug):
+            stats.draw_calls += self.debug.draw(target, camera, debug)
+        if particles:
+            calls, count = self.particles.draw(target, camera, list(particles))
+            stats.draw_calls += calls
+            stats.particles = count
+        if resolve:
+            target.resolve(self.library, exposure)
+            stats.draw_calls += 1
+        stats.cpu_ms = (time.perf_counter() - t0) * 1000.0
+        self.last_stats = stats
+        return stats
+
+    def _build_groups(self, items: list[DrawItem]) -> list[_Group]:
+        groups: dict[tuple, _Group] = {}
+        palettes = []
+        next_base = 0
+        for item in items:
+            key = ("i", id(item.mesh), id(item.material), item.cast_shadow)
+            g = groups.get(key)
+            if g is None:
+                g = groups[key] = _Group(item.mesh, item.material, item.cast_shadow)
+            g.transforms.append(item.transform)
+            if item.mesh.skinned:
+                if item.palette is None:
+                    raise ValueError(f"draw item for skinned mesh {item.mesh.name!r} has no palette")
+                palettes.append(item.palette)
+                g.bases.append(next_base)
+                next_base += len(item.palette)
+            else:
+                g.bases.append(0)
+        if palettes:
+            self.palette.upload(np.concatenate(palettes) if len(palettes) > 1 else palettes[0])
+        for key, g in groups.items():
+            n = len(g.transforms)
+            data = np.empty((n, 17), np.float32)
+            data[:, :16] = np.asarray(g.transforms, np.float32).transpose(0, 2, 1).reshape(n, 16)
+            data[:, 16] = g.bases
+            self._instances(key, data)
+        return sorted(groups.values(), key=lambda g: (g.material.shader, g.mesh.influences, id(g.material)))
+
+    def _shadow_pass(self, groups: list[_Group], view_projs: list[np.ndarray]) -> int:
+        ctx = self.ctx
+        self.atlas.fbo.use()
+        self.atlas.fbo.clear(depth=1.0)
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
+        ctx.polygon_offset = self.polygon_offset
+        if self.palette.texture is not None:
+            self.palette.texture.use(UNIT_PALETTE)
+        calls = 0
+        casters = [g for g in groups if g.cast_shadow]
+        for slot, vp in enumerate(view_projs):
+            self.atlas.fbo.viewport = self.atlas.slot_viewport(slot)
+            matrix = gl_matrix(vp)
+            for g in casters:
+                prog = self._program(g.material, g.mesh, depth_only=True)
+                prog["u_view_proj"].write(matrix)
+                _set(prog, "u_palette", UNIT_PALETTE)
+                vao = self._vao(prog, g.mesh, self._instance_buffers[("i", id(g.mesh), id(g.material), g.cast_shadow)])
+                vao.render(moderngl.TRIANGLES, vertices=g.mesh.triangle_count * 3, instances=len(g.transforms))
+                calls += 1
+        ctx.polygon_offset = (0.0, 0.0)
+        self.atlas.fbo.viewport = (0, 0) + self.atlas.texture.size
+        return calls
+
+
+def _set(prog: moderngl.Program, name: str, value) -> None:
+    member = prog.get(name, None)
+    if member is not None:
+        member.value = value

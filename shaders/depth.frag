@@ -1,0 +1,3 @@
+#version 330 core
+// Shadow casters write depth only.
+void main() {}

@@ -1,0 +1,202 @@
+"""``sweetwater-assets``: build, inspect, validate and export packs.
+
+Exit codes: 0 ok, 1 bad input (one ``path:line: message`` line each), 2 usage.
+``--debug`` shows tracebacks instead of one-line errors.
+"""
+from __future__ import annotations
+
+import json
+import os
+import sys
+import traceback
+from pathlib import Path
+
+import click
+import numpy as np
+
+from game.assets.pack import PackError, open_pack
+from tools.asset_compiler.errors import SourceError
+
+
+class Failure(Exception):
+    """An expected failure already phrased for the user (exit 1)."""
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.option("--debug", is_flag=True, help="Show tracebacks for errors.")
+@click.pass_context
+def cli(ctx: click.Context, debug: bool) -> None:
+    """Bake Sweet Water's sources (assets_src/) into packed .swpak assets."""
+    ctx.ensure_object(dict)
+    ctx.obj["debug"] = debug
+    if debug:
+        os.environ["SWEETWATER_DEBUG"] = "1"
+
+
+@cli.command()
+@click.argument("src", type=click.Path(file_okay=False, path_type=Path))
+@click.option("-o", "--out", "out", required=True, type=click.Path(file_okay=False, path_type=Path),
+              help="Output folder for the packs.")
+@click.option("-j", "--jobs", default=1, show_default=True, type=click.IntRange(1, 64),
+              help="Parallel bake processes.")
+@click.option("--force", is_flag=True, help="Rebuild everything, even what is up to date.")
+@click.option("--dry-run", is_flag=True, help="Say what would be built; write nothing.")
+@click.option("-v", "--verbose", is_flag=True, help="A line per job, with timings.")
+@click.option("-q", "--quiet", is_flag=True, help="Only errors and warnings.")
+def build(src: Path, out: Path, jobs: int, force: bool, dry_run: bool, verbose: bool,
+          quiet: bool) -> None:
+    """Bake every asset under SRC into OUT (incremental: unchanged sources are skipped)."""
+    from tools.asset_compiler.build import build as run_build
+    from tools.asset_compiler.jobs import discover_all
+
+    total = len(discover_all(src)) if src.is_dir() else 0
+    show_bar = not quiet and not verbose and sys.stderr.isatty() and total > 1
+    bar = click.progressbar(length=total, label="baking", file=sys.stderr) if show_bar else None
+
+    def progress(result) -> None:
+        if bar is not None:
+            bar.update(1)
+        if verbose and result.status == "built":
+            click.echo(f"built {result.job.output} ({result.size} bytes, {result.seconds:.2f} s)")
+
+    if bar is not None:
+        bar.__enter__()
+    try:
+        report = run_build(src, out, jobs=jobs, force=force, dry_run=dry_run, progress=progress)
+    finally:
+        if bar is not None:
+            bar.__exit__(None, None, None)
+    for result in report.results:
+        for line in result.warnings:
+            click.echo(line, err=True)
+        if result.status == "failed":
+            click.echo(result.error, err=True)
+        elif verbose and result.status == "up-to-date":
+            click.echo(f"up to date {result.job.output}")
+        elif result.status == "would-build":
+            click.echo(f"would build {result.job.output}")
+    if not quiet or not report.ok:
+        click.echo(report.summary(), err=not report.ok)
+    if not report.ok:
+        raise SystemExit(1)
+
+
+@cli.command()
+@click.argument("pack", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
+def inspect(pack: Path, as_json: bool) -> None:
+    """Show a pack's sections, skeleton, meshes and animations."""
+    with open_pack(pack) as opened:
+        sections = [{"name": s.name, "dtype": str(s.dtype), "shape": list(s.shape),
+                     "offset": s.offset, "bytes": s.nbytes}
+                    for s in sorted(opened.sections.values(), key=lambda s: s.offset)]
+        info = {"path": str(pack), "size": opened.file_size, "meta": opened.meta,
+                "sections": sections}
+        if opened.kind == "model":
+            info["parents"] = opened["skeleton.parents"].tolist()
+    if as_json:
+        click.echo(json.dumps(info, indent=2, sort_keys=True))
+        return
+    meta = info["meta"]
+    click.echo(f"{pack}: {meta.get('kind', '?')} pack '{meta.get('name', '')}', "
+               f"{info['size']} bytes, {len(sections)} sections")
+    if meta.get("kind") == "model":
+        joints, parents = meta["joints"], info["parents"]
+        click.echo(f"skeleton: {len(joints)} joints")
+        for j, name in enumerate(joints):
+            depth, p = 0, parents[j]
+            while p >= 0:
+                depth, p = depth + 1, parents[p]
+            click.echo(f"  {j:3d} {'  ' * depth}{name}")
+        click.echo(f"meshes: {len(meta['meshes'])}")
+        for m in meta["meshes"]:
+            vis = "" if m["visible"] else " (hidden)"
+            tex = ", ".join(f"{k}={v}" for k, v in sorted(m.get("textures", {}).items()))
+            click.echo(f"  {m['name']}{vis}: {m['vertices']} vertices, {m['triangles']} triangles, "
+                       f"{m['weights']} weights, {m['influences']} influences, shader "
+                       f"'{m['shader']}'" + (f", {tex}" if tex else ""))
+        click.echo(f"animations: {len(meta['animations'])}")
+        for a in meta["animations"]:
+            pj = a["prioritized"]
+            names = ", ".join(joints[j] for j in pj[:6]) + (", ..." if len(pj) > 6 else "")
+            click.echo(f"  {a['name']}: {a['frames']} frames @ {a['frame_rate']:g} fps "
+                       f"({a['duration']:.3f} s), priority {a['priority']}, "
+                       f"{'loop' if a['loop'] else 'one-shot'}, fade {a['fade']:g} s, "
+                       f"{len(pj)} prioritized joints [{names}]")
+    click.echo("sections:")
+    for s in sections:
+        click.echo(f"  {s['name']:<28} {s['dtype']:<8} {str(tuple(s['shape'])):<18} "
+                   f"{s['bytes']:>10} bytes @ {s['offset']}")
+
+
+@cli.command()
+@click.argument("packs", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
+def validate(packs: tuple[Path, ...]) -> None:
+    """Check packs' structure and every checksum; exit 1 where any pack is bad."""
+    from game.assets.model import load_model
+    bad = 0
+    for path in packs:
+        try:
+            with open_pack(path, verify=True) as pack:
+                if pack.kind == "model":
+                    load_model(pack)
+                kind = pack.kind
+            click.echo(f"{path}: ok ({kind})")
+        except PackError as exc:
+            bad += 1
+            click.echo(str(exc), err=True)
+    if bad:
+        raise SystemExit(1)
+
+
+@cli.command()
+@click.argument("pack", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("-o", "--out", "out", required=True, type=click.Path(dir_okay=False, path_type=Path),
+              help="The OBJ file to write.")
+@click.option("--anim", "anims", multiple=True, metavar="NAME@SECONDS",
+              help="Play an animation at a time; repeat to blend several by priority.")
+@click.option("--space", type=click.Choice(["source", "game"]), default="source", show_default=True,
+              help="source: the MD5 file's own frame and units; game: Y up, metres.")
+def export(pack: Path, out: Path, anims: tuple[str, ...], space: str) -> None:
+    """Write the skinned mesh (bind pose, or posed by --anim) as Wavefront OBJ."""
+    from game.assets.model import load_model
+    from tools.asset_compiler.export import parse_anim_spec, pose_animator, skinned_meshes, write_obj
+    try:
+        specs = [parse_anim_spec(a) for a in anims]
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), param_hint="--anim") from None
+    model = load_model(pack)
+    try:
+        animator = pose_animator(model, specs)
+    except KeyError as exc:
+        raise click.BadParameter(str(exc.args[0]), param_hint="--anim") from None
+    write_obj(out, model, skinned_meshes(model, animator), space=space)
+    click.echo(f"wrote {out}")
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console entry point: one-line errors unless --debug."""
+    args = sys.argv[1:] if argv is None else argv
+    debug = "--debug" in args
+    try:
+        cli.main(args=args, prog_name="sweetwater-assets", standalone_mode=False)
+    except click.exceptions.Abort:
+        click.echo("aborted", err=True)
+        raise SystemExit(1)
+    except click.ClickException as exc:
+        exc.show()
+        raise SystemExit(exc.exit_code)
+    except (SourceError, PackError, Failure) as exc:
+        if debug:
+            traceback.print_exc()
+        click.echo(str(exc), err=True)
+        raise SystemExit(1)
+    except OSError as exc:
+        if debug:
+            traceback.print_exc()
+        click.echo(f"{exc.filename or ''}: {exc.strerror or exc}", err=True)
+        raise SystemExit(1)
+
+
+if __name__ == "__main__":
+    main()
