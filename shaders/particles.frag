@@ -29,7 +29,7 @@ void main() {
         tex = texture(u_texture, v_uv);
     } else {
         float r = length(v_corner);
-        float a = clamp(1.0 - r, 0.0, 1.0);
+        float a = clamp(1.0 - r * r, 0.0, 1.0);  // a soft round dot
         tex = vec4(1.0, 1.0, 1.0, a * a);
     }
     float scene = linear_depth(texture(u_scene_depth, gl_FragCoord.xy / u_viewport).r);

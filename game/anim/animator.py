@@ -14,7 +14,7 @@ import numpy as np
 
 from game.anim.blend import ClipBank, evaluate_batch
 from game.anim.clip import Clip
-from game.anim.quat import transform_matrices
+from game.anim.quat import matrix_to_quat, transform_matrices
 from game.anim.skeleton import Skeleton
 
 
@@ -64,7 +64,7 @@ class Animator:
         clip_list = list(clips.values()) if isinstance(clips, dict) else list(clips)
         self.skeleton = skeleton
         self.clips = {c.name: c for c in clip_list}
-        self.bank = bank or ClipBank.from_clips(clip_list)
+        self.bank = bank or (ClipBank.from_clips(clip_list) if clip_list else None)
         self.instances: list[AnimInstance] = []
         self._order = 0
 
@@ -72,7 +72,7 @@ class Animator:
     def from_model(cls, model) -> "Animator":
         """An animator for a ModelAsset; the clip bank is shared by all its characters."""
         bank = getattr(model, "_clip_bank", None)
-        if bank is None:
+        if bank is None and model.clips:
             bank = ClipBank.from_clips(list(model.clips.values()))
             model._clip_bank = bank
         return cls(model.skeleton, model.clips, bank)
@@ -153,20 +153,19 @@ class Animator:
             clip[k], time[k], weight[k], loop[k] = inst.clip_index, inst.time, inst.weight(), inst.loop
         return clip, time, weight, loop
 
-    def model_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """Model-space joint positions (J, 3) and rotations (J, 4); bind pose if idle."""
-        if not self.instances:
-            return (np.asarray(self.skeleton.bind_pos, dtype=np.float32).copy(),
-                    np.asarray(self.skeleton.bind_quat, dtype=np.float32).copy())
-        clip, time, weight, loop = self.layer_arrays()
-        pos, quat = evaluate_batch(self.bank, self.skeleton, clip[None], time[None],
-                                   weight[None], loop[None])
-        return pos[0], quat[0]
-
     def model_matrices(self) -> np.ndarray:
-        """(J, 4, 4) model-space joint matrices of the current pose."""
-        pos, quat = self.model_pose()
-        return transform_matrices(pos, quat).astype(np.float32)
+        """(J, 4, 4) float32 model-space joint matrices of the current pose (bind if idle)."""
+        if not self.instances:
+            return transform_matrices(np.asarray(self.skeleton.bind_pos, np.float32),
+                                      np.asarray(self.skeleton.bind_quat, np.float32))
+        clip, time, weight, loop = self.layer_arrays()
+        return evaluate_batch(self.bank, self.skeleton, clip[None], time[None], weight[None],
+                              loop[None])[0]
+
+    def model_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Model-space joint positions (J, 3) and rotations (J, 4) of the current pose."""
+        mats = self.model_matrices()
+        return mats[:, :3, 3].copy(), matrix_to_quat(mats[:, :3, :3]).astype(np.float32)
 
     def skin_palette(self) -> np.ndarray:
         """(J, 4, 4) skinning matrices: model matrix @ inverse bind."""
@@ -184,21 +183,18 @@ class Animator:
         return drivers
 
 
-def evaluate_animators(animators: Iterable[Animator]) -> tuple[np.ndarray, np.ndarray]:
-    """Model-space poses of many characters of ONE model in one batched evaluation."""
+def evaluate_animators(animators: Iterable[Animator]) -> np.ndarray:
+    """Model-space joint matrices (N, J, 4, 4) of many characters of ONE model, batched."""
     animators = list(animators)
     if not animators:
         raise ValueError("no animators")
     first = animators[0]
     count = max(1, max(len(a.instances) for a in animators))
     rows = [a.layer_arrays(count) for a in animators]
-    clip = np.stack([r[0] for r in rows])
-    time = np.stack([r[1] for r in rows])
-    weight = np.stack([r[2] for r in rows])
-    loop = np.stack([r[3] for r in rows])
+    clip, time, weight, loop = (np.stack([r[k] for r in rows]) for k in range(4))
+    mats = evaluate_batch(first.bank, first.skeleton, clip, time, weight, loop)
     idle = np.array([not a.instances for a in animators])
-    pos, quat = evaluate_batch(first.bank, first.skeleton, clip, time, weight, loop)
     if idle.any():
-        pos[idle] = first.skeleton.bind_pos
-        quat[idle] = first.skeleton.bind_quat
-    return pos, quat
+        mats[idle] = transform_matrices(np.asarray(first.skeleton.bind_pos, np.float32),
+                                        np.asarray(first.skeleton.bind_quat, np.float32))
+    return mats

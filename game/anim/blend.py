@@ -16,7 +16,7 @@ import numpy as np
 
 from game.anim.clip import Clip, frame_coords
 from game.anim.quat import slerp
-from game.anim.skeleton import Skeleton, compose
+from game.anim.skeleton import Skeleton, compose_matrices
 
 
 @dataclass
@@ -80,29 +80,26 @@ def blend_layers(pos: np.ndarray, quat: np.ndarray, masks: np.ndarray, weights: 
     out_pos = pos[:, 0].copy()
     out_quat = quat[:, 0].copy()
     for layer in range(1, pos.shape[1]):
-        w = (masks[:, layer] * weights[:, layer, None]).astype(np.float32)   # (N, J)
-        if not w.any():
-            continue
+        w = masks[:, layer] * weights[:, layer, None].astype(np.float32)   # (N, J)
         full = w >= 1.0
-        partial = (w > 0.0) & ~full
-        out_pos = np.where(full[..., None], pos[:, layer], out_pos)
-        out_quat = np.where(full[..., None], quat[:, layer], out_quat)
-        if partial.any():
-            wp = np.where(partial, w, 0.0)[..., None]
-            out_pos = out_pos + wp * (pos[:, layer] - out_pos)
-            mixed = slerp(out_quat, quat[:, layer], np.where(partial, w, 0.0))
-            out_quat = np.where(partial[..., None], mixed, out_quat)
+        np.copyto(out_pos, pos[:, layer], where=full[..., None])
+        np.copyto(out_quat, quat[:, layer], where=full[..., None])
+        partial = np.nonzero((w > 0.0) & ~full)
+        if partial[0].size:
+            wp = w[partial][:, None]
+            out_pos[partial] += wp * (pos[:, layer][partial] - out_pos[partial])
+            out_quat[partial] = slerp(out_quat[partial], quat[:, layer][partial], wp[:, 0])
     return out_pos, out_quat
 
 
 def evaluate_batch(bank: ClipBank, skeleton: Skeleton, clip: np.ndarray, time: np.ndarray,
-                   weight: np.ndarray, loop: np.ndarray | None = None
-                   ) -> tuple[np.ndarray, np.ndarray]:
+                   weight: np.ndarray, loop: np.ndarray | None = None) -> np.ndarray:
     """Sample + blend + compose for N characters with L layers each, sorted bottom up.
 
-    ``clip``, ``time``, ``weight``: (N, L). Returns model-space (N, J, 3), (N, J, 4).
+    ``clip``, ``time``, ``weight``: (N, L). Returns model-space joint matrices
+    (N, J, 4, 4), float32.
     """
     pos, quat = sample_layers(bank, clip, time, loop)
     masks = bank.mask[np.asarray(clip, dtype=np.int64)]
     local_pos, local_quat = blend_layers(pos, quat, masks, np.asarray(weight))
-    return compose(skeleton.parents, skeleton.levels, local_pos, local_quat)
+    return compose_matrices(skeleton.parents, skeleton.levels, local_pos, local_quat)

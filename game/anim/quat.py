@@ -41,23 +41,22 @@ def qnormalize(q: np.ndarray) -> np.ndarray:
 def slerp(a: np.ndarray, b: np.ndarray, t: np.ndarray | float) -> np.ndarray:
     """Shortest-path spherical interpolation from a to b by t (broadcasts).
 
-    Falls back to normalized lerp where the quaternions are nearly equal, where slerp's
-    division would lose precision.
+    Written with few temporaries since it runs on every joint of every layer; where the
+    quaternions are nearly equal it becomes lerp, where slerp's division loses precision.
     """
     t = np.asarray(t, dtype=a.dtype)
     if t.ndim < a.ndim:
         t = t.reshape(t.shape + (1,) * (a.ndim - t.ndim))
     dot = np.einsum("...i,...i->...", a, b)[..., None]
-    b = np.where(dot < 0, -b, b)
-    dot = np.abs(dot)
-    close = dot > 0.9995
-    theta = np.arccos(np.clip(dot, -1.0, 1.0))
+    sign = np.where(dot < 0, -1.0, 1.0).astype(a.dtype)
+    dot = np.minimum(np.abs(dot), 1.0)
+    theta = np.arccos(dot)
     sin_theta = np.sin(theta)
-    safe = np.where(close, 1.0, sin_theta)
-    wa = np.where(close, 1.0 - t, np.sin((1.0 - t) * theta) / safe)
-    wb = np.where(close, t, np.sin(t * theta) / safe)
-    out = wa * a + wb * b
-    return np.where(close, qnormalize(out), out)
+    close = sin_theta < 1e-4
+    inv = 1.0 / np.where(close, 1.0, sin_theta)
+    wa = np.where(close, 1.0 - t, np.sin((1.0 - t) * theta) * inv)
+    wb = np.where(close, t, np.sin(t * theta) * inv) * sign
+    return wa * a + wb * b
 
 
 def nlerp(a: np.ndarray, b: np.ndarray, t: np.ndarray | float) -> np.ndarray:

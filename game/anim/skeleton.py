@@ -76,6 +76,16 @@ def compose(parents: np.ndarray, levels: list[np.ndarray], local_pos: np.ndarray
     return pos, quat
 
 
+def compose_matrices(parents: np.ndarray, levels: list[np.ndarray], local_pos: np.ndarray,
+                     local_quat: np.ndarray) -> np.ndarray:
+    """Model-space 4x4 joint matrices (..., J, 4, 4) from local poses: one batched
+    matrix product per hierarchy depth (fewer, larger numpy calls than quaternions)."""
+    mats = transform_matrices(local_pos, local_quat)
+    for joints in levels[1:]:
+        mats[..., joints, :, :] = mats[..., parents[joints], :, :] @ mats[..., joints, :, :]
+    return mats
+
+
 def to_local(parents: np.ndarray, model_pos: np.ndarray, model_quat: np.ndarray
              ) -> tuple[np.ndarray, np.ndarray]:
     """Inverse of :func:`compose`: parent-relative poses from model-space ones."""

@@ -265,7 +265,8 @@ def parse_pack(path: Path, buf: Any, verify: bool = True) -> tuple[dict, dict[st
 
     sections: dict[str, SectionInfo] = {}
     cursor = _align(meta_offset + meta_size)
-    gaps = [(meta_offset + meta_size, cursor)]
+    used_end = meta_offset + meta_size      # end of the last meaningful byte so far
+    gaps = []
     for index in range(count):
         raw = _ENTRY.unpack_from(view, table_offset + index * ENTRY_SIZE)
         raw_name, code, ndim, crc, offset, nbytes = raw[:6]
@@ -294,13 +295,15 @@ def parse_pack(path: Path, buf: Any, verify: bool = True) -> tuple[dict, dict[st
             raise _fail(path, f"{where}: size {nbytes} does not match shape {shape}")
         if offset % ALIGN or offset < cursor or offset + nbytes > size:
             raise _fail(path, f"{where}: offset {offset} size {nbytes} out of bounds")
-        gaps.append((cursor, offset))
+        gaps.append((used_end, offset))
+        used_end = offset + nbytes
         if verify and _crc(view[offset:offset + nbytes]) != crc:
             raise _fail(path, f"{where}: checksum mismatch (corrupt data)")
         sections[name] = SectionInfo(name, dtype, shape, offset, nbytes, crc)
         cursor = _align(offset + nbytes)
     if cursor != size:
         raise _fail(path, f"file size {size} does not end at the last section ({cursor})")
+    gaps.append((used_end, size))
     if verify:
         for start, end in gaps:
             if end > start and any(view[start:end]):
@@ -322,7 +325,10 @@ def open_pack(path: str | os.PathLike[str], verify: bool = True) -> Pack:
     try:
         meta, sections = parse_pack(path, mapped, verify=verify)
     except BaseException:
-        mapped.close()
+        try:
+            mapped.close()
+        except BufferError:
+            pass  # a view made while checking is still referenced; freed with it
         raise
     return Pack(path, mapped, meta, sections, mapped)
 

@@ -40,6 +40,9 @@ GL_INTERNAL_FORMATS = {
     ("bc5", False): 0x8DBD,   # COMPRESSED_RG_RGTC2
 }
 GL_SRGB8_ALPHA8 = 0x8C43
+# BC5 stores a normal's x and y only. Until the mesh shader rebuilds z itself
+# (z = sqrt(1 - x^2 - y^2)), BC5 normal maps are decoded here with z filled in.
+SHADER_REBUILDS_NORMAL_Z = False
 GL_RGBA8 = 0x8058
 
 
@@ -241,10 +244,14 @@ def upload_texture(ctx: Any, texture: TextureData, compressed: bool | None = Non
     import moderngl
 
     fmt = texture.format
-    direct = fmt != "rgba8" and (supports_compressed(ctx, fmt) if compressed is None else compressed)
-    if fmt != "rgba8" and not direct:
-        log.info("texture %s: %s not uploaded compressed on this driver; decoded to RGBA8",
-                 texture.name, fmt)
+    needs_z = fmt == "bc5" and texture.usage == "normal" and not SHADER_REBUILDS_NORMAL_Z
+    if compressed is None:
+        direct = fmt != "rgba8" and supports_compressed(ctx, fmt) and not needs_z
+        if fmt != "rgba8" and not direct:
+            why = "the shader reads z" if needs_z else "no driver support"
+            log.info("texture %s: %s decoded to RGBA8 on load (%s)", texture.name, fmt, why)
+    else:
+        direct = fmt != "rgba8" and compressed
     srgb = texture.srgb and texture.usage == "color"
     if direct:
         internal = GL_INTERNAL_FORMATS[(fmt, srgb and fmt != "bc5")]

@@ -7,7 +7,7 @@
     system.step()                                # fixed step, 1/60 s by default
     for batch in system.render_batches(camera_position): ...
 """
-from game.particles.compiled import CompiledEffect, compile_effect
+from game.particles.compiled import CompiledEffect, compile_effect, load_compiled
 from game.particles.curves import LUT_SIZE, Curve, Gradient
 from game.particles.effect import (FORMAT_VERSION, Effect, Emitter, effect_from_dict, effect_to_dict,
                                    effect_to_json, load_effect, save_effect)
@@ -16,7 +16,7 @@ from game.particles.pack_io import effect_from_pack, load_effect_pack
 from game.particles.player import EffectPlayer
 from game.particles.simulation import DEFAULT_DT, ParticleSystem, RenderBatch
 
-__all__ = ["CompiledEffect", "compile_effect", "LUT_SIZE", "Curve", "Gradient", "FORMAT_VERSION", "Effect",
+__all__ = ["CompiledEffect", "compile_effect", "load_compiled", "LUT_SIZE", "Curve", "Gradient", "FORMAT_VERSION", "Effect",
            "Emitter", "effect_from_dict", "effect_to_dict", "effect_to_json", "load_effect", "save_effect",
            "EffectError", "effect_from_pack", "load_effect_pack", "EffectPlayer", "DEFAULT_DT",
            "ParticleSystem", "RenderBatch"]

@@ -8,7 +8,9 @@ the same particles as its JSON source.
 """
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -68,3 +70,11 @@ def compile_effect(effect: Effect, luts: dict[str, dict[str, np.ndarray]] | None
     for i, emitter in enumerate(effect.emitters):
         visit(f"emitters[{i}]", emitter, True)
     return CompiledEffect(effect, specs, dict(textures or {}))
+
+
+def load_compiled(path: str | os.PathLike[str]) -> CompiledEffect:
+    """Read a ``.particle.json`` with its textures (relative to its folder) and compile it."""
+    from game.particles.effect import load_effect
+    from game.particles.textures import load_effect_textures
+    effect = load_effect(path)
+    return compile_effect(effect, textures=load_effect_textures(effect, Path(path).parent, str(path)))

@@ -419,7 +419,8 @@ def _read_emitter(path: str, where: str, data: Any, depth: int = 0) -> Emitter:
         start_delay=em.number("start_delay", 0.0, lo=0.0),
         prewarm=em.boolean("prewarm", False),
         max_particles=em.integer("max_particles", 1000, 1, MAX_PARTICLES_LIMIT))
-    bursts = em.get("bursts") or []
+    bursts = em.get("bursts")
+    bursts = [] if bursts is None else bursts
     if not isinstance(bursts, list):
         raise em.fail("bursts", "must be a list")
     for i, item in enumerate(bursts):
@@ -464,7 +465,8 @@ def _read_emitter(path: str, where: str, data: Any, depth: int = 0) -> Emitter:
         raise vo.fail("axis", "must not be zero")
     vo.done()
     attractors = []
-    items = fo.get("attractors") or []
+    items = fo.get("attractors")
+    items = [] if items is None else items
     if not isinstance(items, list):
         raise fo.fail("attractors", "must be a list")
     for i, item in enumerate(items):
@@ -504,7 +506,8 @@ def _read_emitter(path: str, where: str, data: Any, depth: int = 0) -> Emitter:
                             friction=co.number("friction", 0.0, 0.0, 1.0), kill=co.boolean("kill", False))
     co.done()
 
-    children = r.get("children") or []
+    children = r.get("children")
+    children = [] if children is None else children
     if not isinstance(children, list):
         raise r.fail("children", "must be a list")
     for i, item in enumerate(children):
@@ -534,10 +537,11 @@ def effect_from_dict(data: Any, path: str = "<effect>") -> Effect:
     if not isinstance(emitters, list) or not emitters:
         raise r.fail("emitters", "must be a non-empty list")
     effect = Effect(name, [_read_emitter(path, f"emitters[{i}]", e) for i, e in enumerate(emitters)])
-    names = [e.name for _, e in effect.walk()]
-    for (where, emitter) in effect.walk():
-        if names.count(emitter.name) > 1:
+    seen: set[str] = set()
+    for where, emitter in effect.walk():
+        if emitter.name in seen:
             raise EffectError(path, f"{where}.name", f"duplicate emitter name {emitter.name!r}")
+        seen.add(emitter.name)
     r.done()
     return effect
 

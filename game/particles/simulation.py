@@ -30,8 +30,10 @@ PARTICLE_COLUMNS = {
     "pos": ((3,), "f4"), "vel": ((3,), "f4"), "age": ((), "f4"), "life": ((), "f4"),
     "inv_life": ((), "f4"), "size0": ((), "f4"), "rot": ((), "f4"), "spin": ((), "f4"),
     "color0": ((4,), "f4"), "tmpl": ((), "i4"), "inst": ((), "i4"), "lut": ((), "i4"),
-    "decay": ((), "f4"), "phi": ((), "f4"), "psi": ((), "f4"), "accel": ((3,), "f4"),
-    "fps": ((), "f4"), "frame0": ((), "f4"), "serial": ((), "u4"), "seed": ((), "u4"),
+    # the exact drag step per axis (see templates.drag_coefficients), stored per particle as
+    # (N, 3) rows so the update is plain elementwise work with no broadcasting
+    "decay3": ((3,), "f4"), "phi3": ((3,), "f4"), "dpos": ((3,), "f4"), "dvel": ((3,), "f4"),
+    "fps": ((), "f4"), "frame0": ((), "f4"), "nframes": ((), "f4"), "serial": ((), "u4"), "seed": ((), "u4"),
 }
 INSTANCE_COLUMNS = {
     "tmpl": ((), "i8"), "origin": ((3,), "f8"), "start": ((), "i8"), "stop": ((), "i8"),
@@ -90,6 +92,7 @@ class RenderBatch:
     colors: np.ndarray      # (N, 4) f4, linear RGBA (straight alpha)
     frames: np.ndarray      # (N,) f4, flipbook frame index
     texture: str | None
+    texture_image: np.ndarray | None  # (H, W, 4) uint8 when the effect carries it
     blend: str
     flipbook: tuple[int, int]  # (rows, cols)
     soft_fade: float
@@ -108,6 +111,8 @@ class ParticleSystem:
         self._children: list[list[tuple[str, int]]] = []
         self._offsets: dict[int, int] = {}
         self._effects: dict[int, CompiledEffect] = {}
+        self._texture_images: list[np.ndarray | None] = []
+        self._local_ids = np.zeros(0, np.uint32)
         self.table = TemplateTable([], [], self.dt)
         self._roots: dict[int, np.ndarray] = {}   # handle -> root slots
         self._next_handle = 1
@@ -123,6 +128,10 @@ class ParticleSystem:
         self._specs.extend(compiled.specs)
         self._children.extend([[(t, base + c) for t, c in s.children] for s in compiled.specs])
         self._offsets[key] = base
+        # seeds mix in an emitter's index within its own effect, never its global template id,
+        # so what else is registered or playing cannot change an effect's particles
+        self._local_ids = np.concatenate([self._local_ids, np.arange(len(compiled.specs), dtype=np.uint32)])
+        self._texture_images.extend(compiled.textures.get(s.emitter.render.texture or "") for s in compiled.specs)
         self._effects[key] = compiled
         self.table = TemplateTable(self._specs, self._children, self.dt)
         self._flags()
@@ -136,6 +145,7 @@ class ParticleSystem:
         self._any_speed_curve = bool(t.has_speed_curve.any())
         self._any_spin_curve = bool(t.has_spin_curve.any())
         self._any_local = bool(t.local.any())
+        self._any_flipbook = bool((t.frames > 1).any())
         self._any_children = {k: bool(v.any()) for k, v in t.has_children.items()}
 
     def play(self, compiled: CompiledEffect, position: tuple[float, float, float] = (0.0, 0.0, 0.0),
@@ -146,7 +156,7 @@ class ParticleSystem:
         handle = self._next_handle
         self._next_handle += 1
         tmpl = np.array(roots, np.int64)
-        seeds = rng.combine(self.table.seed[tmpl], np.uint32(seed & 0xFFFFFFFF) ^ tmpl.astype(np.uint32))
+        seeds = rng.combine(self.table.seed[tmpl], np.uint32(seed & 0xFFFFFFFF) ^ self._local_ids[tmpl])
         slots = self._add_instances(tmpl, np.tile(np.asarray(position, np.float64), (len(roots), 1)),
                                     seeds, handle, self.step_index)
         self._roots[handle] = slots
@@ -202,6 +212,8 @@ class ParticleSystem:
         """Run these instances alone for one loop so they start full, then adopt the result."""
         warm = ParticleSystem(self.dt, 256)
         warm._specs, warm._children = self._specs, self._children
+        warm._texture_images = self._texture_images
+        warm._local_ids = self._local_ids
         warm.table = self.table
         warm._flags()
         d = self.instances.data
@@ -320,8 +332,9 @@ class ParticleSystem:
             "spin": lerp(t.spin_lo, t.spin_hi, 10),
             "color0": t.color_lo[tmpl] + (t.color_hi[tmpl] - t.color_lo[tmpl]) * u[:, 11:12],
             "tmpl": tmpl, "inst": slot, "lut": tmpl * _L,
-            "decay": t.decay[tmpl], "phi": t.phi[tmpl], "psi": t.psi[tmpl], "accel": t.accel[tmpl],
-            "fps": fps, "frame0": frame0, "serial": serial, "seed": seed,
+            "decay3": t.decay[tmpl][:, None], "phi3": t.phi[tmpl][:, None],
+            "dpos": t.accel[tmpl] * t.psi[tmpl][:, None], "dvel": t.accel[tmpl] * t.phi[tmpl][:, None],
+            "fps": fps, "frame0": frame0, "nframes": frames, "serial": serial, "seed": seed,
         }
         self.particles.append(values, total)
         if self._any_children[TRIGGER_IDS["birth"]]:
@@ -348,7 +361,7 @@ class ParticleSystem:
         k = np.arange(int(nk.sum())) - np.repeat(np.cumsum(nk) - nk, nk)
         child = t.child_tmpl[trigger][np.repeat(starts, nk) + k]
         child_seed = rng.combine(rng.combine(seed[owner], serial[owner]),
-                                 (child.astype(np.uint32) << np.uint32(2)) + np.uint32(trigger))
+                                 (self._local_ids[child] << np.uint32(2)) + np.uint32(trigger))
         self._add_instances(child, world_pos[owner].astype(np.float64), child_seed, handle[owner],
                             self.step_index + 1)
 
@@ -366,23 +379,19 @@ class ParticleSystem:
         tmp = self._scratch[:n]
         collide = np.flatnonzero(t.collide[p["tmpl"]]) if self._any_collision else None
         z_before = pos[collide, 2].copy() if collide is not None else None
-        phi, psi = p["phi"][:, None], p["psi"][:, None]
-        accel = p["accel"]
+        phi3, dpos = p["phi3"], p["dpos"]
         if self._any_speed_curve:
-            k = self._lut_index()
-            mult = t.lut_speed[k][:, None]
-            np.multiply(vel, phi * mult, out=tmp)
-            pos += tmp
-            np.multiply(accel, psi * mult, out=tmp)
+            mult = t.lut_speed[self._lut_index()][:, None]
+            np.multiply(vel, phi3, out=tmp)
+            tmp += dpos
+            tmp *= mult
             pos += tmp
         else:
-            np.multiply(vel, phi, out=tmp)
+            np.multiply(vel, phi3, out=tmp)
             pos += tmp
-            np.multiply(accel, psi, out=tmp)
-            pos += tmp
-        vel *= p["decay"][:, None]
-        np.multiply(accel, phi, out=tmp)
-        vel += tmp
+            pos += dpos
+        vel *= p["decay3"]
+        vel += p["dvel"]
         if self._any_spin_curve:
             p["rot"][:] += p["spin"] * (dt * t.lut_spin[self._lut_index()])
         else:
@@ -510,17 +519,22 @@ class ParticleSystem:
         """World positions, sizes, rotations, colours and frames of every live particle."""
         p, t = self.particles, self.table
         k = self._lut_index()
-        colors = t.lut_color[k]
+        colors = np.take(t.lut_color_packed, k).view(np.float32).reshape(-1, 4)
         colors *= p["color0"]
-        sizes = t.lut_size[k]
+        sizes = np.take(t.lut_size, k)
         sizes *= p["size0"]
-        frames = np.floor(p["age"] * p["fps"] + p["frame0"])
-        frames %= np.maximum(t.frames[p["tmpl"]], 1.0)
+        if self._any_flipbook:
+            frames = p["age"] * p["fps"]
+            frames += p["frame0"]
+            np.floor(frames, out=frames)
+            np.fmod(frames, p["nframes"], out=frames)
+        else:
+            frames = np.zeros(p.n, np.float32)
         pos = p["pos"]
         if self._any_local:
             pos = self._world(pos, p["inst"], p["tmpl"])
         return {"positions": pos, "sizes": sizes, "rotations": p["rot"], "colors": colors,
-                "frames": frames.astype(np.float32), "templates": p["tmpl"], "ages": p["age"]}
+                "frames": frames, "templates": p["tmpl"], "ages": p["age"]}
 
     def render_batches(self, camera_position: tuple[float, float, float] | None = None) -> list[RenderBatch]:
         """One batch per emitter with live particles, each sorted by its sort mode."""
@@ -546,6 +560,6 @@ class ParticleSystem:
             batches.append(RenderBatch(
                 tm, e.name, np.ascontiguousarray(arrays["positions"][chunk], np.float32),
                 arrays["sizes"][chunk], arrays["rotations"][chunk], arrays["colors"][chunk],
-                arrays["frames"][chunk], e.render.texture, BLENDS[t.blend[tm]],
+                arrays["frames"][chunk], e.render.texture, self._texture_images[tm], BLENDS[t.blend[tm]],
                 (e.flipbook.rows, e.flipbook.cols), e.render.soft_fade))
         return batches

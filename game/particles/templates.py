@@ -107,6 +107,8 @@ class TemplateTable:
                            for t, f in enumerate(fo) for a in f.attractors if a.strength != 0.0]
         # over lifetime: stacked tables, row offset = template * LUT_SIZE
         self.lut_color = np.concatenate([np.zeros((0, 4))] + [s.luts["color"] for s in specs]).astype(np.float32).reshape(-1, 4)
+        # one 16-byte item per RGBA entry: a 1-D take is much faster than a 2-D gather
+        self.lut_color_packed = np.ascontiguousarray(self.lut_color).view(np.complex128).ravel()
         self.lut_size = np.concatenate([np.zeros(0)] + [s.luts["size"] for s in specs]).astype(np.float32)
         self.lut_speed = np.concatenate([np.zeros(0)] + [s.luts["speed"] for s in specs]).astype(np.float32)
         self.lut_spin = np.concatenate([np.zeros(0)] + [s.luts["rotation_speed"] for s in specs]).astype(np.float32)

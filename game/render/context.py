@@ -68,6 +68,7 @@ class RenderTarget:
         self.colour = ctx.texture((w, h), 4, dtype="f2")
         self.depth = ctx.depth_texture((w, h))
         self.colour.filter = self.depth.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self.depth.compare_func = ""  # read as plain depth values (soft particles), not compared
         self.scene_fbo = ctx.framebuffer([self.colour], self.depth)
         # Particles sample the scene depth, so they draw into a colour-only framebuffer
         # (sampling an attached depth buffer would be a feedback loop).

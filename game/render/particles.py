@@ -22,6 +22,7 @@ discarded and those close to it fade (soft depth), reading the scene depth textu
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import moderngl
@@ -92,11 +93,11 @@ class ParticleRenderer:
             self._vao_key = key
         return self._vao
 
-    def draw(self, target, camera: Camera, batches: list[ParticleBatch]) -> tuple[int, int]:
-        """Draw all batches; returns (draw calls, particles)."""
+    def draw(self, target, camera: Camera, batches: list[ParticleBatch]) -> tuple[int, int, float]:
+        """Draw all batches; returns (draw calls, particles, seconds spent inside draw calls)."""
         batches = [b for b in batches if len(b)]
         if not batches:
-            return 0, 0
+            return 0, 0, 0.0
         view = camera.view()
         order = [b for b in batches if b.blend == "additive"]
         rest = [b for b in batches if b.blend != "additive"]
@@ -115,6 +116,7 @@ class ParticleRenderer:
         prog["u_scene_depth"].value = 5
         prog["u_texture"].value = 6
         calls = total = 0
+        driver = 0.0
         for batch in order:
             data = pack_instances(batch, view)
             if data.nbytes > self.buffer.size:
@@ -129,9 +131,11 @@ class ParticleRenderer:
             prog["u_has_texture"].value = batch.texture is not None
             if batch.texture is not None:
                 batch.texture.use(6)
+            td = time.perf_counter()
             vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=len(data))
+            driver += time.perf_counter() - td
             calls += 1
             total += len(data)
         ctx.disable(moderngl.BLEND)
         ctx.blend_func = moderngl.DEFAULT_BLENDING
-        return calls, total
+        return calls, total, driver

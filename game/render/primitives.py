@@ -25,11 +25,11 @@ def plane(size: float = 10.0, uv_repeat: float = 1.0, y: float = 0.0) -> dict[st
 
 
 def quad_facing_z(size: float = 2.0) -> dict[str, np.ndarray]:
-    """A square in XY facing +Z; u along +X, v down the image = -Y (tangent w = +1)."""
+    """A square in XY facing +Z; u along +X, v down the image = -Y (cross(N, T) = +Y: w = -1)."""
     h = size / 2
     p = [[-h, h, 0], [h, h, 0], [h, -h, 0], [-h, -h, 0]]
     uv = [[0, 0], [1, 0], [1, 1], [0, 1]]
-    return _mesh(p, [[0, 0, 1]] * 4, [[1, 0, 0, 1]] * 4, uv, [[0, 3, 2], [0, 2, 1]])
+    return _mesh(p, [[0, 0, 1]] * 4, [[1, 0, 0, -1]] * 4, uv, [[0, 3, 2], [0, 2, 1]])
 
 
 def box(size=(1.0, 1.0, 1.0), centre=(0.0, 0.0, 0.0)) -> dict[str, np.ndarray]:

@@ -46,7 +46,12 @@ class DrawItem:
 
 @dataclass
 class FrameStats:
-    """What one frame cost; cpu_ms is Python time spent submitting (no GPU wait)."""
+    """What one frame cost.
+
+    cpu_ms: wall time of ``render`` on the calling thread (no GPU wait, but it includes
+    driver work done inside draw calls: llvmpipe shades vertices there); driver_ms: the
+    part spent inside draw calls; python_ms = cpu_ms - driver_ms, the submission cost
+    in Python itself."""
     draw_calls: int = 0
     shadow_draw_calls: int = 0
     triangles: int = 0
@@ -54,6 +59,8 @@ class FrameStats:
     particles: int = 0
     shadow_maps: int = 0
     cpu_ms: float = 0.0
+    driver_ms: float = 0.0
+    python_ms: float = 0.0
 
 
 @dataclass(eq=False)
@@ -167,7 +174,7 @@ class Renderer:
             slot_of[i] = slot
             shadow_data.append((self.atlas.atlas_matrix(slot, vp), self.atlas.slot_rect(slot), params, vp))
         if shadow_data:
-            stats.shadow_draw_calls = self._shadow_pass(groups, [d[3] for d in shadow_data])
+            stats.shadow_draw_calls, stats.driver_ms = self._shadow_pass(groups, [d[3] for d in shadow_data])
             stats.shadow_maps = len(shadow_data)
         self.lights_ubo.write(pack_lights(lights, ambient, slot_of, [d[:3] for d in shadow_data]))
 
@@ -183,6 +190,7 @@ class Renderer:
         if self.palette.texture is not None:
             self.palette.texture.use(UNIT_PALETTE)
         current_prog = current_material = None
+        driver = 0.0
         for g in groups:
             prog = self._program(g.material, g.mesh, depth_only=False)
             if prog is not current_prog:
@@ -210,7 +218,9 @@ class Renderer:
                     ctx.enable(moderngl.CULL_FACE)
             n = len(g.transforms)
             vao = self._vao(prog, g.mesh, self._instance_buffers[("i", id(g.mesh), id(g.material), g.cast_shadow)])
+            td = time.perf_counter()
             vao.render(moderngl.TRIANGLES, vertices=g.mesh.triangle_count * 3, instances=n)
+            driver += time.perf_counter() - td
             stats.draw_calls += 1
             stats.instances += n
             stats.triangles += g.mesh.triangle_count * n
@@ -218,15 +228,22 @@ class Renderer:
         ctx.disable(moderngl.CULL_FACE)
 
         if debug is not None and len(debug):
+            td = time.perf_counter()
             stats.draw_calls += self.debug.draw(target, camera, debug)
+            driver += time.perf_counter() - td  # mostly numpy + one draw: counted as driver
         if particles:
-            calls, count = self.particles.draw(target, camera, list(particles))
+            calls, count, particle_driver = self.particles.draw(target, camera, list(particles))
+            driver += particle_driver
             stats.draw_calls += calls
             stats.particles = count
         if resolve:
+            td = time.perf_counter()
             target.resolve(self.library, exposure)
+            driver += time.perf_counter() - td
             stats.draw_calls += 1
         stats.cpu_ms = (time.perf_counter() - t0) * 1000.0
+        stats.driver_ms += driver * 1000.0
+        stats.python_ms = stats.cpu_ms - stats.driver_ms
         self.last_stats = stats
         return stats
 
@@ -258,7 +275,8 @@ class Renderer:
             self._instances(key, data)
         return sorted(groups.values(), key=lambda g: (g.material.shader, g.mesh.influences, id(g.material)))
 
-    def _shadow_pass(self, groups: list[_Group], view_projs: list[np.ndarray]) -> int:
+    def _shadow_pass(self, groups: list[_Group], view_projs: list[np.ndarray]) -> tuple[int, float]:
+        """Render casters into each slot; returns (draw calls, ms spent inside draw calls)."""
         ctx = self.ctx
         self.atlas.fbo.use()
         self.atlas.fbo.clear(depth=1.0)
@@ -268,6 +286,7 @@ class Renderer:
         if self.palette.texture is not None:
             self.palette.texture.use(UNIT_PALETTE)
         calls = 0
+        driver = 0.0
         casters = [g for g in groups if g.cast_shadow]
         for slot, vp in enumerate(view_projs):
             self.atlas.fbo.viewport = self.atlas.slot_viewport(slot)
@@ -277,11 +296,13 @@ class Renderer:
                 prog["u_view_proj"].write(matrix)
                 _set(prog, "u_palette", UNIT_PALETTE)
                 vao = self._vao(prog, g.mesh, self._instance_buffers[("i", id(g.mesh), id(g.material), g.cast_shadow)])
+                td = time.perf_counter()
                 vao.render(moderngl.TRIANGLES, vertices=g.mesh.triangle_count * 3, instances=len(g.transforms))
+                driver += time.perf_counter() - td
                 calls += 1
         ctx.polygon_offset = (0.0, 0.0)
         self.atlas.fbo.viewport = (0, 0) + self.atlas.texture.size
-        return calls
+        return calls, driver * 1000.0
 
 
 def _set(prog: moderngl.Program, name: str, value) -> None:

@@ -66,10 +66,8 @@ def fit_directional(direction, camera: Camera | None, scene_bounds: np.ndarray |
         raise ValueError("a directional shadow needs a camera or scene bounds to fit")
     if scene_bounds is not None:
         scene = _box_corners(scene_bounds)
-        centre = scene.mean(axis=0)
-    else:
-        centre = np.asarray(camera.target, np.float64)
-    view = look_at(centre - d, centre, (0.0, 1.0, 0.0))
+    # light space anchored at the world origin, so texel snapping holds as the camera moves
+    view = look_at(-d, np.zeros(3), (0.0, 1.0, 0.0))
 
     def to_light(points: np.ndarray) -> np.ndarray:
         return (view[:3, :3] @ points.T).T + view[:3, 3]

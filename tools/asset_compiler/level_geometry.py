@@ -84,9 +84,9 @@ class Batch:
 class Geometry:
     positions: np.ndarray       # (n, 3) f4
     normals: np.ndarray         # (n, 3) f4
-    tangents: np.ndarray        # (n, 4) f4
+    tangents: np.ndarray        # (n, 4) f4, w: bitangent = cross(N, T) * w along +v
     uvs: np.ndarray             # (n, 2) f4
-    indices: np.ndarray         # (m * 3,) u4
+    indices: np.ndarray         # (m * 3,) u4, each batch's relative to its first vertex
     batches: np.ndarray         # (b, 6) i4: first_index, index_count, first_vertex,
                                 #            vertex_count, material, entity
 
@@ -102,9 +102,14 @@ def merge_batches(batches: list[Batch]) -> Geometry:
                 continue
             positions.append(part.positions)
             normals.append(part.normals)
-            tangents.append(compute_tangents(part.positions, part.normals, part.uvs, part.faces))
+            tangent = compute_tangents(part.positions, part.normals, part.uvs, part.faces)
+            # packs use the project's handedness (models and renderer agree on it):
+            # bitangent = cross(N, T) * w points along +v, down the image, which is
+            # glTF's TANGENT with w negated (glTF's bitangent points up the image)
+            tangent[:, 3] = -tangent[:, 3]
+            tangents.append(tangent)
             uvs.append(part.uvs)
-            indices.append(part.faces.reshape(-1) + vertex_base + count_v)
+            indices.append(part.faces.reshape(-1) + count_v)   # relative to the batch
             count_v += len(part.positions)
             count_i += part.faces.size
         if count_i == 0:

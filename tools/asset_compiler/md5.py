@@ -495,8 +495,9 @@ def _mesh_block(tokens: _Tokens, mesh_index: int, ordinal: int, num_joints: int,
 
 def _mesh_name(shader: str, ordinal: int) -> str:
     stem = shader.replace("\\", "/").rstrip("/").rsplit("/", 1)[-1]
+    stem = re.sub(r"\.(png|tga|jpe?g|dds)$", "", stem, flags=re.IGNORECASE)
     stem = re.sub(r"[^A-Za-z0-9_.-]+", "_", stem).strip("_")
-    return f"{ordinal}_{stem}" if stem else f"mesh{ordinal}"
+    return stem or f"mesh{ordinal}"
 
 
 def _range_sums(values: np.ndarray, start: np.ndarray, count: np.ndarray) -> np.ndarray:
@@ -547,13 +548,18 @@ def parse_md5anim(path: str | os.PathLike[str], text: str | None = None,
             per = {"numFrames": 3, "numJoints": 4, "numAnimatedComponents": 0}[key]
             counts[key] = tokens.count(key, per)
             count_at[key] = index
+            if key == "numFrames" and counts[key] == 0:
+                raise tokens.error(index, "numFrames is 0: an animation needs a frame")
         elif key == "frameRate":
             frame_rate = tokens.number("frameRate")
             if frame_rate <= 0:
                 raise tokens.error(index + 1, f"frameRate {frame_rate:g} must be positive")
         elif key == "hierarchy":
             _need(tokens, counts, index, "numJoints", "hierarchy")
+            _need(tokens, counts, index, "numAnimatedComponents", "hierarchy")
             hierarchy = _hierarchy_block(tokens, counts["numJoints"])
+            _check_components(tokens, hierarchy, counts["numAnimatedComponents"],
+                              count_at["numAnimatedComponents"])
         elif key == "bounds":
             _need(tokens, counts, index, "numFrames", "bounds")
             tokens.expect("{")
@@ -585,8 +591,6 @@ def parse_md5anim(path: str | os.PathLike[str], text: str | None = None,
             raise tokens.error(end, f"missing {key}")
     if frame_rate is None:
         raise tokens.error(end, "missing frameRate")
-    if counts["numFrames"] == 0:
-        raise tokens.error(count_at["numFrames"], "numFrames is 0: an animation needs a frame")
     for name, block in (("hierarchy", hierarchy), ("bounds", bounds), ("baseframe", base)):
         if block is None:
             raise tokens.error(end, f"missing {name} block")
@@ -594,7 +598,14 @@ def parse_md5anim(path: str | os.PathLike[str], text: str | None = None,
         missing = 0 if frames is None else int(np.flatnonzero(~frame_seen)[0])
         raise tokens.error(end, f"frame {missing} is missing (numFrames {counts['numFrames']})")
     names, parents, flags, start, first = hierarchy
-    comps = counts["numAnimatedComponents"]
+    return Md5Anim(path=path, frame_rate=float(frame_rate), joint_names=names, parents=parents,
+                   flags=flags, start_index=start, bounds=bounds, base_pos=base[:, :3], base_xyz=base[:, 3:6],
+                   frames=frames)
+
+
+def _check_components(tokens: _Tokens, hierarchy, comps: int, comps_index: int) -> None:
+    """Each flagged joint's components fit, and the flags account for every component."""
+    names, parents, flags, start, first = hierarchy
     popcount = np.zeros(len(flags), dtype=np.int64)
     for bit in range(6):
         popcount += (flags >> bit) & 1
@@ -605,12 +616,9 @@ def parse_md5anim(path: str | os.PathLike[str], text: str | None = None,
                            f"joint {j}: startIndex {int(start[j])} + {int(popcount[j])} components "
                            f"runs past numAnimatedComponents {comps}")
     if int(popcount.sum()) != comps:
-        raise tokens.error(count_at["numAnimatedComponents"],
+        raise tokens.error(comps_index,
                            f"numAnimatedComponents is {comps} but the hierarchy flags "
                            f"animate {int(popcount.sum())} components")
-    return Md5Anim(path=path, frame_rate=float(frame_rate), joint_names=names, parents=parents,
-                   flags=flags, start_index=start, bounds=bounds, base_pos=base[:, :3], base_xyz=base[:, 3:6],
-                   frames=frames)
 
 
 def _need(tokens: _Tokens, counts: dict[str, int], index: int, key: str, block: str) -> None:

@@ -175,7 +175,8 @@ def build_model_pack(name: str, model: Md5Model, anims: dict[str, Md5Anim],
         cfg = settings.animations.get(anim_name)
         if cfg is not None and cfg.prioritized is not None:
             prioritized = resolve_joints(cfg.prioritized, model.joint_names, parents,
-                                         settings.path or "", cfg.line)
+                                         settings.path or "",
+                                         settings.line_of(f"animations.{anim_name}", "prioritized"))
         else:
             prioritized = [int(j) for j in np.flatnonzero(anim.flags != 0)]
         loop = cfg.loop if cfg else True

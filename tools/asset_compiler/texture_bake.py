@@ -26,20 +26,27 @@ IMAGE_SUFFIXES = (".png", ".tga", ".jpg", ".jpeg")
 LEVEL_SUFFIXES = (".gltf", ".glb")
 
 
-def output_for_image(src_root: Path, image: Path) -> str | None:
-    """The pack a source image bakes to, or None if it is outside the texture roots."""
+def output_for_image(src_root: Path, image: Path, level_folder: Path | None = None) -> str | None:
+    """The pack a source image bakes to, or None if it is outside the texture roots.
+
+    Images under textures/ keep their relative name; images in a level's folder go to
+    textures/levels/<level folder>/<name> (the level's folder, wherever it is).
+    """
+    image = image.resolve()
     try:
-        rel = image.resolve().relative_to((src_root / "textures").resolve())
+        rel = image.relative_to((src_root / "textures").resolve())
         return f"textures/{rel.with_suffix('').as_posix()}.swpak"
     except ValueError:
         pass
-    try:
-        rel = image.resolve().relative_to((src_root / "levels").resolve())
-    except ValueError:
-        return None
-    if len(rel.parts) < 2:
-        return None
-    return f"textures/levels/{rel.with_suffix('').as_posix()}.swpak"
+    folders = [level_folder.resolve()] if level_folder is not None else []
+    levels = (src_root / "levels").resolve()
+    if image.is_relative_to(levels) and len(image.relative_to(levels).parts) >= 2:
+        folders.append(levels / image.relative_to(levels).parts[0])
+    for folder in folders:
+        if image.is_relative_to(folder):
+            rel = image.relative_to(folder).with_suffix("").as_posix()
+            return f"textures/levels/{folder.name}/{rel}.swpak"
+    return None
 
 
 def discover(src_root: Path) -> list[BuildJob]:

@@ -170,7 +170,7 @@ def weapon_mesh(sk: Skeleton, b: Build) -> MeshData:
         (box_corners(-1.6, 1.2, 0.6, 0.6, 2.0, 3.1, 2.0, 3.1), detail),          # optic
         (box_corners(6.0, 13.0, 1.0, 0.95, -1.4, 0.9, -1.3, 0.85), polymer),     # handguard
         (box_corners(11.2, 11.9, 0.25, 0.25, 0.85, 2.0, 0.85, 2.0), metal),      # front sight
-        (box_corners(-13.0, -4.5, 0.75, 0.75, -3.6, 0.8, -1.4, 0.9), polymer),   # stock
+        (box_corners(-10.0, -4.5, 0.75, 0.75, -3.4, 0.8, -1.4, 0.9), polymer),   # stock
         (box_corners(1.8, 3.6, 0.6, 0.6, -6.2, -1.6, -6.2, -1.6), mag),          # magazine
     ]
     for corners, rect in boxes:

@@ -87,12 +87,12 @@ def flame_sheet(cell: int = 64, rng: np.random.Generator | None = None) -> np.nd
         noise = noise_big[off:off + cell, (k * 7) % cell:(k * 7) % cell + cell]
         height = 1.0 - 0.35 * phase          # the tongue shrinks as the particle ages
         v = (1.0 - y) * 0.5                  # 0 bottom .. 1 top
-        width = 0.75 * (1.0 - v / height).clip(0, 1) ** 0.6 + 0.05
+        width = 0.7 * (1.0 - v / height).clip(0, 1) ** 0.7 * np.clip(v / 0.25, 0.35, 1.0) ** 0.5 + 1e-3
         wobble = (noise - 0.5) * 0.6 * v
         shape = 1.0 - np.abs(x + wobble) / width
         alpha = np.clip(shape, 0, 1) ** 0.8 * np.clip(1.3 - np.abs(y + 0.1) * 0.9, 0, 1)
         alpha *= 0.6 + 0.8 * noise
-        alpha *= (1.0 - phase * 0.5)
+        alpha *= (1.0 - phase * 0.5) * np.clip(v / 0.12, 0, 1)
         row, col = divmod(k, 4)
         sheet[row * cell:(row + 1) * cell, col * cell:(col + 1) * cell] = _rgba(alpha)
     return sheet

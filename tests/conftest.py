@@ -1,0 +1,45 @@
+"""Shared fixtures: the real third-party MD5 files (read-only) and baked packs of them."""
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SHARED = REPO.parent / "shared"
+ASSETS_REAL = SHARED / "assets_real"
+REAL_MODELS = ["simplecube", "simplecube_crlf", "bob", "boarman", "unv_telenode", "unv_human"]
+
+
+def _need_real() -> None:
+    if not ASSETS_REAL.is_dir():
+        pytest.skip(f"real test assets not found at {ASSETS_REAL}")
+
+
+@pytest.fixture(scope="session")
+def assets_real() -> Path:
+    _need_real()
+    return ASSETS_REAL
+
+
+@pytest.fixture(scope="session")
+def real_src(tmp_path_factory) -> Path:
+    """A writable assets_src-like tree holding copies of the real models."""
+    _need_real()
+    root = tmp_path_factory.mktemp("real_src")
+    for name in REAL_MODELS:
+        shutil.copytree(ASSETS_REAL / name, root / "models" / name)
+    for path in root.rglob("*"):
+        path.chmod(0o755 if path.is_dir() else 0o644)
+    return root
+
+
+@pytest.fixture(scope="session")
+def real_packs(real_src, tmp_path_factory) -> dict[str, Path]:
+    """Each real model baked once for the whole session."""
+    from tools.asset_compiler.build import build
+    out = tmp_path_factory.mktemp("real_packs")
+    report = build(real_src, out, jobs=1)
+    assert report.ok, [r.error for r in report.results if r.error]
+    return {name: out / "models" / f"{name}.swpak" for name in REAL_MODELS}

@@ -1,0 +1,34 @@
+import numpy as np
+import pytest
+
+from game.render.context import RenderTarget, linear_to_srgb, load_png, save_png, srgb_to_linear
+
+pytestmark = pytest.mark.gl
+
+
+def test_target_any_size_reads_back_top_row_first(ctx, renderer):
+    target = RenderTarget(ctx, (37, 21))
+    target.clear((0.5, 0.0, 1.0, 1.0))
+    target.resolve(renderer.library)
+    image = target.read()
+    assert image.shape == (21, 37, 4) and image.dtype == np.uint8
+    # linear 0.5 encodes to sRGB 0.7354 -> 188: output is sRGB-correct, not linear
+    assert tuple(image[0, 0]) == (188, 0, 255, 255)
+    target.release()
+
+
+def test_rejects_empty_size(ctx):
+    with pytest.raises(ValueError, match="positive"):
+        RenderTarget(ctx, (0, 10))
+
+
+def test_png_round_trip(tmp_path):
+    image = np.random.default_rng(0).integers(0, 256, (8, 9, 4), dtype=np.uint8)
+    save_png(image, tmp_path / "a" / "x.png")
+    assert np.array_equal(load_png(tmp_path / "a" / "x.png"), image)
+
+
+def test_srgb_curves_invert():
+    x = np.linspace(0, 1, 101, dtype=np.float32)
+    assert np.allclose(srgb_to_linear(linear_to_srgb(x)), x, atol=1e-5)
+    assert abs(float(linear_to_srgb(0.5)) - 0.7354) < 1e-3

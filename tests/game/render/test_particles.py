@@ -1,0 +1,63 @@
+import numpy as np
+import pytest
+
+from game.render import primitives
+from game.render.camera import Camera
+from game.render.context import RenderTarget
+from game.render.materials import Material
+from game.render.particles import ParticleBatch, pack_instances
+from game.render.renderer import DrawItem
+
+from .conftest import upload
+
+pytestmark = pytest.mark.gl
+
+
+def test_alpha_sorted_back_to_front_additive_untouched():
+    camera = Camera(position=(0, 0, 5), target=(0, 0, 0))
+    z = np.array([1.0, -3.0, 0.0, 2.0])
+    pos = np.stack([np.zeros(4), np.zeros(4), z], 1)
+    batch = ParticleBatch(pos, np.ones(4), np.ones((4, 4)), frames=np.arange(4.0))
+    data = pack_instances(batch, camera.view())
+    assert list(data[:, 2]) == [-3.0, 0.0, 1.0, 2.0]     # farthest first
+    assert list(data[:, 9]) == [1.0, 2.0, 0.0, 3.0]      # every attribute moved with it
+    add = ParticleBatch(pos, np.ones(4), np.ones((4, 4)), blend="additive")
+    assert list(pack_instances(add, camera.view())[:, 2]) == list(z)
+
+
+def test_bad_particle_input_is_one_clear_error():
+    with pytest.raises(ValueError, match="blend 'glow'"):
+        ParticleBatch(np.zeros((1, 3)), np.ones(1), np.ones((1, 4)), blend="glow")
+    with pytest.raises(ValueError, match="positions"):
+        ParticleBatch(np.zeros((2, 3)), np.ones(3), np.ones((2, 4)))
+
+
+def render_one(ctx, renderer, batch, wall=True):
+    items = []
+    if wall:
+        items.append(DrawItem(upload(ctx, primitives.quad_facing_z(4.0)), Material(base_colour=(0.2, 0.2, 0.2, 1))))
+    target = RenderTarget(ctx, (64, 64))
+    renderer.render(target, Camera(position=(0, 0, 3), target=(0, 0, 0), fov_y=40), items, [],
+                    ambient=(1, 1, 1), particles=[batch], clear_colour=(0, 0, 0, 1))
+    return target.read()
+
+
+def test_blend_modes_and_depth(ctx, renderer):
+    red = np.array([[1.0, 0.0, 0.0, 0.5]])
+    front = np.array([[0.0, 0.0, 1.0]])
+    add = render_one(ctx, renderer, ParticleBatch(front, np.array([1.0]), red, blend="additive", soft_distance=0))
+    alpha = render_one(ctx, renderer, ParticleBatch(front, np.array([1.0]), red, blend="alpha", soft_distance=0))
+    wall = render_one(ctx, renderer, ParticleBatch(front, np.array([0.0]), red))
+    c_add, c_alpha, c_wall = (im[32, 32, :3].astype(int) for im in (add, alpha, wall))
+    assert c_add[0] > c_alpha[0] > c_wall[0]          # additive brightest; alpha mixes
+    assert c_alpha[1] < c_wall[1] and c_add[1] == c_wall[1]  # alpha covers, additive only adds
+    hidden = render_one(ctx, renderer, ParticleBatch(np.array([[0.0, 0.0, -1.0]]), np.array([1.0]), red))
+    assert np.array_equal(hidden[32, 32], wall[32, 32])  # behind the wall: not drawn
+
+
+def test_soft_fade_near_geometry(ctx, renderer):
+    red = np.array([[1.0, 0.0, 0.0, 1.0]])
+    near_wall = np.array([[0.0, 0.0, 0.05]])
+    hard = render_one(ctx, renderer, ParticleBatch(near_wall, np.array([1.0]), red, soft_distance=0.0))
+    soft = render_one(ctx, renderer, ParticleBatch(near_wall, np.array([1.0]), red, soft_distance=0.5))
+    assert hard[32, 32, 0] > soft[32, 32, 0] + 30

@@ -1,0 +1,79 @@
+import numpy as np
+import pytest
+
+from game.render import primitives
+from game.render.camera import Camera
+from game.render.context import RenderTarget
+from game.render.lights import DirectionalLight
+from game.render.materials import Material
+from game.render.renderer import DrawItem, Renderer
+from game.render.shaders import ShaderLibrary
+
+from .conftest import translate, upload
+
+pytestmark = pytest.mark.gl
+
+
+def test_repeated_meshes_are_instanced_and_counted(ctx, renderer):
+    box = upload(ctx, primitives.box((0.3, 0.3, 0.3)))
+    a, b = Material(base_colour=(1, 0, 0, 1)), Material(base_colour=(0, 1, 0, 1))
+    items = [DrawItem(box, a, translate(x, 0, 0)) for x in np.linspace(-2, 2, 10)]
+    items += [DrawItem(box, b, translate(x, 1, 0)) for x in np.linspace(-2, 2, 5)]
+    target = RenderTarget(ctx, (64, 64))
+    stats = renderer.render(target, Camera(position=(0, 0.5, 6), target=(0, 0.5, 0)), items,
+                            [DirectionalLight(shadow=True)], resolve=False)
+    assert stats.draw_calls == 2 and stats.instances == 15
+    assert stats.triangles == 15 * 12
+    assert stats.shadow_draw_calls == 2 and stats.shadow_maps == 1
+    assert stats.cpu_ms > 0 and 0 <= stats.python_ms <= stats.cpu_ms
+
+
+def test_skinned_instances_each_use_their_own_palette(ctx, renderer):
+    tube = primitives.skinned_tube(joints=4, length=1.5, radius=0.15)
+    mesh = upload(ctx, tube)
+    mat = Material(base_colour=(0.9, 0.9, 0.9, 1))
+    camera = Camera(position=(0, 0.8, 4), target=(0, 0.8, 0))
+    straight = tube["bind"] @ tube["inverse_bind"]
+    bent = primitives.bend_pose(tube["bind"], tube["parents"], -25.0) @ tube["inverse_bind"]  # bends towards +X
+    target = RenderTarget(ctx, (96, 96))
+
+    def shot(palettes):
+        items = [DrawItem(mesh, mat, translate(x, 0, 0), palette=p) for x, p in zip((-0.8, 0.8), palettes)]
+        stats = renderer.render(target, camera, items, [DirectionalLight()])
+        assert stats.draw_calls == 2  # one instanced draw + the resolve
+        return target.read()
+    both_straight = shot([straight, straight])
+    right_bent = shot([straight, bent])
+    diff = np.abs(both_straight.astype(int) - right_bent.astype(int)).max(axis=2)
+    assert diff[:, :40].max() == 0       # the left character did not move
+    assert diff[:, 48:].max() > 50       # the right one did
+
+
+def test_missing_palette_is_a_clear_error(ctx, renderer):
+    mesh = upload(ctx, primitives.skinned_tube(joints=2))
+    with pytest.raises(ValueError, match="has no palette"):
+        renderer.render(RenderTarget(ctx, (8, 8)), Camera(), [DrawItem(mesh, Material())], [])
+
+
+def test_renderer_hot_reload_swaps_programs(ctx, tmp_path):
+    import shutil
+    from game.render.shaders import SHADER_ROOT
+    root = tmp_path / "shaders"
+    shutil.copytree(SHADER_ROOT, root)
+    lib = ShaderLibrary(ctx, root)
+    r = Renderer(ctx, library=lib, shadow_resolution=64)
+    quad = upload(ctx, primitives.quad_facing_z(2.0))
+    items = [DrawItem(quad, Material(base_colour=(1, 1, 1, 1)))]
+    camera = Camera(position=(0, 0, 2), target=(0, 0, 0))
+    target = RenderTarget(ctx, (16, 16))
+    r.render(target, camera, items, [DirectionalLight(direction=(0, 0, -1))])
+    before = target.read()[8, 8].copy()
+    frag = root / "mesh.frag"
+    text = frag.read_text().replace("f_colour = vec4(shade(", "f_colour = vec4(vec3(0.0, 1.0, 0.0) + 0.0 * shade(")
+    frag.write_text(text)
+    import os, time
+    os.utime(frag, ns=(time.time_ns() + 10**9,) * 2)
+    assert r.hot_reload() == []
+    r.render(target, camera, items, [DirectionalLight(direction=(0, 0, -1))])
+    after = target.read()[8, 8]
+    assert tuple(after[:3]) == (0, 255, 0) and tuple(before[:3]) != (0, 255, 0)
