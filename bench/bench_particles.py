@@ -80,7 +80,7 @@ def _emitter(name: str, rate: float, lifetime: float, max_particles: int, seed: 
 
 
 def pool_100k() -> dict[str, float]:
-    effect = Effect("bench", [_emitter("big", 60_000.0, 2.0, 100_000, 1)])
+    effect = Effect("bench", [_emitter("big", 60_000.0, 2.0, 101_000, 1)])
     system = ParticleSystem(DT, capacity=110_000)
     system.play(compile_effect(effect))
     for _ in range(130):                       # fill to the steady state
@@ -92,8 +92,8 @@ def pool_100k() -> dict[str, float]:
 
 
 def many_emitters(n_emitters: int = 1000, per: int = 10) -> dict[str, float]:
-    # rate * lifetime = 10 live particles per emitter at the steady state
-    effect = Effect("small", [_emitter("small", per / 1.0, 1.0, per, 2)])
+    # capped at per + 1, one dies each step: per live particles after a step
+    effect = Effect("small", [_emitter("small", per + 1.0, 1.0, per + 1, 2)])
     compiled = compile_effect(effect)
     system = ParticleSystem(DT, capacity=n_emitters * per + 64)
     for i in range(n_emitters):

@@ -48,14 +48,22 @@ def slerp(a: np.ndarray, b: np.ndarray, t: np.ndarray | float) -> np.ndarray:
     if t.ndim < a.ndim:
         t = t.reshape(t.shape + (1,) * (a.ndim - t.ndim))
     dot = np.einsum("...i,...i->...", a, b)[..., None]
-    sign = np.where(dot < 0, -1.0, 1.0).astype(a.dtype)
-    dot = np.minimum(np.abs(dot), 1.0)
+    negative = dot < 0
+    np.abs(dot, out=dot)
+    np.minimum(dot, 1.0, out=dot)
     theta = np.arccos(dot)
     sin_theta = np.sin(theta)
     close = sin_theta < 1e-4
-    inv = 1.0 / np.where(close, 1.0, sin_theta)
-    wa = np.where(close, 1.0 - t, np.sin((1.0 - t) * theta) * inv)
-    wb = np.where(close, t, np.sin(t * theta) * inv) * sign
+    sin_theta[close] = 1.0
+    wa = np.sin((1.0 - t) * theta)
+    wa /= sin_theta
+    wb = np.sin(t * theta)
+    wb /= sin_theta
+    if close.any():
+        tb = np.broadcast_to(t, close.shape)
+        wa[close] = 1.0 - tb[close]
+        wb[close] = tb[close]
+    np.negative(wb, out=wb, where=negative)
     return wa * a + wb * b
 
 

@@ -69,32 +69,55 @@ def load_model(source: str | os.PathLike[str] | Pack, verify: bool = True) -> Mo
                             inverse_bind=pack["skeleton.inverse_bind"])
         num_joints = len(names)
         _check_shape(pack, "skeleton.parents", (num_joints,))
+        _check_shape(pack, "skeleton.bind_pos", (num_joints, 3))
+        _check_shape(pack, "skeleton.bind_quat", (num_joints, 4))
+        _check_shape(pack, "skeleton.inverse_bind", (num_joints, 4, 4))
+        parents = skeleton.parents
+        if num_joints == 0 or (parents >= np.arange(num_joints)).any() or (parents < -1).any():
+            raise PackError(f"{pack.path}: skeleton parents out of order")
         meshes = []
         for i, info in enumerate(meta["meshes"]):
-            prefix = f"mesh.{i}."
-            arrays = {key: pack[prefix + key] for key in _MESH_KEYS}
-            weights = {key: pack[prefix + key] for key in _WEIGHT_KEYS}
-            textures = {slot: pack[prefix + f"tex_{slot}"] for slot in ("color", "normal")
-                        if prefix + f"tex_{slot}" in pack}
-            _check_mesh(pack, i, arrays, weights, num_joints)
+            v0, nv = int(info["first_vertex"]), int(info["vertices"])
+            t0, nt = int(info["first_triangle"]), int(info["triangles"])
+            w0, nw = int(info["first_weight"]), int(info["weights"])
+            k = int(info["influences"])
+            ranges = {"triangles": (t0, nt), "weight_joint": (w0, nw), "weight_bias": (w0, nw),
+                      "weight_pos": (w0, nw)}
+            views = {}
+            for key in _MESH_KEYS + _WEIGHT_KEYS:
+                full = pack[f"mesh.{key}"]
+                first, count = ranges.get(key, (v0, nv))
+                if first < 0 or count < 0 or first + count > len(full):
+                    raise PackError(f"{pack.path}: mesh {i}: {key} range out of bounds")
+                views[key] = full[first:first + count]
+            for key in ("skin_joints", "skin_weights"):
+                views[key] = views[key][:, :k]
+            textures = {slot: pack[f"tex.{i}.{slot}"] for slot in ("color", "normal")
+                        if f"tex.{i}.{slot}" in pack}
+            weights = {key: views.pop(key) for key in _WEIGHT_KEYS}
+            _check_mesh(pack, i, views, weights, num_joints)
             meshes.append(MeshData(name=info["name"], shader=info["shader"],
                                    visible=bool(info["visible"]), weights=weights,
-                                   textures=textures, **arrays))
+                                   textures=textures, **views))
         clips = {}
-        for k, info in enumerate(meta["animations"]):
-            pos, quat = pack[f"anim.{k}.pos"], pack[f"anim.{k}.quat"]
-            frames = int(info["frames"])
-            _check_shape(pack, f"anim.{k}.pos", (frames, num_joints, 3))
-            _check_shape(pack, f"anim.{k}.quat", (frames, num_joints, 4))
+        all_pos, all_quat, all_bounds = pack["anim.pos"], pack["anim.quat"], pack["anim.bounds"]
+        for info in meta["animations"]:
+            frames, first = int(info["frames"]), int(info["first_frame"])
+            if frames < 1 or first < 0 or first + frames > len(all_pos) or \
+                    all_pos.shape[1:] != (num_joints, 3) or all_quat.shape != all_pos.shape[:2] + (4,):
+                raise PackError(f"{pack.path}: animation {info['name']!r}: frames out of bounds")
+            if not float(info["frame_rate"]) > 0:
+                raise PackError(f"{pack.path}: animation {info['name']!r}: frame rate must be positive")
+            span = slice(first, first + frames)
             mask = np.zeros(num_joints, dtype=bool)
             prioritized = np.asarray(info["prioritized"], dtype=np.int64)
             if prioritized.size and (prioritized.min() < 0 or prioritized.max() >= num_joints):
                 raise PackError(f"{pack.path}: animation {info['name']!r}: prioritized joint out of range")
             mask[prioritized] = True
             clips[info["name"]] = Clip(
-                name=info["name"], frame_rate=float(info["frame_rate"]), pos=pos, quat=quat,
-                loop=bool(info["loop"]), priority=int(info["priority"]), prioritized=mask,
-                fade=float(info["fade"]), bounds=pack[f"anim.{k}.bounds"])
+                name=info["name"], frame_rate=float(info["frame_rate"]), pos=all_pos[span],
+                quat=all_quat[span], loop=bool(info["loop"]), priority=int(info["priority"]),
+                prioritized=mask, fade=float(info["fade"]), bounds=all_bounds[span])
         bounds = np.asarray(meta["bounds"], dtype=np.float32).reshape(2, 3)
         scale = float(meta.get("source", {}).get("scale", 1.0))
     except KeyError as exc:

@@ -2,8 +2,8 @@
 
 Layout (all little-endian; byte by byte in docs/pack-format.md):
 
-    header   64 bytes   magic, version, flags, sizes, CRCs of table and metadata
-    table    96 bytes per section: name, dtype, shape, offset, size, CRC32
+    header   64 bytes   magic, version, flags, sizes, hashes of table and metadata
+    table    96 bytes per section: name, dtype, shape, offset, size, XXH3-64 hash
     metadata UTF-8 JSON (sorted keys), zero-padded to 64 bytes
     data     each section aligned to 64 bytes, gaps zero-filled
 
@@ -14,34 +14,37 @@ corrupt or truncated pack raises :class:`PackError` naming the file, never garba
 from __future__ import annotations
 
 import json
+import math
 import mmap
 import os
 import struct
-import tempfile
-import zlib
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import xxhash
+
+from game.assets.fileio import PackError, atomic_write_bytes  # noqa: F401  (re-exported)
 
 MAGIC = b"SWPAK\r\n\x1a"
 FORMAT_VERSION = 1
 ALIGN = 64
 HEADER_SIZE = 64
 ENTRY_SIZE = 96
-NAME_SIZE = 40
+NAME_SIZE = 36
 MAX_DIMS = 4
 MAX_SECTIONS = 1 << 16
 MAX_META = 64 << 20
 
 # magic, version, flags, file_size, section_count, table_offset, meta_offset,
-# meta_size, meta_crc, table_crc, reserved(12) -> header_crc at byte 60
-_HEADER = struct.Struct("<8sIIQIIIIII12x")
-_HEADER_CRC = struct.Struct("<I")
-# name, dtype code, ndim, reserved(2), crc, offset, nbytes, shape[4]
-_ENTRY = struct.Struct("<40sBB2xIQQ4Q")
-assert _HEADER.size == 60 and _ENTRY.size == ENTRY_SIZE
+# meta_size, meta_hash, table_hash -> header_hash (of bytes 0..56) at byte 56
+_HEADER = struct.Struct("<8sIIQIIIIQQ")
+_HEADER_HASH = struct.Struct("<Q")
+HEADER_HASHED = 56
+# name, dtype code, ndim, reserved(2), hash, offset, nbytes, shape[4]
+_ENTRY = struct.Struct("<36sBB2xQQQ4Q")
+assert _HEADER.size == HEADER_HASHED and _ENTRY.size == ENTRY_SIZE
 
 DTYPES: dict[int, np.dtype] = {
     1: np.dtype("<f4"), 2: np.dtype("<f8"),
@@ -52,16 +55,13 @@ DTYPES: dict[int, np.dtype] = {
 _CODES = {dt: code for code, dt in DTYPES.items()}
 
 
-class PackError(Exception):
-    """A pack that cannot be trusted: the message names the file and what is wrong."""
-
-
 def _align(n: int) -> int:
     return (n + ALIGN - 1) // ALIGN * ALIGN
 
 
-def _crc(data: bytes | memoryview) -> int:
-    return zlib.crc32(data) & 0xFFFFFFFF
+def _hash(data: bytes | memoryview) -> int:
+    """XXH3-64: ten times faster than CRC32 here, so checking every byte stays cheap."""
+    return xxhash.xxh3_64_intdigest(data)
 
 
 def _dtype_code(array: np.ndarray, name: str) -> int:
@@ -98,7 +98,7 @@ def encode_pack(meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> by
         code = _dtype_code(array, name)
         data = np.ascontiguousarray(array, dtype=DTYPES[code]).tobytes()
         shape = list(array.shape) + [0] * (MAX_DIMS - array.ndim)
-        entries.append(_ENTRY.pack(raw_name, code, array.ndim, _crc(data), cursor,
+        entries.append(_ENTRY.pack(raw_name, code, array.ndim, _hash(data), cursor,
                                    len(data), *shape))
         blobs.append((cursor, data))
         cursor = _align(cursor + len(data))
@@ -111,31 +111,10 @@ def encode_pack(meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> by
     for offset, data in blobs:
         out[offset:offset + len(data)] = data
     header = _HEADER.pack(MAGIC, FORMAT_VERSION, 0, file_size, len(names), table_offset,
-                          meta_offset, len(meta_bytes), _crc(meta_bytes), _crc(table))
-    out[0:60] = header
-    out[60:64] = _HEADER_CRC.pack(_crc(header))
+                          meta_offset, len(meta_bytes), _hash(meta_bytes), _hash(table))
+    out[0:HEADER_HASHED] = header
+    out[HEADER_HASHED:HEADER_SIZE] = _HEADER_HASH.pack(_hash(header))
     return bytes(out)
-
-
-def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
-    """Write a file so readers see the old bytes or the new, never a partial file.
-
-    Never rewrite a mapped pack in place: truncating a mapped file kills readers (SIGBUS).
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def write_pack(path: str | os.PathLike[str], meta: Mapping[str, Any],
@@ -149,12 +128,12 @@ def write_pack(path: str | os.PathLike[str], meta: Mapping[str, Any],
 class SectionInfo:
     """One table entry, already checked against the file."""
 
-    __slots__ = ("name", "dtype", "shape", "offset", "nbytes", "crc")
+    __slots__ = ("name", "dtype", "shape", "offset", "nbytes", "hash")
 
     def __init__(self, name: str, dtype: np.dtype, shape: tuple[int, ...], offset: int,
-                 nbytes: int, crc: int) -> None:
+                 nbytes: int, hash: int) -> None:
         self.name, self.dtype, self.shape = name, dtype, shape
-        self.offset, self.nbytes, self.crc = offset, nbytes, crc
+        self.offset, self.nbytes, self.hash = offset, nbytes, hash
 
     def __repr__(self) -> str:
         return f"SectionInfo({self.name!r}, {self.dtype}, {self.shape}, @{self.offset})"
@@ -176,7 +155,7 @@ class Pack(Mapping[str, np.ndarray]):
         view = self._views.get(name)
         if view is None:
             info = self.sections[name]
-            count = int(np.prod(info.shape, dtype=np.int64)) if info.shape else 1
+            count = math.prod(info.shape)
             view = np.frombuffer(self._buffer, dtype=info.dtype, count=count,
                                  offset=info.offset).reshape(info.shape)
             self._views[name] = view
@@ -231,14 +210,12 @@ def parse_pack(path: Path, buf: Any, verify: bool = True) -> tuple[dict, dict[st
     if bytes(view[0:8]) != MAGIC:
         raise _fail(path, "not a Sweet Water pack (bad magic)")
     (_, version, flags, file_size, count, table_offset, meta_offset, meta_size,
-     meta_crc, table_crc) = _HEADER.unpack_from(view, 0)
+     meta_hash, table_hash) = _HEADER.unpack_from(view, 0)
     if version != FORMAT_VERSION:
         raise _fail(path, f"pack format version {version}, this build reads {FORMAT_VERSION}")
-    (header_crc,) = _HEADER_CRC.unpack_from(view, 60)
-    if _crc(view[0:60]) != header_crc:
+    (header_hash,) = _HEADER_HASH.unpack_from(view, HEADER_HASHED)
+    if _hash(view[0:HEADER_HASHED]) != header_hash:
         raise _fail(path, "header checksum mismatch (corrupt header)")
-    if any(view[48:60]):
-        raise _fail(path, "reserved header bytes are not zero")
     if flags != 0:
         raise _fail(path, f"unknown header flags 0x{flags:x}")
     if file_size != size:
@@ -251,10 +228,10 @@ def parse_pack(path: Path, buf: Any, verify: bool = True) -> tuple[dict, dict[st
         raise _fail(path, "table or metadata offset out of place")
     if meta_size > MAX_META or meta_offset + meta_size > size:
         raise _fail(path, "metadata runs past the end of the file")
-    if _crc(view[table_offset:table_end]) != table_crc:
+    if _hash(view[table_offset:table_end]) != table_hash:
         raise _fail(path, "section table checksum mismatch")
     meta_bytes = view[meta_offset:meta_offset + meta_size]
-    if _crc(meta_bytes) != meta_crc:
+    if _hash(meta_bytes) != meta_hash:
         raise _fail(path, "metadata checksum mismatch")
     try:
         meta = json.loads(bytes(meta_bytes).decode("utf-8"))
@@ -263,52 +240,73 @@ def parse_pack(path: Path, buf: Any, verify: bool = True) -> tuple[dict, dict[st
     if not isinstance(meta, dict):
         raise _fail(path, "metadata is not a JSON object")
 
-    sections: dict[str, SectionInfo] = {}
-    cursor = _align(meta_offset + meta_size)
-    used_end = meta_offset + meta_size      # end of the last meaningful byte so far
-    gaps = []
-    for index in range(count):
-        raw = _ENTRY.unpack_from(view, table_offset + index * ENTRY_SIZE)
-        raw_name, code, ndim, crc, offset, nbytes = raw[:6]
-        dims = raw[6:]
-        name_bytes = raw_name.rstrip(b"\0")
-        where = f"section {index}"
-        if not name_bytes or b"\0" in name_bytes:
-            raise _fail(path, f"{where}: bad name")
-        try:
-            name = name_bytes.decode("utf-8")
-        except UnicodeDecodeError:
-            raise _fail(path, f"{where}: name is not UTF-8") from None
-        where = f"section {name!r}"
-        if name in sections:
-            raise _fail(path, f"{where}: duplicate name")
-        dtype = DTYPES.get(code)
-        if dtype is None:
-            raise _fail(path, f"{where}: unknown dtype code {code}")
-        if ndim > MAX_DIMS or any(dims[ndim:]):
-            raise _fail(path, f"{where}: bad shape")
-        shape = tuple(int(d) for d in dims[:ndim])
-        elements = 1
-        for d in shape:
-            elements *= d
-        if elements * dtype.itemsize != nbytes:
-            raise _fail(path, f"{where}: size {nbytes} does not match shape {shape}")
-        if offset % ALIGN or offset < cursor or offset + nbytes > size:
-            raise _fail(path, f"{where}: offset {offset} size {nbytes} out of bounds")
-        gaps.append((used_end, offset))
-        used_end = offset + nbytes
-        if verify and _crc(view[offset:offset + nbytes]) != crc:
-            raise _fail(path, f"{where}: checksum mismatch (corrupt data)")
-        sections[name] = SectionInfo(name, dtype, shape, offset, nbytes, crc)
-        cursor = _align(offset + nbytes)
-    if cursor != size:
-        raise _fail(path, f"file size {size} does not end at the last section ({cursor})")
-    gaps.append((used_end, size))
-    if verify:
-        for start, end in gaps:
-            if end > start and any(view[start:end]):
-                raise _fail(path, f"padding at bytes {start}..{end} is not zero")
+    sections = _parse_table(path, view, count, table_offset, meta_offset + meta_size, size, verify)
     return meta, sections
+
+
+_TABLE_DTYPE = np.dtype([("name", "S36"), ("code", "u1"), ("ndim", "u1"), ("pad", "<u2"),
+                         ("hash", "<u8"), ("offset", "<u8"), ("nbytes", "<u8"), ("shape", "<u8", (4,))])
+_ITEMSIZE = np.zeros(256, dtype=np.int64)
+for _code, _dt in DTYPES.items():
+    _ITEMSIZE[_code] = _dt.itemsize
+
+
+def _parse_table(path: Path, view: memoryview, count: int, table_offset: int, meta_end: int,
+                 size: int, verify: bool) -> dict[str, SectionInfo]:
+    """Check every table entry at once with numpy (packs can hold hundreds of sections)."""
+    table = np.frombuffer(view, dtype=_TABLE_DTYPE, count=count, offset=table_offset)
+    code, ndim, shape = table["code"], table["ndim"].astype(np.int64), table["shape"]
+    offset, nbytes = table["offset"], table["nbytes"]
+    index = np.arange(count)
+
+    def first_bad(mask: np.ndarray, message: str) -> None:
+        if mask.any():
+            i = int(np.flatnonzero(mask)[0])
+            raise _fail(path, f"section {i}: {message}")
+
+    first_bad(_ITEMSIZE[code] == 0, "unknown dtype code")
+    first_bad(table["pad"] != 0, "reserved bytes are not zero")
+    first_bad(ndim > MAX_DIMS, "bad shape")
+    dims_used = np.arange(MAX_DIMS)[None, :] < ndim[:, None]
+    first_bad(((shape != 0) & ~dims_used).any(axis=1), "bad shape")
+    first_bad((shape > (1 << 40)).any(axis=1), "implausible shape")
+    elements = np.where(dims_used, shape, 1).astype(np.uint64).prod(axis=1)
+    first_bad(elements * _ITEMSIZE[code].astype(np.uint64) != nbytes, "size does not match its shape")
+    first_bad(offset % ALIGN != 0, "misaligned offset")
+    first_bad((offset > size) | (nbytes > size) | (offset + nbytes > size), "runs past the end of the file")
+    ends = offset + nbytes
+    aligned_ends = (ends + (ALIGN - 1)) // ALIGN * ALIGN
+    previous = np.concatenate([[(meta_end + ALIGN - 1) // ALIGN * ALIGN], aligned_ends[:-1]]).astype(np.uint64)
+    first_bad(offset < previous, "overlaps the previous section or the metadata")
+    final = int(aligned_ends[-1]) if count else (meta_end + ALIGN - 1) // ALIGN * ALIGN
+    if final != size:
+        raise _fail(path, f"file size {size} does not end at the last section ({final})")
+
+    sections: dict[str, SectionInfo] = {}
+    names = table["name"]
+    for i in index:
+        raw = bytes(names[i])
+        if not raw or b"\0" in raw:
+            raise _fail(path, f"section {i}: bad name")
+        try:
+            name = raw.decode("utf-8")
+        except UnicodeDecodeError:
+            raise _fail(path, f"section {i}: name is not UTF-8") from None
+        if name in sections:
+            raise _fail(path, f"section {name!r}: duplicate name")
+        n = int(ndim[i])
+        sections[name] = SectionInfo(name, DTYPES[int(code[i])], tuple(int(d) for d in shape[i, :n]),
+                                     int(offset[i]), int(nbytes[i]), int(table["hash"][i]))
+    if verify:
+        starts = np.concatenate([[meta_end], ends]).astype(np.int64)
+        stops = np.concatenate([offset, [size]]).astype(np.int64)
+        for info in sections.values():
+            if _hash(view[info.offset:info.offset + info.nbytes]) != info.hash:
+                raise _fail(path, f"section {info.name!r}: checksum mismatch (corrupt data)")
+        for start, stop in zip(starts.tolist(), stops.tolist()):
+            if stop > start and bytes(view[start:stop]).strip(b"\0"):
+                raise _fail(path, f"padding at bytes {start}..{stop} is not zero")
+    return sections
 
 
 def open_pack(path: str | os.PathLike[str], verify: bool = True) -> Pack:
@@ -338,8 +336,3 @@ def load_pack_bytes(data: bytes, name: str = "<bytes>", verify: bool = True) -> 
     meta, sections = parse_pack(Path(name), data, verify=verify)
     return Pack(Path(name), data, meta, sections, None)
 
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask

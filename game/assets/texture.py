@@ -256,6 +256,9 @@ def upload_texture(ctx: Any, texture: TextureData, compressed: bool | None = Non
     if direct:
         internal = GL_INTERNAL_FORMATS[(fmt, srgb and fmt != "bc5")]
         tex = ctx.texture((texture.width, texture.height), 4)
+        stale = ctx.error      # reading clears an error left by earlier, unrelated calls
+        if stale != "GL_NO_ERROR":
+            log.debug("texture %s: cleared an earlier pending %s", texture.name, stale)
         gl = _GL.get()
         gl.active_texture(GL_TEXTURE0 + ctx.default_texture_unit)
         gl.bind_texture(GL_TEXTURE_2D, tex.glo)

@@ -13,19 +13,31 @@ def normalize(v: np.ndarray) -> np.ndarray:
     return v / n if n > 0 else v
 
 
+def _cross(a, b) -> tuple[float, float, float]:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _unit(v) -> tuple[float, float, float]:
+    n = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    return (v[0] / n, v[1] / n, v[2] / n) if n > 0 else (float(v[0]), float(v[1]), float(v[2]))
+
+
 def look_at(eye, target, up=(0.0, 1.0, 0.0)) -> np.ndarray:
-    """World -> view matrix looking from eye at target (view space looks down -Z)."""
-    eye = np.asarray(eye, np.float64)
-    f = normalize(np.asarray(target, np.float64) - eye)
-    up = np.asarray(up, np.float64)
-    if abs(np.dot(f, normalize(up))) > 0.999:
-        up = np.array([0.0, 0.0, 1.0]) if abs(f[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
-    s = normalize(np.cross(f, up))
-    u = np.cross(s, f)
-    m = np.eye(4)
-    m[0, :3], m[1, :3], m[2, :3] = s, u, -f
-    m[:3, 3] = -m[:3, :3] @ eye
-    return m
+    """World -> view matrix looking from eye at target (view space looks down -Z).
+
+    Plain float maths (no small-array numpy): it runs several times per frame."""
+    ex, ey, ez = (float(x) for x in eye)
+    f = _unit((float(target[0]) - ex, float(target[1]) - ey, float(target[2]) - ez))
+    up = _unit(tuple(float(x) for x in up))
+    if abs(f[0] * up[0] + f[1] * up[1] + f[2] * up[2]) > 0.999:
+        up = (0.0, 0.0, 1.0) if abs(f[2]) < 0.9 else (1.0, 0.0, 0.0)
+    s = _unit(_cross(f, up))
+    u = _cross(s, f)
+    return np.array([
+        [s[0], s[1], s[2], -(s[0] * ex + s[1] * ey + s[2] * ez)],
+        [u[0], u[1], u[2], -(u[0] * ex + u[1] * ey + u[2] * ez)],
+        [-f[0], -f[1], -f[2], f[0] * ex + f[1] * ey + f[2] * ez],
+        [0.0, 0.0, 0.0, 1.0]])
 
 
 def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:

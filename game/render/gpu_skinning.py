@@ -2,7 +2,8 @@
 
 ``gpu_skin`` runs shaders/mesh.vert (SKINNED) exactly as the game draws it, with an
 identity model matrix, and captures v_world_position and v_world_normal: the compiler's
-``export --gpu`` and the CPU/GPU parity tests use it, so they check the shader players see.
+``export --gpu`` and the CPU/GPU parity tests use it, so they check the shader players
+see. :class:`GpuSkinner` keeps one mesh uploaded for repeated poses (benchmarks, tools).
 """
 from __future__ import annotations
 
@@ -16,13 +17,66 @@ from game.render.shaders import ShaderLibrary
 PALETTE_UNIT = 2
 
 
-def _library(ctx: moderngl.Context) -> ShaderLibrary:
+def shader_library(ctx: moderngl.Context) -> ShaderLibrary:
+    """The context's shared ShaderLibrary (created on first use)."""
     if not isinstance(ctx.extra, dict):
         ctx.extra = {}
     lib = ctx.extra.get("shader_library")
     if lib is None:
         lib = ctx.extra["shader_library"] = ShaderLibrary(ctx)
     return lib
+
+
+def _bind_some_framebuffer(ctx: moderngl.Context) -> None:
+    # EGL transform feedback writes nothing until a framebuffer is bound (KNOWHOW.md)
+    fbo = getattr(ctx, "_sw_dummy_fbo", None)
+    if fbo is None:
+        fbo = ctx._sw_dummy_fbo = ctx.simple_framebuffer((4, 4))  # type: ignore[attr-defined]
+    fbo.use()
+
+
+class GpuSkinner:
+    """One skinned mesh on the GPU; ``skin(palette)`` returns posed positions and normals."""
+
+    def __init__(self, ctx: moderngl.Context, positions: np.ndarray, normals: np.ndarray,
+                 tangents: np.ndarray | None, skin_joints: np.ndarray, skin_weights: np.ndarray) -> None:
+        self.ctx = ctx
+        self.vertex_count = len(positions)
+        self.max_joint = int(np.max(skin_joints)) if np.size(skin_joints) else -1
+        self.mesh = upload_arrays(ctx, positions, normals, np.zeros((0, 3), np.uint32), tangents=tangents,
+                                  skin_joints=skin_joints, skin_weights=skin_weights, name="gpu_skin")
+        self.program = shader_library(ctx).program(
+            "mesh.vert", defines={"SKINNED": None, "INFLUENCES": self.mesh.influences},
+            varyings=("v_world_position", "v_world_normal"))
+        self.palette = PaletteTexture(ctx)
+        identity = np.concatenate([np.eye(4, dtype=np.float32).T.ravel(), [0.0]]).astype(np.float32)
+        self.instance = ctx.buffer(identity)
+        content = [(buf, fmt, *attrs) for buf, fmt, attrs in self.mesh.streams]
+        content.append((self.instance, "4f 4f 4f 4f 1f/i", "in_model0", "in_model1", "in_model2",
+                        "in_model3", "in_palette_base"))
+        self.vao = ctx.vertex_array(self.program, content, skip_errors=True)
+        self.output = ctx.buffer(reserve=self.vertex_count * 6 * 4)
+
+    def skin(self, palette: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(V, 3) positions and (V, 3) unit normals for palette (J, 4, 4) = model @ inverse_bind."""
+        palette = np.asarray(palette, np.float32)
+        if palette.ndim != 3 or palette.shape[1:] != (4, 4):
+            raise ValueError(f"palette must be (J, 4, 4), got {palette.shape}")
+        if self.max_joint >= len(palette):
+            raise ValueError(f"skin joint {self.max_joint} out of range for a {len(palette)}-joint palette")
+        self.palette.upload(palette)
+        _bind_some_framebuffer(self.ctx)
+        self.palette.texture.use(PALETTE_UNIT)
+        self.program["u_palette"].value = PALETTE_UNIT
+        self.vao.transform(self.output, mode=moderngl.POINTS, vertices=self.vertex_count, instances=1)
+        data = np.frombuffer(self.output.read(), np.float32).reshape(self.vertex_count, 6)
+        return data[:, :3].copy(), data[:, 3:].copy()
+
+    def release(self) -> None:
+        for obj in (self.vao, self.output, self.instance):
+            obj.release()
+        self.palette.release()
+        self.mesh.release()
 
 
 def gpu_skin(ctx: moderngl.Context, positions: np.ndarray, normals: np.ndarray,
@@ -32,39 +86,8 @@ def gpu_skin(ctx: moderngl.Context, positions: np.ndarray, normals: np.ndarray,
     palette = np.asarray(palette, np.float32)
     if palette.ndim != 3 or palette.shape[1:] != (4, 4):
         raise ValueError(f"palette must be (J, 4, 4), got {palette.shape}")
-    joints = np.asarray(skin_joints)
-    if joints.size and int(joints.max()) >= len(palette):
-        raise ValueError(f"skin joint {int(joints.max())} out of range for a {len(palette)}-joint palette")
-    v = len(positions)
-    mesh = upload_arrays(ctx, positions, normals, np.zeros((0, 3), np.uint32), tangents=tangents,
-                         skin_joints=skin_joints, skin_weights=skin_weights, name="gpu_skin")
-    lib = _library(ctx)
-    prog = lib.program("mesh.vert", defines={"SKINNED": None, "INFLUENCES": mesh.influences},
-                       varyings=("v_world_position", "v_world_normal"))
-    pal = PaletteTexture(ctx)
-    pal.upload(palette)
-    instance = ctx.buffer(np.concatenate([np.eye(4, dtype=np.float32).T.ravel(), [0.0]]).astype(np.float32))
-    content = [(buf, fmt, *attrs) for buf, fmt, attrs in mesh.streams]
-    content.append((instance, "4f 4f 4f 4f 1f/i", "in_model0", "in_model1", "in_model2",
-                    "in_model3", "in_palette_base"))
-    vao = ctx.vertex_array(prog, content, skip_errors=True)
-    out = ctx.buffer(reserve=v * 6 * 4)
+    skinner = GpuSkinner(ctx, positions, normals, tangents, skin_joints, skin_weights)
     try:
-        _bind_some_framebuffer(ctx)  # EGL transform feedback needs one bound (KNOWHOW.md)
-        pal.texture.use(PALETTE_UNIT)
-        prog["u_palette"].value = PALETTE_UNIT
-        vao.transform(out, mode=moderngl.POINTS, vertices=v, instances=1)
-        data = np.frombuffer(out.read(), np.float32).reshape(v, 6)
+        return skinner.skin(palette)
     finally:
-        for obj in (vao, out, instance):
-            obj.release()
-        pal.release()
-        mesh.release()
-    return data[:, :3].copy(), data[:, 3:].copy()
-
-
-def _bind_some_framebuffer(ctx: moderngl.Context) -> None:
-    fbo = getattr(ctx, "_sw_dummy_fbo", None)
-    if fbo is None:
-        fbo = ctx._sw_dummy_fbo = ctx.simple_framebuffer((4, 4))  # type: ignore[attr-defined]
-    fbo.use()
+        skinner.release()

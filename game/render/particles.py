@@ -70,7 +70,10 @@ def pack_instances(batch: ParticleBatch, view: np.ndarray) -> np.ndarray:
     data[:, 9] = 0.0 if batch.frames is None else batch.frames
     if batch.blend != "additive" and n > 1:
         depth = data[:, 0:3] @ view[2, :3].astype(np.float32)  # view z (more negative = farther)
-        data = data[np.argsort(depth, kind="stable")]
+        lo, hi = float(depth.min()), float(depth.max())
+        # 16-bit depth keys: numpy radix-sorts them (stable, linear time), far first
+        keys = ((depth - lo) * (65535.0 / max(hi - lo, 1e-12))).astype(np.uint16)
+        data = data[np.argsort(keys, kind="stable")]
     return data
 
 
@@ -119,9 +122,11 @@ class ParticleRenderer:
         driver = 0.0
         for batch in order:
             data = pack_instances(batch, view)
+            td = time.thread_time()
             if data.nbytes > self.buffer.size:
                 self.buffer.orphan(max(data.nbytes, self.buffer.size * 2))
             self.buffer.write(data)
+            driver += time.thread_time() - td
             vao = self._vertex_array(prog)
             ctx.blend_func = (moderngl.ONE, moderngl.ONE) if batch.blend == "additive" \
                 else (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
@@ -131,9 +136,9 @@ class ParticleRenderer:
             prog["u_has_texture"].value = batch.texture is not None
             if batch.texture is not None:
                 batch.texture.use(6)
-            td = time.perf_counter()
+            td = time.thread_time()
             vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=len(data))
-            driver += time.perf_counter() - td
+            driver += time.thread_time() - td
             calls += 1
             total += len(data)
         ctx.disable(moderngl.BLEND)

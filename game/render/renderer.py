@@ -26,6 +26,7 @@ from game.render.materials import Material
 from game.render.meshes import GpuMesh
 from game.render.palette import PaletteTexture
 from game.render.particles import ParticleBatch, ParticleRenderer
+from game.render.gpu_skinning import shader_library
 from game.render.shaders import ShaderLibrary
 from game.render.shadows import ShadowAtlas, fit_directional, spot_frustum
 from game.render.textures import default_textures
@@ -48,10 +49,11 @@ class DrawItem:
 class FrameStats:
     """What one frame cost.
 
-    cpu_ms: wall time of ``render`` on the calling thread (no GPU wait, but it includes
-    driver work done inside draw calls: llvmpipe shades vertices there); driver_ms: the
-    part spent inside draw calls; python_ms = cpu_ms - driver_ms, the submission cost
-    in Python itself."""
+    cpu_ms: wall time of ``render`` (no GPU wait, but including driver work done inside
+    GL calls: llvmpipe shades vertices on the calling thread). thread_ms: CPU time of the
+    calling thread over the same span (immune to other threads taking the cores);
+    driver_ms: the thread's CPU time inside GL calls that do work (draws, clears,
+    uploads); python_ms = thread_ms - driver_ms, the submission cost in Python itself."""
     draw_calls: int = 0
     shadow_draw_calls: int = 0
     triangles: int = 0
@@ -59,6 +61,7 @@ class FrameStats:
     particles: int = 0
     shadow_maps: int = 0
     cpu_ms: float = 0.0
+    thread_ms: float = 0.0
     driver_ms: float = 0.0
     python_ms: float = 0.0
 
@@ -79,22 +82,20 @@ class Renderer:
     def __init__(self, ctx: moderngl.Context, library: ShaderLibrary | None = None,
                  shadow_resolution: int = 1024) -> None:
         self.ctx = ctx
-        if library is None:
-            if not isinstance(ctx.extra, dict):
-                ctx.extra = {}
-            library = ctx.extra.setdefault("shader_library", ShaderLibrary(ctx))
-        self.library = library
+        self.library = library if library is not None else shader_library(ctx)
         self.palette = PaletteTexture(ctx)
         self.atlas = ShadowAtlas(ctx, shadow_resolution)
         self.lights_ubo = ctx.buffer(reserve=len(pack_lights([], (0, 0, 0), {}, [])), dynamic=True)
-        self.particles = ParticleRenderer(ctx, library)
-        self.debug = DebugRenderer(ctx, library)
+        self.particles = ParticleRenderer(ctx, self.library)
+        self.debug = DebugRenderer(ctx, self.library)
         self.defaults = default_textures(ctx)
         self.polygon_offset = (1.5, 2.0)  # slope-scaled caster bias (factor, units)
         self._instance_buffers: dict[tuple, moderngl.Buffer] = {}
         self._vaos: dict[tuple, moderngl.VertexArray] = {}
-        self._reloads_seen = library.reloads
+        self._programs: dict[tuple, moderngl.Program] = {}
+        self._reloads_seen = self.library.reloads
         self.last_stats = FrameStats()
+        self._driver = 0.0
 
     # -- development -------------------------------------------------------------
     def hot_reload(self) -> list[str]:
@@ -108,10 +109,18 @@ class Renderer:
             for vao in self._vaos.values():
                 vao.release()
             self._vaos.clear()
+            self._programs.clear()
             self._reloads_seen = self.library.reloads
 
     # -- programs and vertex arrays ------------------------------------------------
     def _program(self, material: Material, mesh: GpuMesh, depth_only: bool) -> moderngl.Program:
+        key = (material.shader, mesh.influences, depth_only)
+        prog = self._programs.get(key)
+        if prog is None:
+            prog = self._programs[key] = self._load_program(material, mesh, depth_only)
+        return prog
+
+    def _load_program(self, material: Material, mesh: GpuMesh, depth_only: bool) -> moderngl.Program:
         defines = {"SKINNED": None, "INFLUENCES": mesh.influences} if mesh.skinned else {}
         frag = "depth.frag" if depth_only else f"{material.shader}.frag"
         return self.library.program(f"{material.shader}.vert", frag, defines=defines)
@@ -138,7 +147,9 @@ class Renderer:
                 buf.release()
             buf = self.ctx.buffer(reserve=max(data.nbytes, 68 * 4), dynamic=True)
             self._instance_buffers[key] = buf
+        td = time.thread_time()
         buf.write(data)
+        self._driver += time.thread_time() - td
         return buf
 
     # -- the frame -----------------------------------------------------------------
@@ -150,6 +161,8 @@ class Renderer:
                exposure: float = 1.0, wireframe: bool = False, resolve: bool = True) -> FrameStats:
         """Draw one frame into target (a RenderTarget) and resolve it to sRGB."""
         t0 = time.perf_counter()
+        c0 = time.thread_time()
+        self._driver = 0.0  # seconds inside GL calls that do real work (clears, uploads, draws)
         self._check_reloads()
         ctx = self.ctx
         stats = FrameStats()
@@ -176,11 +189,14 @@ class Renderer:
         if shadow_data:
             stats.shadow_draw_calls, stats.driver_ms = self._shadow_pass(groups, [d[3] for d in shadow_data])
             stats.shadow_maps = len(shadow_data)
-        self.lights_ubo.write(pack_lights(lights, ambient, slot_of, [d[:3] for d in shadow_data]))
+        ubo = pack_lights(lights, ambient, slot_of, [d[:3] for d in shadow_data])
+        td = time.thread_time()
+        self.lights_ubo.write(ubo)
 
         # opaque pass
         target.scene_fbo.use()
         target.scene_fbo.clear(*clear_colour, depth=1.0)
+        self._driver += time.thread_time() - td
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.disable(moderngl.BLEND)
         ctx.wireframe = wireframe
@@ -218,9 +234,9 @@ class Renderer:
                     ctx.enable(moderngl.CULL_FACE)
             n = len(g.transforms)
             vao = self._vao(prog, g.mesh, self._instance_buffers[("i", id(g.mesh), id(g.material), g.cast_shadow)])
-            td = time.perf_counter()
+            td = time.thread_time()
             vao.render(moderngl.TRIANGLES, vertices=g.mesh.triangle_count * 3, instances=n)
-            driver += time.perf_counter() - td
+            driver += time.thread_time() - td
             stats.draw_calls += 1
             stats.instances += n
             stats.triangles += g.mesh.triangle_count * n
@@ -228,22 +244,23 @@ class Renderer:
         ctx.disable(moderngl.CULL_FACE)
 
         if debug is not None and len(debug):
-            td = time.perf_counter()
+            td = time.thread_time()
             stats.draw_calls += self.debug.draw(target, camera, debug)
-            driver += time.perf_counter() - td  # mostly numpy + one draw: counted as driver
+            driver += time.thread_time() - td  # mostly numpy + one draw: counted as driver
         if particles:
             calls, count, particle_driver = self.particles.draw(target, camera, list(particles))
             driver += particle_driver
             stats.draw_calls += calls
             stats.particles = count
         if resolve:
-            td = time.perf_counter()
+            td = time.thread_time()
             target.resolve(self.library, exposure)
-            driver += time.perf_counter() - td
+            driver += time.thread_time() - td
             stats.draw_calls += 1
         stats.cpu_ms = (time.perf_counter() - t0) * 1000.0
-        stats.driver_ms += driver * 1000.0
-        stats.python_ms = stats.cpu_ms - stats.driver_ms
+        stats.thread_ms = (time.thread_time() - c0) * 1000.0
+        stats.driver_ms += (driver + self._driver) * 1000.0
+        stats.python_ms = max(stats.thread_ms - stats.driver_ms, 0.0)
         self.last_stats = stats
         return stats
 
@@ -266,7 +283,10 @@ class Renderer:
             else:
                 g.bases.append(0)
         if palettes:
-            self.palette.upload(np.concatenate(palettes) if len(palettes) > 1 else palettes[0])
+            data = np.concatenate(palettes) if len(palettes) > 1 else palettes[0]
+            td = time.thread_time()
+            self.palette.upload(data)
+            self._driver += time.thread_time() - td
         for key, g in groups.items():
             n = len(g.transforms)
             data = np.empty((n, 17), np.float32)
@@ -279,7 +299,9 @@ class Renderer:
         """Render casters into each slot; returns (draw calls, ms spent inside draw calls)."""
         ctx = self.ctx
         self.atlas.fbo.use()
+        td = time.thread_time()
         self.atlas.fbo.clear(depth=1.0)
+        self._driver += time.thread_time() - td
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
         ctx.polygon_offset = self.polygon_offset
@@ -296,9 +318,9 @@ class Renderer:
                 prog["u_view_proj"].write(matrix)
                 _set(prog, "u_palette", UNIT_PALETTE)
                 vao = self._vao(prog, g.mesh, self._instance_buffers[("i", id(g.mesh), id(g.material), g.cast_shadow)])
-                td = time.perf_counter()
+                td = time.thread_time()
                 vao.render(moderngl.TRIANGLES, vertices=g.mesh.triangle_count * 3, instances=len(g.transforms))
-                driver += time.perf_counter() - td
+                driver += time.thread_time() - td
                 calls += 1
         ctx.polygon_offset = (0.0, 0.0)
         self.atlas.fbo.viewport = (0, 0) + self.atlas.texture.size

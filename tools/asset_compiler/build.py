@@ -18,7 +18,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from game.assets.pack import atomic_write_bytes, encode_pack
 from tools.asset_compiler import COMPILER_VERSION
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BuildJob, discover_all, importer
@@ -104,10 +103,12 @@ def _relative(value: Any, root: Path) -> Any:
 def run_job(job: BuildJob, out_root: str) -> JobResult:
     """Bake one job and write its pack (runs in a worker process)."""
     started = time.perf_counter()
+    from game.assets.pack import encode_pack
     warnings = BuildWarnings()
     try:
         meta, arrays = importer(job.kind).bake(job, warnings)
         data = encode_pack(meta, arrays)
+        from game.assets.pack import atomic_write_bytes
         atomic_write_bytes(Path(out_root) / job.output, data)
     except SourceError as exc:
         return JobResult(job, "failed", error=str(exc), warnings=warnings.lines,
@@ -227,4 +228,5 @@ def _write_json_if_changed(path: Path, data: dict) -> None:
             return
     except OSError:
         pass
+    from game.assets.pack import atomic_write_bytes
     atomic_write_bytes(path, text.encode("utf-8"))

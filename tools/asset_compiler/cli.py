@@ -12,9 +12,8 @@ import traceback
 from pathlib import Path
 
 import click
-import numpy as np
 
-from game.assets.pack import PackError, open_pack
+from game.assets.fileio import PackError
 from tools.asset_compiler.errors import SourceError
 
 
@@ -86,6 +85,7 @@ def build(src: Path, out: Path, jobs: int, force: bool, dry_run: bool, verbose: 
 @click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
 def inspect(pack: Path, as_json: bool) -> None:
     """Show a pack's sections, skeleton, meshes and animations."""
+    from game.assets.pack import open_pack
     with open_pack(pack) as opened:
         sections = [{"name": s.name, "dtype": str(s.dtype), "shape": list(s.shape),
                      "offset": s.offset, "bytes": s.nbytes}
@@ -133,6 +133,7 @@ def inspect(pack: Path, as_json: bool) -> None:
 @click.argument("packs", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
 def validate(packs: tuple[Path, ...]) -> None:
     """Check packs' structure and every checksum; exit 1 where any pack is bad."""
+    from game.assets.pack import open_pack
     from game.assets.model import load_model
     bad = 0
     for path in packs:

@@ -7,6 +7,9 @@ An importer module (``tools/asset_compiler/<kind>.py`` or similar) provides:
     bake(job: BuildJob, warnings: BuildWarnings) -> tuple[dict, dict[str, np.ndarray]]
         the pack's metadata and arrays; raise SourceError for bad input.
 
+Keep an importer module's top level import-light (no numpy, trimesh, ...): discovery
+runs on every build, and a no-op build must stay fast. Import heavy things in bake().
+
 The builder hashes each job's inputs (file contents), settings and the compiler
 version; an unchanged hash means the output is up to date and is not rewritten.
 """
@@ -16,8 +19,6 @@ import importlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
-
-import numpy as np
 
 from tools.asset_compiler.errors import BuildWarnings
 
@@ -33,7 +34,7 @@ class BuildJob:
     settings: dict[str, Any] = field(default_factory=dict, hash=False, compare=False)
 
 
-BakeResult = tuple[dict[str, Any], dict[str, np.ndarray]]
+BakeResult = tuple[dict[str, Any], dict[str, Any]]   # (meta, {section name: ndarray})
 
 # kind -> module path; each module has discover() and bake()
 IMPORTERS: dict[str, str] = {

@@ -88,7 +88,7 @@ class Canvas:
         twill = np.sin((px + py) * 1.6) * 0.5 + 0.5
         shade = 1.0 + 0.05 * noise + 0.35 * blotch + 0.06 * (twill - 0.5) * weave
         self.rgb[ys, xs] = np.asarray(colour) * shade[..., None]
-        self.height[ys, xs] = 0.25 * twill * weave + 0.05 * noise
+        self.height[ys, xs] = 0.12 * twill * weave + 0.03 * noise
         return ss, tt
 
     def paint(self, rect, mask: np.ndarray, colour, raise_by: float = 0.0, noise: float = 0.04) -> None:
@@ -221,8 +221,8 @@ def paint_head(p: Palette, guard: bool, size: int = 256) -> tuple[np.ndarray, np
     ys, xs, ss, tt = c.region(r)
     c.paint(r, np.ones_like(ss), p.skin, noise=0.02)
     front = _wrap(ss, 0.5)
-    hair = np.clip(_band(tt, -1, 0.28 + 0.25 * np.clip(0.16 - front, 0, 1) / 0.16)
-                   + _band(front, 0.32, 1) * _band(tt, -1, 0.72), 0, 1)
+    hairline = 0.27 + 0.3 * np.clip((front - 0.1) / 0.3, 0, 1)   # low at the back, high at the brow
+    hair = _band(tt, -1, hairline, soft=0.02)
     c.paint(r, hair, p.hair, raise_by=0.3, noise=0.15)
     for centre in (0.45, 0.55):   # eyes under brows
         c.paint(r, _band(_wrap(ss, centre), -1, 0.022) * _band(tt, 0.455, 0.5), (0.95, 0.95, 0.92), -0.3)

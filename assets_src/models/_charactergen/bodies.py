@@ -26,6 +26,15 @@ class Build:
     helmet: bool
 
 
+def densify(profile: list[tuple[float, ...]]) -> list[tuple[float, ...]]:
+    """Insert a linearly interpolated section between each pair (smoother bends and silhouettes)."""
+    out = []
+    for a, b in zip(profile, profile[1:]):
+        out.append(a)
+        out.append(tuple(0.5 * (x + y) for x, y in zip(a, b)))
+    return out + [profile[-1]]
+
+
 def _vertical_axes(direction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Section axes for a limb: theta = 0 at the back (-X), theta = 90 to the side."""
     d = unit(direction)
@@ -45,7 +54,7 @@ def _torso(mesh: MeshData, sk: Skeleton, b: Build) -> None:
                (55.5, 5.0, 8.7, 0.2), (57.0, 3.6, 5.6, 0.0), (58.2, 2.3, 2.6, 0.0)]
     top, bottom = profile[-1][0], profile[0][0]
     rings = []
-    for z, rx, ry, cx in profile:
+    for z, rx, ry, cx in densify(profile):
         def weights(pos, z=z):
             w = chain_weights(z, knots, chain, 2.5)
             side = pos[1] / 8.8
@@ -57,11 +66,11 @@ def _torso(mesh: MeshData, sk: Skeleton, b: Build) -> None:
         bulk = b.bulk if 40.0 <= z <= 56.0 else 1.0 + (b.bulk - 1.0) * 0.5
         rings.append(Ring(np.array([cx, 0.0, z]), -X, Y, rx * bulk, ry * bulk,
                           (top - z) / (top - bottom), weights))
-    add_tube(mesh, rings, 18, atlas.BODY["torso"], exponent=2.6)
+    add_tube(mesh, rings, 24, atlas.BODY["torso"], exponent=2.6)
 
 
 def _limb(mesh: MeshData, sk: Skeleton, chain_names: list[str], start: str, path_names: list[str],
-          profile: list[tuple[float, float, float, float]], rect, blend: float, around: int = 12) -> None:
+          profile: list[tuple[float, float, float, float]], rect, blend: float, around: int = 14) -> None:
     """A tube along the bind bones path_names; profile = (distance along path, r_back, r_side, forward)."""
     pts = [sk.bind[sk.index(n)] for n in path_names]
     seg = [np.linalg.norm(pts[i + 1] - pts[i]) for i in range(len(pts) - 1)]
@@ -71,7 +80,7 @@ def _limb(mesh: MeshData, sk: Skeleton, chain_names: list[str], start: str, path
     knots = knots[:len(chain)]
     rings = []
     total = profile[-1][0] - profile[0][0]
-    for s, r_back, r_side, fwd in profile:
+    for s, r_back, r_side, fwd in densify(profile):
         k = int(min(max(np.searchsorted(cum, s, side="right") - 1, 0), len(seg) - 1))
         d = unit(pts[k + 1] - pts[k])
         centre = pts[k] + d * (s - cum[k]) + X * fwd
@@ -141,14 +150,14 @@ def head_mesh(sk: Skeleton, b: Build) -> MeshData:
     profile = [(59.6, 2.3, 2.2, 0.9), (60.5, 3.0, 2.9, 1.2), (62.0, 3.7, 3.3, 0.9), (64.0, 4.0, 3.5, 0.6),
                (66.0, 4.1, 3.6, 0.4), (68.0, 3.8, 3.4, 0.2), (69.5, 2.9, 2.7, 0.1), (70.4, 1.6, 1.5, 0.1)]
     rings = [Ring(np.array([cx, 0.0, z]), -X, Y, rx, ry, (70.4 - z) / 10.8, [(head, 1.0)])
-             for z, rx, ry, cx in profile]
-    add_tube(mesh, rings, 16, atlas.HEAD["face"], exponent=2.2)
+             for z, rx, ry, cx in densify(profile)]
+    add_tube(mesh, rings, 20, atlas.HEAD["face"], exponent=2.2)
     if b.helmet:
         shell = [(63.9, 4.75, 4.25, 0.35), (65.5, 4.85, 4.35, 0.35), (67.5, 4.6, 4.1, 0.3),
                  (69.5, 3.9, 3.5, 0.2), (71.0, 2.5, 2.3, 0.15), (71.6, 1.0, 0.9, 0.1)]
         rings = [Ring(np.array([cx, 0.0, z]), -X, Y, rx, ry, (71.6 - z) / 7.7, [(head, 1.0)])
                  for z, rx, ry, cx in shell]
-        add_tube(mesh, rings, 16, atlas.HEAD["helmet"], exponent=2.2)
+        add_tube(mesh, rings, 20, atlas.HEAD["helmet"], exponent=2.2)
         # the visor: a curved slab across the face, swept from right to left
         rings = []
         for y in np.linspace(-3.3, 3.3, 7):

@@ -66,8 +66,7 @@ def write_character(c: Character, out_root: Path) -> list[Path]:
     folder = out_root / name
     sk = build_skeleton(c.build.scale)
     meshes = meshes_for(c, sk)
-    skinner = Skinner(sk, meshes)
-    skinner.body_count = len(meshes[0].positions) + len(meshes[1].positions)
+    skinner = Skinner(sk, meshes, solid_meshes=2)
     rig = Rig(sk, c.build.scale)
     clip_list = clips.soldier_clips() if c.clip_set == "soldier" else clips.guard_clips()
     written = []

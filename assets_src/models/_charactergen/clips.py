@@ -229,7 +229,7 @@ def patrol_clip() -> Clip:
         cyc = np.cos(2 * np.pi * phase)
         base = stand(hx=0.0, hy=0.7 * np.sin(2 * np.pi * (phase - 0.06)), h_yaw=-4.0 * cyc,
                      h_roll=-1.5 * np.sin(2 * np.pi * (phase - 0.06)), s1_pitch=2.0, s1_yaw=2.0 * cyc,
-                     s2_yaw=-8.0 + 3.0 * cyc, neck_yaw=8.0 - 5.0 * cyc,
+                     s2_yaw=-8.0 + 1.5 * cyc, neck_yaw=8.0 - 3.0 * cyc,
                      rz=-1.0 + 0.4 * np.sin(4 * np.pi * phase), head_yaw=10.0 * np.sin(2 * np.pi * phase),
                      l_ay=4.6, r_ay=-4.6)
         return locomotion(g, base, phase, False, lambda q: 36.7), "rifle"
@@ -345,28 +345,32 @@ def hit_clip() -> Clip:
 
 def die_clip() -> Clip:
     arms = dict(l_fwd=25.0, l_out=10.0, l_elbow=70.0, r_fwd=20.0, r_out=12.0, r_elbow=70.0)
-    start = controls(**{**STAND, **arms})
+    start = controls(**{**STAND, **arms, "carry_pitch": 25.0, "carry_yaw": 15.0})
     keys = [
         (0.0, start),
         (0.15, controls(**{**STAND, **arms, "s1_pitch": -12.0, "s2_pitch": -8.0, "head_pitch": -18.0,
-                           "l_fwd": 40.0, "l_out": 25.0, "r_out": 22.0, "r_fwd": 30.0})),
+                           "l_fwd": 40.0, "l_out": 25.0, "r_out": 22.0, "r_fwd": 30.0,
+                           "carry_pitch": 0.0, "carry_yaw": 10.0})),
         (0.45, controls(**{**STAND, "hz": 29.0, "hx": -2.0, "h_pitch": -10.0, "s1_pitch": 6.0, "s2_pitch": 4.0,
                            "head_pitch": 10.0, "l_fwd": 20.0, "l_out": 30.0, "l_elbow": 40.0, "r_fwd": 15.0,
-                           "r_out": 25.0, "r_elbow": 45.0, "l_knee_out": 18.0, "r_knee_out": 14.0})),
+                           "r_out": 25.0, "r_elbow": 45.0, "l_knee_out": 18.0, "r_knee_out": 14.0,
+                           "carry_pitch": 40.0, "carry_yaw": 20.0})),
         (0.9, controls(**{**STAND, "hz": 15.0, "hx": -9.0, "h_pitch": -55.0, "s1_pitch": -6.0, "head_pitch": 8.0,
                           "l_ax": 6.0, "r_ax": 4.0, "l_ay": 6.0, "r_ay": -6.5, "l_pitch": -25.0, "r_pitch": -20.0,
                           "l_fwd": 30.0, "l_out": 45.0, "l_elbow": 30.0, "r_fwd": 25.0, "r_out": 40.0,
-                          "r_elbow": 30.0, "l_knee_out": 25.0, "r_knee_out": 20.0})),
+                          "r_elbow": 30.0, "l_knee_out": 25.0, "r_knee_out": 20.0,
+                          "carry_pitch": 70.0, "carry_yaw": 25.0})),
         (1.15, controls(**{**STAND, "hz": 5.0, "hx": -14.0, "h_pitch": -88.0, "h_yaw": -4.0, "s1_pitch": 2.0,
                            "neck_pitch": -12.0, "head_yaw": 25.0, "l_ax": 16.0, "r_ax": 14.0, "l_ay": 8.0,
                            "r_ay": -7.0, "l_az": 3.5, "r_az": 3.5, "l_pitch": -70.0, "r_pitch": -60.0,
                            "l_fwd": 10.0, "l_out": 55.0, "l_elbow": 25.0, "r_fwd": 5.0, "r_out": 50.0,
-                           "r_elbow": 20.0, "l_knee_out": 30.0, "r_knee_out": 25.0})),
+                           "r_elbow": 20.0, "l_knee_out": 30.0, "r_knee_out": 25.0,
+                           "carry_pitch": 86.0, "carry_yaw": 25.0})),
     ]
     settle = dict(keys[-1][1])
     bounce = dict(settle, hz=7.0, h_pitch=-84.0, neck_pitch=-4.0)
     keys += [(1.3, bounce), (1.6, settle)]
-    return Clip("die", sample_once(1.6, lambda t: (keyed(keys, t), "free")), priority=4, loop=False, fade=0.1,
+    return Clip("die", sample_once(1.6, lambda t: (keyed(keys, t), "carry")), priority=4, loop=False, fade=0.1,
                 prioritized=["hips/**"], ground=True)
 
 

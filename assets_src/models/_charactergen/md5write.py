@@ -82,9 +82,11 @@ def md5mesh_text(sk: Skeleton, meshes: list[MeshData]) -> str:
 class Skinner:
     """Skins the meshes' vertices for a model-space pose (used for bounds and floor contact)."""
 
-    def __init__(self, sk: Skeleton, meshes: list[MeshData]) -> None:
+    def __init__(self, sk: Skeleton, meshes: list[MeshData], solid_meshes: int | None = None) -> None:
+        """solid_meshes: how many leading meshes count for floor contact (not the weapon)."""
         self.joint, self.bias, self.offset, self.vertex = [], [], [], []
         count = 0
+        self.body_count = sum(len(m.positions) for m in meshes[:solid_meshes])
         for mesh in meshes:
             for pos, w in zip(mesh.positions, mesh.weights):
                 for joint, bias in w:

@@ -75,8 +75,8 @@ def test_every_truncation_is_refused():
 
 
 def _rehash_header(buf: bytearray) -> bytes:
-    import zlib
-    struct.pack_into("<I", buf, 60, zlib.crc32(bytes(buf[:60])) & 0xFFFFFFFF)
+    import xxhash
+    struct.pack_into("<Q", buf, 56, xxhash.xxh3_64_intdigest(bytes(buf[:56])))
     return bytes(buf)
 
 
@@ -94,14 +94,14 @@ def test_clear_errors_for_magic_and_version(tmp_path):
 
 
 def test_out_of_bounds_offsets_refused_even_with_valid_checksums():
-    """A writer bug (bad offsets but consistent CRCs) must still be caught."""
-    import zlib
+    """A writer bug (bad offsets but consistent hashes) must still be caught."""
+    import xxhash
     data = bytearray(encode_pack({}, {"v": np.zeros(4, np.float32)}))
     entry = HEADER_SIZE
     struct.pack_into("<Q", data, entry + 48, 10_000_000)          # offset past the end
     table = bytes(data[HEADER_SIZE:HEADER_SIZE + 96])
-    struct.pack_into("<I", data, 44, zlib.crc32(table) & 0xFFFFFFFF)
-    with pytest.raises(PackError, match="out of bounds"):
+    struct.pack_into("<Q", data, 48, xxhash.xxh3_64_intdigest(table))
+    with pytest.raises(PackError, match="runs past the end"):
         load_pack_bytes(_rehash_header(data))
 
 
@@ -127,7 +127,7 @@ def test_atomic_write_keeps_old_file_on_failure(tmp_path):
 
 def test_unsupported_inputs_rejected():
     with pytest.raises(ValueError):
-        encode_pack({}, {"x" * 41: np.zeros(1, np.float32)})
+        encode_pack({}, {"x" * 37: np.zeros(1, np.float32)})
     with pytest.raises(ValueError):
         encode_pack({}, {"x": np.zeros((1, 1, 1, 1, 1), np.float32)})
     with pytest.raises(ValueError):

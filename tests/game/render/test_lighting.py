@@ -82,6 +82,13 @@ def test_no_shadow_acne_on_an_open_floor(ctx, renderer):
         lights[0].shadow = False
         without = draw(ctx, renderer, [DrawItem(floor, mat)], camera, lights)
         assert np.abs(with_shadow.astype(int) - without.astype(int)).max() <= 2, tilt
+    for tilt in (0.0, 0.8):  # spot light shadows: straight down and slanted
+        spot = SpotLight(position=(0, 3, 0), direction=(tilt, -1, -0.5 * tilt), intensity=12, range=15,
+                         inner_angle=35, outer_angle=45, shadow=True)
+        with_shadow = draw(ctx, renderer, [DrawItem(floor, mat)], camera, [spot])
+        spot.shadow = False
+        without = draw(ctx, renderer, [DrawItem(floor, mat)], camera, [spot])
+        assert np.abs(with_shadow.astype(int) - without.astype(int)).max() <= 2, tilt
 
 
 def test_no_peter_panning_shadow_touches_the_caster(ctx, renderer):

@@ -12,7 +12,7 @@ from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.export import (AnimSpec, pose_animator, read_obj_positions, skinned_meshes,
                                          write_obj)
 from tools.asset_compiler.md5 import parse_md5anim
-from tools.asset_compiler.model_bake import bake_folder, gpu_influences, to_source_positions
+from tools.asset_compiler.model_pack import bake_folder, gpu_influences, to_source_positions
 from tests.tools.asset_compiler.md5_samples import random_model
 
 REFERENCE_BIND = {  # from assets_real/_reference/numpy_reference.txt (MD5 frame)

@@ -1,0 +1,37 @@
+"""File writing and the pack error, kept free of numpy so that light tools start fast."""
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+
+class PackError(Exception):
+    """A pack that cannot be trusted: the message names the file and what is wrong."""
+
+
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
+    """Write a file so readers see the old bytes or the new, never a partial file.
+
+    Never rewrite a mapped pack in place: truncating a mapped file kills readers (SIGBUS).
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask

@@ -1,0 +1,306 @@
+"""The edited effect: every edit validated, undoable, and saved atomically.
+
+The document is kept as the canonical JSON dict of the effect. An edit changes a copy,
+validates it with the runtime's own loader and only then replaces the document, so
+the document is always a valid effect (a bad value is refused with the loader's
+one-line message). Undo and redo hold whole documents (effects are small). Autosaves
+go to a cache folder, never beside the sources, so the compiler never sees them.
+"""
+from __future__ import annotations
+
+import copy
+import json
+import os
+import re
+from pathlib import Path
+from typing import Any
+
+from game.assets.pack import atomic_write_bytes
+from game.particles.compiled import CompiledEffect, compile_effect
+from game.particles.effect import Effect, Emitter, effect_from_dict, effect_to_dict, emitter_to_dict
+from game.particles.errors import EffectError
+from game.particles.textures import load_effect_textures
+
+PRESETS_DIR = Path(__file__).resolve().parents[2] / "assets_src" / "particles"
+PRESETS = ("fire", "smoke", "sparks", "muzzle_flash", "explosion", "bullet_impact", "steam")
+MAX_UNDO = 200
+_INDEX = re.compile(r"^(\w+)\[(\d+)\]$")
+
+
+def autosave_dir() -> Path:
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "sweetwater" / "particle_editor"
+
+
+def _canonical(doc: dict) -> str:
+    return json.dumps(doc, indent=2, sort_keys=True) + "\n"
+
+
+class EditError(Exception):
+    """An edit that was refused; ``str()`` is the one line to show."""
+
+
+class EffectDocument:
+    def __init__(self, effect: Effect, path: Path | None = None, dirty: bool = False) -> None:
+        self.doc: dict[str, Any] = effect_to_dict(effect)
+        self.effect = effect
+        self.path = path
+        self.dirty = dirty
+        self.undo_stack: list[tuple[str, dict]] = []
+        self.redo_stack: list[tuple[str, dict]] = []
+        self.revision = 0     # bumps on every change: the preview rebuilds when it moves
+        self._textures: dict[str, Any] = {}
+        self._textures_key: tuple | None = None
+
+    # ------------------------------------------------------------------ files
+    @classmethod
+    def open(cls, path: str | os.PathLike[str]) -> "EffectDocument":
+        """Load a file (raises EffectError with the loader's one-line message)."""
+        from game.particles.effect import load_effect
+        path = Path(path)
+        return cls(load_effect(path), path)
+
+    @classmethod
+    def from_preset(cls, name: str) -> "EffectDocument":
+        """A new, unsaved effect starting from a shipped preset."""
+        if name not in PRESETS:
+            raise EditError(f"unknown preset {name!r} (one of {', '.join(PRESETS)})")
+        from game.particles.effect import load_effect
+        effect = load_effect(PRESETS_DIR / f"{name}.particle.json")
+        effect.name = f"new_{name}"
+        doc = cls(effect, None, dirty=True)
+        doc.texture_base = PRESETS_DIR
+        return doc
+
+    texture_base: Path | None = None
+
+    @property
+    def base_dir(self) -> Path:
+        """Where texture paths are resolved: the file's folder, else the presets folder."""
+        if self.path is not None:
+            return self.path.parent
+        return self.texture_base or PRESETS_DIR
+
+    def text(self) -> str:
+        return _canonical(self.doc)
+
+    def save(self, path: str | os.PathLike[str] | None = None) -> Path:
+        """Atomic save (to ``path`` if given: save as). Clears the autosave."""
+        target = Path(path) if path is not None else self.path
+        if target is None:
+            raise EditError("no file name yet: use save as")
+        if not target.name.endswith(".particle.json"):
+            target = target.with_name(target.name.split(".")[0] + ".particle.json")
+        atomic_write_bytes(target, self.text().encode("utf-8"))
+        self.discard_autosave()
+        self.path, self.dirty = target, False
+        return target
+
+    def autosave_path(self) -> Path:
+        stem = self.path.name if self.path is not None else f"untitled_{self.doc.get('name', 'effect')}"
+        return autosave_dir() / f"{stem}.autosave.json"
+
+    def autosave(self) -> Path | None:
+        """Write the unsaved state to the cache folder (nothing when saved)."""
+        if not self.dirty:
+            return None
+        path = self.autosave_path()
+        atomic_write_bytes(path, self.text().encode("utf-8"))
+        return path
+
+    def discard_autosave(self) -> None:
+        try:
+            self.autosave_path().unlink()
+        except FileNotFoundError:
+            pass
+
+    def recovery(self) -> dict | None:
+        """An autosave that differs from the file on disk (offer to restore it), else None."""
+        path = self.autosave_path()
+        if not path.exists():
+            return None
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+            effect_from_dict(data, str(path))
+        except (OSError, ValueError, EffectError):
+            return None
+        return None if _canonical(data) == self.text() else data
+
+    def restore(self, data: dict) -> None:
+        """Take a recovered document (undoable)."""
+        self._apply("recover autosave", lambda doc: doc.clear() or doc.update(copy.deepcopy(data)))
+
+    # ------------------------------------------------------------------ edits
+    _merge_key: str | None = None
+
+    def _apply(self, label: str, change, merge: str | None = None) -> None:
+        """Validate and take an edit. Consecutive edits with the same ``merge`` key (one
+        slider drag) are one undo step."""
+        new = copy.deepcopy(self.doc)
+        change(new)
+        try:
+            effect = effect_from_dict(new, str(self.path or "<unsaved>"))
+        except EffectError as exc:
+            raise EditError(str(exc)) from None
+        new = effect_to_dict(effect)       # canonical: 0.5 and [[0, 0.5]] are one document
+        if new == self.doc:
+            return
+        if merge is None or merge != self._merge_key or not self.undo_stack:
+            self.undo_stack.append((label, self.doc))
+            del self.undo_stack[:-MAX_UNDO]
+        self._merge_key = merge
+        self.redo_stack.clear()
+        self._set(new, effect)
+
+    def _set(self, doc: dict, effect: Effect | None = None) -> None:
+        self.doc = doc
+        self.effect = effect or effect_from_dict(doc)
+        self.dirty = True
+        self.revision += 1
+
+    def undo(self) -> str | None:
+        self._merge_key = None
+        if not self.undo_stack:
+            return None
+        label, doc = self.undo_stack.pop()
+        self.redo_stack.append((label, self.doc))
+        self._set(doc)
+        return label
+
+    def redo(self) -> str | None:
+        self._merge_key = None
+        if not self.redo_stack:
+            return None
+        label, doc = self.redo_stack.pop()
+        self.undo_stack.append((label, self.doc))
+        self._set(doc)
+        return label
+
+    # ------------------------------------------------------------------ navigation
+    def emitter_dict(self, path: str) -> dict:
+        try:
+            return self._node(self.doc, path)
+        except (KeyError, IndexError, TypeError):
+            raise EditError(f"{path}: no such emitter") from None
+
+    def emitter_paths(self) -> list[tuple[str, int, str]]:
+        """(path, depth, name) of every emitter, tree order."""
+        return [(p, p.count(".children["), e.name) for p, e in self.effect.walk()]
+
+    def get(self, path: str, field: str) -> Any:
+        node: Any = self.emitter_dict(path)
+        for key in field.split("."):
+            node = node[int(key)] if key.isdigit() else node[key]
+        return copy.deepcopy(node)
+
+    def set(self, path: str, field: str, value: Any, merge: str | None = None) -> None:
+        """Set one emitter field, e.g. ``set("emitters[0]", "shape.radius", 0.3)``."""
+        def change(doc: dict) -> None:
+            node: Any = self._node(doc, path)
+            keys = field.split(".")
+            for key in keys[:-1]:
+                node = node[int(key)] if key.isdigit() else node[key]
+            last = keys[-1]
+            node[int(last) if last.isdigit() else last] = copy.deepcopy(value)
+        self._apply(f"set {field}", change, merge)
+
+    def set_effect_name(self, name: str) -> None:
+        self._apply("rename effect", lambda doc: doc.__setitem__("name", name))
+
+    def _node(self, doc: dict, path: str) -> dict:
+        node: Any = doc
+        for part in path.split("."):
+            m = _INDEX.match(part)
+            node = node[m.group(1)][int(m.group(2))] if m else node[part]
+        return node
+
+    def _unique_name(self, base: str) -> str:
+        names = {e.name for _, e in self.effect.walk()}
+        if base not in names:
+            return base
+        k = 2
+        while f"{base}_{k}" in names:
+            k += 1
+        return f"{base}_{k}"
+
+    @staticmethod
+    def _entry_path(path: str) -> tuple[str, str, int]:
+        """(parent emitter path or '', list key, index) of an emitter path."""
+        if path.endswith(".emitter"):
+            path = path[: -len(".emitter")]
+        head, _, last = path.rpartition(".")
+        m = _INDEX.match(last)
+        if not m:
+            raise EditError(f"{path}: not an emitter path")
+        return head, m.group(1), int(m.group(2))
+
+    def _list(self, doc: dict, parent: str, key: str) -> list:
+        return (self._node(doc, parent) if parent else doc)[key]
+
+    def add_emitter(self, parent: str | None = None, trigger: str = "death",
+                    template: dict | None = None) -> str:
+        """Add a root emitter, or a sub-emitter of ``parent``; returns its path."""
+        entry = copy.deepcopy(template) if template else emitter_to_dict(Emitter())
+        entry["name"] = self._unique_name(entry.get("name", "emitter"))
+        if parent is None:
+            index = len(self.doc["emitters"])
+            self._apply("add emitter", lambda doc: doc["emitters"].append(entry))
+            return f"emitters[{index}]"
+        index = len(self.emitter_dict(parent)["children"])
+        self._apply("add sub-emitter", lambda doc: self._node(doc, parent)["children"].append(
+            {"trigger": trigger, "emitter": entry}))
+        return f"{parent}.children[{index}].emitter"
+
+    def remove_emitter(self, path: str) -> None:
+        parent, key, index = self._entry_path(path)
+        self._apply("remove emitter", lambda doc: self._list(doc, parent, key).pop(index))
+
+    def duplicate_emitter(self, path: str) -> str:
+        parent, key, index = self._entry_path(path)
+        twin = copy.deepcopy(self._list(self.doc, parent, key)[index])
+        target = twin["emitter"] if key == "children" else twin
+        names = {e.name for _, e in self.effect.walk()}
+        counter = [2]
+
+        def rename(emitter: dict) -> None:
+            base = emitter["name"]
+            name = f"{base}_copy"
+            while name in names:
+                name = f"{base}_copy{counter[0]}"
+                counter[0] += 1
+            names.add(name)
+            emitter["name"] = name
+            for child in emitter.get("children", []):
+                rename(child["emitter"])
+        rename(target)
+        self._apply("duplicate emitter", lambda doc: self._list(doc, parent, key).insert(index + 1, twin))
+        new = f"{parent + '.' if parent else ''}{key}[{index + 1}]"
+        return new + ".emitter" if key == "children" else new
+
+    def move_emitter(self, path: str, delta: int) -> str:
+        """Move among its siblings; returns the new path."""
+        parent, key, index = self._entry_path(path)
+        siblings = self._list(self.doc, parent, key)
+        new_index = max(0, min(len(siblings) - 1, index + delta))
+        if new_index != index:
+            def change(doc: dict) -> None:
+                items = self._list(doc, parent, key)
+                items.insert(new_index, items.pop(index))
+            self._apply("move emitter", change)
+        new = f"{parent + '.' if parent else ''}{key}[{new_index}]"
+        return new + ".emitter" if key == "children" else new
+
+    def rename_emitter(self, path: str, name: str) -> None:
+        self.set(path, "name", name)
+
+    # ------------------------------------------------------------------ preview
+    def compiled(self) -> CompiledEffect:
+        """The effect compiled with its textures (re-read only when the names change)."""
+        key = tuple(sorted({e.render.texture for _, e in self.effect.walk() if e.render.texture}))
+        if key != self._textures_key:
+            try:
+                self._textures = load_effect_textures(self.effect, self.base_dir, str(self.path or "<unsaved>"))
+            except EffectError:
+                self._textures = {}
+            self._textures_key = key
+        return compile_effect(self.effect, textures=self._textures)
