@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import json
 import math
-import struct
 from pathlib import Path
 
 import numpy as np
@@ -445,13 +444,16 @@ def hangar() -> GltfLevel:
     lv.block("Bulkhead", (65.6, 4.2, -3.0), (66.4, 16.0, 2.0), "Hull")
     door(lv, "Door_Blue", 66.0, 0.0, "blue", "DoorBlue", height=4.2)
     # the escape ship: an exit entity whose hull is its own geometry
+    # it stands behind the play plane (z < 0), so the player walks up to its hatch
     ship = (76.0, 0.0, 0.0)
     node = lv.entity("EscapeShip", ship, {"entity": "exit", "next": ""})
-    lv.block("EscapeShip_Hull", (70.0, 0.8, -2.6), (82.0, 4.0, 0.6), "Hull", parent=node, parent_origin=ship)
-    lv.block("EscapeShip_Cockpit", (68.0, 1.6, -2.0), (70.0, 3.4, 0.0), "Hull", parent=node, parent_origin=ship)
-    lv.block("EscapeShip_Fin", (78.0, 4.0, -1.3), (81.5, 6.0, -0.7), "Hull", parent=node, parent_origin=ship)
+    lv.block("EscapeShip_Hull", (70.0, 0.8, -2.9), (82.0, 4.0, -0.5), "Hull", parent=node, parent_origin=ship)
+    lv.block("EscapeShip_Cockpit", (68.0, 1.6, -2.5), (70.0, 3.4, -0.9), "Hull", parent=node, parent_origin=ship)
+    lv.block("EscapeShip_Fin", (78.0, 4.0, -2.0), (81.5, 6.0, -1.4), "Hull", parent=node, parent_origin=ship)
+    lv.block("EscapeShip_Hatch", (75.0, 0.8, -0.5), (77.0, 3.2, -0.4), "WarningStripes",
+             parent=node, parent_origin=ship)
     for i, x in enumerate((72.0, 80.0)):
-        lv.block(f"EscapeShip_Gear{i}", (x - 0.2, 0.0, -1.2), (x + 0.2, 0.8, -0.8), "MetalPlate",
+        lv.block(f"EscapeShip_Gear{i}", (x - 0.2, 0.0, -1.9), (x + 0.2, 0.8, -1.5), "MetalPlate",
                  parent=node, parent_origin=ship)
     lv.pipe("Pipe_Wall_Low", 0.0, 84.0, 3.0, -2.7, 0.2)
     lv.pipe("Pipe_Wall_High", 0.0, 65.6, 12.0, -2.6, 0.3)

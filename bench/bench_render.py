@@ -11,7 +11,6 @@ frame time with the GPU (ctx.finish) on whatever rasterizer the context has.
 """
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np

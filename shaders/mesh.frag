@@ -13,11 +13,13 @@ uniform sampler2D u_normal_texture;// tangent-space normal map, linear
 uniform float u_normal_strength;
 uniform float u_specular;
 uniform float u_shininess;
+uniform float u_alpha_cutoff;      // > 0: alpha-tested (cutout) material
 
 out vec4 f_colour;
 
 void main() {
     vec4 base = texture(u_base_texture, v_uv) * u_base_colour;
+    if (u_alpha_cutoff > 0.0 && base.a < u_alpha_cutoff) discard;
     vec3 N = normalize(v_world_normal);
     if (!gl_FrontFacing) N = -N;
     vec3 T = v_world_tangent.xyz - N * dot(N, v_world_tangent.xyz);

@@ -280,4 +280,5 @@ def upload_texture(ctx: Any, texture: TextureData, compressed: bool | None = Non
                 tex.write(texture.rgba(index).tobytes(), level=index)
     tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
     tex.repeat_x = tex.repeat_y = True
+    tex.anisotropy = 8.0     # floors and walls are seen at grazing angles in a side view
     return tex

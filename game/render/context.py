@@ -9,6 +9,7 @@ resolved by :meth:`RenderTarget.resolve` into an 8-bit sRGB-encoded image.
 from __future__ import annotations
 
 import os
+import weakref
 from pathlib import Path
 
 import moderngl
@@ -22,6 +23,25 @@ class RenderUnavailable(RuntimeError):
 
 
 _headless: moderngl.Context | None = None
+_per_context: "weakref.WeakKeyDictionary[moderngl.Context, dict]" = weakref.WeakKeyDictionary()
+
+
+def context_cache(ctx: moderngl.Context) -> dict:
+    """Renderer objects shared per GL context (shader library, defaults), leaving ctx.extra
+    free for the application."""
+    cache = _per_context.get(ctx)
+    if cache is None:
+        cache = _per_context[ctx] = {}
+    return cache
+
+
+def bind_some_framebuffer(ctx: moderngl.Context) -> None:
+    """Bind a tiny framebuffer: EGL transform feedback writes nothing without one (KNOWHOW.md)."""
+    cache = context_cache(ctx)
+    fbo = cache.get("dummy_fbo")
+    if fbo is None:
+        fbo = cache["dummy_fbo"] = ctx.simple_framebuffer((4, 4))
+    fbo.use()
 
 
 def create_headless_context(shared: bool = True) -> moderngl.Context:
@@ -50,10 +70,7 @@ def wrap_window_context() -> moderngl.Context:
 
 
 def _prepare(ctx: moderngl.Context) -> None:
-    # EGL transform feedback writes nothing until some framebuffer is bound (KNOWHOW.md).
-    if not hasattr(ctx, "_sw_dummy_fbo"):
-        ctx._sw_dummy_fbo = ctx.simple_framebuffer((4, 4))  # type: ignore[attr-defined]
-    ctx._sw_dummy_fbo.use()  # type: ignore[attr-defined]
+    bind_some_framebuffer(ctx)
 
 
 class RenderTarget:
@@ -91,6 +108,13 @@ class RenderTarget:
         prog["u_colour"].value = 0
         prog["u_exposure"].value = float(exposure)
         draw_fullscreen(self.ctx, prog)
+
+    def present(self, framebuffer: moderngl.Framebuffer | None = None) -> None:
+        """Copy the resolved output to a window (default: ctx.screen), scaling if sizes differ."""
+        dst = framebuffer or self.ctx.screen
+        if dst is None:
+            raise RenderUnavailable("no window framebuffer to present to (headless context)")
+        self.ctx.copy_framebuffer(dst, self.output_fbo)
 
     def read(self) -> np.ndarray:
         """The resolved image as (H, W, 4) uint8 RGBA, top row first."""

@@ -51,12 +51,24 @@ class DebugLines:
         p = np.asarray(positions, np.float32)
         self.add(p, p + np.asarray(normals, np.float32) * length, colour)
 
-    def skeleton(self, model_matrices, parents, colour=(1.0, 0.9, 0.1)) -> None:
+    def skeleton(self, model_matrices, parents, colour=(1.0, 0.9, 0.1), axes: bool = True) -> None:
+        """Bones parent -> child, plus small joint axes; colour: one RGB(A) or one per joint
+        (J, 3|4), e.g. by which animation drives each joint (a bone takes its child's)."""
         m = np.asarray(model_matrices, np.float32)
         parents = np.asarray(parents)
         child = np.nonzero(parents >= 0)[0]
         heads = m[:, :3, 3]
-        self.add(heads[parents[child]], heads[child], colour)
+        c = np.asarray(colour, np.float32)
+        if c.ndim == 2:
+            if len(c) != len(m):
+                raise ValueError(f"skeleton colours: {len(c)} given for {len(m)} joints")
+            if c.shape[1] == 3:
+                c = np.hstack([c, np.ones((len(c), 1), np.float32)])
+            self.add(heads[parents[child]], heads[child], c[child])
+        else:
+            self.add(heads[parents[child]], heads[child], c)
+        if not axes:
+            return
         axes = m[:, :3, :3].transpose(0, 2, 1) * 0.03  # small joint axes, rows = local X, Y, Z
         for i, c in enumerate(((1, 0.2, 0.2), (0.2, 1, 0.2), (0.3, 0.3, 1))):
             self.add(heads, heads + axes[:, i], c)

@@ -6,9 +6,8 @@ import moderngl
 
 def draw_fullscreen(ctx: moderngl.Context, prog: moderngl.Program) -> None:
     """Draw a single triangle covering the viewport; the vertex shader makes it from gl_VertexID."""
-    cache = ctx.extra if isinstance(ctx.extra, dict) else None
-    if cache is None:
-        ctx.extra = cache = {}
+    from game.render.context import context_cache
+    cache = context_cache(ctx)
     key = ("fullscreen_vao", prog.glo)
     vao = cache.get(key)
     if vao is None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
+from game.render.context import bind_some_framebuffer, context_cache
 from game.render.meshes import upload_arrays
 from game.render.palette import PaletteTexture
 from game.render.shaders import ShaderLibrary
@@ -19,20 +20,11 @@ PALETTE_UNIT = 2
 
 def shader_library(ctx: moderngl.Context) -> ShaderLibrary:
     """The context's shared ShaderLibrary (created on first use)."""
-    if not isinstance(ctx.extra, dict):
-        ctx.extra = {}
-    lib = ctx.extra.get("shader_library")
+    cache = context_cache(ctx)
+    lib = cache.get("shader_library")
     if lib is None:
-        lib = ctx.extra["shader_library"] = ShaderLibrary(ctx)
+        lib = cache["shader_library"] = ShaderLibrary(ctx)
     return lib
-
-
-def _bind_some_framebuffer(ctx: moderngl.Context) -> None:
-    # EGL transform feedback writes nothing until a framebuffer is bound (KNOWHOW.md)
-    fbo = getattr(ctx, "_sw_dummy_fbo", None)
-    if fbo is None:
-        fbo = ctx._sw_dummy_fbo = ctx.simple_framebuffer((4, 4))  # type: ignore[attr-defined]
-    fbo.use()
 
 
 class GpuSkinner:
@@ -65,7 +57,7 @@ class GpuSkinner:
         if self.max_joint >= len(palette):
             raise ValueError(f"skin joint {self.max_joint} out of range for a {len(palette)}-joint palette")
         self.palette.upload(palette)
-        _bind_some_framebuffer(self.ctx)
+        bind_some_framebuffer(self.ctx)  # EGL transform feedback needs one bound
         self.palette.texture.use(PALETTE_UNIT)
         self.program["u_palette"].value = PALETTE_UNIT
         self.vao.transform(self.output, mode=moderngl.POINTS, vertices=self.vertex_count, instances=1)

@@ -16,4 +16,5 @@ class Material:
     specular: float = 0.25       # specular colour (white) strength
     shininess: float = 32.0      # Blinn-Phong exponent
     double_sided: bool = False
+    alpha_cutoff: float = 0.0    # > 0: fragments with base alpha below it are cut (grills, foliage)
     shader: str = "mesh"         # vertex/fragment stem in shaders/

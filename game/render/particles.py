@@ -108,7 +108,8 @@ class ParticleRenderer:
         order += [rest[i] for i in np.argsort(centres, kind="stable")]
         prog = self.library.program("particles.vert", "particles.frag")
         ctx = self.ctx
-        target.colour_only_fbo.use()
+        td = time.thread_time()
+        target.colour_only_fbo.use()  # a framebuffer switch: llvmpipe flushes queued work here
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         ctx.enable(moderngl.BLEND)
         prog["u_view"].write(gl_matrix(view))
@@ -119,7 +120,7 @@ class ParticleRenderer:
         prog["u_scene_depth"].value = 5
         prog["u_texture"].value = 6
         calls = total = 0
-        driver = 0.0
+        driver = time.thread_time() - td
         for batch in order:
             data = pack_instances(batch, view)
             td = time.thread_time()

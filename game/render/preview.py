@@ -72,11 +72,12 @@ class ModelPreview:
         tex = getattr(mesh, "textures", None) or {}
         colour = tex.get("color")
         normal = tex.get("normal")
+        cutout = colour is not None and np.asarray(colour).shape[-1] == 4 and int(np.asarray(colour)[..., 3].min()) < 128
         return Material(
             base_colour=(1, 1, 1, 1) if colour is not None else _clay(mesh.name),
             base_texture=texture_from_image(self.ctx, np.asarray(colour)) if colour is not None else None,
             normal_texture=texture_from_image(self.ctx, np.asarray(normal), srgb=False) if normal is not None else None,
-            specular=0.3, shininess=32)
+            specular=0.3, shininess=32, alpha_cutoff=0.5 if cutout else 0.0, double_sided=cutout)
 
     def palettes(self, spec: PaletteSpec) -> list[np.ndarray | None]:
         """One palette per visible mesh from: None (bind pose), one (J,4,4), a list, or {name: (J,4,4)}."""

@@ -21,7 +21,7 @@ import numpy as np
 
 from game.render.camera import Camera, gl_matrix
 from game.render.debug import DebugLines, DebugRenderer
-from game.render.lights import MAX_SHADOWS, DirectionalLight, Light, SpotLight, pack_lights
+from game.render.lights import MAX_SHADOWS, DirectionalLight, Light, pack_lights
 from game.render.materials import Material
 from game.render.meshes import GpuMesh
 from game.render.palette import PaletteTexture
@@ -73,7 +73,6 @@ class _Group:
     cast_shadow: bool
     transforms: list = field(default_factory=list)
     bases: list = field(default_factory=list)
-    instance_data: np.ndarray | None = None
 
 
 class Renderer:
@@ -91,8 +90,9 @@ class Renderer:
         self.defaults = default_textures(ctx)
         self.polygon_offset = (1.5, 2.0)  # slope-scaled caster bias (factor, units)
         self._instance_buffers: dict[tuple, moderngl.Buffer] = {}
-        self._vaos: dict[tuple, moderngl.VertexArray] = {}
+        self._vaos: dict[tuple, list] = {}  # key -> [mesh, vao, last frame used]
         self._programs: dict[tuple, moderngl.Program] = {}
+        self._frame = 0
         self._reloads_seen = self.library.reloads
         self.last_stats = FrameStats()
         self._driver = 0.0
@@ -106,8 +106,8 @@ class Renderer:
 
     def _check_reloads(self) -> None:
         if self.library.reloads != self._reloads_seen:
-            for vao in self._vaos.values():
-                vao.release()
+            for entry in self._vaos.values():
+                entry[1].release()
             self._vaos.clear()
             self._programs.clear()
             self._reloads_seen = self.library.reloads
@@ -127,15 +127,25 @@ class Renderer:
 
     def _vao(self, prog: moderngl.Program, mesh: GpuMesh, instances: moderngl.Buffer) -> moderngl.VertexArray:
         key = (prog.glo, id(mesh), instances.glo)
-        vao = self._vaos.get(key)
-        if vao is None:
-            content = [(buf, fmt, *attrs) for buf, fmt, attrs in mesh.streams]
-            content.append((instances, "4f 4f 4f 4f 1f/i", "in_model0", "in_model1", "in_model2",
-                            "in_model3", "in_palette_base"))
-            vao = self.ctx.vertex_array(prog, content, mesh.index_buffer, index_element_size=4,
-                                        skip_errors=True)
-            self._vaos[key] = vao
+        entry = self._vaos.get(key)
+        if entry is not None and entry[0] is mesh:
+            entry[2] = self._frame
+            return entry[1]
+        if entry is not None:  # an id reused by a new mesh: the old VAO is stale
+            entry[1].release()
+        content = [(buf, fmt, *attrs) for buf, fmt, attrs in mesh.streams]
+        content.append((instances, "4f 4f 4f 4f 1f/i", "in_model0", "in_model1", "in_model2",
+                        "in_model3", "in_palette_base"))
+        vao = self.ctx.vertex_array(prog, content, mesh.index_buffer, index_element_size=4,
+                                    skip_errors=True)
+        self._vaos[key] = [mesh, vao, self._frame]
         return vao
+
+    def _purge(self, max_age: int = 300) -> None:
+        """Release VAOs not drawn for max_age frames (meshes the game dropped)."""
+        old = [k for k, e in self._vaos.items() if self._frame - e[2] > max_age]
+        for k in old:
+            self._vaos.pop(k)[1].release()
 
     def _instances(self, key: tuple, data: np.ndarray) -> moderngl.Buffer:
         buf = self._instance_buffers.get(key)
@@ -143,7 +153,7 @@ class Renderer:
             if buf is not None:
                 stale = [k for k in self._vaos if k[2] == buf.glo]
                 for k in stale:
-                    self._vaos.pop(k).release()
+                    self._vaos.pop(k)[1].release()
                 buf.release()
             buf = self.ctx.buffer(reserve=max(data.nbytes, 68 * 4), dynamic=True)
             self._instance_buffers[key] = buf
@@ -164,6 +174,9 @@ class Renderer:
         c0 = time.thread_time()
         self._driver = 0.0  # seconds inside GL calls that do real work (clears, uploads, draws)
         self._check_reloads()
+        self._frame += 1
+        if self._frame % 300 == 0:
+            self._purge()
         ctx = self.ctx
         stats = FrameStats()
         camera.aspect = target.size[0] / target.size[1]
@@ -194,9 +207,10 @@ class Renderer:
         self.lights_ubo.write(ubo)
 
         # opaque pass
+        # binding a new framebuffer / a just-rendered texture makes llvmpipe flush queued
+        # work on this thread: counted as driver time
         target.scene_fbo.use()
         target.scene_fbo.clear(*clear_colour, depth=1.0)
-        self._driver += time.thread_time() - td
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.disable(moderngl.BLEND)
         ctx.wireframe = wireframe
@@ -205,6 +219,7 @@ class Renderer:
         self.atlas.texture.use(UNIT_SHADOW)
         if self.palette.texture is not None:
             self.palette.texture.use(UNIT_PALETTE)
+        self._driver += time.thread_time() - td
         current_prog = current_material = None
         driver = 0.0
         for g in groups:
@@ -228,6 +243,7 @@ class Renderer:
                 _set(prog, "u_normal_strength", float(m.normal_strength))
                 _set(prog, "u_specular", float(m.specular))
                 _set(prog, "u_shininess", float(m.shininess))
+                _set(prog, "u_alpha_cutoff", float(m.alpha_cutoff))
                 if m.double_sided:
                     ctx.disable(moderngl.CULL_FACE)
                 else:
@@ -298,8 +314,8 @@ class Renderer:
     def _shadow_pass(self, groups: list[_Group], view_projs: list[np.ndarray]) -> tuple[int, float]:
         """Render casters into each slot; returns (draw calls, ms spent inside draw calls)."""
         ctx = self.ctx
-        self.atlas.fbo.use()
         td = time.thread_time()
+        self.atlas.fbo.use()
         self.atlas.fbo.clear(depth=1.0)
         self._driver += time.thread_time() - td
         ctx.enable(moderngl.DEPTH_TEST)
@@ -317,6 +333,12 @@ class Renderer:
                 prog = self._program(g.material, g.mesh, depth_only=True)
                 prog["u_view_proj"].write(matrix)
                 _set(prog, "u_palette", UNIT_PALETTE)
+                m = g.material
+                if m.alpha_cutoff > 0.0 and "u_alpha_cutoff" in prog:
+                    (m.base_texture or self.defaults["white"]).use(UNIT_BASE)
+                    _set(prog, "u_base_texture", UNIT_BASE)
+                    _set(prog, "u_base_colour", tuple(float(x) for x in m.base_colour))
+                _set(prog, "u_alpha_cutoff", float(m.alpha_cutoff))
                 vao = self._vao(prog, g.mesh, self._instance_buffers[("i", id(g.mesh), id(g.material), g.cast_shadow)])
                 td = time.thread_time()
                 vao.render(moderngl.TRIANGLES, vertices=g.mesh.triangle_count * 3, instances=len(g.transforms))

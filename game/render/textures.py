@@ -35,16 +35,16 @@ def texture_from_image(ctx: moderngl.Context, image: np.ndarray, srgb: bool = Tr
 
 def default_textures(ctx: moderngl.Context) -> dict[str, moderngl.Texture]:
     """1x1 white colour map and flat normal map, cached on the context."""
-    if not isinstance(ctx.extra, dict):
-        ctx.extra = {}
-    cached = ctx.extra.get("default_textures")
+    from game.render.context import context_cache
+    cache = context_cache(ctx)
+    cached = cache.get("default_textures")
     if cached is None:
         cached = {
             "white": texture_from_image(ctx, np.full((1, 1, 4), 255, np.uint8), mipmaps=False),
             "flat_normal": texture_from_image(ctx, np.array([[[128, 128, 255, 255]]], np.uint8),
                                               srgb=False, mipmaps=False),
         }
-        ctx.extra["default_textures"] = cached
+        cache["default_textures"] = cached
     return cached
 
 

@@ -333,3 +333,19 @@ def test_bounds_cover_the_skinned_body(name: str) -> None:
     for f in (0, a.num_frames // 2):
         v = skin(m, P[f], Q[f])
         assert np.all(v.min(axis=0) >= a.bounds[f, 0] - 1e-3) and np.all(v.max(axis=0) <= a.bounds[f, 1] + 1e-3)
+
+
+@pytest.mark.parametrize("name", CHARACTERS)
+def test_textures_are_square_and_normal_maps_point_up_the_image(name: str) -> None:
+    from PIL import Image
+    for part in ("body", "head", "weapon"):
+        colour = Image.open(MODELS / name / f"{name}_{part}.png")
+        normal = Image.open(MODELS / name / f"{name}_{part}_n.png")
+        assert colour.mode == normal.mode == "RGB"
+        assert colour.size == normal.size and colour.size[0] == colour.size[1] in (256, 512)
+    # the raised belt across the torso (rows 115..128 at u = 0.2): its top edge faces up
+    # the image (green above 128), its bottom edge down (OpenGL convention)
+    n = np.asarray(Image.open(MODELS / name / f"{name}_body_n.png")).astype(int)
+    column = n[105:140, 102, 1]
+    assert column.max() > 150 and column.min() < 106
+    assert np.argmax(column) < np.argmin(column)

@@ -1,14 +1,13 @@
 """Runtime levels: one mmap, zero-copy batches, checked ranges, collision queries, a render."""
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from game.assets.pack import PackError, encode_pack, open_pack, write_pack
+from game.assets.pack import PackError, open_pack, write_pack
 from game.level import entity_matrix, load_level, render_lights
 
 REPO = Path(__file__).resolve().parents[2]

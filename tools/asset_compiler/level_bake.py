@@ -26,7 +26,7 @@ from tools.asset_compiler.texture_bake import IMAGE_SUFFIXES, output_for_image
 KIND = "level"
 LEVEL_SUFFIXES = (".gltf", ".glb")
 DEFAULT_SETTINGS = {"weld": WELD_DISTANCE, "cell": 0.5, "plane_z": 0.0}
-_r = level_gltf._r
+rounded = level_gltf.rounded
 
 
 def level_file(folder: Path) -> Path:
@@ -122,16 +122,16 @@ def material_entry(doc: dict[str, Any], index: int | None, textures: _Textures,
     normal = m.get("normalTexture")
     return {
         "name": name,
-        "base_color": _r(pbr.get("baseColorFactor", [1.0, 1.0, 1.0, 1.0])),
+        "base_color": rounded(pbr.get("baseColorFactor", [1.0, 1.0, 1.0, 1.0])),
         "base_color_texture": textures.pack_for(pbr.get("baseColorTexture"), node, name),
         "normal_texture": textures.pack_for(normal, node, name),
-        "normal_scale": _r(normal.get("scale", 1.0)) if isinstance(normal, dict) else 1.0,
-        "metallic": _r(pbr.get("metallicFactor", 1.0)),
-        "roughness": _r(pbr.get("roughnessFactor", 1.0)),
-        "emissive": _r(m.get("emissiveFactor", [0.0, 0.0, 0.0])),
+        "normal_scale": rounded(normal.get("scale", 1.0)) if isinstance(normal, dict) else 1.0,
+        "metallic": rounded(pbr.get("metallicFactor", 1.0)),
+        "roughness": rounded(pbr.get("roughnessFactor", 1.0)),
+        "emissive": rounded(m.get("emissiveFactor", [0.0, 0.0, 0.0])),
         "double_sided": bool(m.get("doubleSided", False)),
         "alpha_mode": str(m.get("alphaMode", "OPAQUE")),
-        "alpha_cutoff": _r(m.get("alphaCutoff", 0.5)),
+        "alpha_cutoff": rounded(m.get("alphaCutoff", 0.5)),
     }
 
 
@@ -159,7 +159,7 @@ def bake_file(path: Path, warnings: BuildWarnings, name: str | None = None,
         if entity is None:
             continue
         t, q, s = level_gltf.decompose(node.world)
-        entity.update(name=node.name, position=_r(t), rotation=_r(q), scale=_r(s), bounds=None)
+        entity.update(name=node.name, position=rounded(t), rotation=rounded(q), scale=rounded(s), bounds=None)
         entity_nodes[node.path] = len(entities)
         entities.append(entity)
 
@@ -209,7 +209,7 @@ def bake_file(path: Path, warnings: BuildWarnings, name: str | None = None,
     chain_points, chain_ranges = _ranges(collision.chains)
     lights = level_gltf.lights(path, doc, placed)
     cameras = level_gltf.cameras(path, doc, placed)
-    bounds = ([_r(geometry.positions.min(axis=0)), _r(geometry.positions.max(axis=0))]
+    bounds = ([rounded(geometry.positions.min(axis=0)), rounded(geometry.positions.max(axis=0))]
               if len(geometry.positions) else None)
     meta = {
         "kind": KIND,
@@ -226,7 +226,7 @@ def bake_file(path: Path, warnings: BuildWarnings, name: str | None = None,
         "collision": {
             "plane_z": plane_z,
             "cell": float(settings["cell"]),
-            "grid_origin": _r(grid.origin),
+            "grid_origin": rounded(grid.origin),
             "grid_size": [int(grid.occupancy.shape[1]), int(grid.occupancy.shape[0])],
             "polygons": len(collision.polygons),
             "open_chains": len(collision.chains),
@@ -268,4 +268,4 @@ def _grow_bounds(entity: dict[str, Any], positions: np.ndarray) -> None:
     if entity["bounds"] is not None:
         low = np.minimum(low, entity["bounds"][0])
         high = np.maximum(high, entity["bounds"][1])
-    entity["bounds"] = [_r(low), _r(high)]
+    entity["bounds"] = [rounded(low), rounded(high)]

@@ -201,10 +201,10 @@ def scene_nodes(path: Path, doc: dict[str, Any]) -> list[SceneNode]:
 
 # ---------------------------------------------------------------- lights and cameras
 
-def _r(values: Any, digits: int = 6) -> Any:
+def rounded(values: Any, digits: int = 6) -> Any:
     """Round floats for stable, readable metadata."""
     if isinstance(values, (list, tuple, np.ndarray)):
-        return [_r(v, digits) for v in values]
+        return [rounded(v, digits) for v in values]
     value = round(float(values), digits)
     return 0.0 if value == 0 else value
 
@@ -230,18 +230,18 @@ def lights(path: Path, doc: dict[str, Any], placed: list[SceneNode]) -> list[dic
         entry: dict[str, Any] = {
             "name": node.name,
             "type": kind,
-            "color": _r(light.get("color", [1.0, 1.0, 1.0])),
-            "intensity": _r(light.get("intensity", 1.0)),
-            "position": _r(node.world[:3, 3]),
-            "direction": _r(direction),
-            "range": _r(light["range"]) if "range" in light else None,
+            "color": rounded(light.get("color", [1.0, 1.0, 1.0])),
+            "intensity": rounded(light.get("intensity", 1.0)),
+            "position": rounded(node.world[:3, 3]),
+            "direction": rounded(direction),
+            "range": rounded(light["range"]) if "range" in light else None,
             "shadow": bool(node.data.get("extras", {}).get("shadow", kind == "directional"))
             if isinstance(node.data.get("extras", {}), dict) else kind == "directional",
         }
         if kind == "spot":
             spot = light.get("spot", {})
-            entry["inner_cone"] = _r(spot.get("innerConeAngle", 0.0))
-            entry["outer_cone"] = _r(spot.get("outerConeAngle", math.pi / 4))
+            entry["inner_cone"] = rounded(spot.get("innerConeAngle", 0.0))
+            entry["outer_cone"] = rounded(spot.get("outerConeAngle", math.pi / 4))
         out.append(entry)
     return out
 
@@ -260,16 +260,16 @@ def cameras(path: Path, doc: dict[str, Any], placed: list[SceneNode]) -> list[di
         kind = camera.get("type")
         t, q, _ = decompose(node.world)
         entry: dict[str, Any] = {"name": node.name, "type": kind,
-                                 "position": _r(t), "rotation": _r(q)}
+                                 "position": rounded(t), "rotation": rounded(q)}
         if kind == "perspective":
             p = camera.get("perspective", {})
-            entry.update(yfov=_r(p.get("yfov", 0.8)), znear=_r(p.get("znear", 0.1)),
-                         zfar=_r(p["zfar"]) if "zfar" in p else None,
-                         aspect=_r(p["aspectRatio"]) if "aspectRatio" in p else None)
+            entry.update(yfov=rounded(p.get("yfov", 0.8)), znear=rounded(p.get("znear", 0.1)),
+                         zfar=rounded(p["zfar"]) if "zfar" in p else None,
+                         aspect=rounded(p["aspectRatio"]) if "aspectRatio" in p else None)
         elif kind == "orthographic":
             o = camera.get("orthographic", {})
-            entry.update(xmag=_r(o.get("xmag", 1.0)), ymag=_r(o.get("ymag", 1.0)),
-                         znear=_r(o.get("znear", 0.0)), zfar=_r(o.get("zfar", 100.0)))
+            entry.update(xmag=rounded(o.get("xmag", 1.0)), ymag=rounded(o.get("ymag", 1.0)),
+                         znear=rounded(o.get("znear", 0.0)), zfar=rounded(o.get("zfar", 100.0)))
         else:
             raise SourceError(path, None, f"node {node.name}: camera type {kind!r} is not "
                                           "perspective or orthographic")

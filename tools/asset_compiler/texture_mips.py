@@ -23,6 +23,19 @@ def linear_to_srgb(values: np.ndarray) -> np.ndarray:
                     1.055 * np.power(v, 1.0 / 2.4) - 0.055).astype(np.float32)
 
 
+_DECODE = srgb_to_linear(np.arange(256, dtype=np.float32) / 255.0)
+_ENCODE_STEPS = 1 << 16
+_ENCODE = np.clip(np.rint(linear_to_srgb(np.arange(_ENCODE_STEPS + 1, dtype=np.float32)
+                                         / _ENCODE_STEPS) * 255.0), 0, 255).astype(np.uint8)
+
+
+def _encode_srgb_bytes(linear: np.ndarray) -> np.ndarray:
+    """Linear floats to sRGB bytes through a 65537-entry table (exact to the byte
+    except within 1/65536 of a rounding boundary)."""
+    index = np.rint(np.clip(linear, 0.0, 1.0) * _ENCODE_STEPS).astype(np.int32)
+    return _ENCODE[index]
+
+
 def to_bytes(values: np.ndarray) -> np.ndarray:
     """Floats in [0, 1] to u1, rounded to nearest."""
     return np.clip(np.rint(np.asarray(values) * 255.0), 0, 255).astype(np.uint8)
@@ -46,6 +59,9 @@ def halve(image: np.ndarray) -> np.ndarray:
 
 def _halve_axis(image: np.ndarray, axis: int) -> np.ndarray:
     n = image.shape[axis]
+    if n % 2 == 0:   # the common case, as a reshape (no gathers)
+        shape = image.shape[:axis] + (n // 2, 2) + image.shape[axis + 1:]
+        return image.reshape(shape).mean(axis=axis + 1, dtype=np.float32)
     half = n // 2
     take = lambda start, stop, step=1: np.take(image, np.arange(start, stop, step), axis=axis)  # noqa: E731
     if n % 2 == 0:
@@ -73,16 +89,16 @@ def color_chain(rgba: np.ndarray, srgb: bool = True) -> list[np.ndarray]:
     """
     f = rgba.astype(np.float32) / 255.0
     if srgb:
-        f[..., :3] = srgb_to_linear(f[..., :3])
+        f[..., :3] = _DECODE[rgba[..., :3]]
     levels = [f]
     while max(levels[-1].shape[:2]) > 1:
         levels.append(halve(levels[-1]))
     out = []
     for level in levels:
-        encoded = level.copy()
+        encoded = to_bytes(level)
         if srgb:
-            encoded[..., :3] = linear_to_srgb(level[..., :3])
-        out.append(to_bytes(encoded))
+            encoded[..., :3] = _encode_srgb_bytes(level[..., :3])
+        out.append(encoded)
     return out
 
 

@@ -3,7 +3,8 @@
 Rectangles are (u0, v0, u1, v1) with the origin at the image's top-left. For limb and
 torso sweeps u wraps around the part (u = 0 at the back, 0.25 left side, 0.5 front,
 0.75 right side) and v runs from the part's top (or start) to its end. Painting makes
-a colour and a height per texel; the normal map is derived from the height.
+a colour and a height per texel; the normal map is derived from the height
+(OpenGL convention: green points up the image).
 """
 from __future__ import annotations
 
@@ -107,14 +108,15 @@ class Canvas:
         self.height[ys, xs] -= depth * mask
 
     def images(self, bump: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
-        """8-bit colour and tangent-space normal map (+u = red, +v (down the image) = green)."""
+        """8-bit colour and tangent-space normal map, OpenGL convention (red = +u, green = up
+        the image), the same as game.render.textures.normal_map_from_height."""
         colour = np.clip(self.rgb, 0, 1)
         h = self.height
         du = np.zeros_like(h)
         dv = np.zeros_like(h)
         du[:, 1:-1] = (h[:, 2:] - h[:, :-2]) * 0.5
         dv[1:-1, :] = (h[2:, :] - h[:-2, :]) * 0.5
-        n = np.stack([-du * bump, -dv * bump, np.ones_like(h)], axis=-1)
+        n = np.stack([-du * bump, dv * bump, np.ones_like(h)], axis=-1)   # rows run down the image
         n /= np.linalg.norm(n, axis=-1, keepdims=True)
         to8 = lambda a: np.round(a * 255).astype(np.uint8)
         return to8(colour), to8(n * 0.5 + 0.5)

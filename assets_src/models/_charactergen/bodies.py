@@ -69,7 +69,7 @@ def _torso(mesh: MeshData, sk: Skeleton, b: Build) -> None:
     add_tube(mesh, rings, 24, atlas.BODY["torso"], exponent=2.6)
 
 
-def _limb(mesh: MeshData, sk: Skeleton, chain_names: list[str], start: str, path_names: list[str],
+def _limb(mesh: MeshData, sk: Skeleton, chain_names: list[str], path_names: list[str],
           profile: list[tuple[float, float, float, float]], rect, blend: float, around: int = 14) -> None:
     """A tube along the bind bones path_names; profile = (distance along path, r_back, r_side, forward)."""
     pts = [sk.bind[sk.index(n)] for n in path_names]
@@ -96,7 +96,7 @@ def _leg(mesh: MeshData, sk: Skeleton, side: str) -> None:
                (11.0, 3.1, 3.0, 0.3), (14.0, 2.8, 2.7, 0.4), (16.0, 2.7, 2.6, 0.5), (18.0, 2.7, 2.6, 0.3),
                (21.0, 3.0, 2.6, -0.3), (25.0, 2.7, 2.45, -0.1), (28.0, 2.5, 2.35, 0.0),
                (30.5, 2.3, 2.2, 0.3), (31.8, 2.1, 2.0, 0.4)]
-    _limb(mesh, sk, ["hips", p + "thigh", p + "shin", p + "foot"], p + "thigh",
+    _limb(mesh, sk, ["hips", p + "thigh", p + "shin", p + "foot"],
           [p + "thigh", p + "shin", p + "foot"], profile, atlas.BODY["leg_" + side], blend=3.0)
     # the boot: a rounded box swept heel to toe, flat sole on z = 0
     y = float(sk.bind[sk.index(p + "foot")][1])
@@ -116,7 +116,7 @@ def _arm(mesh: MeshData, sk: Skeleton, side: str) -> None:
     profile = [(-2.2, 2.6, 2.6, 0.0), (0.0, 2.95, 2.85, 0.0), (3.0, 2.75, 2.6, 0.0), (6.0, 2.5, 2.4, 0.0),
                (9.0, 2.3, 2.2, 0.0), (10.4, 2.15, 2.1, 0.0), (11.6, 2.1, 2.05, 0.0), (13.5, 2.15, 2.1, 0.0),
                (16.5, 2.0, 1.9, 0.0), (19.5, 1.7, 1.6, 0.0), (21.0, 1.5, 1.45, 0.0)]
-    _limb(mesh, sk, [p + "shoulder", p + "upper_arm", p + "lower_arm", p + "hand"], p + "upper_arm",
+    _limb(mesh, sk, [p + "shoulder", p + "upper_arm", p + "lower_arm", p + "hand"],
           [p + "upper_arm", p + "lower_arm", p + "hand"], profile, atlas.BODY["arm_" + side], blend=2.2)
     # the gloved hand: a flat rounded box hanging from the wrist, palm facing the thigh
     wrist = sk.bind[sk.index(p + "hand")]

@@ -36,9 +36,6 @@ _JOINTS = [
     ("r_toe", "r_foot", (5.0, -4.3, 1.0)),
 ]
 
-UPPER_BODY_ROOT = "spine_2"
-
-
 @dataclass(frozen=True)
 class Skeleton:
     """Joint names, parents (a parent always before its child) and bind positions."""

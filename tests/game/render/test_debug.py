@@ -46,3 +46,14 @@ def test_debug_lines_draw(ctx, renderer):
     assert stats.draw_calls == 2
     assert image[15:17, 4:28, 0].max() == 255 and image[15:17, 4:28, 1].max() == 0
     assert image[:10].max(axis=(0, 1))[:3].tolist() == [0, 0, 0]
+
+
+def test_skeleton_colours_per_joint():
+    mats = np.tile(np.eye(4, dtype=np.float32), (3, 1, 1))
+    mats[:, 1, 3] = [0, 1, 2]
+    lines = DebugLines()
+    lines.skeleton(mats, np.array([-1, 0, 1]), colour=np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1]]), axes=False)
+    pts, cols = lines.arrays()
+    assert len(lines) == 2 and cols[0].tolist() == [0, 1, 0, 1] and cols[2].tolist() == [0, 0, 1, 1]
+    with pytest.raises(ValueError, match="2 given for 3 joints"):
+        lines.skeleton(mats, np.array([-1, 0, 1]), colour=np.ones((2, 3)))

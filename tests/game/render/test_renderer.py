@@ -77,3 +77,47 @@ def test_renderer_hot_reload_swaps_programs(ctx, tmp_path):
     r.render(target, camera, items, [DirectionalLight(direction=(0, 0, -1))])
     after = target.read()[8, 8]
     assert tuple(after[:3]) == (0, 255, 0) and tuple(before[:3]) != (0, 255, 0)
+
+
+def test_wireframe_draws_edges_only(ctx, renderer):
+    box = upload(ctx, primitives.box((1.5, 1.5, 1.5)))
+    camera = Camera(position=(2, 2, 3), target=(0, 0, 0))
+    target = RenderTarget(ctx, (64, 64))
+    items = [DrawItem(box, Material(base_colour=(1, 1, 1, 1)))]
+    renderer.render(target, camera, items, [DirectionalLight()], ambient=(1, 1, 1), clear_colour=(0, 0, 0, 1))
+    solid = (target.read()[..., 0] > 100).sum()
+    renderer.render(target, camera, items, [DirectionalLight()], ambient=(1, 1, 1), clear_colour=(0, 0, 0, 1),
+                    wireframe=True)
+    wire = (target.read()[..., 0] > 100).sum()
+    assert 0 < wire < solid * 0.6
+
+
+def test_alpha_cutout_cuts_surface_and_shadow(ctx, renderer):
+    from game.render.textures import texture_from_image
+    image = np.full((8, 8, 4), 255, np.uint8)
+    image[:, :4, 3] = 0                                   # left half transparent
+    tex = texture_from_image(ctx, image, mipmaps=False)
+    quad = upload(ctx, primitives.quad_facing_z(2.0))
+    camera = Camera(position=(0, 0, 2.5), target=(0, 0, 0))
+    target = RenderTarget(ctx, (64, 64))
+    cut = Material(base_colour=(1, 1, 1, 1), base_texture=tex, alpha_cutoff=0.5)
+    renderer.render(target, camera, [DrawItem(quad, cut)], [DirectionalLight(direction=(0, 0, -1))],
+                    clear_colour=(0, 0, 0, 1))
+    shot = target.read()
+    assert shot[32, 16, :3].max() == 0 and shot[32, 48, 0] > 200
+    # the hole lets light through onto a floor behind: seen from the side, unobstructed
+    floor = upload(ctx, primitives.quad_facing_z(6.0))
+    grey = Material(base_colour=(0.8, 0.8, 0.8, 1), specular=0.0)
+    side = Camera(position=(-4, 0, 2), target=(0, 0, -1), aspect=1.0)
+    light = DirectionalLight(direction=(0, 0, -1), shadow=True)
+    bounds = np.array([[-3, -3, -1.5], [3, 3, 0.5]])
+    clip = side.view_proj() @ np.array([-0.5, 0.0, -1.0, 1.0])   # floor behind the hole
+    px = ((clip[:2] / clip[3]) * 0.5 + 0.5) * 64
+    col, row = int(px[0]), 63 - int(px[1])
+
+    def floor_at_hole(material):
+        renderer.render(target, side, [DrawItem(floor, grey, translate(0, 0, -1.0)), DrawItem(quad, material)],
+                        [light], ambient=(0, 0, 0), scene_bounds=bounds)
+        return int(target.read()[row, col, 0])
+    solid = Material(base_colour=(1, 1, 1, 1))
+    assert floor_at_hole(cut) > 150 and floor_at_hole(solid) < 30

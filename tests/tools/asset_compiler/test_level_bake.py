@@ -302,3 +302,32 @@ def test_generator_reproduces_the_committed_levels(tmp_path: Path, monkeypatch) 
     doc = json.loads((tmp_path / "levels" / "cellblock" / "cellblock.gltf").read_text())
     assert doc["extensionsRequired"] == ["KHR_lights_punctual"]
     assert math.isclose(doc["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"], 2.2 * 683)
+
+
+@needs_real
+def test_changing_a_texture_rebuilds_the_levels_that_use_it_only(tmp_path: Path) -> None:
+    from PIL import Image
+    from tools.asset_compiler import jobs as registry
+    from tools.asset_compiler.build import build
+    src = tmp_path / "src"
+    shutil.copytree(REAL / "blender_level", src / "levels" / "bricks")
+    shutil.copytree(REAL / "khronos_Cameras", src / "levels" / "plain")
+    for path in src.rglob("*"):
+        path.chmod(0o755 if path.is_dir() else 0o644)
+    saved = dict(registry.IMPORTERS)
+    registry.IMPORTERS.clear()
+    registry.IMPORTERS.update(texture="tools.asset_compiler.texture_bake",
+                              level="tools.asset_compiler.level_bake")
+    try:
+        build(src, tmp_path / "out", jobs=1)
+        image = src / "levels" / "bricks" / "brick_albedo.png"
+        with Image.open(image) as im:
+            edited = im.convert("RGB")
+        edited.putpixel((0, 0), (255, 0, 0))
+        edited.save(image)
+        report = build(src, tmp_path / "out", jobs=1)
+    finally:
+        registry.IMPORTERS.clear()
+        registry.IMPORTERS.update(saved)
+    rebuilt = sorted(r.job.output for r in report.results if r.status == "built")
+    assert rebuilt == ["levels/bricks.swpak", "textures/levels/bricks/brick_albedo.swpak"]

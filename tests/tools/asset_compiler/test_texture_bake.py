@@ -215,3 +215,16 @@ def test_texture_pack_loads_and_checks_shapes(tmp_path: Path) -> None:
     write_pack(tmp_path / "bad.swpak", meta, arrays)
     with pytest.raises(PackError, match="mip.1 has shape"):
         load_texture(tmp_path / "bad.swpak")
+
+
+@pytest.mark.parametrize("suffix", [".tga", ".jpg"])
+def test_tga_and_jpeg_sources_bake(tmp_path: Path, suffix: str) -> None:
+    image = np.zeros((16, 16, 3), np.uint8)
+    image[:, :8] = (200, 40, 40)
+    path = tmp_path / f"red{suffix}"
+    Image.fromarray(image).save(path, quality=95) if suffix == ".jpg" else Image.fromarray(image).save(path)
+    job = BuildJob("texture", "red", "textures/red.swpak", (path,), settings_for("red", {}))
+    meta, arrays = texture_bake.bake(job, BuildWarnings())
+    assert meta["format"] == "bc1" and meta["levels"][0] == [16, 16]
+    decoded = texture_of(meta, arrays).rgba(0).astype(int)
+    assert np.abs(decoded[4, 2, :3] - [200, 40, 40]).max() < 16

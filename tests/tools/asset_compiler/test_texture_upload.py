@@ -5,7 +5,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from PIL import Image
 
 from game.assets.pack import write_pack
 from game.assets.texture import load_texture, supports_compressed, upload_texture

@@ -1,0 +1,5 @@
+import sys
+
+from tools.particle_editor.app import main
+
+sys.exit(main())

@@ -1,0 +1,573 @@
+"""The particle editor window (Dear PyGui): effect tree, inspector, curve and gradient
+editors, a live preview with transport and timeline, files, undo/redo, autosave.
+
+Everything an edit does goes through :class:`EffectDocument` (validated, undoable); the
+window only turns widget values into document edits and back.
+"""
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+import dearpygui.dearpygui as dpg
+
+from game.particles.errors import EffectError
+from tools.particle_editor.document import PRESETS, EditError, EffectDocument
+from tools.particle_editor.preview import BACKGROUNDS, LivePreview
+from tools.particle_editor.schema import SECTIONS
+
+AUTOSAVE_SECONDS = 10.0
+TIMELINE_SECONDS = 6.0
+
+
+def _c255(c) -> list[float]:
+    return [max(0.0, min(255.0, float(x) * 255.0)) for x in c]
+
+
+def _c01(value) -> list[float]:
+    """A colour widget's value as 0..1 floats (Dear PyGui reports 0..255 or 0..1)."""
+    v = [float(x) for x in list(value)[:4]]
+    if len(v) == 3:
+        v.append(255.0 if max(v) > 1.0 else 1.0)
+    return [x / 255.0 for x in v] if max(v) > 1.0 else v
+
+
+class ParticleEditor:
+    def __init__(self, document: EffectDocument | None = None, preview_size=(512, 384)) -> None:
+        self.doc = document or EffectDocument.from_preset("fire")
+        self.selected = "emitters[0]"
+        self.preview = LivePreview(preview_size)
+        self.status = ""
+        self._pending: Callable[[], None] | None = None
+        self._last_autosave = time.monotonic()
+        self._frames = 0
+        self._fps_t0, self._fps_frames, self.fps = time.perf_counter(), 0, 0.0
+        self._built_revision = -1
+        self._preview_revision = -1
+
+    # ------------------------------------------------------------------ building
+    def build(self) -> None:
+        dpg.create_context()
+        dpg.configure_app(manual_callback_management=True)
+        dpg.create_viewport(title="Sweet Water particles", width=1360, height=860, disable_close=True)
+        w, h = self.preview.size
+        with dpg.texture_registry():
+            dpg.add_raw_texture(w, h, self.preview.pixels, format=dpg.mvFormat_Float_rgba, tag="preview_tex")
+        with dpg.file_dialog(show=False, callback=self._on_file_dialog, tag="file_dialog", width=600, height=400,
+                             directory_selector=False):
+            dpg.add_file_extension(".json", color=(150, 255, 150, 255))
+        with dpg.window(tag="main"):
+            with dpg.menu_bar():
+                with dpg.menu(label="File"):
+                    with dpg.menu(label="New from preset"):
+                        for name in PRESETS:
+                            dpg.add_menu_item(label=name, tag=f"new_{name}", user_data=name,
+                                              callback=lambda s, a, u: self.guard(lambda: self.new_from_preset(u)))
+                    dpg.add_menu_item(label="Open...", tag="menu_open", callback=lambda: self.guard(self._ask_open))
+                    dpg.add_menu_item(label="Save", tag="menu_save", callback=lambda: self.save())
+                    dpg.add_menu_item(label="Save as...", tag="menu_save_as", callback=lambda: self._ask_save())
+                    dpg.add_menu_item(label="Quit", tag="menu_quit", callback=lambda: self.guard(dpg.stop_dearpygui))
+                with dpg.menu(label="Edit"):
+                    dpg.add_menu_item(label="Undo", tag="menu_undo", callback=lambda: self.undo())
+                    dpg.add_menu_item(label="Redo", tag="menu_redo", callback=lambda: self.redo())
+            with dpg.group(horizontal=True):
+                with dpg.child_window(width=270, tag="tree_panel"):
+                    dpg.add_input_text(label="effect", tag="effect_name", on_enter=True,
+                                       callback=lambda s, a: self.edit(lambda: self.doc.set_effect_name(a)))
+                    dpg.add_listbox([], tag="tree", num_items=14, width=-1, callback=self._on_tree)
+                    with dpg.group(horizontal=True):
+                        dpg.add_button(label="add", tag="tree_add", callback=lambda: self._tree_op("add"))
+                        dpg.add_button(label="add child", tag="tree_add_child", callback=lambda: self._tree_op("child"))
+                        dpg.add_button(label="dup", tag="tree_dup", callback=lambda: self._tree_op("dup"))
+                    with dpg.group(horizontal=True):
+                        dpg.add_button(label="remove", tag="tree_remove", callback=lambda: self._tree_op("remove"))
+                        dpg.add_button(label="up", tag="tree_up", callback=lambda: self._tree_op("up"))
+                        dpg.add_button(label="down", tag="tree_down", callback=lambda: self._tree_op("down"))
+                    dpg.add_combo(["birth", "death", "collision"], default_value="death", label="child trigger",
+                                  tag="child_trigger", width=110)
+                    dpg.add_input_text(label="rename", tag="rename", on_enter=True,
+                                       callback=lambda s, a: self.edit(lambda: self.doc.rename_emitter(self.selected, a)))
+                with dpg.child_window(width=540, tag="preview_panel"):
+                    dpg.add_image("preview_tex", tag="preview_image")
+                    with dpg.group(horizontal=True):
+                        dpg.add_button(label="pause", tag="play", callback=self._toggle_play)
+                        dpg.add_button(label="restart", tag="restart", callback=lambda: self.preview.restart())
+                        dpg.add_slider_float(label="speed", tag="speed", default_value=1.0, min_value=0.05,
+                                             max_value=3.0, width=150,
+                                             callback=lambda s, a: setattr(self.preview, "speed", a))
+                    dpg.add_slider_float(label="time", tag="timeline", min_value=0.0, max_value=TIMELINE_SECONDS,
+                                         width=420, callback=self._on_timeline)
+                    with dpg.group(horizontal=True):
+                        dpg.add_slider_float(label="yaw", tag="yaw", default_value=0.0, min_value=-180, max_value=180,
+                                             width=110, callback=lambda s, a: setattr(self.preview, "yaw", a))
+                        dpg.add_slider_float(label="pitch", tag="pitch", default_value=12.0, min_value=-10,
+                                             max_value=80, width=90, callback=lambda s, a: setattr(self.preview, "pitch", a))
+                        dpg.add_slider_float(label="dist", tag="distance", default_value=3.6, min_value=0.5,
+                                             max_value=20, width=90,
+                                             callback=lambda s, a: setattr(self.preview, "distance", a))
+                    with dpg.group(horizontal=True):
+                        dpg.add_combo(list(BACKGROUNDS), default_value="night", label="background", width=90,
+                                      tag="background", callback=lambda s, a: setattr(
+                                          self.preview.scene, "background", BACKGROUNDS[a]))
+                        dpg.add_checkbox(label="floor", default_value=True, tag="floor",
+                                         callback=lambda s, a: setattr(self.preview.scene, "floor", a))
+                    dpg.add_text("", tag="stats")
+                    dpg.add_text("", tag="status", color=(255, 120, 100), wrap=520)
+                with dpg.child_window(tag="inspector", width=-1):
+                    pass
+        with dpg.window(label="Unsaved changes", modal=True, show=False, tag="discard_prompt", no_close=True,
+                        width=360, height=110, pos=(480, 300)):
+            dpg.add_text("This effect has unsaved changes.")
+            with dpg.group(horizontal=True):
+                dpg.add_button(label="Save", tag="prompt_save", callback=lambda: self._resolve_prompt("save"))
+                dpg.add_button(label="Discard", tag="prompt_discard", callback=lambda: self._resolve_prompt("discard"))
+                dpg.add_button(label="Cancel", tag="prompt_cancel", callback=lambda: self._resolve_prompt("cancel"))
+        with dpg.window(label="Recover", modal=True, show=False, tag="recover_prompt", no_close=True,
+                        width=380, height=110, pos=(480, 300)):
+            dpg.add_text("An autosave newer than this file exists.")
+            with dpg.group(horizontal=True):
+                dpg.add_button(label="Restore it", tag="recover_yes", callback=lambda: self._recover(True))
+                dpg.add_button(label="Ignore", tag="recover_no", callback=lambda: self._recover(False))
+        dpg.set_primary_window("main", True)
+        dpg.set_exit_callback(lambda: self.guard(dpg.stop_dearpygui))
+        self.refresh(full=True)
+        self._check_recovery()
+
+    # ------------------------------------------------------------------ document plumbing
+    def edit(self, action: Callable[[], Any], rebuild: bool = False) -> bool:
+        """Run a document edit; a refused one shows its message and restores the widgets."""
+        try:
+            action()
+        except EditError as exc:
+            self.set_status(str(exc))
+            self.refresh(full=True)
+            return False
+        self.set_status("")
+        self.refresh(full=rebuild)
+        return True
+
+    def set_field(self, field: str, value: Any, merge: str | None = None) -> bool:
+        return self.edit(lambda: self.doc.set(self.selected, field, value, merge))
+
+    def set_status(self, text: str) -> None:
+        self.status = text
+        if dpg.does_item_exist("status"):
+            dpg.set_value("status", text)
+
+    def refresh(self, full: bool = False) -> None:
+        """Bring the tree (always) and the inspector (when full) up to date with the document."""
+        paths = [p for p, _, _ in self.doc.emitter_paths()]
+        if self.selected not in paths:
+            self.selected = paths[0]
+        labels = [f"{'    ' * depth}{name}" for _, depth, name in self.doc.emitter_paths()]
+        dpg.configure_item("tree", items=labels)
+        dpg.set_value("tree", labels[paths.index(self.selected)])
+        dpg.set_value("effect_name", self.doc.doc.get("name", ""))
+        dpg.set_value("rename", self.doc.emitter_dict(self.selected)["name"])
+        title = (self.doc.path.name if self.doc.path else "unsaved") + (" *" if self.doc.dirty else "")
+        dpg.set_viewport_title(f"Sweet Water particles - {title}")
+        if full or self._built_revision < 0:
+            self.build_inspector()
+
+    def _on_tree(self, sender, label) -> None:
+        labels = dpg.get_item_configuration("tree")["items"]
+        paths = [p for p, _, _ in self.doc.emitter_paths()]
+        if label in labels:
+            self.select(paths[labels.index(label)])
+
+    def select(self, path: str) -> None:
+        self.selected = path
+        self.refresh(full=True)
+
+    def _tree_op(self, op: str) -> None:
+        path = self.selected
+        def act() -> None:
+            if op == "add":
+                self.selected = self.doc.add_emitter()
+            elif op == "child":
+                self.selected = self.doc.add_emitter(path, dpg.get_value("child_trigger"))
+            elif op == "dup":
+                self.selected = self.doc.duplicate_emitter(path)
+            elif op == "remove":
+                if len(self.doc.emitter_paths()) == 1:
+                    raise EditError("an effect needs at least one emitter")
+                self.doc.remove_emitter(path)
+                self.selected = "emitters[0]"
+            elif op in ("up", "down"):
+                self.selected = self.doc.move_emitter(path, -1 if op == "up" else 1)
+        self.edit(act, rebuild=True)
+
+    def undo(self) -> None:
+        label = self.doc.undo()
+        self.set_status(f"undid {label}" if label else "nothing to undo")
+        self.refresh(full=True)
+
+    def redo(self) -> None:
+        label = self.doc.redo()
+        self.set_status(f"redid {label}" if label else "nothing to redo")
+        self.refresh(full=True)
+
+    # ------------------------------------------------------------------ inspector
+    def build_inspector(self) -> None:
+        dpg.delete_item("inspector", children_only=True)
+        self._built_revision = self.doc.revision
+        for title, rows in SECTIONS:
+            with dpg.collapsing_header(label=title, parent="inspector", default_open=title in ("Emission", "Start")):
+                for field, label, kind, opts in rows:
+                    getattr(self, f"_w_{kind}")(field, label, opts, self.doc.get(self.selected, field))
+
+    def _tag(self, field: str, suffix: str = "") -> str:
+        return f"f:{field}{suffix}"
+
+    def _w_float(self, field, label, opts, value) -> None:
+        dpg.add_drag_float(label=label, tag=self._tag(field), default_value=float(value), speed=0.01,
+                           min_value=opts.get("min", -1e6), max_value=opts.get("max", 1e6), clamped=True, width=160,
+                           callback=lambda s, a: self.set_field(field, float(a), merge=field))
+
+    def _w_int(self, field, label, opts, value) -> None:
+        dpg.add_input_int(label=label, tag=self._tag(field), default_value=int(value), width=160,
+                          min_value=opts.get("min", 0), max_value=opts.get("max", 1 << 30), min_clamped=True,
+                          max_clamped=True, on_enter=True, callback=lambda s, a: self.set_field(field, int(a)))
+
+    def _w_bool(self, field, label, opts, value) -> None:
+        dpg.add_checkbox(label=label, tag=self._tag(field), default_value=bool(value),
+                         callback=lambda s, a: self.set_field(field, bool(a)))
+
+    def _w_choice(self, field, label, opts, value) -> None:
+        dpg.add_combo(list(opts["items"]), label=label, tag=self._tag(field), default_value=value, width=160,
+                      callback=lambda s, a: self.set_field(field, a))
+
+    def _w_text(self, field, label, opts, value) -> None:
+        dpg.add_input_text(label=label, tag=self._tag(field), default_value=value or "", width=200, on_enter=True,
+                           callback=lambda s, a: self.set_field(field, a or None))
+
+    def _w_vec3(self, field, label, opts, value) -> None:
+        dpg.add_drag_floatx(label=label, tag=self._tag(field), size=3, default_value=list(value), speed=0.01,
+                            width=200, callback=lambda s, a: self.set_field(field, [float(x) for x in a[:3]],
+                                                                           merge=field))
+
+    def _w_range(self, field, label, opts, value) -> None:
+        lo, hi = (value, value) if not isinstance(value, dict) else (value["min"], value["max"])
+        def changed(sender, app_data) -> None:
+            a, b = (float(x) for x in app_data[:2])
+            self.set_field(field, {"min": a, "max": max(a, b)}, merge=field)
+        dpg.add_drag_floatx(label=label + " min/max", tag=self._tag(field), size=2, default_value=[lo, hi],
+                            speed=0.01, min_value=opts.get("min", -1e6), width=200, callback=changed)
+
+    def _w_color_range(self, field, label, opts, value) -> None:
+        lo, hi = (value, value) if not isinstance(value, dict) else (value["min"], value["max"])
+        def changed(which: str):
+            def cb(sender, app_data) -> None:
+                current = self.doc.get(self.selected, field)
+                pair = dict(current) if isinstance(current, dict) else {"min": current, "max": current}
+                pair[which] = _c01(app_data)
+                self.set_field(field, pair, merge=field + which)
+            return cb
+        dpg.add_color_edit(_c255(lo), label=label + " min", tag=self._tag(field, ".min"), alpha_bar=True,
+                           width=200, callback=changed("min"))
+        dpg.add_color_edit(_c255(hi), label=label + " max", tag=self._tag(field, ".max"), alpha_bar=True,
+                           width=200, callback=changed("max"))
+
+    def _w_curve(self, field, label, opts, keys) -> None:
+        keys = [list(k) for k in keys]
+        t_max = opts.get("t_max") or float(self.doc.get(self.selected, "emission.duration"))
+        with dpg.plot(label=label, height=150, width=-1, tag=self._tag(field), no_menus=True):
+            dpg.add_plot_axis(dpg.mvXAxis, tag=self._tag(field, ".x"))
+            dpg.set_axis_limits(self._tag(field, ".x"), 0.0, t_max)
+            with dpg.plot_axis(dpg.mvYAxis, tag=self._tag(field, ".y")):
+                ts = [k[0] for k in keys] if len(keys) > 1 else [0.0, t_max]
+                vs = [k[1] for k in keys] if len(keys) > 1 else [keys[0][1]] * 2
+                dpg.add_line_series(ts, vs, tag=self._tag(field, ".line"))
+            for i, (t, v) in enumerate(keys):
+                dpg.add_drag_point(default_value=(t, v), tag=self._tag(field, f".k{i}"), user_data=i,
+                                   callback=lambda s, a, u: self._drag_key(field, u, s, t_max))
+        with dpg.group(horizontal=True):
+            dpg.add_button(label="+ key", tag=self._tag(field, ".add"), callback=lambda: self._add_key(field, t_max))
+            dpg.add_input_int(label="key", tag=self._tag(field, ".sel"), default_value=len(keys) - 1, width=90,
+                              min_value=0, max_value=max(0, len(keys) - 1), min_clamped=True, max_clamped=True)
+            dpg.add_button(label="- key", tag=self._tag(field, ".del"), callback=lambda: self._del_key(field))
+
+    def _drag_key(self, field: str, index: int, sender, t_max: float) -> None:
+        keys = [list(k) for k in self.doc.get(self.selected, field)]
+        x, y = dpg.get_value(sender)[:2]
+        lo = keys[index - 1][0] if index > 0 else 0.0
+        hi = keys[index + 1][0] if index + 1 < len(keys) else t_max
+        keys[index] = [min(max(float(x), lo), hi), float(y)]
+        if self.set_field(field, keys, merge=f"{field}.k{index}"):
+            dpg.set_value(self._tag(field, ".line"), [[k[0] for k in keys], [k[1] for k in keys]]
+                          if len(keys) > 1 else [[0.0, t_max], [keys[0][1]] * 2])
+
+    def _add_key(self, field: str, t_max: float) -> None:
+        keys = [list(k) for k in self.doc.get(self.selected, field)]
+        edges = [0.0] + [k[0] for k in keys] + [t_max]
+        gaps = [(edges[i + 1] - edges[i], i) for i in range(len(edges) - 1)]
+        width, i = max(gaps)
+        t = edges[i] + width / 2
+        from game.particles.curves import Curve
+        keys.insert(i, [t, float(Curve([tuple(k) for k in keys]).evaluate(t))])
+        self.edit(lambda: self.doc.set(self.selected, field, keys), rebuild=True)
+
+    def _del_key(self, field: str) -> None:
+        keys = [list(k) for k in self.doc.get(self.selected, field)]
+        if len(keys) <= 1:
+            self.set_status(f"{field}: a curve keeps at least one key")
+            return
+        index = min(int(dpg.get_value(self._tag(field, ".sel"))), len(keys) - 1)
+        del keys[index]
+        self.edit(lambda: self.doc.set(self.selected, field, keys), rebuild=True)
+
+    def _w_gradient(self, field, label, opts, stops) -> None:
+        dpg.add_text(label)
+        width, height = 300, 22
+        with dpg.drawlist(width=width, height=height, tag=self._tag(field, ".bar")):
+            self._draw_gradient(field, stops, width, height)
+        for i, stop in enumerate(stops):
+            with dpg.group(horizontal=True):
+                dpg.add_drag_float(tag=self._tag(field, f".t{i}"), default_value=stop["t"], min_value=0.0,
+                                   max_value=1.0, clamped=True, speed=0.005, width=70,
+                                   callback=lambda s, a, u: self._edit_stop(field, u, "t", float(a)), user_data=i)
+                dpg.add_color_edit(_c255(stop["color"]), tag=self._tag(field, f".c{i}"), alpha_bar=True,
+                                   no_inputs=True, user_data=i,
+                                   callback=lambda s, a, u: self._edit_stop(field, u, "color", _c01(a)))
+                dpg.add_button(label="x", tag=self._tag(field, f".x{i}"), user_data=i,
+                               callback=lambda s, a, u: self._del_stop(field, u))
+        dpg.add_button(label="+ stop", tag=self._tag(field, ".add"), callback=lambda: self._add_stop(field))
+
+    def _draw_gradient(self, field, stops, width, height) -> None:
+        tag = self._tag(field, ".bar")
+        dpg.delete_item(tag, children_only=True)
+        points = [(0.0, stops[0]["color"])] + [(s["t"], s["color"]) for s in stops] + [(1.0, stops[-1]["color"])]
+        for (t0, c0), (t1, c1) in zip(points, points[1:]):
+            if t1 <= t0:
+                continue
+            a, b = _c255(c0), _c255(c1)
+            dpg.draw_rectangle((t0 * width, 0), (t1 * width, height), parent=tag, multicolor=True, fill=a,
+                               corner_colors=[a, b, b, a])
+
+    def _edit_stop(self, field: str, index: int, key: str, value) -> None:
+        stops = self.doc.get(self.selected, field)
+        stops[index][key] = value
+        if key == "t":
+            lo = stops[index - 1]["t"] if index > 0 else 0.0
+            hi = stops[index + 1]["t"] if index + 1 < len(stops) else 1.0
+            stops[index]["t"] = min(max(value, lo), hi)
+        if self.set_field(field, stops, merge=f"{field}.{key}{index}"):
+            self._draw_gradient(field, stops, 300, 22)
+
+    def _add_stop(self, field: str) -> None:
+        stops = self.doc.get(self.selected, field)
+        edges = [0.0] + [s["t"] for s in stops] + [1.0]
+        width, i = max((edges[k + 1] - edges[k], k) for k in range(len(edges) - 1))
+        neighbour = stops[min(i, len(stops) - 1)]["color"]
+        stops.insert(i, {"t": edges[i] + width / 2, "color": list(neighbour)})
+        self.edit(lambda: self.doc.set(self.selected, field, stops), rebuild=True)
+
+    def _del_stop(self, field: str, index: int) -> None:
+        stops = self.doc.get(self.selected, field)
+        if len(stops) <= 1:
+            self.set_status(f"{field}: a gradient keeps at least one stop")
+            return
+        del stops[index]
+        self.edit(lambda: self.doc.set(self.selected, field, stops), rebuild=True)
+
+    def _w_records(self, field, label, opts, records) -> None:
+        dpg.add_text(label)
+        for i, record in enumerate(records):
+            with dpg.group(horizontal=True):
+                for name, kind, _ in opts["fields"]:
+                    tag = self._tag(field, f".{i}.{name}")
+                    cb = (lambda n: lambda s, a, u: self._edit_record(field, u, n, a))(name)
+                    if kind == "int":
+                        dpg.add_input_int(label=name, tag=tag, default_value=int(record[name]), width=80,
+                                          on_enter=True, user_data=i, callback=cb)
+                    elif kind == "vec3":
+                        dpg.add_drag_floatx(label=name, tag=tag, size=3, default_value=record[name], width=150,
+                                            speed=0.01, user_data=i, callback=cb)
+                    else:
+                        dpg.add_drag_float(label=name, tag=tag, default_value=float(record[name]), width=60,
+                                           speed=0.01, user_data=i, callback=cb)
+                dpg.add_button(label="x", tag=self._tag(field, f".{i}.del"), user_data=i,
+                               callback=lambda s, a, u: self._records_op(field, "del", u, opts))
+        dpg.add_button(label=f"+ {label[:-1]}", tag=self._tag(field, ".add"),
+                       callback=lambda: self._records_op(field, "add", None, opts))
+
+    def _edit_record(self, field: str, index: int, name: str, value) -> None:
+        records = self.doc.get(self.selected, field)
+        records[index][name] = [float(x) for x in value[:3]] if isinstance(value, (list, tuple)) else value
+        self.set_field(field, records, merge=f"{field}.{index}.{name}")
+
+    def _records_op(self, field: str, op: str, index, opts) -> None:
+        records = self.doc.get(self.selected, field)
+        if op == "add":
+            records.append({name: default for name, _, default in opts["fields"]})
+        else:
+            del records[index]
+        self.edit(lambda: self.doc.set(self.selected, field, records), rebuild=True)
+
+    # ------------------------------------------------------------------ transport
+    def _toggle_play(self) -> None:
+        self.preview.playing = not self.preview.playing
+        dpg.configure_item("play", label="pause" if self.preview.playing else "play")
+
+    def _on_timeline(self, sender, t) -> None:
+        if self.preview.playing:
+            self._toggle_play()
+        self.preview.seek(float(t))
+
+    # ------------------------------------------------------------------ files
+    def guard(self, action: Callable[[], None]) -> None:
+        """Run ``action`` now, or after asking when there are unsaved changes."""
+        if not self.doc.dirty:
+            action()
+            return
+        self._pending = action
+        dpg.configure_item("discard_prompt", show=True)
+
+    def _resolve_prompt(self, choice: str) -> None:
+        dpg.configure_item("discard_prompt", show=False)
+        action, self._pending = self._pending, None
+        if choice == "save" and not self.save():
+            return
+        if choice in ("save", "discard") and action is not None:
+            if choice == "discard":
+                self.doc.discard_autosave()
+            action()
+
+    def new_from_preset(self, name: str) -> None:
+        self.set_document(EffectDocument.from_preset(name))
+
+    def open_file(self, path: str | Path) -> bool:
+        try:
+            document = EffectDocument.open(path)
+        except EffectError as exc:
+            self.set_status(str(exc))
+            return False
+        self.set_document(document)
+        self._check_recovery()
+        return True
+
+    def set_document(self, document: EffectDocument) -> None:
+        self.doc = document
+        self.selected = "emitters[0]"
+        self._preview_revision = -1
+        self.set_status(f"opened {document.path}" if document.path else "new effect from a preset")
+        self.refresh(full=True)
+
+    def save(self, path: str | Path | None = None) -> bool:
+        if path is None and self.doc.path is None:
+            self._ask_save()
+            return False
+        try:
+            written = self.doc.save(path)
+        except (EditError, OSError) as exc:
+            self.set_status(f"save failed: {exc}")
+            return False
+        self.set_status(f"saved {written}")
+        self.refresh()
+        return True
+
+    def _ask_open(self) -> None:
+        dpg.configure_item("file_dialog", label="Open effect", user_data="open", default_filename="")
+        dpg.show_item("file_dialog")
+
+    def _ask_save(self) -> None:
+        dpg.configure_item("file_dialog", label="Save effect as", user_data="save",
+                           default_filename=f"{self.doc.doc.get('name', 'effect')}.particle")
+        dpg.show_item("file_dialog")
+
+    def _on_file_dialog(self, sender, app_data, user_data) -> None:
+        path = app_data.get("file_path_name") if isinstance(app_data, dict) else None
+        if not path:
+            return
+        mode = dpg.get_item_user_data("file_dialog")
+        if mode == "save":
+            self.save(path)
+        else:
+            self.open_file(path)
+
+    def _check_recovery(self) -> None:
+        self._recovery = self.doc.recovery() if self.doc.path is not None else None
+        if self._recovery is not None:
+            dpg.configure_item("recover_prompt", show=True)
+
+    def _recover(self, restore: bool) -> None:
+        dpg.configure_item("recover_prompt", show=False)
+        if restore and self._recovery is not None:
+            self.doc.restore(self._recovery)
+            self.set_status("restored the autosave")
+        elif self._recovery is not None:
+            self.doc.discard_autosave()
+        self._recovery = None
+        self.refresh(full=True)
+
+    # ------------------------------------------------------------------ frame loop
+    def frame(self) -> None:
+        """One editor frame: callbacks, playback, preview, stats, autosave, draw."""
+        dpg.run_callbacks(dpg.get_callback_queue())
+        if self._frames > 0:
+            self.preview.attach()
+            if self.preview.error:
+                self.set_status(self.preview.error)
+        if self._preview_revision != self.doc.revision:
+            self._preview_revision = self.doc.revision
+            self.preview.set_effect(self.doc.compiled())
+        self.preview.advance()
+        pixels = self.preview.render()
+        if pixels is not None:
+            dpg.set_value("preview_tex", pixels)
+        player = self.preview.player
+        if player is not None:
+            if self.preview.playing:
+                dpg.set_value("timeline", player.time % TIMELINE_SECONDS)
+            dpg.set_value("stats", f"{player.system.count} particles   sim {self.preview.sim_ms:.2f} ms   "
+                                   f"draw {self.preview.render_ms:.1f} ms   {self.fps:.0f} fps   t={player.time:.2f}s")
+        now = time.monotonic()
+        if now - self._last_autosave > AUTOSAVE_SECONDS:
+            self._last_autosave = now
+            try:
+                self.doc.autosave()
+            except OSError as exc:
+                self.set_status(f"autosave failed: {exc}")
+        dpg.render_dearpygui_frame()
+        self._frames += 1
+        self._fps_frames += 1
+        elapsed = time.perf_counter() - self._fps_t0
+        if elapsed > 0.5:
+            self.fps, self._fps_t0, self._fps_frames = self._fps_frames / elapsed, time.perf_counter(), 0
+
+    def show(self) -> None:
+        dpg.setup_dearpygui()
+        dpg.show_viewport()
+
+    def run(self) -> None:
+        self.show()
+        while dpg.is_dearpygui_running():
+            self.frame()
+        dpg.destroy_context()
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``sweetwater-particles [EFFECT | PRESET]``: edit a file, or start from a preset."""
+    args = sys.argv[1:] if argv is None else argv
+    if len(args) > 1 or (args and args[0] in ("-h", "--help")):
+        print("usage: sweetwater-particles [EFFECT.particle.json | PRESET]", file=sys.stderr)
+        print(f"presets: {', '.join(PRESETS)}", file=sys.stderr)
+        return 2
+    document = None
+    error = ""
+    if args:
+        if args[0] in PRESETS:
+            document = EffectDocument.from_preset(args[0])
+        else:
+            try:
+                document = EffectDocument.open(args[0])
+            except EffectError as exc:
+                error = str(exc)        # shown in the window; start from a preset instead
+    editor = ParticleEditor(document)
+    editor.build()
+    if error:
+        editor.set_status(error)
+    editor.run()
+    return 0

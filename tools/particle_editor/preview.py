@@ -1,0 +1,99 @@
+"""The editor's live preview: an EffectPlayer drawn by game.render into a Dear PyGui texture.
+
+Dear PyGui exposes no GPU texture handle, so the frame is rendered offscreen in
+Dear PyGui's own GL context (moderngl attached to it), read back, and copied into a
+raw float texture. Playback runs the fixed-step simulation at real time x speed.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from game.particles.player import EffectPlayer
+from game.particles.preview import PreviewScene
+
+BACKGROUNDS = {"night": (0.008, 0.01, 0.016, 1.0), "grey": (0.18, 0.18, 0.2, 1.0),
+               "sky": (0.35, 0.5, 0.75, 1.0), "black": (0.0, 0.0, 0.0, 1.0)}
+MAX_STEPS_PER_FRAME = 8
+
+
+class LivePreview:
+    def __init__(self, size: tuple[int, int] = (512, 384)) -> None:
+        self.size = size
+        self.scene = PreviewScene(size=size)
+        self.player: EffectPlayer | None = None
+        self.playing = True
+        self.speed = 1.0
+        self.yaw, self.pitch, self.distance = 0.0, 12.0, 3.6
+        self.target = (0.0, 0.8, 0.0)
+        self.ctx = None
+        self.error: str | None = None
+        self.sim_ms = self.render_ms = 0.0
+        self._carry = 0.0
+        self._last = time.perf_counter()
+        self.pixels = np.zeros(size[0] * size[1] * 4, np.float32)
+
+    def set_effect(self, compiled, keep_time: bool = True) -> None:
+        """Play a (re)compiled effect, at the same time as before when keep_time."""
+        t = self.player.time if (self.player is not None and keep_time) else 0.0
+        self.player = EffectPlayer(compiled, seed=0)
+        if t:
+            self.player.seek(t)
+
+    def restart(self) -> None:
+        if self.player is not None:
+            self.player.seek(0.0)
+
+    def seek(self, t: float) -> None:
+        if self.player is not None:
+            t0 = time.perf_counter()
+            self.player.seek(t)
+            self.sim_ms = (time.perf_counter() - t0) * 1e3
+
+    def advance(self) -> None:
+        """Step the simulation by the real time since the last call (x speed)."""
+        now = time.perf_counter()
+        elapsed, self._last = now - self._last, now
+        if not self.playing or self.player is None:
+            return
+        self._carry += min(elapsed, 0.25) * self.speed
+        dt = self.player.system.dt
+        steps = min(int(self._carry / dt), MAX_STEPS_PER_FRAME)
+        self._carry -= steps * dt
+        if self._carry > dt:
+            self._carry = 0.0    # falling behind: drop time rather than spiral
+        t0 = time.perf_counter()
+        self.player.step(steps)
+        self.sim_ms = (time.perf_counter() - t0) * 1e3
+
+    def eye(self) -> tuple[float, float, float]:
+        yaw, pitch = math.radians(self.yaw), math.radians(self.pitch)
+        tx, ty, tz = self.target
+        d = self.distance
+        return (tx + d * math.cos(pitch) * math.sin(yaw), ty + d * math.sin(pitch),
+                tz + d * math.cos(pitch) * math.cos(yaw))
+
+    def attach(self) -> None:
+        """Attach moderngl to the GL context current on this (the main) thread."""
+        if self.ctx is not None or self.error is not None:
+            return
+        try:
+            from game.render.context import RenderUnavailable, wrap_window_context
+            self.ctx = wrap_window_context()
+        except (ImportError, RenderUnavailable) as exc:
+            self.error = f"preview unavailable: {exc}"
+
+    def render(self) -> np.ndarray | None:
+        """Draw the current state; returns the float RGBA pixels for the raw texture."""
+        if self.ctx is None or self.player is None:
+            return None
+        self.scene.eye = self.eye()
+        self.scene.target = self.target
+        t0 = time.perf_counter()
+        image = self.scene.render(self.ctx, self.player)
+        self.ctx.screen.use()              # hand the window's framebuffer back to Dear PyGui
+        np.multiply(image.reshape(-1), np.float32(1.0 / 255.0), out=self.pixels, casting="unsafe")
+        self.render_ms = (time.perf_counter() - t0) * 1e3
+        return self.pixels
