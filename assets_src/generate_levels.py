@@ -369,9 +369,14 @@ def cellblock() -> GltfLevel:
              extras={"collision": False})
     lv.block("Step_Edge_High", (23.0, 2.6, 1.3), (26.0, 2.66, 1.5), "WarningStripes",
              extras={"collision": False})
-    # the upper walkway over the end of the corridor, and the shaft base below it
-    lv.block("Walkway_Upper", (26.0, 3.6, -3.0), (44.0, 4.0, 2.0), "Grating")
-    railing(lv, "Walkway_Railing", 26.0, 44.0, 4.0, 1.8)
+    # a ledge below the top step: down into the gap under the walkway, and back up
+    lv.block("Step_Return", (26.0, 0.0, -2.5), (27.2, 1.3, 1.5), "MetalPlate")
+    lv.block("Step_Edge_Return", (26.0, 1.3, 1.3), (27.2, 1.36, 1.5), "WarningStripes",
+             extras={"collision": False})
+    # the upper walkway over the end of the corridor (a leap from the top step), and
+    # the shaft base below it
+    lv.block("Walkway_Upper", (28.5, 3.6, -3.0), (44.0, 4.0, 2.0), "Grating")
+    railing(lv, "Walkway_Railing", 28.5, 44.0, 4.0, 1.8)
     lv.block("Shaft_Base", (44.0, 0.0, -3.0), (48.0, 3.7, 2.0), "Concrete")
     door(lv, "Door_Red", 44.0, 4.0, "red", "DoorRed")
     lv.block("Door_Red_Header", (43.8, 6.6, -3.0), (44.2, 14.0, 2.0), "WallPanel")

@@ -130,10 +130,24 @@ def bench_scene(ctx, frames: int = 10, size=(1280, 720)) -> dict:
             "renderer": ctx.info.get("GL_RENDERER", "?"), "_image": image}
 
 
+def reference_ms(repeats: int = 50) -> float:
+    """A fixed numpy workload (sort and gather 10k rows) timed in the same run: a yardstick
+    for how fast this shared machine is right now (submit times scale with it)."""
+    rng = np.random.default_rng(1)
+    data = rng.random((10_000, 10)).astype(np.float32)
+    times = []
+    for _ in range(repeats):
+        t0 = time.thread_time()
+        data[np.argsort(data[:, 2])].sum()
+        times.append(time.thread_time() - t0)
+    return float(np.median(times) * 1000)
+
+
 def run(frames: int = 10) -> dict:
     """All figures as a dict (the scene image under '_image')."""
     ctx = create_headless_context()
-    out = bench_skinning(ctx)
+    out = {"reference_numpy_ms": reference_ms()}
+    out.update(bench_skinning(ctx))
     out.update(bench_scene(ctx, frames))
     return out
 

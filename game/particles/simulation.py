@@ -10,14 +10,14 @@ step 0 (or from a snapshot) reproduces any time exactly.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from game.particles import forces, rng
+from game.particles import forces, output, rng
+from game.particles.columns import Columns
 from game.particles.compiled import CompiledEffect, EmitterSpec
 from game.particles.curves import LUT_SIZE
 from game.particles.shapes import sample_shapes, spread_directions
+from game.particles.output import RenderBatch
 from game.particles.templates import TRIGGER_IDS, TemplateTable
 
 DEFAULT_DT = 1.0 / 60.0
@@ -80,29 +80,10 @@ class _Slots:
         self.n = n
 
 
-@dataclass
-class RenderBatch:
-    """One emitter's particles, ready for the instanced sprite renderer."""
-
-    template: int
-    emitter: str
-    positions: np.ndarray   # (N, 3) f4, world space
-    sizes: np.ndarray       # (N,) f4
-    rotations: np.ndarray   # (N,) f4, radians
-    colors: np.ndarray      # (N, 4) f4, linear RGBA (straight alpha)
-    frames: np.ndarray      # (N,) f4, flipbook frame index
-    texture: str | None
-    texture_image: np.ndarray | None  # (H, W, 4) uint8 when the effect carries it
-    blend: str
-    flipbook: tuple[int, int]  # (rows, cols)
-    soft_fade: float
-
-
 class ParticleSystem:
     """Every playing effect's particles in one pool, advanced in fixed steps."""
 
     def __init__(self, dt: float = DEFAULT_DT, capacity: int = 1024) -> None:
-        from game.particles.columns import Columns
         self.dt = float(dt)
         self.step_index = 0
         self.particles = Columns(PARTICLE_COLUMNS, capacity)
@@ -117,6 +98,7 @@ class ParticleSystem:
         self._roots: dict[int, np.ndarray] = {}   # handle -> root slots
         self._next_handle = 1
         self._scratch = np.zeros((capacity, 3), np.float32)
+        self._output = output.OutputBuffers()
 
     # ------------------------------------------------------------------ effects
     def register(self, compiled: CompiledEffect) -> int:
@@ -400,9 +382,7 @@ class ParticleSystem:
             self._collide(collide, z_before)
 
     def _lut_index(self) -> np.ndarray:
-        p = self.particles
-        t = np.minimum(p["age"] * p["inv_life"], 1.0)
-        return p["lut"] + (t * np.float32(_L - 1)).astype(np.int32)
+        return output.lut_index(self.particles)
 
     def _extra_forces(self, pos: np.ndarray, vel: np.ndarray, tmpl: np.ndarray, inst: np.ndarray) -> None:
         t, dt = self.table, np.float32(self.dt)
@@ -517,49 +497,8 @@ class ParticleSystem:
     # ------------------------------------------------------------------ output
     def render_arrays(self) -> dict[str, np.ndarray]:
         """World positions, sizes, rotations, colours and frames of every live particle."""
-        p, t = self.particles, self.table
-        k = self._lut_index()
-        colors = np.take(t.lut_color_packed, k).view(np.float32).reshape(-1, 4)
-        colors *= p["color0"]
-        sizes = np.take(t.lut_size, k)
-        sizes *= p["size0"]
-        if self._any_flipbook:
-            frames = p["age"] * p["fps"]
-            frames += p["frame0"]
-            np.floor(frames, out=frames)
-            np.fmod(frames, p["nframes"], out=frames)
-        else:
-            frames = np.zeros(p.n, np.float32)
-        pos = p["pos"]
-        if self._any_local:
-            pos = self._world(pos, p["inst"], p["tmpl"])
-        return {"positions": pos, "sizes": sizes, "rotations": p["rot"], "colors": colors,
-                "frames": frames, "templates": p["tmpl"], "ages": p["age"]}
+        return output.render_arrays(self)
 
     def render_batches(self, camera_position: tuple[float, float, float] | None = None) -> list[RenderBatch]:
         """One batch per emitter with live particles, each sorted by its sort mode."""
-        from game.particles.effect import BLENDS
-        if not self.particles.n:
-            return []
-        arrays = self.render_arrays()
-        tmpl, t = arrays["templates"], self.table
-        sort = t.sort[tmpl]
-        key = np.zeros(len(tmpl), np.float32)
-        if camera_position is not None and (sort == 1).any():
-            d = arrays["positions"] - np.asarray(camera_position, np.float32)
-            key = np.where(sort == 1, -(d * d).sum(axis=1), key)     # far to near
-        key = np.where(sort == 2, -arrays["ages"], key)              # oldest drawn first
-        key = np.where(sort == 3, arrays["ages"], key)               # youngest drawn first
-        order = np.lexsort((np.arange(len(tmpl)), key, tmpl))
-        sorted_tmpl = tmpl[order]
-        cuts = np.flatnonzero(np.diff(sorted_tmpl)) + 1
-        batches = []
-        for chunk in np.split(order, cuts):
-            tm = int(tmpl[chunk[0]])
-            e = t.specs[tm].emitter
-            batches.append(RenderBatch(
-                tm, e.name, np.ascontiguousarray(arrays["positions"][chunk], np.float32),
-                arrays["sizes"][chunk], arrays["rotations"][chunk], arrays["colors"][chunk],
-                arrays["frames"][chunk], e.render.texture, self._texture_images[tm], BLENDS[t.blend[tm]],
-                (e.flipbook.rows, e.flipbook.cols), e.render.soft_fade))
-        return batches
+        return output.render_batches(self, camera_position)

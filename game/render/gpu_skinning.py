@@ -47,7 +47,7 @@ class GpuSkinner:
         content.append((self.instance, "4f 4f 4f 4f 1f/i", "in_model0", "in_model1", "in_model2",
                         "in_model3", "in_palette_base"))
         self.vao = ctx.vertex_array(self.program, content, skip_errors=True)
-        self.output = ctx.buffer(reserve=self.vertex_count * 6 * 4)
+        self.output = ctx.buffer(reserve=max(self.vertex_count, 1) * 6 * 4)
 
     def skin(self, palette: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(V, 3) positions and (V, 3) unit normals for palette (J, 4, 4) = model @ inverse_bind."""
@@ -56,6 +56,8 @@ class GpuSkinner:
             raise ValueError(f"palette must be (J, 4, 4), got {palette.shape}")
         if self.max_joint >= len(palette):
             raise ValueError(f"skin joint {self.max_joint} out of range for a {len(palette)}-joint palette")
+        if self.vertex_count == 0:
+            return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32)
         self.palette.upload(palette)
         bind_some_framebuffer(self.ctx)  # EGL transform feedback needs one bound
         self.palette.texture.use(PALETTE_UNIT)

@@ -42,14 +42,19 @@ def _f32(name: str, a: Any, cols: int, count: int) -> np.ndarray:
     return np.ascontiguousarray(arr, dtype=np.float32)
 
 
+def _buffer(ctx: moderngl.Context, data: np.ndarray) -> moderngl.Buffer:
+    # GL buffers cannot be empty: an empty mesh (real packs have them) gets a tiny one
+    return ctx.buffer(data) if data.nbytes else ctx.buffer(reserve=16)
+
+
 def upload_arrays(ctx: moderngl.Context, positions: np.ndarray, normals: np.ndarray,
                   triangles: np.ndarray, tangents: np.ndarray | None = None,
                   uvs: np.ndarray | None = None, skin_joints: np.ndarray | None = None,
                   skin_weights: np.ndarray | None = None, name: str = "mesh") -> GpuMesh:
     """Upload one mesh; skinned when skin_joints and skin_weights are given (K <= 8)."""
     positions = np.asarray(positions)
-    if positions.ndim != 2 or positions.shape[1] != 3 or len(positions) == 0:
-        raise ValueError(f"mesh {name}: positions must be (V, 3) with V > 0, got {positions.shape}")
+    if positions.ndim != 2 or positions.shape[1] != 3:
+        raise ValueError(f"mesh {name}: positions must be (V, 3), got {positions.shape}")
     v = len(positions)
     pos = _f32(name, positions, 3, v)
     nrm = _f32(name, normals, 3, v)
@@ -61,10 +66,10 @@ def upload_arrays(ctx: moderngl.Context, positions: np.ndarray, normals: np.ndar
     tri = np.ascontiguousarray(tri, dtype=np.uint32)
     if tri.size and int(tri.max()) >= v:
         raise ValueError(f"mesh {name}: triangle index {int(tri.max())} out of range for {v} vertices")
-    streams = [(ctx.buffer(pos), "3f", ("in_position",)),
-               (ctx.buffer(nrm), "3f", ("in_normal",)),
-               (ctx.buffer(tan), "4f", ("in_tangent",)),
-               (ctx.buffer(uv), "2f", ("in_uv",))]
+    streams = [(_buffer(ctx, pos), "3f", ("in_position",)),
+               (_buffer(ctx, nrm), "3f", ("in_normal",)),
+               (_buffer(ctx, tan), "4f", ("in_tangent",)),
+               (_buffer(ctx, uv), "2f", ("in_uv",))]
     influences = 0
     if skin_joints is not None and skin_weights is not None:
         joints = np.asarray(skin_joints)
@@ -82,13 +87,13 @@ def upload_arrays(ctx: moderngl.Context, positions: np.ndarray, normals: np.ndar
         joints = np.ascontiguousarray(joints, dtype=np.uint16)
         weights = np.ascontiguousarray(weights, dtype=np.float32)
         if influences == 4:
-            streams.append((ctx.buffer(joints), "4u2", ("in_joints0",)))
-            streams.append((ctx.buffer(weights), "4f", ("in_weights0",)))
+            streams.append((_buffer(ctx, joints), "4u2", ("in_joints0",)))
+            streams.append((_buffer(ctx, weights), "4f", ("in_weights0",)))
         else:
-            streams.append((ctx.buffer(joints), "4u2 4u2", ("in_joints0", "in_joints1")))
-            streams.append((ctx.buffer(weights), "4f 4f", ("in_weights0", "in_weights1")))
-    bounds = np.stack([pos.min(axis=0), pos.max(axis=0)])
-    index = ctx.buffer(tri) if tri.size else ctx.buffer(reserve=12)  # GL buffers cannot be empty
+            streams.append((_buffer(ctx, joints), "4u2 4u2", ("in_joints0", "in_joints1")))
+            streams.append((_buffer(ctx, weights), "4f 4f", ("in_weights0", "in_weights1")))
+    bounds = np.stack([pos.min(axis=0), pos.max(axis=0)]) if v else np.zeros((2, 3), np.float32)
+    index = _buffer(ctx, tri)
     return GpuMesh(name, v, len(tri), influences, streams, index, bounds)
 
 

@@ -103,6 +103,8 @@ class ModelPreview:
         """(2, 3) AABB of the posed model (GPU skinned, exact)."""
         lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
         for mesh, palette in zip(self.meshes, palettes):
+            if len(mesh.positions) == 0:
+                continue
             if palette is None:
                 pos = np.asarray(mesh.positions)
             else:

@@ -123,7 +123,14 @@ class Renderer:
     def _load_program(self, material: Material, mesh: GpuMesh, depth_only: bool) -> moderngl.Program:
         defines = {"SKINNED": None, "INFLUENCES": mesh.influences} if mesh.skinned else {}
         frag = "depth.frag" if depth_only else f"{material.shader}.frag"
-        return self.library.program(f"{material.shader}.vert", frag, defines=defines)
+        prog = self.library.program(f"{material.shader}.vert", frag, defines=defines)
+        # texture units and the light block binding never change: set them once
+        for name, unit in (("u_base_texture", UNIT_BASE), ("u_normal_texture", UNIT_NORMAL),
+                           ("u_palette", UNIT_PALETTE), ("u_shadow_atlas", UNIT_SHADOW)):
+            _set(prog, name, unit)
+        if "Lights" in prog:
+            prog["Lights"].binding = 0
+        return prog
 
     def _vao(self, prog: moderngl.Program, mesh: GpuMesh, instances: moderngl.Buffer) -> moderngl.VertexArray:
         key = (prog.glo, id(mesh), instances.glo)
@@ -215,6 +222,7 @@ class Renderer:
         ctx.disable(moderngl.BLEND)
         ctx.wireframe = wireframe
         view_proj = gl_matrix(camera.view_proj())
+        camera_position = tuple(float(x) for x in camera.position)
         self.lights_ubo.bind_to_uniform_block(0)
         self.atlas.texture.use(UNIT_SHADOW)
         if self.palette.texture is not None:
@@ -228,13 +236,7 @@ class Renderer:
                 current_prog = prog
                 current_material = None
                 prog["u_view_proj"].write(view_proj)
-                _set(prog, "u_camera_position", tuple(float(x) for x in camera.position))
-                _set(prog, "u_base_texture", UNIT_BASE)
-                _set(prog, "u_normal_texture", UNIT_NORMAL)
-                _set(prog, "u_palette", UNIT_PALETTE)
-                _set(prog, "u_shadow_atlas", UNIT_SHADOW)
-                if "Lights" in prog:
-                    prog["Lights"].binding = 0
+                _set(prog, "u_camera_position", camera_position)
             if g.material is not current_material:
                 current_material = m = g.material
                 (m.base_texture or self.defaults["white"]).use(UNIT_BASE)
@@ -285,6 +287,8 @@ class Renderer:
         palettes = []
         next_base = 0
         for item in items:
+            if item.mesh.triangle_count == 0:
+                continue  # empty meshes (real packs have them) draw nothing
             key = ("i", id(item.mesh), id(item.material), item.cast_shadow)
             g = groups.get(key)
             if g is None:
@@ -329,16 +333,21 @@ class Renderer:
         for slot, vp in enumerate(view_projs):
             self.atlas.fbo.viewport = self.atlas.slot_viewport(slot)
             matrix = gl_matrix(vp)
+            current_prog = None
+            cutoff = None
             for g in casters:
                 prog = self._program(g.material, g.mesh, depth_only=True)
-                prog["u_view_proj"].write(matrix)
-                _set(prog, "u_palette", UNIT_PALETTE)
+                if prog is not current_prog:
+                    current_prog = prog
+                    prog["u_view_proj"].write(matrix)
+                    cutoff = None
                 m = g.material
-                if m.alpha_cutoff > 0.0 and "u_alpha_cutoff" in prog:
+                if m.alpha_cutoff > 0.0:
                     (m.base_texture or self.defaults["white"]).use(UNIT_BASE)
-                    _set(prog, "u_base_texture", UNIT_BASE)
                     _set(prog, "u_base_colour", tuple(float(x) for x in m.base_colour))
-                _set(prog, "u_alpha_cutoff", float(m.alpha_cutoff))
+                if m.alpha_cutoff != cutoff:
+                    cutoff = m.alpha_cutoff
+                    _set(prog, "u_alpha_cutoff", float(cutoff))
                 vao = self._vao(prog, g.mesh, self._instance_buffers[("i", id(g.mesh), id(g.material), g.cast_shadow)])
                 td = time.thread_time()
                 vao.render(moderngl.TRIANGLES, vertices=g.mesh.triangle_count * 3, instances=len(g.transforms))

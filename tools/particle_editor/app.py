@@ -130,6 +130,14 @@ class ParticleEditor:
             with dpg.group(horizontal=True):
                 dpg.add_button(label="Restore it", tag="recover_yes", callback=lambda: self._recover(True))
                 dpg.add_button(label="Ignore", tag="recover_no", callback=lambda: self._recover(False))
+        with dpg.handler_registry(tag="editor_handlers"):
+            dpg.add_mouse_drag_handler(button=dpg.mvMouseButton_Left, callback=self._on_drag, tag="orbit_drag")
+            dpg.add_mouse_release_handler(button=dpg.mvMouseButton_Left, callback=self._end_drag)
+            dpg.add_mouse_wheel_handler(callback=self._on_wheel, tag="orbit_wheel")
+            dpg.add_key_press_handler(dpg.mvKey_Z, callback=lambda: self._shortcut(self.undo))
+            dpg.add_key_press_handler(dpg.mvKey_Y, callback=lambda: self._shortcut(self.redo))
+            dpg.add_key_press_handler(dpg.mvKey_S, callback=lambda: self._shortcut(self.save))
+        self._drag_from: tuple[float, float] | None = None
         dpg.set_primary_window("main", True)
         dpg.set_exit_callback(lambda: self.guard(dpg.stop_dearpygui))
         self.refresh(full=True)
@@ -405,6 +413,31 @@ class ParticleEditor:
         else:
             del records[index]
         self.edit(lambda: self.doc.set(self.selected, field, records), rebuild=True)
+
+    # ------------------------------------------------------------------ camera and keys
+    def _on_drag(self, sender, app_data) -> None:
+        """Orbit while dragging on the preview (app_data: button, dx, dy since the press)."""
+        if self._drag_from is None:
+            if not dpg.is_item_hovered("preview_image"):
+                return
+            self._drag_from = (self.preview.yaw, self.preview.pitch)
+        yaw, pitch = self._drag_from
+        self.preview.yaw = (yaw - float(app_data[1]) * 0.4 + 180.0) % 360.0 - 180.0
+        self.preview.pitch = max(-10.0, min(80.0, pitch + float(app_data[2]) * 0.3))
+        dpg.set_value("yaw", self.preview.yaw)
+        dpg.set_value("pitch", self.preview.pitch)
+
+    def _end_drag(self) -> None:
+        self._drag_from = None
+
+    def _on_wheel(self, sender, app_data) -> None:
+        if dpg.is_item_hovered("preview_image"):
+            self.preview.distance = max(0.5, min(20.0, self.preview.distance * (0.9 ** float(app_data))))
+            dpg.set_value("distance", self.preview.distance)
+
+    def _shortcut(self, action: Callable[[], Any]) -> None:
+        if dpg.is_key_down(dpg.mvKey_LControl) or dpg.is_key_down(dpg.mvKey_RControl):
+            action()
 
     # ------------------------------------------------------------------ transport
     def _toggle_play(self) -> None:

@@ -14,7 +14,7 @@ from game.particles.effect import (Collision, Flipbook, OverLifetime, Render, Su
 from game.particles.forces import curl_noise
 from game.particles.player import EffectPlayer
 from game.particles.simulation import DEFAULT_DT, ParticleSystem
-from tests.game.particles.helpers import Burst, Effect, Forces, Range, Shape, Start, emitter, run
+from tests.game.particles.helpers import Burst, Effect, Forces, Range, Shape, emitter, run
 
 DT = DEFAULT_DT
 PRESETS = Path(__file__).resolve().parents[3] / "assets_src" / "particles"
@@ -101,10 +101,6 @@ def test_prewarm_starts_full() -> None:
 
 
 # ------------------------------------------------------------------ forces and motion
-def _one(**parts) -> ParticleSystem:
-    return ParticleSystem()
-
-
 def test_gravity_gives_a_parabola() -> None:
     e = emitter(bursts=[Burst(0.0, 1, 1, 0.1)], speed=3.0, forces=Forces(gravity=(0.0, -9.81, 0.0)))
     e.start.direction = (1.0, 1.0, 0.0)

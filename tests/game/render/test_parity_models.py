@@ -53,8 +53,11 @@ def test_gpu_matches_exact_cpu_skinning(ctx, built, source):
                 animator.advance(t)
             matrices, palette = animator.model_matrices(), animator.skin_palette()
             for mesh, skinner, cpu in zip(model.meshes, skinners, cpus):
-                expected = cpu.positions(matrices)
                 got, normals = skinner.skin(palette)
+                if len(mesh.positions) == 0:  # real packs have empty meshes
+                    assert got.shape == (0, 3)
+                    continue
+                expected = cpu.positions(matrices)
                 diag = float(np.linalg.norm(expected.max(0) - expected.min(0)))
                 err = float(np.abs(got - expected).max())
                 assert err <= 1e-4 * max(diag, 1e-6), f"{mesh.name} at {clip}@{t}: {err:.3g} > 1e-4 x {diag:.3g}"

@@ -61,3 +61,43 @@ def test_soft_fade_near_geometry(ctx, renderer):
     hard = render_one(ctx, renderer, ParticleBatch(near_wall, np.array([1.0]), red, soft_distance=0.0))
     soft = render_one(ctx, renderer, ParticleBatch(near_wall, np.array([1.0]), red, soft_distance=0.5))
     assert hard[32, 32, 0] > soft[32, 32, 0] + 30
+
+
+def test_flipbook_frames_pick_cells_top_left_first(ctx, renderer):
+    from game.render.textures import texture_from_image
+    colours = [(255, 0, 0), (0, 255, 0), (0, 0, 255), (255, 255, 0)]  # frames 0..3, row-major from top-left
+    sheet = np.zeros((16, 16, 4), np.uint8)
+    for f, c in enumerate(colours):
+        r, col = divmod(f, 2)
+        sheet[r * 8:(r + 1) * 8, col * 8:(col + 1) * 8] = (*c, 255)
+    tex = texture_from_image(ctx, sheet, mipmaps=False)
+    tex.filter = (0x2600, 0x2600)  # GL_NEAREST
+    xs = np.array([-1.5, -0.5, 0.5, 1.5])
+    batch = ParticleBatch(np.stack([xs, np.zeros(4), np.zeros(4)], 1), np.full(4, 0.8), np.ones((4, 4)),
+                          frames=np.arange(4.0) + 4.0, blend="alpha", texture=tex, flipbook=(2, 2),
+                          soft_distance=0.0)  # frames wrap: 4..7 are 0..3
+    target = RenderTarget(ctx, (128, 64))
+    renderer.render(target, Camera(position=(0, 0, 3), target=(0, 0, 0), fov_y=40), [], [],
+                    particles=[batch], clear_colour=(0, 0, 0, 1))
+    image = target.read()
+    px_per_m = 32 / (3 * np.tan(np.radians(20)))
+    for x, c in zip(xs, colours):
+        assert tuple(image[32, int(64 + x * px_per_m), :3]) == c
+
+
+def test_rotation_turns_the_sprite(ctx, renderer):
+    from game.render.textures import texture_from_image
+    sheet = np.zeros((8, 8, 4), np.uint8)
+    sheet[:4] = (255, 255, 255, 255)  # top half opaque white
+    tex = texture_from_image(ctx, sheet, mipmaps=False)
+    target = RenderTarget(ctx, (64, 64))
+    shots = []
+    for angle in (0.0, np.pi):
+        batch = ParticleBatch(np.zeros((1, 3)), np.array([1.5]), np.ones((1, 4)), rotations=np.array([angle]),
+                              texture=tex, soft_distance=0.0)
+        renderer.render(target, Camera(position=(0, 0, 3), target=(0, 0, 0), fov_y=40), [], [],
+                        particles=[batch], clear_colour=(0, 0, 0, 1))
+        shots.append(target.read()[..., 0].astype(int))
+    upright, flipped = shots
+    assert upright[20, 32] > 200 and upright[44, 32] < 20   # texture top at the sprite's top
+    assert flipped[20, 32] < 20 and flipped[44, 32] > 200   # rotated half a turn

@@ -10,7 +10,6 @@ import os
 import shutil
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -26,15 +25,19 @@ def display():
         return
     if not shutil.which("Xvfb"):
         pytest.skip("no Xvfb")
-    name = f":{90 + os.getpid() % 9}"
-    proc = subprocess.Popen(["Xvfb", name, "-screen", "0", "1400x900x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    time.sleep(1.0)
-    os.environ["DISPLAY"] = name
+    read_fd, write_fd = os.pipe()       # Xvfb picks a free display and writes its number here
+    proc = subprocess.Popen(["Xvfb", "-displayfd", str(write_fd), "-screen", "0", "1400x900x24", "-nolisten", "tcp"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, pass_fds=(write_fd,))
+    os.close(write_fd)
+    with os.fdopen(read_fd) as pipe:
+        number = pipe.readline().strip()
+    if not number:
+        proc.kill()
+        pytest.skip("Xvfb did not start")
+    name = f":{number}"
     try:
         yield name
     finally:
-        del os.environ["DISPLAY"]
         proc.terminate()
         proc.wait(timeout=10)
 
@@ -102,11 +105,22 @@ def session(tmp_path: Path) -> None:
         assert not editor.preview.playing and abs(editor.preview.player.time - 0.5) < 1e-9
         for _ in range(3):
             editor.frame()
+        # orbit: a drag that started on the preview turns the camera
+        editor._drag_from = (0.0, 12.0)
+        editor._on_drag("orbit_drag", [0, 50.0, 20.0])
+        editor._end_drag()
+        assert (editor.preview.yaw, editor.preview.pitch) == (-20.0, 18.0)
         # save, reopen
         out = tmp_path / "campfire.particle.json"
         assert editor.save(out) and not editor.doc.dirty
         assert editor.open_file(out)
         assert editor.doc.effect.emitters[0].shape.radius == 0.5
+        # the file dialog's answer opens (or saves) what was picked
+        click("menu_open")
+        assert dpg.is_item_shown("file_dialog")
+        click("file_dialog", {"file_path_name": str(out)})
+        assert editor.doc.path == out and not editor.doc.dirty
+        dpg.hide_item("file_dialog")
         # a bad file: an error line, the editor keeps its document
         bad = tmp_path / "bad.particle.json"
         bad.write_text("{")
