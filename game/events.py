@@ -113,7 +113,7 @@ DEFAULT_KEYS: dict[Action, tuple[str, ...]] = {
     Action.JUMP: ("SPACE", "W", "UP"),
     Action.FIRE: ("LCTRL", "J", "MOUSE_LEFT"),
     Action.RELOAD: ("R",),
-    Action.SWITCH_WEAPON: ("TAB", "_2"),
+    Action.SWITCH_WEAPON: ("TAB", "F"),
     Action.USE_HEALTH: ("H",),
     Action.PAUSE: ("ESCAPE", "P"),
     Action.DEBUG_VIEW: ("F3",),

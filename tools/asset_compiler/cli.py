@@ -158,20 +158,67 @@ def validate(packs: tuple[Path, ...]) -> None:
               help="Play an animation at a time; repeat to blend several by priority.")
 @click.option("--space", type=click.Choice(["source", "game"]), default="source", show_default=True,
               help="source: the MD5 file's own frame and units; game: Y up, metres.")
-def export(pack: Path, out: Path, anims: tuple[str, ...], space: str) -> None:
+@click.option("--gpu", is_flag=True,
+              help="Skin with the game's own vertex shader (transform feedback) instead of the CPU.")
+def export(pack: Path, out: Path, anims: tuple[str, ...], space: str, gpu: bool) -> None:
     """Write the skinned mesh (bind pose, or posed by --anim) as Wavefront OBJ."""
+    from tools.asset_compiler.export import gpu_skinned_meshes, skinned_meshes, write_obj
+    model, animator = _posed_model(pack, anims)
+    if gpu:
+        from game.render.context import RenderUnavailable
+        try:
+            meshes = gpu_skinned_meshes(model, animator)
+        except RenderUnavailable as exc:
+            raise Failure(f"{pack}: --gpu needs OpenGL 3.3 (EGL): {exc}") from None
+    else:
+        meshes = skinned_meshes(model, animator)
+    write_obj(out, model, meshes, space=space)
+    click.echo(f"wrote {out}")
+
+
+def _posed_model(pack: Path, anims: tuple[str, ...]):
+    """Load a model pack and pose it by NAME@SECONDS specs (usage errors exit 2)."""
     from game.assets.model import load_model
-    from tools.asset_compiler.export import parse_anim_spec, pose_animator, skinned_meshes, write_obj
+    from tools.asset_compiler.export import parse_anim_spec, pose_animator
     try:
         specs = [parse_anim_spec(a) for a in anims]
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--anim") from None
     model = load_model(pack)
     try:
-        animator = pose_animator(model, specs)
+        return model, pose_animator(model, specs)
     except KeyError as exc:
         raise click.BadParameter(str(exc.args[0]), param_hint="--anim") from None
-    write_obj(out, model, skinned_meshes(model, animator), space=space)
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise click.BadParameter(f"'{text}' is not WxH (e.g. 800x600)", param_hint="--size") from None
+    if not (0 < w <= 8192 and 0 < h <= 8192):
+        raise click.BadParameter(f"{text}: each side must be 1..8192", param_hint="--size")
+    return w, h
+
+
+@cli.command()
+@click.argument("pack", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("-o", "--out", "out", required=True, type=click.Path(dir_okay=False, path_type=Path),
+              help="The PNG to write.")
+@click.option("--anim", "anims", multiple=True, metavar="NAME@SECONDS",
+              help="Play an animation at a time; repeat to blend several by priority.")
+@click.option("--size", default="800x600", show_default=True, help="Image size WxH.")
+def preview(pack: Path, out: Path, anims: tuple[str, ...], size: str) -> None:
+    """Render the model lit, shadowed and normal-mapped on a floor, framed automatically."""
+    from game.render.context import RenderUnavailable, save_png
+    from game.render.preview import render_model_preview
+    w, h = _size(size)
+    model, animator = _posed_model(pack, anims)
+    try:
+        image = render_model_preview(model, animator.skin_palette(), size=(w, h))
+    except RenderUnavailable as exc:
+        raise Failure(f"{pack}: preview needs OpenGL 3.3 (EGL): {exc}") from None
+    save_png(image, out)
     click.echo(f"wrote {out}")
 
 

@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tests.tools.asset_compiler.md5_samples import ANIM, MESH
@@ -140,3 +141,34 @@ def test_corrupt_and_truncated_packs_refused(src, tmp_path):
             assert "Traceback" not in result.stderr
             assert result.stderr.strip().startswith(str(bad))
             assert len(result.stderr.strip().splitlines()) == 1
+
+
+def _egl_available() -> bool:
+    try:
+        from game.render.context import create_headless_context
+        create_headless_context()
+        return True
+    except Exception:
+        return False
+
+
+@pytest.mark.skipif(not _egl_available(), reason="no OpenGL 3.3 through EGL here")
+def test_preview_and_gpu_export(real_packs, tmp_path):
+    from PIL import Image
+    from tools.asset_compiler.export import read_obj_positions
+    pack = real_packs["bob"]
+    shot = tmp_path / "bob.png"
+    result = run("preview", pack, "--anim", "Bob@0.5", "--size", "320x240", "-o", shot)
+    assert result.returncode == 0, result.stderr
+    image = np.asarray(Image.open(shot))
+    assert image.shape[:2] == (240, 320)
+    assert image[..., :3].std() > 10          # a lit model on a floor, not a flat fill
+    cpu, gpu = tmp_path / "cpu.obj", tmp_path / "gpu.obj"
+    assert run("export", pack, "--anim", "Bob@0.5", "-o", cpu).returncode == 0
+    assert run("export", pack, "--anim", "Bob@0.5", "--gpu", "-o", gpu).returncode == 0
+    a, b = read_obj_positions(cpu), read_obj_positions(gpu)
+    points = np.concatenate(list(a.values()))
+    diag = np.linalg.norm(np.ptp(points, axis=0))
+    for name in a:
+        assert np.abs(a[name] - b[name]).max() <= 1e-4 * diag
+    assert run("preview", pack, "--size", "big", "-o", shot).returncode == 2

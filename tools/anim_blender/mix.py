@@ -1,0 +1,152 @@
+"""The preview's playback: several animations at once through the game's own Animator.
+
+The document's settings are applied to the model's clips (priority, loop, fade,
+prioritized mask) without a re-bake, so an edit shows at once and the preview blends
+exactly as the game will with the saved pack. Each animation has its own transport
+(in the mix or not, paused, speed, time); the whole mix can be paused and restarted.
+A one-shot that ends while it is still in the mix starts again, so its fade-in and
+fade-out keep showing. Taking an animation out of the mix stops it over its fade.
+No GUI and no GL here.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from game.anim.animator import AnimInstance, Animator
+from game.anim.blend import ClipBank
+from game.anim.clip import Clip
+from tools.anim_blender.document import ClipSettings
+
+# overlay colours by which animation drives a joint (RGB, 0..1); joints no one drives: grey
+DRIVER_COLOURS = [(1.0, 0.35, 0.3), (0.3, 0.85, 1.0), (1.0, 0.85, 0.2), (0.45, 1.0, 0.45),
+                  (1.0, 0.45, 0.95), (1.0, 0.6, 0.2), (0.6, 0.55, 1.0), (0.75, 1.0, 0.85)]
+UNDRIVEN = (0.6, 0.6, 0.6)
+
+
+@dataclass
+class Track:
+    """One animation's transport in the preview."""
+
+    active: bool = False
+    paused: bool = False
+    speed: float = 1.0
+
+
+class Mix:
+    def __init__(self, model, settings: dict[str, ClipSettings]) -> None:
+        self.model = model
+        self.base_clips: dict[str, Clip] = dict(model.clips)
+        self.names = list(self.base_clips)
+        self.tracks = {name: Track() for name in self.names}
+        self.playing = True
+        self.animator = Animator(model.skeleton, list(self.base_clips.values()))
+        self.apply_settings(settings)
+
+    # ------------------------------------------------------------------ settings
+    def apply_settings(self, settings: dict[str, ClipSettings]) -> None:
+        """Re-make the clips from edited settings; running animations keep their times."""
+        joints = self.model.skeleton.num_joints
+        clips = []
+        for name in self.names:
+            s = settings[name]
+            mask = np.zeros(joints, dtype=bool)
+            mask[sorted(s.prioritized)] = True
+            clips.append(replace(self.base_clips[name], priority=s.priority, loop=s.loop,
+                                 fade=s.fade, prioritized=mask))
+        animator = self.animator
+        animator.clips = {c.name: c for c in clips}
+        animator.bank = ClipBank.from_clips(clips)
+        for inst in animator.instances:
+            clip = animator.clips[inst.name]
+            inst.clip, inst.loop, inst.priority = clip, clip.loop, clip.priority
+            inst.clip_index = animator.bank.index(inst.name)
+
+    def colour_of(self, name: str | None) -> tuple[float, float, float]:
+        if name is None or name not in self.tracks:
+            return UNDRIVEN
+        return DRIVER_COLOURS[self.names.index(name) % len(DRIVER_COLOURS)]
+
+    # ------------------------------------------------------------------ transport
+    def instance(self, name: str) -> AnimInstance | None:
+        return self.animator.instance(name)
+
+    def set_active(self, name: str, on: bool) -> None:
+        """Put an animation in the mix (it fades in) or take it out (it fades out)."""
+        track = self.tracks[name]
+        track.active = bool(on)
+        if on:
+            if not self.animator.is_playing(name):
+                self._start(name)
+        else:
+            self.animator.stop(name)
+
+    def _start(self, name: str, time: float = 0.0) -> AnimInstance:
+        track = self.tracks[name]
+        inst = self.animator.play(name, speed=track.speed, time=time)
+        inst.paused = track.paused
+        return inst
+
+    def set_paused(self, name: str, paused: bool) -> None:
+        self.tracks[name].paused = bool(paused)
+        inst = self.instance(name)
+        if inst is not None:
+            inst.paused = bool(paused)
+
+    def set_speed(self, name: str, speed: float) -> None:
+        self.tracks[name].speed = float(speed)
+        inst = self.instance(name)
+        if inst is not None:
+            inst.speed = float(speed)
+
+    def scrub(self, name: str, time: float) -> None:
+        """Set an animation's time (it joins the mix if it was not in it)."""
+        clip = self.animator.clips[name]
+        time = min(max(float(time), 0.0), clip.duration)
+        inst = self.instance(name)
+        if inst is None or inst.stopping is not None:
+            self.tracks[name].active = True
+            inst = self._start(name, time)
+            inst.age = clip.fade           # scrubbing shows the pose, not the fade-in
+        inst.time = time
+
+    def restart(self) -> None:
+        """Every animation in the mix from its start (fading in again)."""
+        self.animator.stop_all()
+        for name in self.names:
+            if self.tracks[name].active:
+                self._start(name)
+
+    def advance(self, dt: float) -> None:
+        if not self.playing:
+            return
+        self.animator.advance(dt)
+        for name in self.names:
+            if self.tracks[name].active and self.instance(name) is None:
+                self._start(name)          # a one-shot ended: play it again
+
+    # ------------------------------------------------------------------ pose
+    def weight(self, name: str) -> float:
+        """The animation's blend weight now (0 when not playing): shows the fades."""
+        inst = self.instance(name)
+        return 0.0 if inst is None else inst.weight()
+
+    def time(self, name: str) -> float:
+        inst = self.instance(name)
+        return 0.0 if inst is None else min(inst.time, inst.clip.duration) if not inst.loop \
+            else inst.time % max(inst.clip.duration, 1e-9)
+
+    def drivers(self) -> list[str | None]:
+        if not self.animator.instances:
+            return [None] * self.model.skeleton.num_joints
+        return self.animator.joint_drivers()
+
+    def joint_colours(self) -> np.ndarray:
+        return np.array([self.colour_of(d) for d in self.drivers()], dtype=np.float32)
+
+    def model_matrices(self) -> np.ndarray:
+        return self.animator.model_matrices()
+
+    def skin_palette(self) -> np.ndarray:
+        return self.animator.skin_palette()
