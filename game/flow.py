@@ -1,0 +1,238 @@
+"""The game's flow: title, playing, pause, settings, level complete, game over, ending.
+
+``GameFlow`` owns the current :class:`GameWorld` and moves between screens on menu
+actions and world states. It knows nothing of windows or GL: the app feeds it actions
+and draws what it says (``hud_state``), so the flow is tested headless.
+"""
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from typing import Any, Callable
+
+from game.entities.player import PlayerInput
+from game.hud import HudState, MessageLog
+from game.inventory import Inventory
+from game.progress import Progress
+from game.world import GameEvent, GameWorld
+
+log = logging.getLogger(__name__)
+
+LEVELS = ("cellblock", "hangar")
+LEVEL_TITLES = {"cellblock": "Level 1: the cell block", "hangar": "Level 2: the hangar"}
+MENUS = {
+    "title": ("New game", "Continue", "Settings", "Quit"),
+    "paused": ("Resume", "Restart from checkpoint", "Settings", "Quit to title"),
+    "complete": ("Continue",),
+    "game_over": ("Try again", "Quit to title"),
+    "ending": ("Back to title",),
+}
+PICKUP_NAMES = {"health": "a health pack", "ammo": "ammo", "rifle": "the rifle",
+                "keycard_red": "the red keycard", "keycard_blue": "the blue keycard"}
+
+
+class GameFlow:
+    """Screens and transitions around the running world."""
+
+    def __init__(self, asset_root: str | Path, seed: int = 1, start_screen: str = "title",
+                 load_progress: Callable[[], Progress | None] | None = None,
+                 save_progress: Callable[[Progress], None] | None = None,
+                 on_world: Callable[[GameWorld], None] | None = None) -> None:
+        self.asset_root = Path(asset_root)
+        self.seed = seed
+        self.screen = start_screen
+        self.menu_index = 0
+        self.world: GameWorld | None = None
+        self.progress = Progress()
+        self.messages = MessageLog()
+        self.load_progress = load_progress or (lambda: None)
+        self.save_progress = save_progress or (lambda progress: None)
+        self.on_world = on_world or (lambda world: None)
+        self.models: dict[str, Any] = {}
+        self.quit_requested = False
+        self.settings_return = "title"
+        self.subtitle = ""
+
+    # -- levels ------------------------------------------------------------------
+    def _models(self) -> dict[str, Any]:
+        if not self.models:
+            from game.assets.model import load_model
+            for name in ("soldier", "guard"):
+                path = self.asset_root / "models" / f"{name}.swpak"
+                if path.exists():
+                    self.models[name] = load_model(path)
+                else:
+                    log.warning("model pack %s missing: %s will not be drawn", path, name)
+        return self.models
+
+    def start_level(self, name: str, inventory: Inventory | None = None,
+                    checkpoint: tuple[float, float] | None = None, lives: int | None = None) -> GameWorld:
+        from game.level import load_level
+        level = load_level(self.asset_root / "levels" / f"{name}.swpak")
+        world = GameWorld(level, self._models(), seed=self.seed, inventory=inventory, level_name=name)
+        if checkpoint is not None:
+            world.player.checkpoint = checkpoint
+            world.player.respawn()
+        if lives is not None:
+            world.player.lives = lives
+        world.listeners.append(self._on_event)
+        self.world = world
+        self.progress.level = name
+        self.screen = "playing"
+        self.messages.add(LEVEL_TITLES.get(name, name), world.time)
+        self.on_world(world)
+        return world
+
+    def new_game(self) -> GameWorld:
+        self.progress = Progress()
+        return self.start_level(LEVELS[0])
+
+    def continue_game(self) -> GameWorld:
+        saved = self.load_progress()
+        if saved is None or saved.level not in LEVELS:
+            return self.new_game()
+        self.progress = saved
+        inventory = Inventory.from_dict(saved.inventory) if saved.inventory else None
+        return self.start_level(saved.level, inventory, saved.checkpoint, saved.lives)
+
+    def _save(self) -> None:
+        world = self.world
+        if world is None or world.player is None:
+            return
+        player = world.player
+        self.progress.checkpoint = tuple(player.checkpoint)
+        self.progress.inventory = player.inventory.to_dict()
+        self.progress.lives = player.lives
+        try:
+            self.save_progress(self.progress)
+        except OSError as exc:
+            log.warning("could not save progress: %s", exc)
+
+    # -- events from the world -----------------------------------------------------------
+    def _on_event(self, event: GameEvent) -> None:
+        now = self.world.time if self.world else 0.0
+        if event.kind == "pickup":
+            self.messages.add(f"Picked up {PICKUP_NAMES.get(event.data['item'], event.data['item'])}", now)
+        elif event.kind == "locked":
+            self.messages.add(f"This door needs the {event.data['key']} keycard", now)
+        elif event.kind == "checkpoint":
+            self.messages.add("Checkpoint", now)
+            self._save()
+        elif event.kind == "intro_event":
+            self.messages.add("A blast rocks the ship... your cell door is open!", now)
+        elif event.kind == "respawn":
+            self.messages.add("Back at the checkpoint", now)
+
+    # -- per step ------------------------------------------------------------------------
+    def step(self, player_input: PlayerInput, dt: float) -> None:
+        """One fixed step: the world runs only while playing."""
+        if self.screen != "playing" or self.world is None:
+            return
+        self.world.step(player_input, dt)
+        if self.world.state == "complete":
+            name = self.progress.level
+            if name not in self.progress.levels_completed:
+                self.progress.levels_completed.append(name)
+            nxt = self.world.next_level
+            if nxt and nxt in LEVELS:
+                self.progress.level = nxt
+                self.progress.checkpoint = None
+                self._save_between_levels(nxt)
+                self.screen = "complete"
+                self.subtitle = f"Next: {LEVEL_TITLES.get(nxt, nxt)}"
+            else:
+                self.screen = "ending"
+                self.subtitle = ("You stole a shuttle and left the Sweet Water behind.\n"
+                                 f"Guards down: {self.guards_down}   Thanks for playing.")
+            self.menu_index = 0
+        elif self.world.state == "game_over":
+            self.screen = "game_over"
+            self.subtitle = "The guards got you."
+            self.menu_index = 0
+
+    @property
+    def guards_down(self) -> int:
+        return getattr(self, "_guards_down", 0) + (self._count_dead() if self.world else 0)
+
+    def _count_dead(self) -> int:
+        from game.entities import Guard
+        return sum(1 for g in self.world.of_kind(Guard) if g.dead)
+
+    def _save_between_levels(self, next_level: str) -> None:
+        player = self.world.player
+        self._guards_down = self.guards_down
+        self.progress.inventory = player.inventory.to_dict()
+        self.progress.lives = player.lives
+        try:
+            self.save_progress(self.progress)
+        except OSError as exc:
+            log.warning("could not save progress: %s", exc)
+
+    # -- menus -------------------------------------------------------------------------
+    def toggle_pause(self) -> None:
+        if self.screen == "playing":
+            self.screen, self.menu_index = "paused", 0
+        elif self.screen == "paused":
+            self.screen = "playing"
+
+    def menu_move(self, step: int) -> None:
+        items = MENUS.get(self.screen, ())
+        if items:
+            self.menu_index = (self.menu_index + step) % len(items)
+
+    def menu_back(self) -> None:
+        if self.screen == "paused":
+            self.screen = "playing"
+        elif self.screen == "settings":
+            self.screen, self.menu_index = self.settings_return, 0
+
+    def menu_select(self, index: int | None = None) -> None:
+        items = MENUS.get(self.screen, ())
+        if not items:
+            return
+        choice = items[self.menu_index if index is None else index]
+        if choice == "New game":
+            self.new_game()
+        elif choice == "Continue" and self.screen == "title":
+            self.continue_game()
+        elif choice == "Continue":                 # level complete
+            inventory = Inventory.from_dict(self.progress.inventory)
+            self.start_level(self.progress.level, inventory, None, self.progress.lives)
+        elif choice == "Settings":
+            self.settings_return = self.screen
+            self.screen, self.menu_index = "settings", 0
+        elif choice == "Quit":
+            self.quit_requested = True
+        elif choice == "Resume":
+            self.screen = "playing"
+        elif choice == "Restart from checkpoint":
+            self.world.player.respawn()
+            self.screen = "playing"
+        elif choice in ("Quit to title", "Back to title"):
+            self._save()
+            self.screen, self.menu_index, self.world = "title", 0, None
+        elif choice == "Try again":
+            self.start_level(self.progress.level, Inventory.from_dict(self.progress.inventory)
+                             if self.progress.inventory else None)
+
+    # -- what to draw ----------------------------------------------------------------------
+    def hud_state(self, stats: str = "") -> HudState:
+        world = self.world
+        now = world.time if world else 0.0
+        state = HudState(screen=self.screen, menu=MENUS.get(self.screen, ()), menu_index=self.menu_index,
+                         messages=self.messages.current(now), stats=stats,
+                         subtitle=self.subtitle if self.screen in ("complete", "ending", "game_over")
+                         else ("Escape the prison ship" if self.screen == "title" else ""))
+        if world is not None and world.player is not None:
+            player = world.player
+            inv = player.inventory
+            state.health = int(round(player.health))
+            state.lives = player.lives
+            state.weapon = inv.current
+            state.loaded = inv.weapon.loaded
+            state.reserve = inv.weapon.reserve
+            state.infinite = inv.weapon.spec.infinite_reserve
+            state.reloading = player.reloading > 0
+            state.keys = tuple(sorted(inv.keys))
+            state.health_packs = inv.health_packs
+        return state
