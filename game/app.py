@@ -77,16 +77,30 @@ class Session:
                              load_progress=progress.load_progress, save_progress=progress.save_progress)
         self.hud = HudOverlay(ctx)
         self.show_stats = False
+        self.audio = None
+        self.soundscape = None
 
     def _new_world(self, world) -> None:
         from game.view import GameView
         self.view = GameView(self.ctx, world, self.assets, renderer=self.renderer)
         self.view.debug = self.debug_view
+        if self.audio is not None:
+            self.soundscape.attach(world)
+
+    def attach_audio(self, audio) -> None:
+        """Play the world's events as sounds (shots, hits, doors...) through ``audio``."""
+        from game.soundscape import Soundscape
+        self.audio = audio
+        self.soundscape = Soundscape(audio)
+        if self.flow.world is not None:
+            self.soundscape.attach(self.flow.world)
 
     def step(self, player_input, dt: float = STEP) -> None:
         self.flow.step(player_input, dt)
         if self.view is not None and self.flow.screen == "playing":
             self.view.step(dt)
+            if self.soundscape is not None:
+                self.soundscape.step(dt, self.view.follow)
 
     def render(self, target, alpha: float):
         stats = None

@@ -27,6 +27,9 @@ MENUS = {
     "game_over": ("Try again", "Quit to title"),
     "ending": ("Back to title",),
 }
+RESOLUTIONS = ((960, 540), (1280, 720), (1600, 900), (1920, 1080), (2560, 1440))
+REBINDABLE = ("move_left", "move_right", "jump", "fire", "reload", "switch_weapon", "aim_left",
+              "aim_right", "use_health")
 PICKUP_NAMES = {"health": "a health pack", "ammo": "ammo", "rifle": "the rifle",
                 "keycard_red": "the red keycard", "keycard_blue": "the blue keycard"}
 
@@ -52,6 +55,9 @@ class GameFlow:
         self.quit_requested = False
         self.settings_return = "title"
         self.subtitle = ""
+        self.settings: Any = None                 # game.settings.Settings, set by the app
+        self.on_settings_changed: Callable[[], None] | None = None
+        self.awaiting_key: str | None = None      # an action being rebound: the next key wins
 
     # -- levels ------------------------------------------------------------------
     def _models(self) -> dict[str, Any]:
@@ -175,10 +181,81 @@ class GameFlow:
         elif self.screen == "paused":
             self.screen = "playing"
 
+    def menu_items(self) -> tuple[str, ...]:
+        if self.screen == "settings":
+            return self.settings_items()
+        return MENUS.get(self.screen, ())
+
     def menu_move(self, step: int) -> None:
-        items = MENUS.get(self.screen, ())
+        items = self.menu_items()
         if items:
             self.menu_index = (self.menu_index + step) % len(items)
+
+    # -- the settings screen ------------------------------------------------------------
+    def settings_items(self) -> tuple[str, ...]:
+        st = self.settings
+        if st is None:
+            return ("Back",)
+        w, h = st.video.resolution
+        items = [f"Resolution: {w}x{h}", f"Fullscreen: {'on' if st.video.fullscreen else 'off'}",
+                 f"Master volume: {round(st.audio.master * 100)}%",
+                 f"Music volume: {round(st.audio.music * 100)}%",
+                 f"Effects volume: {round(st.audio.effects * 100)}%",
+                 f"Show stats: {'on' if st.gameplay.show_fps else 'off'}"]
+        for action in REBINDABLE:
+            keys = st.controls.keys.get(action, [])
+            shown = "press a key..." if self.awaiting_key == action else (" / ".join(keys) or "-")
+            items.append(f"{action.replace('_', ' ').capitalize()}: {shown}")
+        items.append("Back")
+        return tuple(items)
+
+    def menu_adjust(self, step: int) -> None:
+        """Left / right on a settings line: cycle a choice or change a volume."""
+        if self.screen != "settings" or self.settings is None:
+            return
+        st, i = self.settings, self.menu_index
+        if i == 0:
+            current = tuple(st.video.resolution)
+            options = list(RESOLUTIONS)
+            at = options.index(current) if current in options else 1
+            st.video.resolution = options[(at + step) % len(options)]
+        elif i == 1:
+            st.video.fullscreen = not st.video.fullscreen
+        elif i in (2, 3, 4):
+            name = ("master", "music", "effects")[i - 2]
+            value = round(min(1.0, max(0.0, getattr(st.audio, name) + 0.1 * step)), 2)
+            setattr(st.audio, name, value)
+        elif i == 5:
+            st.gameplay.show_fps = not st.gameplay.show_fps
+        else:
+            return
+        self._settings_changed()
+
+    def _settings_changed(self) -> None:
+        if self.on_settings_changed is not None:
+            self.on_settings_changed()
+
+    def capture_key(self, name: str) -> bool:
+        """While rebinding, the next key becomes the action's key (taken from any other
+        gameplay action that had it). Returns True when the key was used."""
+        if self.awaiting_key is None or self.settings is None:
+            return False
+        action, self.awaiting_key = self.awaiting_key, None
+        if name == "ESCAPE":
+            return True
+        from game.events import Action, BindingConflict
+        mapper = self.settings.controls.mapper()
+        try:
+            for old in mapper.bindings(Action(action)):
+                if not old.startswith(("PAD_", "MOUSE_")):
+                    mapper.unbind(Action(action), old)
+            mapper.bind(Action(action), name, steal=True)
+        except (BindingConflict, ValueError) as exc:
+            self.messages.add(f"Cannot bind {name}: {exc}", self.world.time if self.world else 0.0)
+            return True
+        self.settings.controls.keys = {a.value: list(n) for a, n in mapper.key_bindings().items()}
+        self._settings_changed()
+        return True
 
     def menu_back(self) -> None:
         if self.screen == "paused":
@@ -187,10 +264,19 @@ class GameFlow:
             self.screen, self.menu_index = self.settings_return, 0
 
     def menu_select(self, index: int | None = None) -> None:
-        items = MENUS.get(self.screen, ())
+        items = self.menu_items()
         if not items:
             return
-        choice = items[self.menu_index if index is None else index]
+        index = self.menu_index if index is None else index
+        choice = items[index]
+        if self.screen == "settings":
+            if choice == "Back":
+                self.menu_back()
+            elif index <= 5:
+                self.menu_adjust(1)
+            else:
+                self.awaiting_key = REBINDABLE[index - 6]
+            return
         if choice == "New game":
             self.new_game()
         elif choice == "Continue" and self.screen == "title":
@@ -219,7 +305,7 @@ class GameFlow:
     def hud_state(self, stats: str = "") -> HudState:
         world = self.world
         now = world.time if world else 0.0
-        state = HudState(screen=self.screen, menu=MENUS.get(self.screen, ()), menu_index=self.menu_index,
+        state = HudState(screen=self.screen, menu=self.menu_items(), menu_index=self.menu_index,
                          messages=self.messages.current(now), stats=stats,
                          subtitle=self.subtitle if self.screen in ("complete", "ending", "game_over")
                          else ("Escape the prison ship" if self.screen == "title" else ""))

@@ -140,25 +140,27 @@ TITLES = {"title": "SWEET WATER", "paused": "PAUSED", "settings": "SETTINGS",
 def _draw_screen(image: Image.Image, d: ImageDraw.ImageDraw, st: HudState, w: int, h: int, s: float) -> None:
     shade = 200 if st.screen in ("title", "ending", "game_over") else 140
     d.rectangle((0, 0, w, h), fill=(4, 6, 10, shade))
+    long_menu = len(st.menu) > 6
     title = TITLES.get(st.screen, st.screen.upper())
-    f = font(int(72 * s), bold=True)
+    f = font(int((44 if long_menu else 72) * s), bold=True)
     tw = d.textlength(title, font=f)
     colour = (235, 70, 60, 255) if st.screen == "game_over" else (240, 230, 200, 255)
-    _shadowed(d, ((w - tw) / 2, h * 0.22), title, f, colour)
+    _shadowed(d, ((w - tw) / 2, h * (0.08 if long_menu else 0.22)), title, f, colour)
     if st.subtitle:
         sf = font(int(22 * s))
         for i, line in enumerate(st.subtitle.split("\n")):
             sw = d.textlength(line, font=sf)
             d.text(((w - sw) / 2, h * 0.22 + 95 * s + i * 30 * s), line, font=sf, fill=(190, 200, 210, 255))
-    mf = font(int(30 * s), bold=True)
-    y = h * 0.52
+    mf = font(int((19 if long_menu else 30) * s), bold=True)
+    y = h * (0.2 if long_menu else 0.52)
+    spacing = (h * 0.72 / len(st.menu)) if long_menu else 46 * s
     for i, item in enumerate(st.menu):
         selected = i == st.menu_index
         text = f"\u25b6  {item}  \u25c0" if selected else item
         iw = d.textlength(text, font=mf)
         d.text(((w - iw) / 2, y), text, font=mf,
                fill=(255, 210, 90, 255) if selected else (170, 175, 185, 255))
-        y += 46 * s
+        y += spacing
 
 
 class HudOverlay:

@@ -43,3 +43,20 @@ def real_packs(real_src, tmp_path_factory) -> dict[str, Path]:
     report = build(real_src, out, jobs=1)
     assert report.ok, [r.error for r in report.results if r.error]
     return {name: out / "models" / f"{name}.swpak" for name in REAL_MODELS}
+
+
+@pytest.fixture(scope="session")
+def built_assets(tmp_path_factory) -> Path:
+    """Everything under assets_src baked once for the session (levels, models, effects...)."""
+    from tools.asset_compiler.build import build
+    out = tmp_path_factory.mktemp("built_assets")
+    report = build(REPO / "assets_src", out, jobs=2)
+    assert report.ok, [r.error for r in report.results if r.error]
+    return out
+
+
+@pytest.fixture(autouse=True)
+def _user_dirs(tmp_path, monkeypatch):
+    """Keep settings, saves and logs of every test out of the real home folder."""
+    for var in ("XDG_CONFIG_HOME", "XDG_DATA_HOME", "XDG_STATE_HOME", "XDG_CACHE_HOME"):
+        monkeypatch.setenv(var, str(tmp_path / var.lower()))

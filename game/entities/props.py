@@ -208,10 +208,12 @@ class Elevator(Mover):
         super().__init__(world, name, x, y, _extent(bounds, (-1.0, -0.3, 1.0, 0.0)), props)
         self.travel = float(self.properties.get("travel", 6.0))
         self.speed = float(self.properties.get("speed", 2.0))
+        self.wait = float(self.properties.get("wait", self.WAIT))
         self.at_top = False
         self.moving = False
         self.occupied_time = 0.0
         self.trips = 0
+        self.rider_must_leave = False     # after a trip it waits for its rider to step off
 
     def rider_on(self) -> bool:
         player = self.world.player
@@ -222,6 +224,17 @@ class Elevator(Mover):
         x = self.position[0]
         return x + x0 - 0.1 < px < x + x1 + 0.1 and abs(py - self.top) < 0.25
 
+    def called_from_other_end(self) -> bool:
+        """The player waits where the platform is not (it fell, or came back): fetch them."""
+        player = self.world.player
+        if player is None or player.dead:
+            return False
+        px, py = player.position
+        x0, _, x1, _ = self.extent
+        x = self.position[0]
+        other_top = self.base[1] + self.extent[3] + (0.0 if self.at_top else self.travel)
+        return x + x0 - 0.5 < px < x + x1 + 0.5 and abs(py - other_top) < 0.3
+
     def update(self, dt: float) -> None:
         if self.moving:
             target = self.base[1] + (self.travel if self.at_top else 0.0)
@@ -229,12 +242,16 @@ class Elevator(Mover):
                 self.moving = False
                 self.body.velocity = (0.0, 0.0)
                 self.trips += 1
+                self.rider_must_leave = True
                 self.world.emit("elevator_stop", self, position=self.position)
             return
         self.body.velocity = (0.0, 0.0)
-        if self.rider_on():
+        riding = self.rider_on()
+        if not riding:
+            self.rider_must_leave = False
+        if (riding and not self.rider_must_leave) or (not riding and self.called_from_other_end()):
             self.occupied_time += dt
-            if self.occupied_time >= self.WAIT:
+            if self.occupied_time >= self.wait:
                 self.at_top = not self.at_top
                 self.moving = True
                 self.occupied_time = 0.0

@@ -41,6 +41,7 @@ class Mix:
         self.names = list(self.base_clips)
         self.tracks = {name: Track() for name in self.names}
         self.playing = True
+        self.settings_version = 0
         self.animator = Animator(model.skeleton, list(self.base_clips.values()))
         self.apply_settings(settings)
 
@@ -55,6 +56,7 @@ class Mix:
             mask[sorted(s.prioritized)] = True
             clips.append(replace(self.base_clips[name], priority=s.priority, loop=s.loop,
                                  fade=s.fade, prioritized=mask))
+        self.settings_version += 1
         animator = self.animator
         animator.clips = {c.name: c for c in clips}
         animator.bank = ClipBank.from_clips(clips)
@@ -136,6 +138,11 @@ class Mix:
         inst = self.instance(name)
         return 0.0 if inst is None else min(inst.time, inst.clip.duration) if not inst.loop \
             else inst.time % max(inst.clip.duration, 1e-9)
+
+    def pose_key(self) -> tuple:
+        """Changes whenever the pose may have: the preview redraws only then."""
+        return (self.settings_version,) + tuple(
+            (inst.name, inst.time, inst.weight()) for inst in self.animator.layers())
 
     def drivers(self) -> list[str | None]:
         if not self.animator.instances:

@@ -16,6 +16,8 @@ from tools.anim_blender.camera import OrbitCamera
 from tools.anim_blender.mix import Mix
 
 CLEAR = (0.11, 0.12, 0.14, 1.0)
+AMBIENT = (0.2, 0.21, 0.25)
+FLOOR_RADII = 4.0        # floor width in model radii: room for the shadow, few pixels to shade
 
 
 class Viewport:
@@ -30,6 +32,9 @@ class Viewport:
         self.show_skeleton = True
         self.show_shadows = True
         self.render_ms = 0.0
+        self.renders = 0              # frames actually drawn (the preview redraws on change)
+        self._drawn_key: tuple | None = None
+        self._floor_material = None
         self._model = None
         self._bounds = None
         self._readback = np.zeros((self.size[1], self.size[0], 4), np.uint8)
@@ -56,10 +61,22 @@ class Viewport:
         from game.render.context import RenderTarget
         from game.render.preview import ModelPreview
         self.preview = ModelPreview(self._model, self.ctx, shadow_resolution=512)
+        for material in self.preview.materials:   # 8x anisotropic sampling costs llvmpipe dearly
+            for texture in (material.base_texture, material.normal_texture):
+                if texture is not None:
+                    texture.anisotropy = 1.0
         if self.target is None:
             self.target = RenderTarget(self.ctx, self.size)
+        if self._floor_material is None:
+            self._floor_material = _checker_floor(self.ctx)
+        self._drawn_key = None
 
-    def render(self, mix: Mix) -> np.ndarray | None:
+    def key(self, mix: Mix) -> tuple:
+        c = self.camera
+        return (id(self.preview), mix.pose_key(), c.yaw, c.pitch, c.distance, c.target,
+                self.show_skeleton, self.show_shadows)
+
+    def render(self, mix: Mix, collect=True) -> np.ndarray | None:
         """Draw the mix's current pose; returns the float RGBA pixels for the raw texture."""
         if self.ctx is None or self._model is None:
             return None
@@ -70,20 +87,22 @@ class Viewport:
         if self.preview is None:
             self._upload()
         preview = self.preview
+        key = self.key(mix)
+        if key == self._drawn_key:
+            return None                # nothing changed: the texture already shows it
+        self._drawn_key = key
         lo, hi = self._bounds
         radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-3)
         floor_y = float(lo[1])
-        floor = np.diag([radius * 8, 1, radius * 8, 1]).astype(np.float32)
+        floor = np.diag([radius * FLOOR_RADII, 1, radius * FLOOR_RADII, 1]).astype(np.float32)
         floor[:3, 3] = ((lo[0] + hi[0]) / 2, floor_y, (lo[2] + hi[2]) / 2)
         palette = mix.skin_palette()
-        items = [DrawItem(preview.floor_mesh, preview.floor_material, floor, cast_shadow=False)]
+        items = [DrawItem(preview.floor_mesh, self._floor_material, floor, cast_shadow=False)]
         items += [DrawItem(mesh, material, palette=palette)
                   for mesh, material in zip(preview.gpu_meshes, preview.materials)]
         lights = [
             DirectionalLight(direction=(-0.45, -1.0, -0.6), colour=(1.0, 0.96, 0.9), intensity=1.6,
-                             shadow=self.show_shadows, shadow_distance=radius * 6),
-            DirectionalLight(direction=(0.6, -0.3, 0.7), colour=(0.55, 0.65, 0.9), intensity=0.35),
-        ]
+                             shadow=self.show_shadows, shadow_distance=radius * 6)]
         scene = np.array([[lo[0] - radius * 2, floor_y, lo[2] - radius * 2],
                           [hi[0] + radius * 2, hi[1] + radius, hi[2] + radius * 2]])
         debug = None
@@ -93,15 +112,40 @@ class Viewport:
             debug.skeleton(mix.model_matrices(), self._model.skeleton.parents,
                            colour=mix.joint_colours(), axes=False)
         camera = self.camera.camera(self.size[0] / self.size[1])
-        preview.renderer.render(self.target, camera, items, lights, ambient=(0.09, 0.09, 0.11),
+        preview.renderer.render(self.target, camera, items, lights, ambient=AMBIENT,
                                 scene_bounds=scene, debug=debug, clear_colour=CLEAR)
+        if self.ctx.screen is not None:
+            self.ctx.screen.use()      # hand the window's framebuffer back to Dear PyGui
+        self.render_ms = (time.perf_counter() - t0) * 1e3
+        return self.collect() if collect else True
+
+    def collect(self):
+        t0 = time.perf_counter()
         self.target.output.read_into(self._readback, alignment=1)
-        self.ctx.screen.use()          # hand the window's framebuffer back to Dear PyGui
+        if self.ctx.screen is not None:
+            self.ctx.screen.use()
         np.multiply(self._readback[::-1], np.float32(1.0 / 255.0),
                     out=self.pixels.reshape(self.size[1], self.size[0], 4), casting="unsafe")
-        self.render_ms = (time.perf_counter() - t0) * 1e3
+        self.render_ms += (time.perf_counter() - t0) * 1e3
+        self.renders += 1
         return self.pixels
 
     def image(self) -> np.ndarray:
         """The last frame as (H, W, 4) uint8, top row first (for tests and screenshots)."""
         return (self.pixels.reshape(self.size[1], self.size[0], 4) * 255 + 0.5).astype(np.uint8)
+
+
+def _checker_floor(ctx):
+    """A plain checker floor (nearest filtered): llvmpipe shades it far faster than the
+    game preview's bevelled, normal-mapped tiles, and the preview must keep 30 fps."""
+    import moderngl
+
+    from game.render.materials import Material
+    from game.render.textures import texture_from_image
+    n, squares = 64, 4       # x 4 uv repeats: 16 squares across the floor
+    yy, xx = np.mgrid[0:n, 0:n] * squares // n
+    checker = ((xx + yy) % 2)[..., None] > 0
+    rgba = np.where(checker, [150, 152, 158, 255], [108, 111, 118, 255]).astype(np.uint8)
+    texture = texture_from_image(ctx, rgba, mipmaps=False)
+    texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+    return Material(base_colour=(1, 1, 1, 1), base_texture=texture, specular=0.1, shininess=20)

@@ -35,7 +35,7 @@ def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
     return bake_file(Path(job.settings["source"]), warnings)
 
 
-def _chunks(path: Path, data: bytes) -> dict[bytes, bytes]:
+def _chunks(path: Path, data: bytes, warnings: BuildWarnings) -> dict[bytes, bytes]:
     if len(data) < 12 or data[:4] != b"RIFF" or data[8:12] != b"WAVE":
         raise SourceError(path, None, "not a WAV file (no RIFF/WAVE header)")
     chunks: dict[bytes, bytes] = {}
@@ -46,6 +46,7 @@ def _chunks(path: Path, data: bytes) -> dict[bytes, bytes]:
         if len(body) < size:
             if cid != b"data":
                 raise SourceError(path, None, f"chunk {cid.decode('latin-1')!r} is cut short")
+            warnings.warn(path, None, "the data chunk is cut short (a truncated file?); using what is there")
         chunks.setdefault(cid, body)
         pos += 8 + size + (size & 1)
     return chunks
@@ -127,7 +128,7 @@ def bake_file(path: Path, warnings: BuildWarnings | None = None) -> BakeResult:
         data = path.read_bytes()
     except OSError as exc:
         raise SourceError(path, None, f"cannot read: {exc.strerror}") from None
-    chunks = _chunks(path, data)
+    chunks = _chunks(path, data, warnings)
     if b"fmt " not in chunks:
         raise SourceError(path, None, "no fmt chunk")
     if b"data" not in chunks:
