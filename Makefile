@@ -35,9 +35,9 @@ bench: $(STAMP)
 	$(VPY) -m bench
 
 play: assets
-	@if [ -n "$$DISPLAY" ]; then $(VENV)/bin/sweetwater; \
-	else echo "no display: running the headless demo, screenshots in build/demo"; \
-	  $(VENV)/bin/sweetwater --headless --demo --seconds 20 --screenshots build/demo; fi
+	@if [ -n "$$DISPLAY" ]; then $(VENV)/bin/sweetwater --assets build/assets; \
+	else echo "no display: running the headless demo (a bot plays); screenshots and frame_report.json in build/demo"; \
+	  $(VENV)/bin/sweetwater --assets build/assets --headless --demo --seconds 60 --shot-every 4 --screenshots build/demo; fi
 
 clean:
 	rm -rf build .pytest_cache

@@ -303,7 +303,7 @@ def _atomic_write(path: Path, data: bytes) -> None:
 
 def shell(level: GltfLevel, x0: float, x1: float, height: float, floor_material: str) -> None:
     """Floor slab, back wall, end walls and roof: the box the level plays in."""
-    level.block("Floor", (x0 - 1, -0.5, -3.0), (x1 + 1, 0.0, 2.0), floor_material)
+    level.block("Floor", (x0 - 1, -4.0, -3.0), (x1 + 1, 0.0, 2.0), floor_material)   # deep: no void below the view
     level.block("BackWall", (x0 - 1, 0.0, -3.4), (x1 + 1, height, -3.0), "WallPanel")
     level.block("Wall_Left", (x0 - 1, 0.0, -3.0), (x0, height, 2.0), "WallPanel")
     level.block("Wall_Right", (x1, 0.0, -3.0), (x1 + 1, height, 2.0), "WallPanel")

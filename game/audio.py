@@ -626,3 +626,10 @@ def create_audio_system(sound_dir: str | os.PathLike[str] | None, audio_settings
     log.info("audio: %d sounds loaded from %s", len(sounds), sound_dir)
     return system
 
+
+
+def create_audio(audio_settings: Any = None, asset_root: str | os.PathLike[str] | None = None,
+                 backend: str = "auto") -> AudioSystem:
+    """The game's audio from a built asset tree: sounds from ``<asset_root>/sounds``."""
+    sound_dir = Path(asset_root) / "sounds" if asset_root is not None else None
+    return create_audio_system(sound_dir, audio_settings, backend)

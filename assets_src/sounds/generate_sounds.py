@@ -140,13 +140,12 @@ def jump(rng):
     rate = FX_RATE
     t = times(0.3, rate)
     env = np.sin(np.pi * np.clip(t / 0.26, 0, 1)) ** 2
-    cutoff = np.linspace(600, 2600, len(t))
-    whoosh = np.zeros(len(t))
     source = noise(len(t), rng)
-    for i in range(0, len(t), 512):      # a moving band: the air past the body
-        seg = slice(max(0, i - 256), min(len(t), i + 768))
-        band = filtered(source[seg], rate, "bandpass", (cutoff[i] * 0.6, cutoff[i] * 1.4))
-        whoosh[i:i + 512] = band[i - seg.start: i - seg.start + 512]
+    # the air past the body: a low band fading into a high one (a rising whoosh)
+    low = filtered(source, rate, "bandpass", (350, 1100))
+    high = filtered(source, rate, "bandpass", (1400, 3800))
+    rise = np.clip(t / 0.26, 0, 1)
+    whoosh = (1 - rise) * low + rise * high * 0.8
     grunt = filtered(noise(len(t), rng), rate, "lowpass", 300) * decay(t, 0.03, 0.002)
     return fade_out(whoosh * env + 0.8 * grunt, rate), rate
 
@@ -194,7 +193,7 @@ def pickup(rng):
     t = times(0.9, rate)
     out = np.zeros(len(t))
     for at, f in ((0.0, 987.8), (0.09, 1318.5), (0.18, 1975.5)):     # B5 E6 B6: a bright chime
-        bell = ring(t, [(f, 0.6, 0.25), (f * 2.0, 0.2, 0.12), (f * 2.76, 0.12, 0.07)]) * decay(t, 10, 0.002)
+        bell = ring(t, [(f, 0.6, 0.25), (f * 2.0, 0.2, 0.12), (f * 2.76, 0.12, 0.07)]) * decay(t, 10, 0.006)
         place(out, bell, at, rate)
     return fade_out(out, rate), rate
 

@@ -42,6 +42,7 @@ class AnimBlender:
         self.status_is_error = False
         self._pending: Callable[[], None] | None = None
         self._applied_revision = -1
+        self._preview_pending = False
         self._frames = 0
         self._last_time = time.perf_counter()
         self._fps_t0, self._fps_frames, self.fps = time.perf_counter(), 0, 0.0
@@ -52,7 +53,7 @@ class AnimBlender:
     def build(self) -> None:
         dpg.create_context()
         dpg.configure_app(manual_callback_management=True)
-        dpg.create_viewport(title="Sweet Water animation blender", width=1400, height=880,
+        dpg.create_viewport(title="Sweet Water animation blender", width=1320, height=860,
                             disable_close=True)
         w, h = self.viewport.size
         with dpg.texture_registry():
@@ -68,7 +69,7 @@ class AnimBlender:
                 with dpg.menu(label="Edit"):
                     dpg.add_menu_item(label="Undo  Ctrl+Z", tag="menu_undo", callback=self.undo)
                     dpg.add_menu_item(label="Redo  Ctrl+Y", tag="menu_redo", callback=self.redo)
-            dpg.add_text("", tag="status", wrap=1360)
+            dpg.add_text("", tag="status", wrap=1280)
             with dpg.group(horizontal=True):
                 with dpg.child_window(width=LEFT_WIDTH, tag="left"):
                     dpg.add_text("Animations  (tick to add to the mix; click a name to edit its joints)")
@@ -432,9 +433,9 @@ class AnimBlender:
                 self._applied_revision = self.doc.revision
                 self.mix.apply_settings(self.doc.settings)
             self.mix.advance(dt)
-            pixels = self.viewport.render(self.mix)
-            if pixels is not None:
-                dpg.set_value("preview_tex", pixels)
+            if self._preview_pending:    # drawn last frame: read it now (pipelined)
+                dpg.set_value("preview_tex", self.viewport.collect())
+            self._preview_pending = bool(self.viewport.render(self.mix, collect=False))
             self._update_tracks()
         dpg.render_dearpygui_frame()
         self._frames += 1

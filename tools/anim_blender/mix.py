@@ -130,9 +130,12 @@ class Mix:
 
     # ------------------------------------------------------------------ pose
     def weight(self, name: str) -> float:
-        """The animation's blend weight now (0 when not playing): shows the fades."""
+        """The animation's blend weight now (0 when not playing): shows the fades. The
+        bottom layer sets every joint whatever its fade (the seed's rule), so it is 1."""
         inst = self.instance(name)
-        return 0.0 if inst is None else inst.weight()
+        if inst is None:
+            return 0.0
+        return 1.0 if inst is self.animator.layers()[0] else inst.weight()
 
     def time(self, name: str) -> float:
         inst = self.instance(name)

@@ -76,8 +76,12 @@ class Viewport:
         return (id(self.preview), mix.pose_key(), c.yaw, c.pitch, c.distance, c.target,
                 self.show_skeleton, self.show_shadows)
 
-    def render(self, mix: Mix, collect=True) -> np.ndarray | None:
-        """Draw the mix's current pose; returns the float RGBA pixels for the raw texture."""
+    def render(self, mix: Mix, collect: bool = True) -> np.ndarray | bool | None:
+        """Draw the mix's current pose when it changed (None when it did not).
+
+        collect: read the frame back now and return the float RGBA pixels for the raw
+        texture; else return True and leave the read to :meth:`collect` (the editor reads
+        it a frame later, so llvmpipe draws it while Dear PyGui builds its own frame)."""
         if self.ctx is None or self._model is None:
             return None
         from game.render.debug import DebugLines
@@ -119,7 +123,8 @@ class Viewport:
         self.render_ms = (time.perf_counter() - t0) * 1e3
         return self.collect() if collect else True
 
-    def collect(self):
+    def collect(self) -> np.ndarray:
+        """Read the last drawn frame into ``pixels`` (float RGBA, top row first)."""
         t0 = time.perf_counter()
         self.target.output.read_into(self._readback, alignment=1)
         if self.ctx.screen is not None:

@@ -230,3 +230,26 @@ def _write_json_if_changed(path: Path, data: dict) -> None:
         pass
     from game.assets.pack import atomic_write_bytes
     atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def check_determinism(src_root: str | os.PathLike[str], jobs: int = 1) -> list[str]:
+    """Build twice from scratch (the second with the other parallelism) and compare
+    every output byte for byte; returns one line per difference (empty: deterministic)."""
+    import tempfile
+    differences = []
+    with tempfile.TemporaryDirectory() as first, tempfile.TemporaryDirectory() as second:
+        reports = [build(src_root, first, jobs=jobs), build(src_root, second, jobs=1 if jobs > 1 else 2)]
+        for report in reports:
+            differences += [r.error for r in report.results if r.status == "failed"]
+        if differences:
+            return differences
+        names = sorted({p.relative_to(root).as_posix()
+                        for root in (Path(first), Path(second)) for p in root.rglob("*")
+                        if p.is_file() and p.name != CACHE_NAME})
+        for name in names:
+            a, b = Path(first) / name, Path(second) / name
+            if not a.exists() or not b.exists():
+                differences.append(f"{name}: made by only one of the two builds")
+            elif a.read_bytes() != b.read_bytes():
+                differences.append(f"{name}: the two builds differ")
+    return differences

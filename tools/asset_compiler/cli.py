@@ -42,9 +42,31 @@ def cli(ctx: click.Context, debug: bool) -> None:
 @click.option("--dry-run", is_flag=True, help="Say what would be built; write nothing.")
 @click.option("-v", "--verbose", is_flag=True, help="A line per job, with timings.")
 @click.option("-q", "--quiet", is_flag=True, help="Only errors and warnings.")
+@click.option("--watch", is_flag=True, help="Keep running: rebuild whenever a source changes.")
+@click.option("--check-determinism", is_flag=True,
+              help="Build twice from scratch into temporary folders and compare every byte.")
 def build(src: Path, out: Path, jobs: int, force: bool, dry_run: bool, verbose: bool,
-          quiet: bool) -> None:
+          quiet: bool, watch: bool, check_determinism: bool) -> None:
     """Bake every asset under SRC into OUT (incremental: unchanged sources are skipped)."""
+    if check_determinism:
+        from tools.asset_compiler.build import check_determinism as run_check
+        differences = run_check(src, jobs=jobs)
+        if differences:
+            for line in differences:
+                click.echo(line, err=True)
+            raise SystemExit(1)
+        click.echo("deterministic: two clean builds gave identical bytes")
+        return
+    _build_once(src, out, jobs, force, dry_run, verbose, quiet, exit_on_error=not watch)
+    if watch:
+        from tools.asset_compiler.watch import watch_sources
+        click.echo(f"watching {src} (Ctrl+C to stop)", err=True)
+        watch_sources(src, lambda: _build_once(src, out, jobs, False, False, verbose, quiet,
+                                               exit_on_error=False))
+
+
+def _build_once(src: Path, out: Path, jobs: int, force: bool, dry_run: bool, verbose: bool,
+                quiet: bool, exit_on_error: bool = True) -> bool:
     from tools.asset_compiler.build import build as run_build
     from tools.asset_compiler.jobs import discover_all
 
@@ -76,8 +98,9 @@ def build(src: Path, out: Path, jobs: int, force: bool, dry_run: bool, verbose: 
             click.echo(f"would build {result.job.output}")
     if not quiet or not report.ok:
         click.echo(report.summary(), err=not report.ok)
-    if not report.ok:
+    if not report.ok and exit_on_error:
         raise SystemExit(1)
+    return report.ok
 
 
 @cli.command()

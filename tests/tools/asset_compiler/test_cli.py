@@ -172,3 +172,31 @@ def test_preview_and_gpu_export(real_packs, tmp_path):
     for name in a:
         assert np.abs(a[name] - b[name]).max() <= 1e-4 * diag
     assert run("preview", pack, "--size", "big", "-o", shot).returncode == 2
+
+
+def test_check_determinism(src):
+    result = run("build", src, "-o", src.parent / "unused", "--check-determinism")
+    assert result.returncode == 0 and "deterministic" in result.stdout
+
+
+def test_watch_rebuilds_on_change(src, tmp_path):
+    import threading
+    import time
+    from tools.asset_compiler.build import build
+    from tools.asset_compiler.watch import watch_sources
+    out = tmp_path / "out"
+    build(src, out)
+    reports = []
+    stop = threading.Event()
+    thread = threading.Thread(target=watch_sources, args=(src, lambda: reports.append(build(src, out)), stop),
+                              kwargs={"quiet": 0.05}, daemon=True)
+    thread.start()
+    time.sleep(0.3)
+    (src / "models/beta/wave.md5anim").write_text(ANIM.replace("frameRate 24", "frameRate 12"))
+    deadline = time.time() + 10
+    while not reports and time.time() < deadline:
+        time.sleep(0.05)
+    stop.set()
+    thread.join(5)
+    assert reports and reports[0].count("built") == 1
+    assert [r.job.name for r in reports[0].results if r.status == "built"] == ["beta"]
