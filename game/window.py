@@ -133,8 +133,6 @@ class WindowApp:
             self.handle_actions(snapshot)
             self.session.step(to_player_input(snapshot), STEP)
             self.accumulator -= STEP
-        if self.audio is not None:
-            self.audio.update(STEP)
         size = self.window.get_framebuffer_size()
         if self.target is None or self.target.size != tuple(size):
             if self.target is not None:

@@ -42,6 +42,7 @@ IMPORTERS: dict[str, str] = {
     "texture": "tools.asset_compiler.texture_bake",
     "level": "tools.asset_compiler.level_bake",
     "particle": "tools.asset_compiler.particle_bake",
+    "sound": "tools.asset_compiler.sound_bake",
 }
 
 
