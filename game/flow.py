@@ -58,6 +58,7 @@ class GameFlow:
         self.settings: Any = None                 # game.settings.Settings, set by the app
         self.on_settings_changed: Callable[[], None] | None = None
         self.awaiting_key: str | None = None      # an action being rebound: the next key wins
+        self.guards_down_before = 0
 
     # -- levels ------------------------------------------------------------------
     def _models(self) -> dict[str, Any]:
@@ -91,6 +92,7 @@ class GameFlow:
 
     def new_game(self) -> GameWorld:
         self.progress = Progress()
+        self.guards_down_before = 0
         return self.start_level(LEVELS[0])
 
     def continue_game(self) -> GameWorld:
@@ -158,15 +160,14 @@ class GameFlow:
 
     @property
     def guards_down(self) -> int:
-        return getattr(self, "_guards_down", 0) + (self._count_dead() if self.world else 0)
-
-    def _count_dead(self) -> int:
+        """Guards beaten in finished levels plus the current one (for the ending)."""
         from game.entities import Guard
-        return sum(1 for g in self.world.of_kind(Guard) if g.dead)
+        current = sum(1 for g in self.world.of_kind(Guard) if g.dead) if self.world else 0
+        return self.guards_down_before + current
 
     def _save_between_levels(self, next_level: str) -> None:
         player = self.world.player
-        self._guards_down = self.guards_down
+        self.guards_down_before = self.guards_down
         self.progress.inventory = player.inventory.to_dict()
         self.progress.lives = player.lives
         try:

@@ -1,6 +1,7 @@
 """What player and guards share: a physical body, health, a weapon hand, animations."""
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Any
 
 from game.entities.base import Entity
@@ -102,12 +103,11 @@ class Character(Entity):
         if self.animator is not None:
             self.animator.advance(dt)
 
-    def fire_bullet(self, damage: float, speed: float, spread: float, team: str) -> None:
-        """Spawn a projectile from the muzzle, in the facing direction, with seeded spread."""
+    def fire_bullet(self, damage: float, speed: float, team: str, angle: float = 0.0) -> None:
+        """Spawn a projectile from the muzzle in the facing direction, ``angle`` radians
+        above the horizontal."""
         from game.entities.projectile import Projectile
-        angle = float(self.world.rng.normal(0.0, spread)) if spread > 0 else 0.0
         mx, my = self.muzzle()
-        import math
         vx = self.facing * speed * math.cos(angle)
         vy = speed * math.sin(angle)
         self.world.add(Projectile(self.world, f"{self.name}.bullet", mx, my, vx, vy, damage, self, team))

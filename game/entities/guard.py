@@ -149,16 +149,9 @@ class Guard(Character):
         player = self.world.player
         mx, my = self.muzzle()
         px, py = player.center()
-        aim = math.atan2(py + 0.2 - my, abs(px - mx))      # lead toward the chest
-        spread = GUARD_SPREAD + float(self.world.rng.normal(0, GUARD_SPREAD))
-        self.fire_bullet(GUARD_DAMAGE, GUARD_BULLET_SPEED, 0.0, "guards") if False else None
-        from game.entities.projectile import Projectile
-        angle = aim + spread
-        vx = self.facing * GUARD_BULLET_SPEED * math.cos(angle)
-        vy = GUARD_BULLET_SPEED * math.sin(angle)
-        self.world.add(Projectile(self.world, f"{self.name}.bullet", mx, my, vx, vy,
-                                  GUARD_DAMAGE, self, "guards"))
-        self.world.emit("shot", self, position=(mx, my), facing=self.facing)
+        aim = math.atan2(py + 0.2 - my, abs(px - mx))      # at the chest
+        spread = float(self.world.rng.normal(0.0, GUARD_SPREAD))
+        self.fire_bullet(GUARD_DAMAGE, GUARD_BULLET_SPEED, "guards", angle=aim + spread)
         self.shots_fired += 1
         self.play("fire")
 

@@ -104,7 +104,8 @@ class Player(Character):
             if inv.can_fire():
                 inv.use_round()
                 self.fire_cooldown = spec.fire_interval
-                self.fire_bullet(spec.damage, spec.bullet_speed, spec.spread, "player")
+                spread = float(self.world.rng.normal(0.0, spec.spread)) if spec.spread > 0 else 0.0
+                self.fire_bullet(spec.damage, spec.bullet_speed, "player", angle=spread)
                 self.shots_fired += 1
                 self.play("fire")
             else:
