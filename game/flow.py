@@ -103,12 +103,14 @@ class GameFlow:
         inventory = Inventory.from_dict(saved.inventory) if saved.inventory else None
         return self.start_level(saved.level, inventory, saved.checkpoint, saved.lives)
 
-    def _save(self) -> None:
+    def _save(self, at_checkpoint: bool = True) -> None:
+        """Write progress: the player's kit and lives, and where to start again."""
         world = self.world
         if world is None or world.player is None:
             return
         player = world.player
-        self.progress.checkpoint = tuple(player.checkpoint)
+        if at_checkpoint:
+            self.progress.checkpoint = tuple(player.checkpoint)
         self.progress.inventory = player.inventory.to_dict()
         self.progress.lives = player.lives
         try:
@@ -166,14 +168,8 @@ class GameFlow:
         return self.guards_down_before + current
 
     def _save_between_levels(self, next_level: str) -> None:
-        player = self.world.player
         self.guards_down_before = self.guards_down
-        self.progress.inventory = player.inventory.to_dict()
-        self.progress.lives = player.lives
-        try:
-            self.save_progress(self.progress)
-        except OSError as exc:
-            log.warning("could not save progress: %s", exc)
+        self._save(at_checkpoint=False)
 
     # -- menus -------------------------------------------------------------------------
     def toggle_pause(self) -> None:

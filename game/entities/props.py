@@ -108,7 +108,21 @@ class Exit(Trigger):
             self.world.level_complete(self)
 
 
-class Mover(Entity):
+class BodyEntity(Entity):
+    """An entity whose position is its pymunk body's (once the body exists)."""
+
+    @property
+    def position(self) -> tuple[float, float]:
+        if hasattr(self, "body"):
+            return (self.body.position.x, self.body.position.y)
+        return self._position
+
+    @position.setter
+    def position(self, value: tuple[float, float]) -> None:
+        self._position = (float(value[0]), float(value[1]))
+
+
+class Mover(BodyEntity):
     """A kinematic box in the play plane: doors and elevators.
 
     ``extent`` is the box relative to the entity's position: (x0, y0, x1, y1).
@@ -133,16 +147,6 @@ class Mover(Entity):
     @property
     def top(self) -> float:
         return self.body.position.y + self.extent[3]
-
-    @property
-    def position(self) -> tuple[float, float]:
-        if hasattr(self, "body"):
-            return (self.body.position.x, self.body.position.y)
-        return self._position
-
-    @position.setter
-    def position(self, value: tuple[float, float]) -> None:
-        self._position = (float(value[0]), float(value[1]))
 
     def move_towards(self, target_y: float, speed: float, dt: float) -> bool:
         """Set the velocity to reach target_y; True when there."""
@@ -260,7 +264,7 @@ class Elevator(Mover):
             self.occupied_time = 0.0
 
 
-class Crate(Entity):
+class Crate(BodyEntity):
     """A pushable box: a dynamic body the characters can shove along."""
 
     kind = "crate"
@@ -279,16 +283,6 @@ class Crate(Entity):
         self.shape.owner = self
         self.shape.filter = shape_filter(Category.CRATE, Category.ALL)
         world.physics.space.add(self.body, self.shape)
-
-    @property
-    def position(self) -> tuple[float, float]:
-        if hasattr(self, "body"):
-            return (self.body.position.x, self.body.position.y)
-        return self._position
-
-    @position.setter
-    def position(self, value: tuple[float, float]) -> None:
-        self._position = (float(value[0]), float(value[1]))
 
     @property
     def angle(self) -> float:
