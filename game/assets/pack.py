@@ -43,7 +43,7 @@ _HEADER = struct.Struct("<8sIIQIIIIQQ")
 _HEADER_HASH = struct.Struct("<Q")
 HEADER_HASHED = 56
 # name, dtype code, ndim, reserved(2), hash, offset, nbytes, shape[4]
-_ENTRY = struct.Struct("<36sBB2xQQQ4Q")
+_ENTRY = struct.Struct("<36sBBHQQQ4Q")
 assert _HEADER.size == HEADER_HASHED and _ENTRY.size == ENTRY_SIZE
 
 DTYPES: dict[int, np.dtype] = {
@@ -98,7 +98,7 @@ def encode_pack(meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> by
         code = _dtype_code(array, name)
         data = np.ascontiguousarray(array, dtype=DTYPES[code]).tobytes()
         shape = list(array.shape) + [0] * (MAX_DIMS - array.ndim)
-        entries.append(_ENTRY.pack(raw_name, code, array.ndim, _hash(data), cursor,
+        entries.append(_ENTRY.pack(raw_name, code, array.ndim, 0, _hash(data), cursor,
                                    len(data), *shape))
         blobs.append((cursor, data))
         cursor = _align(cursor + len(data))
@@ -244,66 +244,55 @@ def parse_pack(path: Path, buf: Any, verify: bool = True) -> tuple[dict, dict[st
     return meta, sections
 
 
-_TABLE_DTYPE = np.dtype([("name", "S36"), ("code", "u1"), ("ndim", "u1"), ("pad", "<u2"),
-                         ("hash", "<u8"), ("offset", "<u8"), ("nbytes", "<u8"), ("shape", "<u8", (4,))])
-_ITEMSIZE = np.zeros(256, dtype=np.int64)
-for _code, _dt in DTYPES.items():
-    _ITEMSIZE[_code] = _dt.itemsize
-
-
 def _parse_table(path: Path, view: memoryview, count: int, table_offset: int, meta_end: int,
                  size: int, verify: bool) -> dict[str, SectionInfo]:
-    """Check every table entry at once with numpy (packs can hold hundreds of sections)."""
-    table = np.frombuffer(view, dtype=_TABLE_DTYPE, count=count, offset=table_offset)
-    code, ndim, shape = table["code"], table["ndim"].astype(np.int64), table["shape"]
-    offset, nbytes = table["offset"], table["nbytes"]
-    index = np.arange(count)
-
-    def first_bad(mask: np.ndarray, message: str) -> None:
-        if mask.any():
-            i = int(np.flatnonzero(mask)[0])
-            raise _fail(path, f"section {i}: {message}")
-
-    first_bad(_ITEMSIZE[code] == 0, "unknown dtype code")
-    first_bad(table["pad"] != 0, "reserved bytes are not zero")
-    first_bad(ndim > MAX_DIMS, "bad shape")
-    dims_used = np.arange(MAX_DIMS)[None, :] < ndim[:, None]
-    first_bad(((shape != 0) & ~dims_used).any(axis=1), "bad shape")
-    first_bad((shape > (1 << 40)).any(axis=1), "implausible shape")
-    elements = np.where(dims_used, shape, 1).astype(np.uint64).prod(axis=1)
-    first_bad(elements * _ITEMSIZE[code].astype(np.uint64) != nbytes, "size does not match its shape")
-    first_bad(offset % ALIGN != 0, "misaligned offset")
-    first_bad((offset > size) | (nbytes > size) | (offset + nbytes > size), "runs past the end of the file")
-    ends = offset + nbytes
-    aligned_ends = (ends + (ALIGN - 1)) // ALIGN * ALIGN
-    previous = np.concatenate([[(meta_end + ALIGN - 1) // ALIGN * ALIGN], aligned_ends[:-1]]).astype(np.uint64)
-    first_bad(offset < previous, "overlaps the previous section or the metadata")
-    final = int(aligned_ends[-1]) if count else (meta_end + ALIGN - 1) // ALIGN * ALIGN
-    if final != size:
-        raise _fail(path, f"file size {size} does not end at the last section ({final})")
-
+    """Check every table entry: dtype, shape against size, alignment, order, bounds."""
     sections: dict[str, SectionInfo] = {}
-    names = table["name"]
-    for i in index:
-        raw = bytes(names[i])
-        if not raw or b"\0" in raw:
-            raise _fail(path, f"section {i}: bad name")
+    cursor = _align(meta_end)           # the earliest offset the next section may have
+    used_end = meta_end                 # the end of the last meaningful byte so far
+    gaps = []
+    table = view[table_offset:table_offset + count * ENTRY_SIZE]
+    for index, raw in enumerate(_ENTRY.iter_unpack(table)):
+        raw_name, code, ndim, reserved, entry_hash, offset, nbytes = raw[:7]
+        dims = raw[7:]
+        where = f"section {index}"
+        if reserved:
+            raise _fail(path, f"{where}: reserved bytes are not zero")
+        name_bytes = raw_name.rstrip(b"\0")
+        if not name_bytes or b"\0" in name_bytes:
+            raise _fail(path, f"{where}: bad name")
         try:
-            name = raw.decode("utf-8")
+            name = name_bytes.decode("utf-8")
         except UnicodeDecodeError:
-            raise _fail(path, f"section {i}: name is not UTF-8") from None
+            raise _fail(path, f"{where}: name is not UTF-8") from None
         if name in sections:
             raise _fail(path, f"section {name!r}: duplicate name")
-        n = int(ndim[i])
-        sections[name] = SectionInfo(name, DTYPES[int(code[i])], tuple(int(d) for d in shape[i, :n]),
-                                     int(offset[i]), int(nbytes[i]), int(table["hash"][i]))
+        dtype = DTYPES.get(code)
+        if dtype is None:
+            raise _fail(path, f"{where}: unknown dtype code {code}")
+        if ndim > MAX_DIMS or any(dims[ndim:]):
+            raise _fail(path, f"{where}: bad shape")
+        shape = dims[:ndim]
+        if math.prod(shape) * dtype.itemsize != nbytes:
+            raise _fail(path, f"{where}: size {nbytes} does not match its shape {shape}")
+        if offset % ALIGN:
+            raise _fail(path, f"{where}: misaligned offset {offset}")
+        if offset > size or nbytes > size - offset:
+            raise _fail(path, f"{where}: offset {offset} size {nbytes} runs past the end of the file")
+        if offset < cursor:
+            raise _fail(path, f"{where}: overlaps the previous section or the metadata")
+        gaps.append((used_end, offset))
+        used_end = offset + nbytes
+        cursor = _align(used_end)
+        sections[name] = SectionInfo(name, dtype, shape, offset, nbytes, entry_hash)
+    if cursor != size:
+        raise _fail(path, f"file size {size} does not end at the last section ({cursor})")
+    gaps.append((used_end, size))
     if verify:
-        starts = np.concatenate([[meta_end], ends]).astype(np.int64)
-        stops = np.concatenate([offset, [size]]).astype(np.int64)
         for info in sections.values():
             if _hash(view[info.offset:info.offset + info.nbytes]) != info.hash:
                 raise _fail(path, f"section {info.name!r}: checksum mismatch (corrupt data)")
-        for start, stop in zip(starts.tolist(), stops.tolist()):
+        for start, stop in gaps:
             if stop > start and bytes(view[start:stop]).strip(b"\0"):
                 raise _fail(path, f"padding at bytes {start}..{stop} is not zero")
     return sections

@@ -1,8 +1,9 @@
 """``sweetwater-anim [MODEL_DIR]``: the animation blender window (Dear PyGui).
 
 The editing model lives in ``document.py`` (settings, undo, save) and ``mix.py``
-(playback); this module only lays out widgets, forwards their callbacks and draws the
-preview (``viewport.py``) every frame. Callbacks run on the main thread
+(playback), the widgets in ``layout.py``; this module is the controller: it turns
+callbacks into edits and transport changes, and runs the frame loop that draws the
+preview (``viewport.py``). Callbacks run on the main thread
 (``manual_callback_management``) because the preview's GL work must stay there.
 """
 from __future__ import annotations
@@ -16,17 +17,13 @@ from typing import Any, Callable
 import dearpygui.dearpygui as dpg
 
 from tools.anim_blender.document import AnimDocument, DocumentError
+from tools.anim_blender.layout import build_model_panels, build_window, srgb255
 from tools.anim_blender.mix import Mix
 from tools.anim_blender.viewport import Viewport
 
 DEFAULT_OUT = "build/assets"
 ERROR_COLOUR = (255, 110, 100, 255)
 OK_COLOUR = (170, 220, 170, 255)
-LEFT_WIDTH = 440
-
-
-def _c255(rgb) -> tuple[int, int, int, int]:
-    return (int(rgb[0] * 255), int(rgb[1] * 255), int(rgb[2] * 255), 255)
 
 
 class AnimBlender:
@@ -43,6 +40,7 @@ class AnimBlender:
         self._pending: Callable[[], None] | None = None
         self._applied_revision = -1
         self._preview_pending = False
+        self._preview_error_shown = False
         self._frames = 0
         self._last_time = time.perf_counter()
         self._fps_t0, self._fps_frames, self.fps = time.perf_counter(), 0, 0.0
@@ -51,124 +49,14 @@ class AnimBlender:
 
     # ------------------------------------------------------------------ building
     def build(self) -> None:
-        dpg.create_context()
-        dpg.configure_app(manual_callback_management=True)
-        dpg.create_viewport(title="Sweet Water animation blender", width=1320, height=860,
-                            disable_close=True)
-        w, h = self.viewport.size
-        with dpg.texture_registry():
-            dpg.add_raw_texture(w, h, self.viewport.pixels, format=dpg.mvFormat_Float_rgba, tag="preview_tex")
-        dpg.add_file_dialog(show=False, callback=self._on_open_dialog, tag="open_dialog", width=640,
-                            height=420, directory_selector=True, label="Open a model folder")
-        with dpg.window(tag="main", no_scrollbar=True):
-            with dpg.menu_bar():
-                with dpg.menu(label="File"):
-                    dpg.add_menu_item(label="Open model folder...  O", tag="menu_open", callback=self.ask_open)
-                    dpg.add_menu_item(label="Save  Ctrl+S", tag="menu_save", callback=self.save)
-                    dpg.add_menu_item(label="Quit", tag="menu_quit", callback=self.request_quit)
-                with dpg.menu(label="Edit"):
-                    dpg.add_menu_item(label="Undo  Ctrl+Z", tag="menu_undo", callback=self.undo)
-                    dpg.add_menu_item(label="Redo  Ctrl+Y", tag="menu_redo", callback=self.redo)
-            dpg.add_text("", tag="status", wrap=1280)
-            with dpg.group(horizontal=True):
-                with dpg.child_window(width=LEFT_WIDTH, tag="left"):
-                    dpg.add_text("Animations  (tick to add to the mix; click a name to edit its joints)")
-                    dpg.add_group(tag="anim_panel")
-                    dpg.add_separator()
-                    dpg.add_text("Prioritized joints", tag="joints_title")
-                    with dpg.group(horizontal=True):
-                        dpg.add_input_text(tag="joint_filter", hint="filter joints", width=200,
-                                           callback=self._on_filter)
-                        dpg.add_button(label="all", tag="joints_all", callback=lambda: self._set_all(True))
-                        dpg.add_button(label="none", tag="joints_none", callback=lambda: self._set_all(False))
-                    with dpg.child_window(tag="joint_panel", border=False):
-                        pass
-                with dpg.group():
-                    dpg.add_image("preview_tex", tag="preview_image", width=w, height=h)
-                    with dpg.group(horizontal=True):
-                        dpg.add_button(label="pause", tag="play_all", width=70, callback=self.toggle_play)
-                        dpg.add_button(label="restart", tag="restart", callback=self.restart)
-                        dpg.add_checkbox(label="skeleton", tag="show_skeleton", default_value=True,
-                                         callback=lambda s, v: setattr(self.viewport, "show_skeleton", bool(v)))
-                        dpg.add_checkbox(label="shadows", tag="show_shadows", default_value=True,
-                                         callback=lambda s, v: setattr(self.viewport, "show_shadows", bool(v)))
-                        dpg.add_button(label="reset view", tag="reset_view", callback=self._reset_view)
-                    dpg.add_text("left drag: orbit   right drag: pan   wheel: zoom   "
-                                 "Space: play/pause   R: restart", color=(150, 150, 160, 255))
-                    dpg.add_text("", tag="stats")
-                with dpg.child_window(tag="right", width=-1):
-                    dpg.add_text("Mix  (skeleton colours: which animation drives each joint)")
-                    dpg.add_group(tag="mix_panel")
-        with dpg.window(label="Unsaved changes", modal=True, show=False, tag="discard_prompt", no_close=True,
-                        width=380, height=120, pos=(500, 300)):
-            dpg.add_text("This model has unsaved changes.", tag="prompt_text")
-            with dpg.group(horizontal=True):
-                dpg.add_button(label="Save", tag="prompt_save", callback=lambda: self._resolve_prompt("save"))
-                dpg.add_button(label="Discard", tag="prompt_discard", callback=lambda: self._resolve_prompt("discard"))
-                dpg.add_button(label="Cancel", tag="prompt_cancel", callback=lambda: self._resolve_prompt("cancel"))
-        with dpg.handler_registry(tag="handlers"):
-            dpg.add_mouse_drag_handler(button=dpg.mvMouseButton_Left, tag="drag_left",
-                                       callback=lambda s, a: self._on_drag("orbit", a))
-            dpg.add_mouse_drag_handler(button=dpg.mvMouseButton_Right, tag="drag_right",
-                                       callback=lambda s, a: self._on_drag("pan", a))
-            dpg.add_mouse_release_handler(callback=self._end_drag)
-            dpg.add_mouse_wheel_handler(callback=self._on_wheel, tag="wheel")
-            dpg.add_key_press_handler(dpg.mvKey_S, tag="key_s", callback=lambda: self._ctrl_key(self.save))
-            dpg.add_key_press_handler(dpg.mvKey_Z, tag="key_z", callback=lambda: self._ctrl_key(self.undo))
-            dpg.add_key_press_handler(dpg.mvKey_Y, tag="key_y", callback=lambda: self._ctrl_key(self.redo))
-            dpg.add_key_press_handler(dpg.mvKey_Spacebar, tag="key_space", callback=lambda: self._plain_key(self.toggle_play))
-            dpg.add_key_press_handler(dpg.mvKey_R, tag="key_r", callback=lambda: self._plain_key(self.restart))
-            dpg.add_key_press_handler(dpg.mvKey_O, tag="key_o", callback=lambda: self._plain_key(self.ask_open))
-        dpg.set_exit_callback(self.request_quit)
-        dpg.set_primary_window("main", True)
+        build_window(self)
+
+    def on_resize(self) -> None:
+        dpg.configure_item("main", width=dpg.get_viewport_client_width(),
+                           height=dpg.get_viewport_client_height())
 
     def _build_model_panels(self) -> None:
-        """(Re)make the per-model widgets: animation rows, joint rows, mix tracks."""
-        for panel in ("anim_panel", "joint_panel", "mix_panel"):
-            dpg.delete_item(panel, children_only=True)
-        doc = self.doc
-        if doc is None:
-            return
-        with dpg.table(parent="anim_panel", header_row=True, borders_innerH=True, tag="anim_table",
-                       policy=dpg.mvTable_SizingFixedFit, height=min(34 + 24 * len(doc.clips), 330),
-                       scrollY=True):
-            for label in ("mix", "animation", "priority", "loop", "fade (s)"):
-                dpg.add_table_column(label=label)
-            for name in doc.animation_names:
-                with dpg.table_row():
-                    dpg.add_checkbox(tag=f"mix:{name}", user_data=name, callback=self._on_mix)
-                    dpg.add_selectable(label=name, tag=f"sel:{name}", user_data=name, width=120,
-                                       callback=self._on_select)
-                    dpg.add_input_int(tag=f"prio:{name}", user_data=name, width=80, min_value=0, max_value=4,
-                                      min_clamped=True, max_clamped=True, callback=self._on_priority)
-                    dpg.add_checkbox(tag=f"loop:{name}", user_data=name, callback=self._on_loop)
-                    dpg.add_drag_float(tag=f"fade:{name}", user_data=name, width=80, speed=0.005,
-                                       min_value=0.0, max_value=10.0, clamped=True, format="%.2f",
-                                       callback=self._on_fade)
-        for j, joint in enumerate(doc.joint_names):
-            with dpg.group(horizontal=True, parent="joint_panel", tag=f"jrow:{j}"):
-                dpg.add_spacer(width=4 + 16 * doc.depth[j])
-                dpg.add_checkbox(label=joint, tag=f"joint:{j}", user_data=j, callback=self._on_joint)
-                if doc.children[j]:
-                    dpg.add_button(label="subtree", tag=f"subtree:{j}", user_data=j, small=True,
-                                   callback=self._on_subtree)
-        for name in doc.animation_names:
-            info = doc.clips[name]
-            with dpg.group(parent="mix_panel", tag=f"track:{name}", show=False):
-                dpg.add_separator()
-                with dpg.group(horizontal=True):
-                    dpg.add_text(name, tag=f"track_name:{name}", color=_c255(self.mix.colour_of(name)))
-                    dpg.add_button(label="pause", tag=f"play:{name}", user_data=name, small=True,
-                                   callback=self._on_track_play)
-                    dpg.add_button(label="remove", tag=f"remove:{name}", user_data=name, small=True,
-                                   callback=lambda s, a, u: self.set_in_mix(u, False))
-                dpg.add_slider_float(label="time", tag=f"time:{name}", user_data=name, min_value=0.0,
-                                     max_value=max(info.duration, 1e-3), format="%.2f s", width=260,
-                                     callback=self._on_scrub)
-                dpg.add_slider_float(label="speed", tag=f"speed:{name}", user_data=name, min_value=0.0,
-                                     max_value=3.0, default_value=1.0, format="%.2fx", width=260,
-                                     callback=self._on_speed)
-                dpg.add_progress_bar(tag=f"weight:{name}", width=260, overlay="weight 0.00")
+        build_model_panels(self)
         self.refresh()
 
     # ------------------------------------------------------------------ state -> widgets
@@ -213,30 +101,30 @@ class AnimBlender:
         self.refresh()
         return True
 
-    def _on_priority(self, sender, value, name) -> None:
+    def on_priority(self, sender, value, name) -> None:
         self.edit(lambda: self.doc.set_priority(name, int(value)))
 
-    def _on_loop(self, sender, value, name) -> None:
+    def on_loop(self, sender, value, name) -> None:
         self.edit(lambda: self.doc.set_loop(name, bool(value)))
 
-    def _on_fade(self, sender, value, name) -> None:
+    def on_fade(self, sender, value, name) -> None:
         self.edit(lambda: self.doc.set_fade(name, float(value), merge=True))
 
-    def _on_select(self, sender, value, name) -> None:
+    def on_select(self, sender, value, name) -> None:
         self.select(name)
 
     def select(self, name: str) -> None:
         self.selected = name
         self.refresh()
 
-    def _on_joint(self, sender, value, joint) -> None:
+    def on_joint(self, sender, value, joint) -> None:
         if self.selected is None:
             self.set_status("select an animation first (click its name)", error=True)
             self.refresh()
             return
         self.edit(lambda: self.doc.set_joint(self.selected, int(joint), bool(value)))
 
-    def _on_subtree(self, sender, value, joint) -> None:
+    def on_subtree(self, sender, value, joint) -> None:
         """Toggle the joint and everything below it: all on, unless all are on already."""
         if self.selected is None:
             self.set_status("select an animation first (click its name)", error=True)
@@ -245,12 +133,12 @@ class AnimBlender:
         on = not all(j in self.doc.settings[self.selected].prioritized for j in below)
         self.edit(lambda: self.doc.set_subtree(self.selected, int(joint), on))
 
-    def _set_all(self, on: bool) -> None:
+    def set_all(self, on: bool) -> None:
         if self.selected is None or self.doc is None:
             return
         self.edit(lambda: self.doc.set_joints(self.selected, list(range(len(self.doc.joint_names))), on))
 
-    def _on_filter(self, sender, text) -> None:
+    def on_filter(self, sender, text) -> None:
         self.filter_joints(str(text))
 
     def filter_joints(self, text: str) -> None:
@@ -272,26 +160,27 @@ class AnimBlender:
             self.refresh()
 
     # ------------------------------------------------------------------ transport
-    def _on_mix(self, sender, value, name) -> None:
+    def on_mix(self, sender, value, name) -> None:
         self.set_in_mix(name, bool(value))
 
     def set_in_mix(self, name: str, on: bool) -> None:
         if self.mix is None:
             return
         self.mix.set_active(name, on)
+        dpg.configure_item(f"track_name:{name}", color=srgb255(self.mix.colour_of(name)))
         dpg.set_value(f"mix:{name}", on)
         dpg.configure_item(f"track:{name}", show=on)
 
-    def _on_track_play(self, sender, value, name) -> None:
+    def on_track_play(self, sender, value, name) -> None:
         paused = not self.mix.tracks[name].paused
         self.mix.set_paused(name, paused)
         dpg.configure_item(f"play:{name}", label="play" if paused else "pause")
 
-    def _on_scrub(self, sender, value, name) -> None:
-        self.mix.scrub(name, float(value))
+    def on_scrub(self, sender, value, name) -> None:
         self.set_in_mix(name, True)
+        self.mix.scrub(name, float(value))
 
-    def _on_speed(self, sender, value, name) -> None:
+    def on_speed(self, sender, value, name) -> None:
         self.mix.set_speed(name, float(value))
 
     def toggle_play(self) -> None:
@@ -304,11 +193,11 @@ class AnimBlender:
         if self.mix is not None:
             self.mix.restart()
 
-    def _reset_view(self) -> None:
+    def reset_view(self) -> None:
         self.viewport.camera.reset()
 
     # ------------------------------------------------------------------ mouse and keys
-    def _on_drag(self, mode: str, app_data) -> None:
+    def on_drag(self, mode: str, app_data) -> None:
         """Orbit (left) or pan (right) while a drag that started on the preview goes on;
         app_data: button, dx, dy since the press."""
         dx, dy = float(app_data[1]), float(app_data[2])
@@ -326,21 +215,21 @@ class AnimBlender:
         else:
             self.viewport.camera.pan(step_x, step_y, self.viewport.size[1])
 
-    def _end_drag(self) -> None:
+    def end_drag(self) -> None:
         self._drag_mode = self._drag_last = None
 
-    def _on_wheel(self, sender, steps) -> None:
+    def on_wheel(self, sender, steps) -> None:
         if dpg.is_item_hovered("preview_image"):
             self.viewport.camera.zoom(float(steps))
 
     def _ctrl_down(self) -> bool:
         return dpg.is_key_down(dpg.mvKey_LControl) or dpg.is_key_down(dpg.mvKey_RControl)
 
-    def _ctrl_key(self, action: Callable[[], Any]) -> None:
+    def ctrl_key(self, action: Callable[[], Any]) -> None:
         if self._ctrl_down():
             action()
 
-    def _plain_key(self, action: Callable[[], Any]) -> None:
+    def plain_key(self, action: Callable[[], Any]) -> None:
         """Single-key shortcuts, except while typing in the filter or with Ctrl held."""
         if not self._ctrl_down() and not dpg.is_item_active("joint_filter"):
             action()
@@ -355,7 +244,7 @@ class AnimBlender:
         dpg.set_value("prompt_text", f"'{self.doc.name}' has unsaved changes. Save them before {what}?")
         dpg.configure_item("discard_prompt", show=True)
 
-    def _resolve_prompt(self, choice: str) -> None:
+    def resolve_prompt(self, choice: str) -> None:
         dpg.configure_item("discard_prompt", show=False)
         action, self._pending = self._pending, None
         if choice == "save" and not self.save():
@@ -369,7 +258,7 @@ class AnimBlender:
     def ask_open(self) -> None:
         dpg.show_item("open_dialog")
 
-    def _on_open_dialog(self, sender, app_data) -> None:
+    def on_open_dialog(self, sender, app_data) -> None:
         path = app_data.get("file_path_name") if isinstance(app_data, dict) else None
         if path:
             self.open_model(path)
@@ -390,6 +279,10 @@ class AnimBlender:
             return False
         except PackError as exc:
             self.set_status(f"{folder}: {exc}", error=True)
+            return False
+        except Exception as exc:  # a compiler bug must not close the editor: report it
+            self.set_status(f"{folder}: cannot open: internal error: {type(exc).__name__}: {exc}",
+                            error=True)
             return False
         self.doc = doc
         self.mix = Mix(model, doc.settings)
@@ -426,8 +319,9 @@ class AnimBlender:
         dt, self._last_time = min(now - self._last_time, 0.1), now
         if self._frames > 0:
             self.viewport.attach()
-            if self.viewport.error and self.status != self.viewport.error:
-                self.set_status(self.viewport.error, error=True)
+        if self.viewport.error and not self._preview_error_shown:
+            self._preview_error_shown = True
+            self.set_status(self.viewport.error, error=True)
         if self.mix is not None and self.doc is not None:
             if self._applied_revision != self.doc.revision:
                 self._applied_revision = self.doc.revision
@@ -454,6 +348,10 @@ class AnimBlender:
             w = mix.weight(name)
             dpg.set_value(f"weight:{name}", w)
             dpg.configure_item(f"weight:{name}", overlay=f"weight {w:.2f}")
+        if not dpg.is_item_active("cli_command"):
+            pack = self.out_root / "models" / f"{self.doc.name}.swpak"
+            lines = [f"sweetwater-assets preview {pack}"] + [f"  --anim {spec}" for spec in mix.cli_specs()]
+            dpg.set_value("cli_command", " \\\n".join(lines + [f"  -o {self.doc.name}.png"]))
         dpg.set_value("stats", f"{self.fps:.0f} fps   preview {self.viewport.render_ms:.1f} ms   "
                                f"{len(mix.animator.instances)} playing")
 

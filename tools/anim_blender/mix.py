@@ -19,10 +19,11 @@ from game.anim.blend import ClipBank
 from game.anim.clip import Clip
 from tools.anim_blender.document import ClipSettings
 
-# overlay colours by which animation drives a joint (RGB, 0..1); joints no one drives: grey
-DRIVER_COLOURS = [(1.0, 0.35, 0.3), (0.3, 0.85, 1.0), (1.0, 0.85, 0.2), (0.45, 1.0, 0.45),
-                  (1.0, 0.45, 0.95), (1.0, 0.6, 0.2), (0.6, 0.55, 1.0), (0.75, 1.0, 0.85)]
-UNDRIVEN = (0.6, 0.6, 0.6)
+# overlay colours by which animation drives a joint (linear RGB: saturated, since the
+# preview encodes to sRGB); joints no one drives: grey
+DRIVER_COLOURS = [(1.0, 0.03, 0.02), (0.0, 0.35, 1.0), (1.0, 0.75, 0.0), (0.05, 1.0, 0.05),
+                  (1.0, 0.0, 0.75), (0.0, 0.85, 0.9), (1.0, 0.25, 0.0), (0.45, 0.1, 1.0)]
+UNDRIVEN = (0.3, 0.3, 0.3)
 
 
 @dataclass
@@ -32,6 +33,7 @@ class Track:
     active: bool = False
     paused: bool = False
     speed: float = 1.0
+    colour: int = -1           # index into DRIVER_COLOURS, given when it joins the mix
 
 
 class Mix:
@@ -66,9 +68,16 @@ class Mix:
             inst.clip_index = animator.bank.index(inst.name)
 
     def colour_of(self, name: str | None) -> tuple[float, float, float]:
-        if name is None or name not in self.tracks:
+        track = self.tracks.get(name) if name is not None else None
+        if track is None or track.colour < 0:
             return UNDRIVEN
-        return DRIVER_COLOURS[self.names.index(name) % len(DRIVER_COLOURS)]
+        return DRIVER_COLOURS[track.colour]
+
+    def _give_colour(self, name: str) -> None:
+        """The first overlay colour no other animation in the mix has."""
+        taken = {t.colour for n, t in self.tracks.items() if t.active and n != name}
+        self.tracks[name].colour = next((i for i in range(len(DRIVER_COLOURS)) if i not in taken),
+                                        len(taken) % len(DRIVER_COLOURS))
 
     # ------------------------------------------------------------------ transport
     def instance(self, name: str) -> AnimInstance | None:
@@ -77,6 +86,8 @@ class Mix:
     def set_active(self, name: str, on: bool) -> None:
         """Put an animation in the mix (it fades in) or take it out (it fades out)."""
         track = self.tracks[name]
+        if on and not track.active:
+            self._give_colour(name)
         track.active = bool(on)
         if on:
             if not self.animator.is_playing(name):
@@ -108,6 +119,8 @@ class Mix:
         time = min(max(float(time), 0.0), clip.duration)
         inst = self.instance(name)
         if inst is None or inst.stopping is not None:
+            if not self.tracks[name].active:
+                self._give_colour(name)
             self.tracks[name].active = True
             inst = self._start(name, time)
             inst.age = clip.fade           # scrubbing shows the pose, not the fade-in
@@ -146,6 +159,13 @@ class Mix:
         """Changes whenever the pose may have: the preview redraws only then."""
         return (self.settings_version,) + tuple(
             (inst.name, inst.time, inst.weight()) for inst in self.animator.layers())
+
+    def cli_specs(self) -> list[str]:
+        """The mix as ``sweetwater-assets preview/export --anim NAME@SECONDS`` arguments,
+        in start order (the same pose when each was started that long ago at speed 1)."""
+        running = sorted((i for i in self.animator.instances if i.stopping is None),
+                         key=lambda i: i.order)
+        return [f"{i.name}@{i.time:.3f}" for i in running]
 
     def drivers(self) -> list[str | None]:
         if not self.animator.instances:

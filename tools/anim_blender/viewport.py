@@ -81,9 +81,16 @@ class Viewport:
 
         collect: read the frame back now and return the float RGBA pixels for the raw
         texture; else return True and leave the read to :meth:`collect` (the editor reads
-        it a frame later, so llvmpipe draws it while Dear PyGui builds its own frame)."""
-        if self.ctx is None or self._model is None:
+        it on its next frame, so llvmpipe can finish it while Dear PyGui builds its own)."""
+        if self.ctx is None or self._model is None or self.error is not None:
             return None
+        try:
+            return self._render(mix, collect)
+        except Exception as exc:  # GL or shader trouble: shown in the window, the editor goes on
+            self.error = f"preview failed: {type(exc).__name__}: {exc}"
+            return None
+
+    def _render(self, mix: Mix, collect: bool) -> np.ndarray | bool | None:
         from game.render.debug import DebugLines
         from game.render.lights import DirectionalLight
         from game.render.renderer import DrawItem

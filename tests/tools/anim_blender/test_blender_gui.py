@@ -163,11 +163,11 @@ def session(tmp_path: Path) -> None:
         yaw, target = cam.yaw, cam.target
         editor._drag_mode, editor._drag_last = "orbit", (0.0, 0.0)
         click("drag_left", [0, 50.0, 20.0])
-        editor._end_drag()
+        editor.end_drag()
         assert abs(cam.yaw - (yaw - 20.0)) < 1e-9
         editor._drag_mode, editor._drag_last = "pan", (0.0, 0.0)
         click("drag_right", [1, 30.0, 0.0])
-        editor._end_drag()
+        editor.end_drag()
         assert cam.target != target
         distance = cam.distance
         cam.zoom(2)
@@ -177,6 +177,9 @@ def session(tmp_path: Path) -> None:
         # save (Ctrl+S): comments kept, the pack rebuilt, and it plays the same mix
         toml = soldier / "soldier.anim.toml"
         comments = [line for line in toml.read_text().splitlines() if line.lstrip().startswith("#")]
+        del editor._ctrl_down                 # the real check: no Ctrl held, S does nothing
+        click("key_s")
+        assert doc.dirty
         editor._ctrl_down = lambda: True
         click("key_s")
         editor._ctrl_down = lambda: False

@@ -179,3 +179,22 @@ def test_mix_transport(soldier: Path) -> None:
     assert mix.tracks["reload"].active and abs(mix.time("reload") - 1.0) < 1e-9
     mix.restart()
     assert mix.time("walk") == 0.0 and mix.time("reload") == 0.0
+
+
+def test_the_cli_specs_pose_the_baked_pack_like_the_mix(soldier: Path, tmp_path: Path) -> None:
+    """`sweetwater-assets preview/export --anim ...` (pose_animator) gives the editor's pose."""
+    from tools.asset_compiler.export import parse_anim_spec, pose_animator
+    doc = AnimDocument.open(soldier)
+    doc.set_fade("fire", 0.3)
+    doc.save(tmp_path / "out")
+    mix, _ = _mix(doc)
+    mix.apply_settings(doc.settings)
+    mix.set_active("run", True)
+    mix.set_active("fire", True)
+    mix.advance(0.125)                                   # fire still fading in
+    assert 0.0 < mix.weight("fire") < 1.0
+    specs = mix.cli_specs()
+    assert [s.split("@")[0] for s in specs] == ["run", "fire"]
+    baked = load_model(tmp_path / "out" / "models" / "soldier.swpak")
+    animator = pose_animator(baked, [parse_anim_spec(s) for s in specs])
+    assert np.allclose(animator.model_matrices(), mix.model_matrices(), atol=1e-5)

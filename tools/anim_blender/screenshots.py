@@ -1,0 +1,112 @@
+"""Regenerate the screenshots in docs/anim_blender/ from the real editor.
+
+``DISPLAY=:99 python -m tools.anim_blender.screenshots [OUT_DIR]`` (an X display is
+needed: ``Xvfb :99 &``). Works on a temporary copy of the soldier, so the sources and
+the build folder are untouched.
+"""
+from __future__ import annotations
+
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _settle(editor, frames: int = 3) -> None:
+    for _ in range(frames):
+        editor.frame()
+
+
+def _step(editor, seconds: float) -> np.ndarray:
+    """Advance the paused mix by exactly ``seconds`` and return the preview drawn for it."""
+    editor.mix.playing = True
+    editor.mix.advance(seconds)
+    editor.mix.playing = False
+    _settle(editor, 2)                 # drawn on one frame, read back on the next
+    return editor.viewport.image()
+
+
+def main(argv: list[str] | None = None) -> int:
+    import dearpygui.dearpygui as dpg
+    from PIL import Image, ImageDraw
+
+    from game.render.context import save_png
+    from tools.anim_blender.app import AnimBlender
+    args = sys.argv[1:] if argv is None else argv
+    out = Path(args[0]) if args else ROOT / "docs" / "anim_blender"
+    out.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp) / "soldier"
+        shutil.copytree(ROOT / "assets_src" / "models" / "soldier", folder)
+        editor = AnimBlender(Path(tmp) / "out")
+        editor.build()
+        editor.show()
+        try:
+            editor.load(folder)
+            _settle(editor)
+            # the mix: run below, fire over the upper body (its prioritized joints)
+            editor.set_in_mix("idle", False)
+            editor.set_in_mix("run", True)
+            editor.set_in_mix("fire", True)
+            editor.select("fire")
+            editor.restart()
+            editor.mix.playing = False
+            _step(editor, 0.0)
+            _step(editor, 0.2)
+            t0 = time.perf_counter()
+            while time.perf_counter() - t0 < 0.7:     # a settled frame-rate read-out
+                editor.frame()
+            dpg.output_frame_buffer(file=str(out / "editor.png"))
+            _settle(editor)
+            # the cross-fade: reload (upper body) ramping in over run with a 0.3 s fade
+            editor.set_in_mix("fire", False)
+            editor.set_in_mix("reload", True)
+            editor.edit(lambda: editor.doc.set_fade("reload", 0.3))
+            _settle(editor)
+            editor.restart()
+            frames, weights = [], []
+            for step in (0.0, 0.1, 0.1, 0.1):
+                frames.append(_step(editor, step))
+                weights.append(editor.mix.weight("reload"))
+            strip = np.concatenate([f[40:470, 106:406] for f in frames], axis=1)
+            image = Image.fromarray(np.ascontiguousarray(strip))
+            draw = ImageDraw.Draw(image)
+            for k, w in enumerate(weights):
+                draw.text((k * 300 + 8, 8), f"reload weight {w:.2f}", fill=(255, 255, 255, 255))
+            image.save(out / "crossfade.png")
+            editor.undo()
+            # the unsaved-changes prompt
+            editor.edit(lambda: editor.doc.set_priority("fire", 2))
+            editor.request_quit()
+            _settle(editor, 4)
+            dpg.output_frame_buffer(file=str(out / "unsaved_prompt.png"))
+            _settle(editor)
+            editor.resolve_prompt("cancel")
+            editor.undo()
+            # a bad file: the error line in the window, the model stays open
+            bad = Path(tmp) / "broken"
+            shutil.copytree(folder, bad)
+            (bad / "soldier.md5mesh").rename(bad / "broken.md5mesh")
+            (bad / "soldier.anim.toml").unlink()
+            (bad / "broken.anim.toml").write_text("[animations.fire]\npriority = 7\n")
+            editor.load(bad)
+            _settle(editor, 4)
+            dpg.output_frame_buffer(file=str(out / "error.png"))
+            _settle(editor)
+        finally:
+            dpg.destroy_context()
+    for name in ("editor.png", "unsaved_prompt.png", "error.png"):   # the frame buffer's PNG, recompressed
+        path = out / name
+        if path.exists():
+            save_png(np.asarray(Image.open(path).convert("RGB")), path)
+    print(f"wrote {out}/editor.png, crossfade.png, unsaved_prompt.png, error.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
