@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pymeshlab
 
-WELD_DISTANCE = 1e-4   # metres; vertices closer than this are the same point
+from tools.asset_compiler.level_bake import WELD_DISTANCE
 
 
 @dataclass

@@ -12,8 +12,6 @@ from pathlib import Path
 
 from game.particles.effect import load_effect
 from game.particles.errors import EffectError
-from game.particles.pack_io import pack_contents
-from game.particles.textures import load_effect_textures, texture_paths
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BakeResult, BuildJob
 
@@ -22,6 +20,7 @@ SUFFIX = ".particle.json"
 
 def _texture_inputs(path: Path) -> list[Path]:
     """Texture files the effect names (none when the JSON is bad: bake reports that)."""
+    from game.particles.textures import texture_paths
     try:
         effect = load_effect(path)
     except EffectError:
@@ -48,6 +47,8 @@ def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
 
 def bake_file(path: Path, warnings: BuildWarnings | None = None) -> BakeResult:
     """(meta, arrays) of one effect file; bad input raises SourceError ``path: field: message``."""
+    from game.particles.pack_io import pack_contents
+    from game.particles.textures import load_effect_textures
     warnings = warnings or BuildWarnings()
     try:
         effect = load_effect(path)

@@ -1,0 +1,228 @@
+"""The level bake proper: a glTF level -> (meta, arrays) for its pack (see level_bake)."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tools.asset_compiler import level_gltf
+from tools.asset_compiler.errors import BuildWarnings, SourceError
+from tools.asset_compiler.jobs import BakeResult, BuildJob
+from tools.asset_compiler.level_collision import Section, occupancy_grid, section_at_plane
+from tools.asset_compiler.level_entities import entity_from_extras
+from tools.asset_compiler.level_geometry import (Batch, inherited_flag, load_primitives,
+                                                 merge_batches, owner_of, place)
+from tools.asset_compiler.level_bake import DEFAULT_SETTINGS, KIND
+from tools.asset_compiler.level_mesh import clean_collision_mesh
+from tools.asset_compiler.texture_bake import IMAGE_SUFFIXES, output_for_image
+
+
+rounded = level_gltf.rounded
+
+
+class _Textures:
+    """Image index -> texture pack name, with the error for a missing file."""
+
+    def __init__(self, path: Path, doc: dict[str, Any], src_root: Path,
+                 warnings: BuildWarnings) -> None:
+        self.path, self.doc, self.src_root, self.warnings = path, doc, src_root, warnings
+        self.used: set[str] = set()
+
+    def pack_for(self, texture_ref: Any, node: str, material: str) -> str | None:
+        if not isinstance(texture_ref, dict):
+            return None
+        textures = self.doc.get("textures", [])
+        index = texture_ref.get("index")
+        if not isinstance(index, int) or not 0 <= index < len(textures):
+            raise SourceError(self.path, None, f"node {node}: material {material}: "
+                                               f"texture {index!r} does not exist")
+        source = textures[index].get("source")
+        images = self.doc.get("images", [])
+        if not isinstance(source, int) or not 0 <= source < len(images):
+            raise SourceError(self.path, None, f"node {node}: material {material}: "
+                                               f"texture {index} has no image")
+        image = level_gltf.image_file(self.path, self.doc, source)
+        if image is None:
+            self.warnings.warn(self.path, None, f"material {material}: image {source} is "
+                                                "embedded; put it in a file to bake it")
+            return None
+        if not image.is_file():
+            raise SourceError(self.path, None, f"node {node}: material {material}: missing "
+                                               f"texture {images[source].get('uri')!r}")
+        if image.suffix.lower() not in IMAGE_SUFFIXES:
+            raise SourceError(self.path, None, f"node {node}: material {material}: texture "
+                                               f"{image.name} is not PNG, TGA or JPEG")
+        output = output_for_image(self.src_root, image, self.path.parent)
+        if output is None:
+            raise SourceError(self.path, None, f"node {node}: material {material}: texture "
+                                               f"{image.name} is neither in textures/ nor "
+                                               "in the level's folder")
+        self.used.add(output)
+        return output
+
+
+def material_entry(doc: dict[str, Any], index: int | None, textures: _Textures,
+                   node: str) -> dict[str, Any]:
+    """What the renderer needs of a glTF material (index None: the glTF default)."""
+    if index is None:
+        return {"name": "default", "base_color": [1.0, 1.0, 1.0, 1.0], "base_color_texture": None,
+                "normal_texture": None, "normal_scale": 1.0, "metallic": 1.0,
+                "roughness": 1.0, "emissive": [0.0, 0.0, 0.0], "double_sided": False,
+                "alpha_mode": "OPAQUE", "alpha_cutoff": 0.5}
+    materials = doc.get("materials", [])
+    if not 0 <= index < len(materials):
+        raise SourceError(textures.path, None, f"node {node}: material {index} does not exist")
+    m = materials[index]
+    name = str(m.get("name", f"material_{index}"))
+    pbr = m.get("pbrMetallicRoughness", {})
+    normal = m.get("normalTexture")
+    return {
+        "name": name,
+        "base_color": rounded(pbr.get("baseColorFactor", [1.0, 1.0, 1.0, 1.0])),
+        "base_color_texture": textures.pack_for(pbr.get("baseColorTexture"), node, name),
+        "normal_texture": textures.pack_for(normal, node, name),
+        "normal_scale": rounded(normal.get("scale", 1.0)) if isinstance(normal, dict) else 1.0,
+        "metallic": rounded(pbr.get("metallicFactor", 1.0)),
+        "roughness": rounded(pbr.get("roughnessFactor", 1.0)),
+        "emissive": rounded(m.get("emissiveFactor", [0.0, 0.0, 0.0])),
+        "double_sided": bool(m.get("doubleSided", False)),
+        "alpha_mode": str(m.get("alphaMode", "OPAQUE")),
+        "alpha_cutoff": rounded(m.get("alphaCutoff", 0.5)),
+    }
+
+
+def bake_job(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
+    path = Path(job.inputs[0])
+    settings = {**DEFAULT_SETTINGS, **job.settings}
+    return bake_file(path, warnings, name=job.name, settings=settings)
+
+
+def bake_file(path: Path, warnings: BuildWarnings, name: str | None = None,
+              settings: dict[str, Any] | None = None) -> BakeResult:
+    """Bake one glTF file (any location: textures are named relative to its folders)."""
+    settings = {**DEFAULT_SETTINGS, **(settings or {})}
+    path = Path(path)
+    src_root = path.parent.parent.parent
+    doc = level_gltf.read_gltf(path)
+    placed = level_gltf.scene_nodes(path, doc)
+    by_path = {node.path: node for node in placed}
+    textures = _Textures(path, doc, src_root, warnings)
+
+    entities: list[dict[str, Any]] = []
+    entity_nodes: dict[tuple[int, ...], int] = {}
+    for node in placed:
+        entity = entity_from_extras(str(path), node.name, node.data.get("extras"))
+        if entity is None:
+            continue
+        t, q, s = level_gltf.decompose(node.world)
+        entity.update(name=node.name, position=rounded(t), rotation=rounded(q), scale=rounded(s), bounds=None)
+        entity_nodes[node.path] = len(entities)
+        entities.append(entity)
+
+    primitives = load_primitives(path, doc)
+    materials: list[dict[str, Any]] = []
+    material_slot: dict[int | None, int] = {}
+    batches: dict[tuple[int, int], Batch] = {}
+    collision = Section()
+    plane_z = float(settings["plane_z"])
+    weld = float(settings["weld"])
+    for node in placed:
+        mesh_index = node.data.get("mesh")
+        if mesh_index is None:
+            continue
+        if not isinstance(mesh_index, int) or not 0 <= mesh_index < len(doc.get("meshes", [])):
+            raise SourceError(path, None, f"node {node.name}: mesh {mesh_index!r} does not exist")
+        owner, owner_path = owner_of(node, entity_nodes)
+        matrix = node.world if owner < 0 else np.linalg.inv(by_path[owner_path].world) @ node.world
+        visible = inherited_flag(node, by_path, "visible", True)
+        solid = owner < 0 and inherited_flag(node, by_path, "collision", True)
+        collide_parts = []
+        for primitive in primitives.get(mesh_index, []):
+            placed_mesh = place(primitive, matrix)
+            if placed_mesh.empty:
+                continue
+            if visible:
+                if primitive.material not in material_slot:
+                    material_slot[primitive.material] = len(materials)
+                    materials.append(material_entry(doc, primitive.material, textures, node.name))
+                slot = material_slot[primitive.material]
+                batches.setdefault((owner, slot), Batch(slot, owner)).parts.append(placed_mesh)
+            if solid:
+                collide_parts.append(placed_mesh)
+            if owner >= 0:
+                _grow_bounds(entities[owner], placed_mesh.positions)
+        if collide_parts:
+            positions = np.concatenate([p.positions for p in collide_parts])
+            offsets = np.cumsum([0] + [len(p.positions) for p in collide_parts[:-1]])
+            faces = np.concatenate([p.faces + o for p, o in zip(collide_parts, offsets)])
+            positions, faces = clean_collision_mesh(positions, faces, weld)
+            collision.extend(section_at_plane(positions, faces, plane_z))
+
+    geometry = merge_batches(list(batches.values()))
+    grid = occupancy_grid(collision, float(settings["cell"]))
+    segments = collision.segments()
+    polygon_points, polygon_ranges = _ranges(collision.polygons)
+    chain_points, chain_ranges = _ranges(collision.chains)
+    lights = level_gltf.lights(path, doc, placed)
+    cameras = level_gltf.cameras(path, doc, placed)
+    bounds = ([rounded(geometry.positions.min(axis=0)), rounded(geometry.positions.max(axis=0))]
+              if len(geometry.positions) else None)
+    meta = {
+        "kind": KIND,
+        "name": name or path.parent.name,
+        "source": path.name,
+        "frame": "y_up_metres",
+        "uv_origin": "top_left",
+        "materials": materials,
+        "textures": sorted(textures.used),
+        "lights": lights,
+        "cameras": cameras,
+        "entities": entities,
+        "bounds": bounds,
+        "collision": {
+            "plane_z": plane_z,
+            "cell": float(settings["cell"]),
+            "grid_origin": rounded(grid.origin),
+            "grid_size": [int(grid.occupancy.shape[1]), int(grid.occupancy.shape[0])],
+            "polygons": len(collision.polygons),
+            "open_chains": len(collision.chains),
+            "weld": weld,
+        },
+        "stats": {"vertices": int(len(geometry.positions)),
+                  "triangles": int(len(geometry.indices) // 3),
+                  "batches": int(len(geometry.batches))},
+    }
+    arrays = {
+        "vertex.position": geometry.positions,
+        "vertex.normal": geometry.normals,
+        "vertex.tangent": geometry.tangents,
+        "vertex.uv": geometry.uvs,
+        "index": geometry.indices,
+        "batches": geometry.batches,
+        "collision.segments": segments,
+        "collision.polygon_points": polygon_points,
+        "collision.polygon_ranges": polygon_ranges,
+        "collision.chain_points": chain_points,
+        "collision.chain_ranges": chain_ranges,
+        "collision.grid": grid.occupancy,
+    }
+    return meta, arrays
+
+
+def _ranges(loops: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Concatenated points and (start, count) rows."""
+    if not loops:
+        return np.zeros((0, 2), "<f4"), np.zeros((0, 2), "<i4")
+    counts = np.array([len(l) for l in loops])
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    return (np.concatenate(loops).astype("<f4"),
+            np.column_stack([starts, counts]).astype("<i4"))
+
+
+def _grow_bounds(entity: dict[str, Any], positions: np.ndarray) -> None:
+    low, high = positions.min(axis=0), positions.max(axis=0)
+    if entity["bounds"] is not None:
+        low = np.minimum(low, entity["bounds"][0])
+        high = np.maximum(high, entity["bounds"][1])
+    entity["bounds"] = [rounded(low), rounded(high)]
