@@ -37,11 +37,14 @@ def main(argv: list[str] | None = None) -> int:
             traceback.print_exc()
             failed = True
             continue
+        figures = {k: v for k, v in figures.items() if not k.startswith("_")}
         results[name] = {"figures": figures, "seconds": round(time.perf_counter() - started, 2)}
         if not args.json:
             print(f"\n{name} ({results[name]['seconds']} s)")
             width = max((len(k) for k in figures), default=10)
             for key, value in figures.items():
+                if key.startswith("_"):
+                    continue          # large attachments (images) are not figures
                 shown = f"{value:,.4g}" if isinstance(value, (int, float)) and not isinstance(value, bool) else value
                 print(f"  {key:<{width}}  {shown}")
     if args.json:

@@ -32,6 +32,12 @@ class ClipBank:
     loop: np.ndarray         # (C,) bool
     priority: np.ndarray     # (C,)
     mask: np.ndarray         # (C, J) bool prioritized joints
+    tracks: np.ndarray | None = None   # (total_frames * J, 7): pos and quat side by side, flat
+
+    def __post_init__(self) -> None:
+        if self.tracks is None:
+            both = np.concatenate([self.pos, self.quat], axis=-1).astype(np.float32)
+            self.tracks = both.reshape(-1, 7)
 
     @classmethod
     def from_clips(cls, clips: list[Clip]) -> "ClipBank":
@@ -92,6 +98,54 @@ def blend_layers(pos: np.ndarray, quat: np.ndarray, masks: np.ndarray, weights: 
     return out_pos, out_quat
 
 
+def sample_blended(bank: ClipBank, clip: np.ndarray, time: np.ndarray, weight: np.ndarray,
+                   loop: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The blended local pose (N, J, 3/4) of N characters, sampling only what shows.
+
+    Same result as :func:`sample_layers` then :func:`blend_layers`, but each joint is
+    sampled from the topmost layer that fully sets it (the seed's override rule), and
+    only fading layers above that are sampled and blended in: a three-layer mix costs
+    about one layer of sampling instead of three.
+    """
+    clip = np.asarray(clip, dtype=np.int64)
+    weight = np.asarray(weight, dtype=np.float64)
+    count, layers = clip.shape
+    joints = bank.mask.shape[1]
+    loops = bank.loop[clip] if loop is None else loop
+    f0, f1, alpha = frame_coords(time, bank.rate[clip], bank.frames[clip], loops)
+    g0 = bank.offset[clip] + f0                       # (N, L) rows of the stacked tracks
+    g1 = bank.offset[clip] + f1
+    masks = bank.mask[clip]                           # (N, L, J)
+    full = masks & (weight[..., None] >= 1.0)
+    full[:, 0] = True                                 # the lowest layer sets every joint
+    top = layers - 1 - np.argmax(full[:, ::-1], axis=1)   # (N, J): the layer each joint shows
+    rows = np.arange(count)[:, None]
+    cols = np.arange(joints)[None, :]
+    pos, quat = _sample_at(bank, g0[rows, top], g1[rows, top], alpha[rows, top], cols)
+    partial = masks & ((weight > 0.0) & (weight < 1.0))[..., None]
+    for layer in range(1, layers):
+        fading = partial[:, layer] & (layer > top)    # a fade above the shown layer
+        if not fading.any():
+            continue
+        n, j = np.nonzero(fading)
+        p, q = _sample_at(bank, g0[n, layer], g1[n, layer], alpha[n, layer], j)
+        w = weight[n, layer].astype(np.float32)
+        pos[n, j] += w[:, None] * (p - pos[n, j])
+        quat[n, j] = slerp(quat[n, j], q, w)
+    return pos, quat
+
+
+def _sample_at(bank: ClipBank, g0: np.ndarray, g1: np.ndarray, alpha: np.ndarray,
+               joint: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Interpolated local pose of ``joint`` between stacked frames g0 and g1."""
+    joints = bank.mask.shape[1]
+    k0 = bank.tracks[g0 * joints + joint]             # one flat gather: pos and quat together
+    k1 = bank.tracks[g1 * joints + joint]
+    a = alpha.astype(np.float32)[..., None]
+    pos = k0[..., :3] + a * (k1[..., :3] - k0[..., :3])
+    return pos, slerp(k0[..., 3:], k1[..., 3:], a)
+
+
 def evaluate_batch(bank: ClipBank, skeleton: Skeleton, clip: np.ndarray, time: np.ndarray,
                    weight: np.ndarray, loop: np.ndarray | None = None) -> np.ndarray:
     """Sample + blend + compose for N characters with L layers each, sorted bottom up.
@@ -99,7 +153,5 @@ def evaluate_batch(bank: ClipBank, skeleton: Skeleton, clip: np.ndarray, time: n
     ``clip``, ``time``, ``weight``: (N, L). Returns model-space joint matrices
     (N, J, 4, 4), float32.
     """
-    pos, quat = sample_layers(bank, clip, time, loop)
-    masks = bank.mask[np.asarray(clip, dtype=np.int64)]
-    local_pos, local_quat = blend_layers(pos, quat, masks, np.asarray(weight))
+    local_pos, local_quat = sample_blended(bank, clip, time, weight, loop)
     return compose_matrices(skeleton.parents, skeleton.levels, local_pos, local_quat)

@@ -167,3 +167,22 @@ def test_unknown_animation_is_a_clear_error():
     anim = Animator(make_skeleton(), [make_clip("a", 1)])
     with pytest.raises(KeyError, match="no animation 'zzz'"):
         anim.play("zzz")
+
+
+def test_sparse_sampling_equals_sample_then_blend():
+    """sample_blended (samples only what shows) == sampling every layer, then blending."""
+    from game.anim.blend import blend_layers, sample_blended, sample_layers
+    rng = np.random.default_rng(9)
+    clips = [make_clip(f"c{k}", k, frames=6 + k, priority=k,
+                       prioritized=rng.random(J) < 0.6, loop=bool(k % 2)) for k in range(4)]
+    bank = ClipBank.from_clips(clips)
+    n, layers = 40, 4
+    clip = np.stack([rng.permutation(4)[:layers] for _ in range(n)])
+    time = rng.random((n, layers)) * 2
+    weight = rng.choice([0.0, 0.3, 1.0, 1.0, 0.8], size=(n, layers))
+    pos, quat = sample_layers(bank, clip, time)
+    want_p, want_q = blend_layers(pos, quat, bank.mask[clip], weight)
+    got_p, got_q = sample_blended(bank, clip, time, weight)
+    np.testing.assert_allclose(got_p, want_p, atol=1e-5)
+    same_sign = np.where(np.einsum("...i,...i->...", got_q, want_q)[..., None] < 0, -got_q, got_q)
+    np.testing.assert_allclose(same_sign, want_q, atol=1e-5)
