@@ -35,6 +35,7 @@ CAMERA_DISTANCE = 13.0
 CAMERA_HEIGHT = 1.2        # the eye above the point looked at: a slight downward view
 CAMERA_AIM = 1.9           # the point looked at, above the player's feet
 LOOK_AHEAD = 2.2
+RELOAD_CHECK_STEPS = 60    # look for rebuilt effect packs once a second
 EFFECT_FOR_EVENT = {"impact": ("bullet_impact", "sparks"), "impact_flesh": ("bullet_impact",),
                     "death": ("smoke",), "door": ("steam",), "intro_event": ("explosion",),
                     "elevator_start": ("steam",)}
@@ -137,6 +138,7 @@ class GameView:
         self.debug = False
         self.last_stats = FrameStats()
         self._ambient_started = False
+        self._steps = 0
         world.listeners.append(self.on_event)
 
     def _upload(self, mesh: dict, name: str):
@@ -172,6 +174,10 @@ class GameView:
             self._ambient_started = True
             self._start_ambient()
         self.particles.step()
+        self._steps += 1
+        if self._steps % RELOAD_CHECK_STEPS == 0:
+            for name in self.effects.reload_changed():    # a rebuilt effect pack: use it now
+                log.info("particle effect %s reloaded", name)
         player = self.world.player
         px, py = player.position
         vx = player.body.velocity[0]

@@ -156,3 +156,25 @@ def test_missing_assets_is_a_clear_error(tmp_path):
                             env={**os.environ, "PYTHONPATH": str(REPO)}, timeout=60)
     assert result.returncode != 0
     assert "sweetwater-assets build" in result.stderr and "Traceback" not in result.stderr
+
+
+@pytest.mark.skipif(not _egl(), reason="no OpenGL 3.3 through EGL here")
+def test_rebuilt_effect_pack_is_used_without_restart(built_assets, tmp_path):
+    import shutil
+    from game.app import Session
+    from game.render.context import create_headless_context
+    root = tmp_path / "assets"
+    shutil.copytree(built_assets, root)
+    session = Session(create_headless_context(), root, 1, "title")
+    session.flow.start_level("cellblock")
+    session.view.play_effect("sparks", (1.0, 1.0, 0.0))
+    before = session.view.effects.get("sparks")
+    sparks = root / "particles" / "sparks.swpak"
+    data = (root / "particles" / "fire.swpak").read_bytes()   # "rebuild" sparks as fire
+    tmp = sparks.with_suffix(".tmp")
+    tmp.write_bytes(data)
+    tmp.replace(sparks)
+    for _ in range(61):
+        session.step(PlayerInput())
+    after = session.view.effects.get("sparks")
+    assert after is not before
