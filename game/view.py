@@ -34,6 +34,7 @@ FACING_YAW = math.radians(70.0)     # characters turn three-quarters toward the 
 CAMERA_DISTANCE = 13.0
 CAMERA_HEIGHT = 1.2        # the eye above the point looked at: a slight downward view
 CAMERA_AIM = 1.9           # the point looked at, above the player's feet
+FOV_Y = 42.0
 LOOK_AHEAD = 2.2
 RELOAD_CHECK_STEPS = 60    # look for rebuilt effect packs once a second
 EFFECT_FOR_EVENT = {"impact": ("bullet_impact", "sparks"), "impact_flesh": ("bullet_impact",),
@@ -61,6 +62,9 @@ class FollowCamera:
     vx: float = 0.0
     vy: float = 0.0
     stiffness: float = 18.0
+    x_range: tuple[float, float] | None = None   # keep the view inside the level's walls
+    y_max: float | None = None                    # ... and under its roof
+    aspect: float = 16 / 9
 
     def snap(self, x: float, y: float) -> None:
         self.x, self.y, self.vx, self.vy = x, y, 0.0, 0.0
@@ -77,10 +81,26 @@ class FollowCamera:
             setattr(self, axis, pos)
             setattr(self, "v" + axis, vel)
 
+    def view_x(self) -> float:
+        """The camera's x: following, but never showing past the level's end walls."""
+        if self.x_range is None:
+            return self.x
+        lo, hi = self.x_range
+        # half the view's width at the back wall (about 3 m behind the play plane)
+        half = (CAMERA_DISTANCE + 3.0) * math.tan(math.radians(FOV_Y / 2)) * self.aspect
+        if hi - lo <= 2 * half:
+            return (lo + hi) / 2
+        return min(max(self.x, lo + half), hi - half)
+
     def camera(self) -> Camera:
         aim = self.y + CAMERA_AIM
-        return Camera(position=(self.x, aim + CAMERA_HEIGHT, CAMERA_DISTANCE),
-                      target=(self.x, aim, 0.0), fov_y=42.0, near=0.3, far=80.0)
+        if self.y_max is not None:
+            half_height = (CAMERA_DISTANCE + 3.0) * math.tan(math.radians(FOV_Y / 2))
+            tilt = CAMERA_HEIGHT / CAMERA_DISTANCE * 3.0   # the view's centre drops toward the wall
+            aim = min(aim, self.y_max - half_height + tilt)
+        x = self.view_x()
+        return Camera(position=(x, aim + CAMERA_HEIGHT, CAMERA_DISTANCE),
+                      target=(x, aim, 0.0), fov_y=FOV_Y, near=0.3, far=80.0, aspect=self.aspect)
 
 
 class CharacterMeshes:
@@ -127,7 +147,8 @@ class GameView:
         self.particles = ParticleSystem()
         self.effects = EffectLibrary(self.asset_root)
         self.drawer = ParticleDrawer(ctx)
-        self.follow = FollowCamera()
+        self.follow = FollowCamera(x_range=(float(self.bounds[0][0]), float(self.bounds[1][0])),
+                                   y_max=float(self.bounds[1][1]))
         px, py = world.player.position
         self.follow.snap(px + LOOK_AHEAD, py)
         self.pickup_mesh = self._upload(primitives.box((0.36, 0.36, 0.36)), "pickup")
@@ -268,6 +289,7 @@ class GameView:
         return self.follow.camera()
 
     def render(self, target, alpha: float = 1.0) -> FrameStats:
+        self.follow.aspect = target.size[0] / target.size[1]
         camera = self.camera()
         batches = self.drawer.convert(self.particles.render_batches(camera.position))
         stats = self.renderer.render(target, camera, self.draw_items(alpha), self.lights,
