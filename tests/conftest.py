@@ -5,6 +5,12 @@ import shutil
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# Property tests explore the same examples on every run: CI is reproducible, and a
+# failure seen once is seen again.
+settings.register_profile("sweetwater", derandomize=True, deadline=None)
+settings.load_profile("sweetwater")
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / "shared"

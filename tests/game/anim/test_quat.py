@@ -49,13 +49,18 @@ def test_slerp_endpoints_norm_and_shortest_path(a, b, t):
     start, end = slerp(a, b, 0.0), slerp(a, b, 1.0)
     np.testing.assert_allclose(start, a, atol=1e-9)
     assert min(np.abs(end - b).max(), np.abs(end + b).max()) < 1e-9
-    # same rotation whichever sign b has: shortest path
-    other = slerp(a, -b, t)
-    assert min(np.abs(other - out).max(), np.abs(other + out).max()) < 1e-9
+    # same rotation whichever sign b has: shortest path (ambiguous only at 180 degrees)
+    if abs(float(a @ b)) > 1e-6:
+        other = slerp(a, -b, t)
+        assert min(np.abs(other - out).max(), np.abs(other + out).max()) < 1e-9
     # constant angular speed: the angle to a grows linearly with t
-    angle_total = 2 * np.arccos(min(1.0, abs(float(a @ b))))
-    angle_t = 2 * np.arccos(min(1.0, abs(float(a @ out))))
-    assert abs(angle_t - t * angle_total) < 1e-5
+    assert abs(rotation_angle(a, out) - t * rotation_angle(a, b)) < 1e-6
+
+
+def rotation_angle(a: np.ndarray, b: np.ndarray) -> float:
+    """The angle of the rotation taking a to b, accurate for tiny angles too (atan2)."""
+    d = qmul(qconj(a), b)
+    return 2.0 * float(np.arctan2(np.linalg.norm(d[:3]), abs(d[3])))
 
 
 def test_slerp_broadcasts_over_joints():
