@@ -19,6 +19,35 @@ per blend mode each frame::
 additive batches first, then alpha / premultiplied batches sorted back to front
 (each batch's particles sorted by view depth). Particles hidden by scene geometry are
 discarded and those close to it fade (soft depth), reading the scene depth texture.
+
+Low-resolution particles (``Renderer(..., particle_scale=0.5)``): on a software
+rasterizer the particle pass is fill-bound (big overlapping quads), so it can be drawn
+into a smaller off-screen target and laid over the full-resolution frame:
+
+1. the scene depth is reduced to the low-res size, keeping the nearest depth of each
+   block (``particles_depth_down.frag``);
+2. every batch is drawn exactly as at full size (same shaders, same order, same soft
+   fade, tested against the reduced depth) into an RGBA16F target cleared to (0,0,0,0).
+   The fragment shader already outputs premultiplied colour for every mode, so the target
+   accumulates premultiplied colour in rgb and coverage in alpha: alpha and premultiplied
+   batches blend (ONE, ONE_MINUS_SRC_ALPHA), which composes "over" and grows coverage
+   (a + A(1-a)); additive ones blend (ONE, ONE) with alpha 0, adding light and leaving
+   coverage alone;
+3. one full-screen pass lays the target over the frame: frame' = C + (1 - A) frame, the
+   same result as drawing every batch straight onto the frame, because each blend step is
+   the affine map d -> s + (1 - s.a) d and composing those maps over a transparent start
+   gives (C, A). The Renderer fuses this into the sRGB resolve (``particles_resolve.frag``,
+   no extra blended pass into the RGBA16F frame); with ``resolve=False`` it is a blended
+   pass of its own (``particles_composite.frag``, (ONE, ONE_MINUS_SRC_ALPHA)). Upsampling
+   is nearest-depth (``common/particles_upsample.glsl``): bilinear where the 2x2 low-res
+   texels saw this pixel's depth, the nearest-depth texel alone across silhouettes, so
+   there are no halos at geometry edges.
+
+On llvmpipe this helps fill-bound effects (big overlapping sprites: smoke, fire, 2-4x
+less particle time); many tiny sprites are bound by per-particle vertex and setup work,
+which the resolution does not change, and look slightly softer at half resolution.
+
+``particle_scale=1.0`` (the default) draws straight into the frame, as before.
 """
 from __future__ import annotations
 
@@ -32,6 +61,39 @@ from game.render.camera import Camera, gl_matrix
 
 BLEND_MODES = {"additive": 0, "alpha": 1, "premultiplied": 2}
 _FLOATS = 10  # centre 3, size 1, rotation 1, colour 4, frame 1
+MIN_SCALE = 0.25
+DEPTH_TOLERANCE = 0.05  # composite: relative view-depth gap still counted as the same surface
+
+
+def check_scale(scale: float) -> float:
+    """The particle resolution scale as a float in [MIN_SCALE, 1]; ValueError otherwise."""
+    value = float(scale)
+    if not MIN_SCALE <= value <= 1.0:
+        raise ValueError(f"particle_scale must be between {MIN_SCALE} and 1.0, got {scale!r}")
+    return value
+
+
+def low_res_size(size: tuple[int, int], scale: float) -> tuple[int, int]:
+    """The low-res particle target's size for a frame of ``size`` (never below 1 pixel)."""
+    return max(1, round(size[0] * scale)), max(1, round(size[1] * scale))
+
+
+class LowResTarget:
+    """The off-screen particle target: premultiplied colour + coverage, and reduced depth."""
+
+    def __init__(self, ctx: moderngl.Context, size: tuple[int, int]) -> None:
+        self.size = size
+        self.colour = ctx.texture(size, 4, dtype="f2")
+        self.colour.filter = (moderngl.LINEAR, moderngl.LINEAR)
+        self.colour.repeat_x = self.colour.repeat_y = False
+        self.depth = ctx.texture(size, 2, dtype="f4")  # window depth, linear depth
+        self.depth.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self.colour_fbo = ctx.framebuffer([self.colour])
+        self.depth_fbo = ctx.framebuffer([self.depth])
+
+    def release(self) -> None:
+        for obj in (self.colour_fbo, self.depth_fbo, self.colour, self.depth):
+            obj.release()
 
 
 @dataclass(eq=False)
@@ -78,7 +140,8 @@ def pack_instances(batch: ParticleBatch, view: np.ndarray) -> np.ndarray:
 
 
 class ParticleRenderer:
-    """Draws ParticleBatches into a RenderTarget's colour-only framebuffer."""
+    """Draws ParticleBatches into a RenderTarget's colour-only framebuffer, at full or
+    reduced resolution (see the module docstring)."""
 
     def __init__(self, ctx: moderngl.Context, library) -> None:
         self.ctx = ctx
@@ -86,6 +149,8 @@ class ParticleRenderer:
         self.buffer = ctx.buffer(reserve=_FLOATS * 4 * 1024, dynamic=True)
         self._vao = None
         self._vao_key = None
+        self._low: LowResTarget | None = None
+        self._pending: tuple | None = None   # (target, camera) of a low-res pass not yet composited
 
     def _vertex_array(self, prog: moderngl.Program) -> moderngl.VertexArray:
         key = (prog.glo, self.buffer.glo, getattr(self.library, "reloads", 0))
@@ -96,11 +161,94 @@ class ParticleRenderer:
             self._vao_key = key
         return self._vao
 
-    def draw(self, target, camera: Camera, batches: list[ParticleBatch]) -> tuple[int, int, float]:
-        """Draw all batches; returns (draw calls, particles, seconds spent inside draw calls)."""
+    def _low_target(self, size: tuple[int, int]) -> LowResTarget:
+        if self._low is None or self._low.size != size:
+            if self._low is not None:
+                self._low.release()
+            self._low = LowResTarget(self.ctx, size)
+        return self._low
+
+    def draw(self, target, camera: Camera, batches: list[ParticleBatch], scale: float = 1.0,
+             composite: bool = True) -> tuple[int, int, float]:
+        """Draw all batches (at ``scale`` of the target's resolution, then composited);
+        returns (draw calls, particles, seconds spent inside draw calls).
+
+        composite=False leaves a low-res result pending for :meth:`resolve_pending`, which
+        composites it inside the sRGB resolve (one full-screen pass instead of two)."""
+        scale = check_scale(scale)
+        self._pending = None
         batches = [b for b in batches if len(b)]
         if not batches:
             return 0, 0, 0.0
+        size = low_res_size(target.size, scale)
+        if size == tuple(target.size):
+            return self._draw_batches(target.colour_only_fbo, target.depth, target.size, camera, batches)
+        low = self._low_target(size)
+        td = time.thread_time()
+        self._reduce_depth(target, low, camera)
+        low.colour_fbo.use()
+        low.colour_fbo.clear(0.0, 0.0, 0.0, 0.0)
+        driver = time.thread_time() - td
+        calls, total, pass_driver = self._draw_batches(low.colour_fbo, low.depth, size, camera, batches)
+        driver += pass_driver
+        if not composite:
+            self._pending = (target, camera)
+            return calls + 1, total, driver
+        td = time.thread_time()
+        prog = self.library.program("fullscreen.vert", "particles_composite.frag")
+        target.colour_only_fbo.use()
+        self.ctx.enable(moderngl.BLEND)
+        self.ctx.blend_func = (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
+        self._upsample(prog, target, low, camera)
+        self.ctx.disable(moderngl.BLEND)
+        self.ctx.blend_func = moderngl.DEFAULT_BLENDING
+        driver += time.thread_time() - td
+        return calls + 2, total, driver
+
+    def resolve_pending(self, target, exposure: float = 1.0) -> bool:
+        """Resolve ``target`` to sRGB with the pending low-res particles laid over it;
+        False (nothing done) when no low-res result is pending for this target."""
+        if self._pending is None or self._pending[0] is not target:
+            return False
+        camera = self._pending[1]
+        self._pending = None
+        prog = self.library.program("fullscreen.vert", "particles_resolve.frag")
+        target.output_fbo.use()
+        target.colour.use(4)
+        prog["u_colour"].value = 4
+        prog["u_exposure"].value = float(exposure)
+        self._upsample(prog, target, self._low, camera)
+        return True
+
+    def _reduce_depth(self, target, low: LowResTarget, camera: Camera) -> None:
+        from game.render.fullscreen import draw_fullscreen
+        prog = self.library.program("fullscreen.vert", "particles_depth_down.frag")
+        low.depth_fbo.use()
+        self.ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
+        target.depth.use(5)
+        prog["u_depth"].value = 5
+        prog["u_ratio"].value = (target.size[0] / low.size[0], target.size[1] / low.size[1])
+        prog["u_near_far"].value = (camera.near, camera.far)
+        draw_fullscreen(self.ctx, prog)
+
+    def _upsample(self, prog: moderngl.Program, target, low: LowResTarget, camera: Camera) -> None:
+        """One full-screen pass of ``prog`` (a shader including particles_upsample.glsl)."""
+        from game.render.fullscreen import draw_fullscreen
+        self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        low.colour.use(5)
+        low.depth.use(6)
+        target.depth.use(7)
+        prog["u_particles"].value = 5
+        prog["u_low_depth"].value = 6
+        prog["u_scene_depth"].value = 7
+        prog["u_near_far"].value = (camera.near, camera.far)
+        prog["u_depth_tolerance"].value = DEPTH_TOLERANCE
+        draw_fullscreen(self.ctx, prog)
+
+    def _draw_batches(self, fbo: moderngl.Framebuffer, scene_depth: moderngl.Texture,
+                      size: tuple[int, int], camera: Camera,
+                      batches: list[ParticleBatch]) -> tuple[int, int, float]:
+        """The particle pass proper, into ``fbo`` (colour only), tested against ``scene_depth``."""
         view = camera.view()
         order = [b for b in batches if b.blend == "additive"]
         rest = [b for b in batches if b.blend != "additive"]
@@ -109,14 +257,14 @@ class ParticleRenderer:
         prog = self.library.program("particles.vert", "particles.frag")
         ctx = self.ctx
         td = time.thread_time()
-        target.colour_only_fbo.use()  # a framebuffer switch: llvmpipe flushes queued work here
+        fbo.use()  # a framebuffer switch: llvmpipe flushes queued work here
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         ctx.enable(moderngl.BLEND)
         prog["u_view"].write(gl_matrix(view))
         prog["u_proj"].write(gl_matrix(camera.projection()))
         prog["u_near_far"].value = (camera.near, camera.far)
-        prog["u_viewport"].value = tuple(float(s) for s in target.size)
-        target.depth.use(5)
+        prog["u_viewport"].value = tuple(float(s) for s in size)
+        scene_depth.use(5)
         prog["u_scene_depth"].value = 5
         prog["u_texture"].value = 6
         calls = total = 0

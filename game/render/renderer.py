@@ -25,7 +25,7 @@ from game.render.lights import MAX_SHADOWS, DirectionalLight, Light, pack_lights
 from game.render.materials import Material
 from game.render.meshes import GpuMesh
 from game.render.palette import PaletteTexture
-from game.render.particles import ParticleBatch, ParticleRenderer
+from game.render.particles import ParticleBatch, ParticleRenderer, check_scale
 from game.render.gpu_skinning import shader_library
 from game.render.shaders import ShaderLibrary
 from game.render.shadows import ShadowAtlas, fit_directional, spot_frustum
@@ -79,8 +79,11 @@ class Renderer:
     """Owns the GPU state shared across frames: programs, palette, shadow atlas, caches."""
 
     def __init__(self, ctx: moderngl.Context, library: ShaderLibrary | None = None,
-                 shadow_resolution: int = 1024) -> None:
+                 shadow_resolution: int = 1024, particle_scale: float = 1.0) -> None:
+        """particle_scale < 1 draws particles off-screen at that fraction of the frame's
+        resolution and composites them (game/render/particles.py); 1.0 draws them directly."""
         self.ctx = ctx
+        self._particle_scale = check_scale(particle_scale)
         self.library = library if library is not None else shader_library(ctx)
         self.palette = PaletteTexture(ctx)
         self.atlas = ShadowAtlas(ctx, shadow_resolution)
@@ -96,6 +99,15 @@ class Renderer:
         self._reloads_seen = self.library.reloads
         self.last_stats = FrameStats()
         self._driver = 0.0
+
+    @property
+    def particle_scale(self) -> float:
+        """Fraction of the frame's resolution particles are drawn at (0.25..1; may change per frame)."""
+        return self._particle_scale
+
+    @particle_scale.setter
+    def particle_scale(self, value: float) -> None:
+        self._particle_scale = check_scale(value)
 
     # -- development -------------------------------------------------------------
     def hot_reload(self) -> list[str]:
@@ -266,13 +278,15 @@ class Renderer:
             stats.draw_calls += self.debug.draw(target, camera, debug)
             driver += time.thread_time() - td  # mostly numpy + one draw: counted as driver
         if particles:
-            calls, count, particle_driver = self.particles.draw(target, camera, list(particles))
+            calls, count, particle_driver = self.particles.draw(target, camera, list(particles),
+                                                                scale=self.particle_scale, composite=not resolve)
             driver += particle_driver
             stats.draw_calls += calls
             stats.particles = count
         if resolve:
             td = time.thread_time()
-            target.resolve(self.library, exposure)
+            if not (particles and self.particles.resolve_pending(target, exposure)):
+                target.resolve(self.library, exposure)   # low-res particles composite inside theirs
             driver += time.thread_time() - td
             stats.draw_calls += 1
         stats.cpu_ms = (time.perf_counter() - t0) * 1000.0

@@ -3,6 +3,9 @@
 Dear PyGui exposes no GPU texture handle, so the frame is rendered offscreen in
 Dear PyGui's own GL context (moderngl attached to it), read back, and copied into a
 raw float texture. Playback runs the fixed-step simulation at real time x speed.
+Particles are drawn at half resolution and composited (game/render/particles.py): on
+llvmpipe the particle pass is fill-bound, and a dense effect would otherwise cap the
+editor well under 30 frames/s.
 """
 from __future__ import annotations
 
@@ -13,16 +16,37 @@ import numpy as np
 
 from game.particles.player import EffectPlayer
 from game.particles.preview import PreviewScene
+from game.render.particles import check_scale
 
 BACKGROUNDS = {"night": (0.008, 0.01, 0.016, 1.0), "grey": (0.18, 0.18, 0.2, 1.0),
                "sky": (0.35, 0.5, 0.75, 1.0), "black": (0.0, 0.0, 0.0, 1.0)}
 MAX_STEPS_PER_FRAME = 8
+PARTICLE_SCALE = 0.5
+
+
+class ScaledPreviewScene(PreviewScene):
+    """The shared preview scene with its renderer's particle resolution set."""
+
+    particle_scale: float = PARTICLE_SCALE
+
+    def _setup(self, ctx):
+        state = super()._setup(ctx)
+        state["renderer"].particle_scale = self.particle_scale
+        return state
+
+    def set_particle_scale(self, scale: float) -> None:
+        """Change the particle resolution, also for a renderer already built."""
+        self.particle_scale = check_scale(scale)
+        renderer = self._state.get("renderer")
+        if renderer is not None:
+            renderer.particle_scale = self.particle_scale
 
 
 class LivePreview:
-    def __init__(self, size: tuple[int, int] = (512, 384)) -> None:
+    def __init__(self, size: tuple[int, int] = (512, 384), particle_scale: float = PARTICLE_SCALE) -> None:
         self.size = size
-        self.scene = PreviewScene(size=size)
+        self.scene = ScaledPreviewScene(size=size)
+        self.scene.set_particle_scale(particle_scale)
         self.player: EffectPlayer | None = None
         self.playing = True
         self.speed = 1.0
@@ -34,6 +58,10 @@ class LivePreview:
         self._carry = 0.0
         self._last = time.perf_counter()
         self.pixels = np.zeros(size[0] * size[1] * 4, np.float32)
+
+    def set_particle_scale(self, scale: float) -> None:
+        """Draw particles at this fraction of the preview's resolution (0.25..1)."""
+        self.scene.set_particle_scale(scale)
 
     def set_effect(self, compiled, keep_time: bool = True) -> None:
         """Play a (re)compiled effect, at the same time as before when keep_time."""
