@@ -27,7 +27,7 @@ def _step(editor, seconds: float) -> np.ndarray:
     editor.mix.playing = True
     editor.mix.advance(seconds)
     editor.mix.playing = False
-    _settle(editor, 2)                 # drawn on one frame, read back on the next
+    _settle(editor, 3)                 # drawn, resolved, read back: one frame each
     return editor.viewport.image()
 
 

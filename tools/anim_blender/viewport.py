@@ -2,8 +2,10 @@
 
 Dear PyGui exposes no GPU texture handle, so the frame is rendered into a RenderTarget
 in Dear PyGui's own GL context (moderngl attached to it after the viewport is shown),
-read back and copied into a float raw texture (KNOWHOW.md). The scene is the game's
-model preview (meshes, textures, tiled floor, a shadowed key light and a fill) seen
+read back and copied into a float raw texture (KNOWHOW.md). Drawing, resolving and
+reading back are pipelined over three editor frames on two targets, so llvmpipe's
+threads rasterize while this thread builds the window's frame. The scene is the game's
+model preview (meshes, textures, a checker floor, a shadowed key light) seen
 through the orbit camera, plus a skeleton overlay coloured by the driving animation.
 """
 from __future__ import annotations
@@ -18,6 +20,9 @@ from tools.anim_blender.mix import Mix
 CLEAR = (0.11, 0.12, 0.14, 1.0)
 AMBIENT = (0.2, 0.21, 0.25)
 FLOOR_RADII = 4.0        # floor width in model radii: room for the shadow, few pixels to shade
+KEY_LIGHT_DIRECTION = (-0.45, -1.0, -0.6)
+CASTER_PAD = 0.12        # of the model's height: mesh beyond the joints (head, boots, rifle)
+SHADOW_RESOLUTION = 256  # fitted to the model and its shadow: texels as fine as 512 on the floor
 
 
 class Viewport:
@@ -27,13 +32,17 @@ class Viewport:
         self.ctx = None
         self.error: str | None = None
         self.preview = None           # game.render.preview.ModelPreview of the open model
-        self.target = None
+        self.target = None            # the RenderTarget drawn last
+        self._targets: list = []
+        self._read_target = None      # the one whose resolved output collect() reads
         self.camera = OrbitCamera()
         self.show_skeleton = True
         self.show_shadows = True
         self.render_ms = 0.0
         self.renders = 0              # frames actually drawn (the preview redraws on change)
         self._drawn_key: tuple | None = None
+        self._unresolved = False      # the colour holds a drawn scene not yet resolved
+        self._unread = False          # the output holds a resolved frame not yet read
         self._floor_material = None
         self._model = None
         self._bounds = None
@@ -60,13 +69,14 @@ class Viewport:
     def _upload(self) -> None:
         from game.render.context import RenderTarget
         from game.render.preview import ModelPreview
-        self.preview = ModelPreview(self._model, self.ctx, shadow_resolution=512)
+        self.preview = ModelPreview(self._model, self.ctx, shadow_resolution=SHADOW_RESOLUTION)
         for material in self.preview.materials:   # 8x anisotropic sampling costs llvmpipe dearly
             for texture in (material.base_texture, material.normal_texture):
                 if texture is not None:
                     texture.anisotropy = 1.0
-        if self.target is None:
-            self.target = RenderTarget(self.ctx, self.size)
+        if self.target is None:     # two: one resolves frame N-1 while the other draws N
+            self._targets = [RenderTarget(self.ctx, self.size) for _ in range(2)]
+            self.target = self._read_target = self._targets[0]
         if self._floor_material is None:
             self._floor_material = _checker_floor(self.ctx)
         self._drawn_key = None
@@ -77,11 +87,13 @@ class Viewport:
                 self.show_skeleton, self.show_shadows)
 
     def render(self, mix: Mix, collect: bool = True) -> np.ndarray | bool | None:
-        """Draw the mix's current pose when it changed (None when it did not).
+        """Draw the mix's current pose when it changed; None when there is nothing new.
 
-        collect: read the frame back now and return the float RGBA pixels for the raw
-        texture; else return True and leave the read to :meth:`collect` (the editor reads
-        it on its next frame, so llvmpipe can finish it while Dear PyGui builds its own)."""
+        A three-stage pipeline, so llvmpipe never makes this thread wait for a frame:
+        the scene drawn now is resolved to sRGB on the next call, and that result read
+        back by the :meth:`collect` after it (the window's frames in between finish
+        each stage). collect=True: finish the current pose now (waits) and return its
+        float RGBA pixels; else return True when :meth:`collect` has a frame to read."""
         if self.ctx is None or self._model is None or self.error is not None:
             return None
         try:
@@ -99,9 +111,16 @@ class Viewport:
             self._upload()
         preview = self.preview
         key = self.key(mix)
-        if key == self._drawn_key:
-            return None                # nothing changed: the texture already shows it
+        if key == self._drawn_key:      # nothing changed: finish what is in the pipeline
+            if self._unresolved:
+                self._resolve(self.target)
+                self._hand_back_screen()
+            elif not self._unread:
+                return None             # the texture already shows it
+            return self.collect() if collect else True
         self._drawn_key = key
+        previous = self.target if self._unresolved else None
+        self.target = self._targets[1] if self.target is self._targets[0] else self._targets[0]
         lo, hi = self._bounds
         radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-3)
         floor_y = float(lo[1])
@@ -112,30 +131,54 @@ class Viewport:
         items += [DrawItem(mesh, material, palette=palette)
                   for mesh, material in zip(preview.gpu_meshes, preview.materials)]
         lights = [
-            DirectionalLight(direction=(-0.45, -1.0, -0.6), colour=(1.0, 0.96, 0.9), intensity=1.6,
+            DirectionalLight(direction=KEY_LIGHT_DIRECTION, colour=(1.0, 0.96, 0.9), intensity=1.6,
                              shadow=self.show_shadows, shadow_distance=radius * 6)]
-        scene = np.array([[lo[0] - radius * 2, floor_y, lo[2] - radius * 2],
-                          [hi[0] + radius * 2, hi[1] + radius, hi[2] + radius * 2]])
+        joints = mix.model_matrices()
+        scene = shadow_bounds(self._bounds, joints[:, :3, 3], KEY_LIGHT_DIRECTION, floor_y)
         debug = None
         if self.show_skeleton:
             debug = DebugLines()
             debug.depth_test = False
-            debug.skeleton(mix.model_matrices(), self._model.skeleton.parents,
+            debug.skeleton(joints, self._model.skeleton.parents,
                            colour=mix.joint_colours(), axes=False)
         camera = self.camera.camera(self.size[0] / self.size[1])
+        # resolve=False: resolving samples this frame's colour, which would make llvmpipe
+        # finish the whole scene right here (about 20 ms at 512x512, this thread idle)
         preview.renderer.render(self.target, camera, items, lights, ambient=AMBIENT,
-                                scene_bounds=scene, debug=debug, clear_colour=CLEAR)
-        if self.ctx.screen is not None:
-            self.ctx.screen.use()      # hand the window's framebuffer back to Dear PyGui
+                                scene_bounds=scene, debug=debug, clear_colour=CLEAR, resolve=False)
+        if previous is not None:
+            # the last scene, finished while the window drew; resolved only now, after the
+            # new scene is queued: before it, the shadow map's clear would wait for it
+            self._resolve(previous)
+        self._unresolved = True
+        if collect:
+            self._resolve(self.target)
+        self._hand_back_screen()
         self.render_ms = (time.perf_counter() - t0) * 1e3
-        return self.collect() if collect else True
+        if collect:
+            return self.collect()
+        return self._unread
+
+    def _hand_back_screen(self) -> None:
+        if self.ctx.screen is not None:
+            self.ctx.screen.use()      # the window's framebuffer, for Dear PyGui
+
+    def _resolve(self, target) -> None:
+        """Queue a drawn scene's sRGB resolve into its output (read by collect)."""
+        target.resolve(self.preview.renderer.library)
+        self._read_target, self._unread = target, True
+        if target is self.target:
+            self._unresolved = False
 
     def collect(self) -> np.ndarray:
-        """Read the last drawn frame into ``pixels`` (float RGBA, top row first)."""
+        """Read the resolved frame into ``pixels`` (float RGBA, top row first); ``pixels``
+        unchanged when there is none."""
+        if not self._unread:
+            return self.pixels
+        self._unread = False
         t0 = time.perf_counter()
-        self.target.output.read_into(self._readback, alignment=1)
-        if self.ctx.screen is not None:
-            self.ctx.screen.use()
+        self._read_target.output.read_into(self._readback, alignment=1)
+        self._hand_back_screen()
         np.multiply(self._readback[::-1], np.float32(1.0 / 255.0),
                     out=self.pixels.reshape(self.size[1], self.size[0], 4), casting="unsafe")
         self.render_ms += (time.perf_counter() - t0) * 1e3
@@ -145,6 +188,27 @@ class Viewport:
     def image(self) -> np.ndarray:
         """The last frame as (H, W, 4) uint8, top row first (for tests and screenshots)."""
         return (self.pixels.reshape(self.size[1], self.size[0], 4) * 255 + 0.5).astype(np.uint8)
+
+
+def shadow_bounds(bounds: np.ndarray, joint_positions: np.ndarray,
+                  light_direction, floor_y: float) -> np.ndarray:
+    """(2, 3) box the key light's shadow map is fitted to: the posed model and the floor
+    its shadow falls on, rather than the whole floor: the map's texels land where the
+    shadow is, so a 256 map is as sharp as a 512 one fitted to the floor. (The floor
+    outside still costs its shadow taps: llvmpipe runs the shader's early outs masked.)"""
+    lo, hi = np.asarray(bounds, np.float64)
+    joints = np.asarray(joint_positions, np.float64).reshape(-1, 3)
+    pad = CASTER_PAD * max(float(hi[1] - lo[1]), 1e-3)
+    if len(joints):     # the pose may leave the bind-pose box (a lunge, root motion)
+        lo = np.minimum(lo, joints.min(axis=0) - pad)
+        hi = np.maximum(hi, joints.max(axis=0) + pad)
+    d = np.asarray(light_direction, np.float64)
+    drop = max(float(hi[1] - floor_y), 0.0) / max(-d[1], 1e-3)   # top corner to floor
+    tip = d[[0, 2]] * drop                   # xz shift of the highest point's shadow
+    xz_lo = np.minimum(lo[[0, 2]], lo[[0, 2]] + tip)
+    xz_hi = np.maximum(hi[[0, 2]], hi[[0, 2]] + tip)
+    return np.array([[xz_lo[0], min(floor_y, lo[1]), xz_lo[1]],
+                     [xz_hi[0], hi[1], xz_hi[1]]])
 
 
 def _checker_floor(ctx):

@@ -1,0 +1,71 @@
+"""The preview's shadow fit and its draw / resolve / read pipeline (headless EGL)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tools.anim_blender.viewport import KEY_LIGHT_DIRECTION, Viewport, shadow_bounds
+
+SOLDIER = Path(__file__).resolve().parents[3] / "assets_src" / "models" / "soldier"
+
+
+def test_shadow_bounds_hold_the_model_its_joints_and_its_shadow_on_the_floor():
+    bounds = np.array([[-0.2, 0.0, -0.3], [0.6, 1.8, 0.3]])
+    joints = np.array([[0.0, 0.9, 0.0], [1.5, 1.0, 0.0]])   # a joint reaching out of the box
+    box = shadow_bounds(bounds, joints, KEY_LIGHT_DIRECTION, 0.0)
+    lo, hi = box
+    assert np.all(lo <= bounds[0]) and np.all(hi >= bounds[1])
+    assert np.all(lo <= joints.min(axis=0)) and np.all(hi >= joints.max(axis=0))
+    d = np.asarray(KEY_LIGHT_DIRECTION, float)
+    for corner in ([-0.2, 1.8, -0.3], [0.6, 1.8, 0.3], [1.5, 1.0, 0.0]):
+        shadow = np.asarray(corner) + d * (corner[1] / -d[1])   # where it lands on y = 0
+        assert np.all(shadow >= lo - 1e-9) and np.all(shadow <= hi + 1e-9), (corner, shadow)
+    # far tighter than the old fit (the model's box grown by two radii each way)
+    assert (hi - lo)[[0, 2]].prod() < 0.5 * (0.8 + 4 * 1.0) * (0.6 + 4 * 1.0)
+
+
+@pytest.fixture(scope="module")
+def soldier_mix():
+    moderngl = pytest.importorskip("moderngl")
+    from game.assets.model import load_model
+    from game.assets.pack import encode_pack, load_pack_bytes
+    from tools.anim_blender.document import AnimDocument
+    from tools.anim_blender.mix import Mix
+    try:
+        ctx = moderngl.create_standalone_context(backend="egl")
+    except Exception as exc:  # no EGL here: the GUI test covers the window path
+        pytest.skip(f"no headless GL: {exc}")
+    doc = AnimDocument.open(SOLDIER)
+    model = load_model(load_pack_bytes(encode_pack(doc.meta, doc.arrays), name="soldier"))
+    mix = Mix(model, doc.settings)
+    for name in ("run", "fire"):
+        mix.set_active(name, True)
+    return ctx, model, mix
+
+
+def test_pipelined_frames_show_each_pose_two_frames_later_and_settle_on_the_last(soldier_mix):
+    ctx, model, mix = soldier_mix
+    direct = Viewport((128, 128))
+    direct.ctx = ctx
+    direct.set_model(model)
+    piped = Viewport((128, 128))
+    piped.ctx = ctx
+    piped.set_model(model)
+    expected, shown = [], []
+    for _ in range(4):                       # the editor's loop: collect, then draw
+        mix.advance(0.05)
+        if piped._unread:
+            shown.append(piped.collect().copy())
+        assert piped.render(mix, collect=False) in (True, False)
+        expected.append(direct.render(mix).copy())
+    assert len(shown) == 2                   # frame 0 drawn, resolved on 1, read on 2
+    for got, want in zip(shown, expected):
+        assert np.array_equal(got, want)
+    assert not np.array_equal(expected[0], expected[1]), "the pose moves between frames"
+    for _ in range(3):                       # the mix stops: the last pose comes through
+        if piped.render(mix, collect=False):
+            piped.collect()
+    assert np.array_equal(piped.pixels, expected[-1])
+    assert piped.render(mix, collect=False) is None   # nothing new: no work
