@@ -50,10 +50,11 @@ class ModelPreview:
     """A model's meshes on the GPU plus a floor, lights and a camera that frames the model."""
 
     def __init__(self, model: Any, ctx: moderngl.Context | None = None,
-                 materials: Mapping[str, Material] | None = None, shadow_resolution: int = 1024) -> None:
+                 materials: Mapping[str, Material] | None = None, shadow_resolution: int = 1024,
+                 shadow_filter: str = "pcf3x3") -> None:
         self.ctx = ctx or create_headless_context()
         self.model = model
-        self.renderer = Renderer(self.ctx, shadow_resolution=shadow_resolution)
+        self.renderer = Renderer(self.ctx, shadow_resolution=shadow_resolution, shadow_filter=shadow_filter)
         self.meshes = [m for m in model.meshes if getattr(m, "visible", True)]
         self.gpu_meshes = [upload_mesh(self.ctx, m) for m in self.meshes]
         self.materials = []

@@ -32,6 +32,7 @@ from game.render.shadows import ShadowAtlas, fit_directional, spot_frustum
 from game.render.textures import default_textures
 
 UNIT_BASE, UNIT_NORMAL, UNIT_PALETTE, UNIT_SHADOW = 0, 1, 2, 3
+SHADOW_FILTERS = {"pcf3x3": {}, "pcf2x2": {"SHADOW_SINGLE_TAP": None}}
 _IDENTITY = np.eye(4, dtype=np.float32)
 
 
@@ -79,9 +80,15 @@ class Renderer:
     """Owns the GPU state shared across frames: programs, palette, shadow atlas, caches."""
 
     def __init__(self, ctx: moderngl.Context, library: ShaderLibrary | None = None,
-                 shadow_resolution: int = 1024, particle_scale: float = 1.0) -> None:
+                 shadow_resolution: int = 1024, particle_scale: float = 1.0,
+                 shadow_filter: str = "pcf3x3") -> None:
         """particle_scale < 1 draws particles off-screen at that fraction of the frame's
-        resolution and composites them (game/render/particles.py); 1.0 draws them directly."""
+        resolution and composites them (game/render/particles.py); 1.0 draws them directly.
+        shadow_filter: "pcf3x3" (9 bilinear-compare taps, the default) or "pcf2x2" (one
+        bilinear-compare tap: the hardware's 2x2 PCF, for previews on slow rasterizers)."""
+        if shadow_filter not in SHADOW_FILTERS:
+            raise ValueError(f"shadow_filter must be one of {sorted(SHADOW_FILTERS)}, not {shadow_filter!r}")
+        self.shadow_defines = SHADOW_FILTERS[shadow_filter]
         self.ctx = ctx
         self._particle_scale = check_scale(particle_scale)
         self.library = library if library is not None else shader_library(ctx)
@@ -134,6 +141,7 @@ class Renderer:
 
     def _load_program(self, material: Material, mesh: GpuMesh, depth_only: bool) -> moderngl.Program:
         defines = {"SKINNED": None, "INFLUENCES": mesh.influences} if mesh.skinned else {}
+        defines.update(self.shadow_defines)
         frag = "depth.frag" if depth_only else f"{material.shader}.frag"
         prog = self.library.program(f"{material.shader}.vert", frag, defines=defines)
         # texture units and the light block binding never change: set them once

@@ -17,6 +17,9 @@ float shadow_factor(int slot, vec3 world_pos, vec3 normal, vec3 to_light, float 
     vec2 lo = rect.xy + 1.5 * step_uv;
     vec2 hi = rect.zw - 1.5 * step_uv;
     if (any(lessThan(s.xy, rect.xy)) || any(greaterThan(s.xy, rect.zw))) return 1.0;
+#ifdef SHADOW_SINGLE_TAP
+    return texture(u_shadow_atlas, vec3(clamp(s.xy, lo, hi), s.z));   // hardware 2x2 PCF
+#endif
     float sum = 0.0;
     for (int y = -1; y <= 1; ++y) {
         for (int x = -1; x <= 1; ++x) {

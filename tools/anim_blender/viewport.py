@@ -69,7 +69,8 @@ class Viewport:
     def _upload(self) -> None:
         from game.render.context import RenderTarget
         from game.render.preview import ModelPreview
-        self.preview = ModelPreview(self._model, self.ctx, shadow_resolution=SHADOW_RESOLUTION)
+        self.preview = ModelPreview(self._model, self.ctx, shadow_resolution=SHADOW_RESOLUTION,
+                                    shadow_filter="pcf2x2")   # one hardware-PCF tap: cheap on llvmpipe
         for material in self.preview.materials:   # 8x anisotropic sampling costs llvmpipe dearly
             for texture in (material.base_texture, material.normal_texture):
                 if texture is not None:

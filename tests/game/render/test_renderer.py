@@ -121,3 +121,20 @@ def test_alpha_cutout_cuts_surface_and_shadow(ctx, renderer):
         return int(target.read()[row, col, 0])
     solid = Material(base_colour=(1, 1, 1, 1))
     assert floor_at_hole(cut) > 150 and floor_at_hole(solid) < 30
+
+
+def test_single_tap_shadow_filter_matches_the_default_closely(ctx):
+    """pcf2x2 (one hardware-PCF tap, for previews) differs from pcf3x3 only at shadow edges."""
+    from game.render.context import RenderTarget
+    from game.render.renderer import Renderer
+    from tests.game.render.scenes import shadowed
+    items, camera, lights, bounds = shadowed(ctx)
+    images = []
+    for name in ("pcf3x3", "pcf2x2"):
+        target = RenderTarget(ctx, (128, 128))
+        Renderer(ctx, shadow_filter=name).render(target, camera, items, lights, scene_bounds=bounds)
+        images.append(target.read()[..., :3].astype(float))
+    diff = np.abs(images[0] - images[1])
+    assert diff.mean() < 2.0 and (diff.max(axis=2) > 40).mean() < 0.02
+    with pytest.raises(ValueError, match="shadow_filter"):
+        Renderer(ctx, shadow_filter="soft")
