@@ -219,25 +219,23 @@ class Elevator(Mover):
         self.trips = 0
         self.rider_must_leave = False     # after a trip it waits for its rider to step off
 
-    def rider_on(self) -> bool:
+    def _player_at(self, floor_y: float, margin: float, tolerance: float) -> bool:
+        """Is the (living) player standing in the shaft's width at height ``floor_y``?"""
         player = self.world.player
         if player is None or player.dead:
             return False
         px, py = player.position
         x0, _, x1, _ = self.extent
         x = self.position[0]
-        return x + x0 - 0.1 < px < x + x1 + 0.1 and abs(py - self.top) < 0.25
+        return x + x0 - margin < px < x + x1 + margin and abs(py - floor_y) < tolerance
+
+    def rider_on(self) -> bool:
+        return self._player_at(self.top, 0.1, 0.25)
 
     def called_from_other_end(self) -> bool:
         """The player waits where the platform is not (it fell, or came back): fetch them."""
-        player = self.world.player
-        if player is None or player.dead:
-            return False
-        px, py = player.position
-        x0, _, x1, _ = self.extent
-        x = self.position[0]
         other_top = self.base[1] + self.extent[3] + (0.0 if self.at_top else self.travel)
-        return x + x0 - 0.5 < px < x + x1 + 0.5 and abs(py - other_top) < 0.3
+        return self._player_at(other_top, 0.5, 0.3)
 
     def update(self, dt: float) -> None:
         if self.moving:
