@@ -112,7 +112,7 @@ class Bot:
             return inp
         if abs(dx) <= ARRIVE and (ty <= y + 0.6 or not body.grounded):
             self._advance()
-            return self.next_input_after_arrival(inp)
+            return inp
         direction = 1.0 if dx > 0 else -1.0
         inp.move = direction if abs(dx) > 1.0 else direction * max(0.35, abs(dx))
         if guard is None:
@@ -124,9 +124,6 @@ class Bot:
             inp.jump = True
             self.stuck_time = 0.0
         inp.jump_held = True
-        return inp
-
-    def next_input_after_arrival(self, inp: PlayerInput) -> PlayerInput:
         return inp
 
     def _advance(self) -> None:

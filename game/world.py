@@ -22,7 +22,6 @@ log = logging.getLogger(__name__)
 
 INTRO_EVENT_TIME = 1.5       # the "mysterious event" that opens the cell doors
 INTRO_RADIUS = 12.0
-KNOWN_ENTITIES = {"player_start", "guard", "pickup", "door", "elevator", "exit", "checkpoint", "crate"}
 
 
 @dataclass

@@ -8,7 +8,7 @@ import pytest
 
 from game.assets.model import load_model
 from game.bot import Bot
-from game.entities import Door, Elevator, Guard, Pickup
+from game.entities import Guard
 from game.entities.player import PlayerInput
 from game.level import load_level
 from game.world import GameWorld

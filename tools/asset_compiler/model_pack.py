@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from game.anim.quat import qconj, qmul, qrot, transform_matrices
+from game.anim.quat import qconj, qmul, transform_matrices
 from game.anim.skeleton import compose, depth_levels
 from game.anim.skinning import CpuSkin
 from tools.asset_compiler import COMPILER_VERSION

@@ -10,7 +10,6 @@ Discovery stays import-light (no numpy or Pillow); the bake is in texture_pack.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 from tools.asset_compiler import level_gltf
 from tools.asset_compiler.errors import BuildWarnings, SourceError

@@ -151,9 +151,9 @@ def sample_once(duration: float, make: Callable[[float], tuple[Controls, str]]) 
 
 # -- shared poses ----------------------------------------------------------------------
 STAND = dict(hz=36.5, l_ax=1.2, l_ay=5.0, r_ax=-1.4, r_ay=-5.2, l_knee_out=10.0, r_knee_out=10.0, h_yaw=-4.0)
-LOW_READY = dict(rx=8.5, ry=-2.5, rz=-1.0, r_yaw=28.0, r_pitch=32.0, s2_yaw=-8.0, neck_yaw=8.0,
+LOW_READY = dict(rx=8.5, ry=-2.5, rz=-1.0, w_yaw=28.0, w_pitch=32.0, s2_yaw=-8.0, neck_yaw=8.0,
                  l_clav_fwd=6.0)
-AIM = dict(rx=13.5, ry=-0.5, rz=9.8, r_yaw=25.0, r_pitch=0.0, s2_yaw=-25.0, s1_yaw=0.0, neck_yaw=15.0,
+AIM = dict(rx=13.5, ry=-0.5, rz=9.8, w_yaw=25.0, w_pitch=0.0, s2_yaw=-25.0, s1_yaw=0.0, neck_yaw=15.0,
            head_yaw=10.0, head_pitch=12.0, neck_pitch=4.0, l_clav_fwd=14.0, r_clav_up=6.0, r_clav_fwd=4.0)
 UPPER_ONLY = {"hz", "hx", "hy", "h_yaw", "h_pitch", "h_roll", "s1_pitch", "s1_yaw", "s1_roll"}
 
@@ -290,7 +290,7 @@ def fire_clip() -> Clip:
     def make(t: float) -> tuple[Controls, str]:
         k = pulse(t, 0.04)
         a = dict(aim())
-        a.update(rx=a["rx"] - 1.6 * k, rz=a["rz"] + 0.4 * k, r_pitch=a["r_pitch"] - 5.0 * k,
+        a.update(rx=a["rx"] - 1.6 * k, rz=a["rz"] + 0.4 * k, w_pitch=a["w_pitch"] - 5.0 * k,
                  s2_pitch=a["s2_pitch"] - 2.0 * k, r_clav_fwd=a["r_clav_fwd"] - 3.0 * k,
                  head_pitch=a["head_pitch"] - 1.5 * k)
         return a, "rifle"
@@ -300,7 +300,7 @@ def fire_clip() -> Clip:
 
 def reload_clip() -> Clip:
     low = upper()
-    tilt = dict(rx=8.0, ry=-1.0, rz=1.5, r_yaw=32.0, r_pitch=-8.0, r_roll=28.0, head_pitch=16.0, neck_pitch=6.0,
+    tilt = dict(rx=8.0, ry=-1.0, rz=1.5, w_yaw=32.0, w_pitch=-8.0, w_roll=28.0, head_pitch=16.0, neck_pitch=6.0,
                 neck_yaw=14.0)
     keys = [
         (0.0, low),
@@ -320,8 +320,8 @@ def reload_clip() -> Clip:
 def aim_clip() -> Clip:
     def make(phase: float) -> tuple[Controls, str]:
         a = dict(aim())
-        a.update(r_yaw=a["r_yaw"] + 0.8 * np.sin(2 * np.pi * phase),
-                 r_pitch=a["r_pitch"] + 0.5 * np.sin(4 * np.pi * phase),
+        a.update(w_yaw=a["w_yaw"] + 0.8 * np.sin(2 * np.pi * phase),
+                 w_pitch=a["w_pitch"] + 0.5 * np.sin(4 * np.pi * phase),
                  s2_pitch=a["s2_pitch"] + 0.6 * np.sin(4 * np.pi * phase))
         return a, "rifle"
     return Clip("aim", sample_loop(60, make), root="spine_2", priority=2, loop=True, fade=0.2,
@@ -336,7 +336,7 @@ def hit_clip() -> Clip:
         for key in ("hz", "hx", "hy", "h_yaw", "h_pitch", "h_roll"):
             c[key] = NEUTRAL[key]
         c.update(s1_pitch=-9.0 * k, s1_yaw=7.0 * k, s2_pitch=-7.0 * k, neck_pitch=-6.0 * k,
-                 head_pitch=-12.0 * k, head_roll=6.0 * k, rz=c["rz"] + 2.0 * k, r_pitch=c["r_pitch"] - 12.0 * k,
+                 head_pitch=-12.0 * k, head_roll=6.0 * k, rz=c["rz"] + 2.0 * k, w_pitch=c["w_pitch"] - 12.0 * k,
                  l_clav_up=6.0 * k, r_clav_up=8.0 * k)
         return c, "rifle"
     return Clip("hit", sample_once(0.5, make), root="spine_1", priority=4, loop=False, fade=0.08,

@@ -30,8 +30,8 @@ NEUTRAL: dict[str, float] = {
     # ankle targets (model space), foot pitch (toe down +), toe bend (toe up +), knee pole out
     "l_ax": 0.0, "l_ay": 4.3, "l_az": 3.5, "l_pitch": 0.0, "l_toe": 0.0, "l_knee_out": 8.0,
     "r_ax": 0.0, "r_ay": -4.3, "r_az": 3.5, "r_pitch": 0.0, "r_toe": 0.0, "r_knee_out": 8.0,
-    # rifle in the chest (spine_2) frame: position of the weapon joint, yaw, pitch (muzzle down +), roll
-    "rx": 12.0, "ry": -3.0, "rz": -3.0, "r_yaw": 20.0, "r_pitch": 25.0, "r_roll": 0.0,
+    # rifle in the chest (spine_2) frame: position of the weapon joint, w_yaw, w_pitch (muzzle down +), w_roll
+    "rx": 12.0, "ry": -3.0, "rz": -3.0, "w_yaw": 20.0, "w_pitch": 25.0, "w_roll": 0.0,
     # left hand: on the foregrip, or lh = 1 at (lhx, lhy, lhz) in the chest frame, or lm = 1 on the magazine
     "lh": 0.0, "lhx": 6.0, "lhy": 6.0, "lhz": -8.0, "lm": 0.0,
     # free (FK) arms: swing forward, out, elbow flex; rifle pitch when carried one-handed
@@ -116,7 +116,7 @@ class Rig:
 
     def _rifle_pose(self, c: dict[str, float]) -> tuple[np.ndarray, np.ndarray]:
         qc, pc = self._chest()
-        qw = qmul(qc, qeuler(c["r_yaw"], c["r_pitch"], c["r_roll"]))
+        qw = qmul(qc, qeuler(c["w_yaw"], c["w_pitch"], c["w_roll"]))
         pw = pc + qrot(qc, np.array([c["rx"], c["ry"], c["rz"]]) * self.scale)
         return qw, pw
 

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from game.anim.animator import Animator, evaluate_animators
-from game.anim.blend import ClipBank, evaluate_batch
+from game.anim.blend import ClipBank
 from game.anim.clip import Clip
 from game.anim.quat import qnormalize, slerp, transform_matrices
 from game.anim.skeleton import Skeleton, compose, compose_matrices, to_local

@@ -10,7 +10,7 @@ from game.render.materials import Material
 from game.render.particles import ParticleBatch, check_scale, low_res_size
 from game.render.renderer import DrawItem, Renderer
 
-from .conftest import translate, upload
+from .conftest import upload
 
 pytestmark = pytest.mark.gl
 SIZE = (96, 72)
