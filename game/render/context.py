@@ -69,6 +69,15 @@ def wrap_window_context() -> moderngl.Context:
     return ctx
 
 
+def try_wrap_window_context() -> tuple[moderngl.Context | None, str | None]:
+    """(context, None) attached to this thread's current GL context, or (None, error line):
+    for editors, whose preview shows the error instead of failing."""
+    try:
+        return wrap_window_context(), None
+    except RenderUnavailable as exc:
+        return None, f"preview unavailable: {exc}"
+
+
 def _prepare(ctx: moderngl.Context) -> None:
     bind_some_framebuffer(ctx)
 

@@ -107,11 +107,8 @@ class LivePreview:
         """Attach moderngl to the GL context current on this (the main) thread."""
         if self.ctx is not None or self.error is not None:
             return
-        try:
-            from game.render.context import RenderUnavailable, wrap_window_context
-            self.ctx = wrap_window_context()
-        except (ImportError, RenderUnavailable) as exc:
-            self.error = f"preview unavailable: {exc}"
+        from game.render.context import try_wrap_window_context
+        self.ctx, self.error = try_wrap_window_context()
 
     def render(self) -> np.ndarray | None:
         """Draw the current state; returns the float RGBA pixels for the raw texture."""
