@@ -38,16 +38,22 @@ class PreviewScene:
                  drawer=ParticleDrawer(ctx))
         return s
 
-    def render(self, ctx, player: EffectPlayer) -> np.ndarray:
-        """(H, W, 4) uint8 sRGB image of the player's current state."""
+    def draw(self, ctx, player: EffectPlayer, target=None):
+        """Draw the player's current state into ``target`` (a RenderTarget of this size;
+        default: the scene's own HDR one) and return that target."""
         from game.render.camera import Camera
         s = self._setup(ctx)
+        target = target if target is not None else s["target"]
         camera = Camera(position=self.eye, target=self.target)
         batches = s["drawer"].convert(player.batches(self.eye))
         items = [s["floor"]] if self.floor else []
-        s["renderer"].render(s["target"], camera, items, s["lights"], ambient=(0.15, 0.15, 0.17),
+        s["renderer"].render(target, camera, items, s["lights"], ambient=(0.15, 0.15, 0.17),
                              particles=batches, clear_colour=self.background)
-        return s["target"].read()
+        return target
+
+    def render(self, ctx, player: EffectPlayer) -> np.ndarray:
+        """(H, W, 4) uint8 sRGB image of the player's current state."""
+        return self.draw(ctx, player).read()
 
 
 def preview_image(player: EffectPlayer, time: float, ctx=None, scene: PreviewScene | None = None) -> np.ndarray:

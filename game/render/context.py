@@ -5,6 +5,11 @@ tests, previews and the game's headless mode render for real.  A :class:`RenderT
 is what every pass draws into: a linear HDR colour buffer (RGBA16F, so lighting and
 particle blending happen in linear light) plus a depth texture (read by soft particles),
 resolved by :meth:`RenderTarget.resolve` into an 8-bit sRGB-encoded image.
+
+``RenderTarget(..., hdr=False)`` is the cheap form for editors' previews on a software
+rasterizer: the colour buffer is itself 8-bit sRGB and every pass writes through
+GL_FRAMEBUFFER_SRGB (blending still in linear light), so there is no resolve pass; the
+price is no exposure and clamping at each write rather than at the end.
 """
 from __future__ import annotations
 
@@ -16,6 +21,8 @@ import moderngl
 import numpy as np
 
 GL_REQUIRED = 330
+GL_SRGB8_ALPHA8 = 0x8C43
+GL_FRAMEBUFFER_SRGB = 0x8DB9
 
 
 class RenderUnavailable(RuntimeError):
@@ -83,15 +90,28 @@ def _prepare(ctx: moderngl.Context) -> None:
 
 
 class RenderTarget:
-    """An offscreen frame of any size: HDR colour + depth for drawing, RGBA8 sRGB for output."""
+    """An offscreen frame of any size: HDR colour + depth for drawing, RGBA8 sRGB for output
+    (hdr=False: the colour is the sRGB output, drawn through GL_FRAMEBUFFER_SRGB)."""
 
-    def __init__(self, ctx: moderngl.Context, size: tuple[int, int]) -> None:
+    def __init__(self, ctx: moderngl.Context, size: tuple[int, int], hdr: bool = True,
+                 colour: moderngl.Texture | None = None) -> None:
+        """colour: an sRGB-format texture of this size to draw into (hdr=False only),
+        e.g. one another library displays."""
         w, h = int(size[0]), int(size[1])
         if w <= 0 or h <= 0:
             raise ValueError(f"render target size must be positive, got {w}x{h}")
         self.ctx = ctx
         self.size = (w, h)
-        self.colour = ctx.texture((w, h), 4, dtype="f2")
+        self.hdr = bool(hdr)
+        if colour is not None and self.hdr:
+            raise ValueError("a given colour texture needs hdr=False (it is the sRGB output)")
+        self._owned_colour = colour is None
+        if colour is not None:
+            self.colour = colour
+        elif self.hdr:
+            self.colour = ctx.texture((w, h), 4, dtype="f2")
+        else:
+            self.colour = ctx.texture((w, h), 4, internal_format=GL_SRGB8_ALPHA8)
         self.depth = ctx.depth_texture((w, h))
         self.colour.filter = self.depth.filter = (moderngl.NEAREST, moderngl.NEAREST)
         self.depth.compare_func = ""  # read as plain depth values (soft particles), not compared
@@ -99,8 +119,21 @@ class RenderTarget:
         # Particles sample the scene depth, so they draw into a colour-only framebuffer
         # (sampling an attached depth buffer would be a feedback loop).
         self.colour_only_fbo = ctx.framebuffer([self.colour])
-        self.output = ctx.texture((w, h), 4)
-        self.output_fbo = ctx.framebuffer([self.output])
+        if self.hdr:
+            self.output = ctx.texture((w, h), 4)
+            self.output_fbo = ctx.framebuffer([self.output])
+        else:
+            self.output, self.output_fbo = self.colour, self.colour_only_fbo
+
+    def begin(self) -> None:
+        """Before drawing into an sRGB (hdr=False) target: encode every write."""
+        if not self.hdr:
+            self.ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
+
+    def end(self) -> None:
+        """After drawing: writes to other framebuffers (a window, a blit) stay raw."""
+        if not self.hdr:
+            self.ctx.disable_direct(GL_FRAMEBUFFER_SRGB)
 
     def clear(self, colour: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)) -> None:
         """Clear colour (linear RGBA) and depth."""
@@ -108,7 +141,10 @@ class RenderTarget:
         self.scene_fbo.clear(*colour, depth=1.0)
 
     def resolve(self, library, exposure: float = 1.0) -> None:
-        """Encode the linear HDR colour into the 8-bit sRGB output (a full-screen pass)."""
+        """Encode the linear HDR colour into the 8-bit sRGB output (a full-screen pass);
+        nothing to do for an sRGB target, whose colour is its output."""
+        if not self.hdr:
+            return
         from game.render.fullscreen import draw_fullscreen
         prog = library.program("fullscreen.vert", "resolve.frag")
         self.output_fbo.use()
@@ -138,8 +174,10 @@ class RenderTarget:
         return data.reshape(h, w)[::-1].copy()
 
     def release(self) -> None:
-        for obj in (self.scene_fbo, self.colour_only_fbo, self.output_fbo,
-                    self.colour, self.depth, self.output):
+        owned = [self.scene_fbo, self.colour_only_fbo, self.output_fbo, self.depth]
+        if self._owned_colour:
+            owned += [self.colour, self.output]
+        for obj in {id(o): o for o in owned}.values():   # sRGB targets: output is colour
             obj.release()
 
 

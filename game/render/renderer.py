@@ -236,6 +236,9 @@ class Renderer:
         # opaque pass
         # binding a new framebuffer / a just-rendered texture makes llvmpipe flush queued
         # work on this thread: counted as driver time
+        hdr = getattr(target, "hdr", True)
+        if not hdr:
+            target.begin()          # an sRGB target: every write below is encoded
         target.scene_fbo.use()
         target.scene_fbo.clear(*clear_colour, depth=1.0)
         ctx.enable(moderngl.DEPTH_TEST)
@@ -287,11 +290,14 @@ class Renderer:
             driver += time.thread_time() - td  # mostly numpy + one draw: counted as driver
         if particles:
             calls, count, particle_driver = self.particles.draw(target, camera, list(particles),
-                                                                scale=self.particle_scale, composite=not resolve)
+                                                                scale=self.particle_scale,
+                                                                composite=not (resolve and hdr))
             driver += particle_driver
             stats.draw_calls += calls
             stats.particles = count
-        if resolve:
+        if not hdr:
+            target.end()
+        elif resolve:
             td = time.thread_time()
             if not (particles and self.particles.resolve_pending(target, exposure)):
                 target.resolve(self.library, exposure)   # low-res particles composite inside theirs

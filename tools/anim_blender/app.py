@@ -39,7 +39,6 @@ class AnimBlender:
         self.status_is_error = False
         self._pending: Callable[[], None] | None = None
         self._applied_revision = -1
-        self._preview_pending = False
         self._preview_error_shown = False
         self._frames = 0
         self._last_time = time.perf_counter()
@@ -327,9 +326,7 @@ class AnimBlender:
                 self._applied_revision = self.doc.revision
                 self.mix.apply_settings(self.doc.settings)
             self.mix.advance(dt)
-            if self._preview_pending:    # drawn last frame: read it now (pipelined)
-                dpg.set_value("preview_tex", self.viewport.collect())
-            self._preview_pending = bool(self.viewport.render(self.mix, collect=False))
+            self.viewport.render(self.mix)   # straight into the widget's texture
             self._update_tracks()
         dpg.render_dearpygui_frame()
         self._frames += 1

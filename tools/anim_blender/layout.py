@@ -10,6 +10,8 @@ from typing import TYPE_CHECKING
 
 import dearpygui.dearpygui as dpg
 
+from tools.preview_texture import UV_MAX, UV_MIN, PreviewTexture
+
 if TYPE_CHECKING:
     from tools.anim_blender.app import AnimBlender
 
@@ -34,8 +36,9 @@ def build_window(editor: "AnimBlender") -> None:
                         height=VIEWPORT_SIZE[1],
                         disable_close=True)
     w, h = editor.viewport.size
-    with dpg.texture_registry():
-        dpg.add_raw_texture(w, h, editor.viewport.pixels, format=dpg.mvFormat_Float_rgba, tag="preview_tex")
+    with dpg.texture_registry() as registry:
+        editor.viewport.output = PreviewTexture(dpg, "preview_tex", (w, h), registry)
+    editor.viewport.image_tags = ("preview_image",)
     dpg.add_file_dialog(show=False, callback=editor.on_open_dialog, tag="open_dialog", width=640,
                         height=420, directory_selector=True, label="Open a model folder")
     # A plain window sized to the viewport, without a background (the viewport's clear
@@ -69,7 +72,8 @@ def build_window(editor: "AnimBlender") -> None:
                 with dpg.child_window(tag="joint_panel", border=False):
                     pass
             with dpg.group():
-                dpg.add_image("preview_tex", tag="preview_image", width=w, height=h)
+                dpg.add_image("preview_tex", tag="preview_image", width=w, height=h,
+                              uv_min=UV_MIN, uv_max=UV_MAX)
                 with dpg.group(horizontal=True):
                     dpg.add_button(label="pause", tag="play_all", width=70, callback=editor.toggle_play)
                     dpg.add_button(label="restart", tag="restart", callback=editor.restart)

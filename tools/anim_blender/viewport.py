@@ -1,12 +1,12 @@
 """The live 3D preview: the model posed by the mix, drawn by game.render offscreen.
 
-Dear PyGui exposes no GPU texture handle, so the frame is rendered into a RenderTarget
-in Dear PyGui's own GL context (moderngl attached to it after the viewport is shown),
-read back and copied into a float raw texture (KNOWHOW.md). Drawing, resolving and
-reading back are pipelined over three editor frames on two targets, so llvmpipe's
-threads rasterize while this thread builds the window's frame. The scene is the game's
-model preview (meshes, textures, a checker floor, a shadowed key light) seen
-through the orbit camera, plus a skeleton overlay coloured by the driving animation.
+The frame is drawn in Dear PyGui's own GL context (moderngl attached to it after the
+viewport is shown) into an sRGB render target (no resolve pass) and blitted straight
+into the texture the image widget shows (tools/preview_texture.py): nothing is read
+back or uploaded, and llvmpipe's threads rasterize while this thread builds the rest of
+the window's frame. The scene is the game's model preview (meshes, textures, a checker
+floor, a shadowed key light) seen through the orbit camera, plus a skeleton overlay
+coloured by the driving animation.
 """
 from __future__ import annotations
 
@@ -28,25 +28,21 @@ SHADOW_RESOLUTION = 256  # fitted to the model and its shadow: texels as fine as
 class Viewport:
     def __init__(self, size: tuple[int, int] = (512, 512)) -> None:
         self.size = (int(size[0]), int(size[1]))
-        self.pixels = np.zeros(self.size[0] * self.size[1] * 4, np.float32)
         self.ctx = None
         self.error: str | None = None
+        self.output = None            # tools.preview_texture.PreviewTexture shown by the window
+        self.image_tags: tuple[str, ...] = ()   # widgets showing it (for its fallback)
         self.preview = None           # game.render.preview.ModelPreview of the open model
-        self.target = None            # the RenderTarget drawn last
-        self._targets: list = []
-        self._read_target = None      # the one whose resolved output collect() reads
+        self.target = None            # the sRGB RenderTarget frames are drawn into
         self.camera = OrbitCamera()
         self.show_skeleton = True
         self.show_shadows = True
         self.render_ms = 0.0
         self.renders = 0              # frames actually drawn (the preview redraws on change)
         self._drawn_key: tuple | None = None
-        self._unresolved = False      # the colour holds a drawn scene not yet resolved
-        self._unread = False          # the output holds a resolved frame not yet read
         self._floor_material = None
         self._model = None
         self._bounds = None
-        self._readback = np.zeros((self.size[1], self.size[0], 4), np.uint8)
 
     def attach(self) -> None:
         """Attach moderngl to the GL context current on this (the main) thread."""
@@ -54,6 +50,8 @@ class Viewport:
             return
         from game.render.context import try_wrap_window_context
         self.ctx, self.error = try_wrap_window_context()
+        if self.ctx is not None and self.output is not None:
+            self.output.attach(self.ctx, self.image_tags)
 
     def set_model(self, model) -> None:
         """Show another model (uploaded on the next render) and frame it."""
@@ -72,9 +70,9 @@ class Viewport:
             for texture in (material.base_texture, material.normal_texture):
                 if texture is not None:
                     texture.anisotropy = 1.0
-        if self.target is None:     # two: one resolves frame N-1 while the other draws N
-            self._targets = [RenderTarget(self.ctx, self.size) for _ in range(2)]
-            self.target = self._read_target = self._targets[0]
+        if self.target is None:       # the widget's own texture when there is one
+            self.target = (self.output.target if self.output is not None and self.output.target
+                           else RenderTarget(self.ctx, self.size, hdr=False))
         if self._floor_material is None:
             self._floor_material = _checker_floor(self.ctx)
         self._drawn_key = None
@@ -84,23 +82,18 @@ class Viewport:
         return (id(self.preview), mix.pose_key(), c.yaw, c.pitch, c.distance, c.target,
                 self.show_skeleton, self.show_shadows)
 
-    def render(self, mix: Mix, collect: bool = True) -> np.ndarray | bool | None:
-        """Draw the mix's current pose when it changed; None when there is nothing new.
-
-        A three-stage pipeline, so llvmpipe never makes this thread wait for a frame:
-        the scene drawn now is resolved to sRGB on the next call, and that result read
-        back by the :meth:`collect` after it (the window's frames in between finish
-        each stage). collect=True: finish the current pose now (waits) and return its
-        float RGBA pixels; else return True when :meth:`collect` has a frame to read."""
+    def render(self, mix: Mix) -> bool | None:
+        """Draw the mix's current pose into the output when it changed: True when drawn,
+        None when there was nothing new (or nothing to draw with)."""
         if self.ctx is None or self._model is None or self.error is not None:
             return None
         try:
-            return self._render(mix, collect)
+            return self._render(mix)
         except Exception as exc:  # GL or shader trouble: shown in the window, the editor goes on
             self.error = f"preview failed: {type(exc).__name__}: {exc}"
             return None
 
-    def _render(self, mix: Mix, collect: bool) -> np.ndarray | bool | None:
+    def _render(self, mix: Mix) -> bool | None:
         from game.render.debug import DebugLines
         from game.render.lights import DirectionalLight
         from game.render.renderer import DrawItem
@@ -109,16 +102,9 @@ class Viewport:
             self._upload()
         preview = self.preview
         key = self.key(mix)
-        if key == self._drawn_key:      # nothing changed: finish what is in the pipeline
-            if self._unresolved:
-                self._resolve(self.target)
-                self._hand_back_screen()
-            elif not self._unread:
-                return None             # the texture already shows it
-            return self.collect() if collect else True
+        if key == self._drawn_key:
+            return None                 # the texture already shows it
         self._drawn_key = key
-        previous = self.target if self._unresolved else None
-        self.target = self._targets[1] if self.target is self._targets[0] else self._targets[0]
         lo, hi = self._bounds
         radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-3)
         floor_y = float(lo[1])
@@ -140,52 +126,21 @@ class Viewport:
             debug.skeleton(joints, self._model.skeleton.parents,
                            colour=mix.joint_colours(), axes=False)
         camera = self.camera.camera(self.size[0] / self.size[1])
-        # resolve=False: resolving samples this frame's colour, which would make llvmpipe
-        # finish the whole scene right here (about 20 ms at 512x512, this thread idle)
         preview.renderer.render(self.target, camera, items, lights, ambient=AMBIENT,
-                                scene_bounds=scene, debug=debug, clear_colour=CLEAR, resolve=False)
-        if previous is not None:
-            # the last scene, finished while the window drew; resolved only now, after the
-            # new scene is queued: before it, the shadow map's clear would wait for it
-            self._resolve(previous)
-        self._unresolved = True
-        if collect:
-            self._resolve(self.target)
-        self._hand_back_screen()
-        self.render_ms = (time.perf_counter() - t0) * 1e3
-        if collect:
-            return self.collect()
-        return self._unread
-
-    def _hand_back_screen(self) -> None:
-        if self.ctx.screen is not None:
-            self.ctx.screen.use()      # the window's framebuffer, for Dear PyGui
-
-    def _resolve(self, target) -> None:
-        """Queue a drawn scene's sRGB resolve into its output (read by collect)."""
-        target.resolve(self.preview.renderer.library)
-        self._read_target, self._unread = target, True
-        if target is self.target:
-            self._unresolved = False
-
-    def collect(self) -> np.ndarray:
-        """Read the resolved frame into ``pixels`` (float RGBA, top row first); ``pixels``
-        unchanged when there is none."""
-        if not self._unread:
-            return self.pixels
-        self._unread = False
-        t0 = time.perf_counter()
-        self._read_target.output.read_into(self._readback, alignment=1)
-        self._hand_back_screen()
-        np.multiply(self._readback[::-1], np.float32(1.0 / 255.0),
-                    out=self.pixels.reshape(self.size[1], self.size[0], 4), casting="unsafe")
-        self.render_ms += (time.perf_counter() - t0) * 1e3
+                                scene_bounds=scene, debug=debug, clear_colour=CLEAR)
+        if self.output is not None:
+            self.output.present()
+        elif self.ctx.screen is not None:
+            self.ctx.screen.use()
         self.renders += 1
-        return self.pixels
+        self.render_ms = (time.perf_counter() - t0) * 1e3
+        return True
 
     def image(self) -> np.ndarray:
         """The last frame as (H, W, 4) uint8, top row first (for tests and screenshots)."""
-        return (self.pixels.reshape(self.size[1], self.size[0], 4) * 255 + 0.5).astype(np.uint8)
+        if self.target is None:
+            return np.zeros((self.size[1], self.size[0], 4), np.uint8)
+        return self.target.read()
 
 
 def shadow_bounds(bounds: np.ndarray, joint_positions: np.ndarray,

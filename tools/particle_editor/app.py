@@ -17,6 +17,7 @@ from game.particles.errors import EffectError
 from tools.particle_editor.document import PRESETS, EditError, EffectDocument
 from tools.particle_editor.preview import BACKGROUNDS, LivePreview
 from tools.particle_editor.schema import SECTIONS
+from tools.preview_texture import UV_MAX, UV_MIN, PreviewTexture
 
 AUTOSAVE_SECONDS = 10.0
 TIMELINE_SECONDS = 6.0
@@ -53,8 +54,9 @@ class ParticleEditor:
         dpg.configure_app(manual_callback_management=True)
         dpg.create_viewport(title="Sweet Water particles", width=1360, height=860, disable_close=True)
         w, h = self.preview.size
-        with dpg.texture_registry():
-            dpg.add_raw_texture(w, h, self.preview.pixels, format=dpg.mvFormat_Float_rgba, tag="preview_tex")
+        with dpg.texture_registry() as registry:
+            self.preview.output = PreviewTexture(dpg, "preview_tex", (w, h), registry)
+        self.preview.image_tags = ("preview_image",)
         with dpg.file_dialog(show=False, callback=self._on_file_dialog, tag="file_dialog", width=600, height=400,
                              directory_selector=False):
             dpg.add_file_extension(".json", color=(150, 255, 150, 255))
@@ -90,7 +92,7 @@ class ParticleEditor:
                     dpg.add_input_text(label="rename", tag="rename", on_enter=True,
                                        callback=lambda s, a: self.edit(lambda: self.doc.rename_emitter(self.selected, a)))
                 with dpg.child_window(width=540, tag="preview_panel"):
-                    dpg.add_image("preview_tex", tag="preview_image")
+                    dpg.add_image("preview_tex", tag="preview_image", uv_min=UV_MIN, uv_max=UV_MAX)
                     with dpg.group(horizontal=True):
                         dpg.add_button(label="pause", tag="play", callback=self._toggle_play)
                         dpg.add_button(label="restart", tag="restart", callback=lambda: self.preview.restart())
@@ -547,9 +549,7 @@ class ParticleEditor:
             self._preview_revision = self.doc.revision
             self.preview.set_effect(self.doc.compiled())
         self.preview.advance()
-        pixels = self.preview.render()
-        if pixels is not None:
-            dpg.set_value("preview_tex", pixels)
+        self.preview.render()       # straight into the widget's texture
         player = self.preview.player
         if player is not None:
             if self.preview.playing:

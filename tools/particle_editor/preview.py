@@ -1,8 +1,9 @@
 """The editor's live preview: an EffectPlayer drawn by game.render into a Dear PyGui texture.
 
-Dear PyGui exposes no GPU texture handle, so the frame is rendered offscreen in
-Dear PyGui's own GL context (moderngl attached to it), read back, and copied into a
-raw float texture. Playback runs the fixed-step simulation at real time x speed.
+The frame is drawn in Dear PyGui's own GL context (moderngl attached to it) straight
+into the texture the image widget shows (tools/preview_texture.py, an sRGB target with
+no resolve pass), so nothing is read back or uploaded. Playback runs the fixed-step
+simulation at real time x speed.
 Particles are drawn at half resolution and composited (game/render/particles.py): on
 llvmpipe the particle pass is fill-bound, and a dense effect would otherwise cap the
 editor well under 30 frames/s.
@@ -57,7 +58,9 @@ class LivePreview:
         self.sim_ms = self.render_ms = 0.0
         self._carry = 0.0
         self._last = time.perf_counter()
-        self.pixels = np.zeros(size[0] * size[1] * 4, np.float32)
+        self.output = None       # tools.preview_texture.PreviewTexture shown by the window
+        self.image_tags: tuple[str, ...] = ()
+        self._target = None      # without an output (tests): an sRGB target of our own
 
     def set_particle_scale(self, scale: float) -> None:
         """Draw particles at this fraction of the preview's resolution (0.25..1)."""
@@ -109,16 +112,32 @@ class LivePreview:
             return
         from game.render.context import try_wrap_window_context
         self.ctx, self.error = try_wrap_window_context()
+        if self.ctx is not None and self.output is not None:
+            self.output.attach(self.ctx, self.image_tags)
 
-    def render(self) -> np.ndarray | None:
-        """Draw the current state; returns the float RGBA pixels for the raw texture."""
+    def render(self) -> bool:
+        """Draw the current state into the output; False when there is nothing to draw."""
         if self.ctx is None or self.player is None:
-            return None
+            return False
+        from game.render.context import RenderTarget
         self.scene.eye = self.eye()
         self.scene.target = self.target
         t0 = time.perf_counter()
-        image = self.scene.render(self.ctx, self.player)
-        self.ctx.screen.use()              # hand the window's framebuffer back to Dear PyGui
-        np.multiply(image.reshape(-1), np.float32(1.0 / 255.0), out=self.pixels, casting="unsafe")
+        if self.output is not None:
+            self.scene.draw(self.ctx, self.player, self.output.target)
+            self.output.present()
+        else:
+            if self._target is None:
+                self._target = RenderTarget(self.ctx, self.size, hdr=False)
+            self.scene.draw(self.ctx, self.player, self._target)
+            if self.ctx.screen is not None:
+                self.ctx.screen.use()
         self.render_ms = (time.perf_counter() - t0) * 1e3
-        return self.pixels
+        return True
+
+    def image(self) -> np.ndarray:
+        """The last frame as (H, W, 4) uint8, top row first (tests and screenshots)."""
+        target = self.output.target if self.output is not None else self._target
+        if target is None:
+            return np.zeros((self.size[1], self.size[0], 4), np.uint8)
+        return target.read()

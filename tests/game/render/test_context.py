@@ -32,3 +32,27 @@ def test_srgb_curves_invert():
     x = np.linspace(0, 1, 101, dtype=np.float32)
     assert np.allclose(srgb_to_linear(linear_to_srgb(x)), x, atol=1e-5)
     assert abs(float(linear_to_srgb(0.5)) - 0.7354) < 1e-3
+
+
+def test_srgb_target_encodes_writes_and_needs_no_resolve(ctx):
+    target = RenderTarget(ctx, (5, 3), hdr=False)
+    target.begin()
+    target.clear((0.5, 0.0, 1.0, 1.0))
+    target.end()
+    target.resolve(None)                   # nothing to do: the colour is the output
+    assert target.output is target.colour
+    assert tuple(target.read()[0, 0]) == (188, 0, 255, 255)
+    target.release()
+
+
+def test_srgb_target_draws_into_a_given_texture_and_leaves_it_alive(ctx):
+    from game.render.context import GL_SRGB8_ALPHA8
+    texture = ctx.texture((4, 4), 4, internal_format=GL_SRGB8_ALPHA8)
+    target = RenderTarget(ctx, (4, 4), hdr=False, colour=texture)
+    target.begin()
+    target.clear((1.0, 0.5, 0.0, 1.0))
+    target.end()
+    target.release()
+    assert tuple(np.frombuffer(texture.read(), np.uint8)[:4]) == (255, 188, 0, 255)
+    with pytest.raises(ValueError, match="hdr=False"):
+        RenderTarget(ctx, (4, 4), colour=texture)

@@ -1,4 +1,4 @@
-"""The preview's shadow fit and its draw / resolve / read pipeline (headless EGL)."""
+"""The preview's shadow fit and its drawing (headless EGL)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -45,27 +45,19 @@ def soldier_mix():
     return ctx, model, mix
 
 
-def test_pipelined_frames_show_each_pose_two_frames_later_and_settle_on_the_last(soldier_mix):
+def test_each_new_pose_is_drawn_once_and_shows_the_model(soldier_mix):
     ctx, model, mix = soldier_mix
-    direct = Viewport((128, 128))
-    direct.ctx = ctx
-    direct.set_model(model)
-    piped = Viewport((128, 128))
-    piped.ctx = ctx
-    piped.set_model(model)
-    expected, shown = [], []
-    for _ in range(4):                       # the editor's loop: collect, then draw
-        mix.advance(0.05)
-        if piped._unread:
-            shown.append(piped.collect().copy())
-        assert piped.render(mix, collect=False) in (True, False)
-        expected.append(direct.render(mix).copy())
-    assert len(shown) == 2                   # frame 0 drawn, resolved on 1, read on 2
-    for got, want in zip(shown, expected):
-        assert np.array_equal(got, want)
-    assert not np.array_equal(expected[0], expected[1]), "the pose moves between frames"
-    for _ in range(3):                       # the mix stops: the last pose comes through
-        if piped.render(mix, collect=False):
-            piped.collect()
-    assert np.array_equal(piped.pixels, expected[-1])
-    assert piped.render(mix, collect=False) is None   # nothing new: no work
+    viewport = Viewport((128, 128))
+    viewport.ctx = ctx
+    viewport.set_model(model)
+    assert viewport.render(mix) is True
+    first = viewport.image()
+    assert viewport.render(mix) is None          # nothing changed: no work
+    assert viewport.renders == 1
+    mix.advance(0.05)
+    assert viewport.render(mix) is True
+    second = viewport.image()
+    assert viewport.renders == 2
+    assert not np.array_equal(first, second), "the pose moves between frames"
+    distinct = np.abs(second[..., :3].astype(int) - second[0, 0, :3].astype(int)).max(axis=2) > 30
+    assert distinct.mean() > 0.05, "the model and the floor fill part of the frame"

@@ -142,8 +142,9 @@ def session(tmp_path: Path) -> None:
             editor.frame()
         from PIL import Image
         image = np.asarray(Image.open(shot).convert("RGB")).astype(int)
-        pixels = editor.preview.pixels.reshape(240, 320, 4)
-        assert (pixels[..., :3].max(axis=2) > 0.3).sum() > 100, "the preview should show smoke"
+        pixels = editor.preview.image()
+        assert pixels.shape == (240, 320, 4)
+        assert (pixels[..., :3].max(axis=2) > 0.3 * 255).sum() > 100, "the preview should show smoke"
         assert image.shape[0] > 400 and image.std() > 10
         if os.environ.get("SWEETWATER_EDITOR_SHOT"):
             shutil.copy(shot, os.environ["SWEETWATER_EDITOR_SHOT"])
