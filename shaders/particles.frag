@@ -2,18 +2,27 @@
 // Premultiplied output for every mode: additive (ONE, ONE), alpha and premultiplied
 // (ONE, ONE_MINUS_SRC_ALPHA). Depth test against the scene and soft fade done here,
 // reading the scene depth texture (the pass has no depth attachment).
+//
+// Compiled per batch kind (game/render/particles.py), because a software rasterizer
+// runs both sides of a branch on a uniform: TEXTURED (else a soft round dot), SOFT
+// (fade over u_soft_distance, else a hard depth test), BLEND_MODE 0 additive,
+// 1 alpha, 2 premultiplied.
+#ifndef BLEND_MODE
+#define BLEND_MODE 1
+#endif
 in vec2 v_uv;
 in vec2 v_corner;
 in vec4 v_colour;
 in float v_view_depth;
 
+#ifdef TEXTURED
 uniform sampler2D u_texture;
-uniform bool u_has_texture;
+#endif
 uniform sampler2D u_scene_depth;
 uniform vec2 u_near_far;
-uniform vec2 u_viewport;
+#ifdef SOFT
 uniform float u_soft_distance;
-uniform int u_blend_mode;  // 0 additive, 1 alpha, 2 premultiplied
+#endif
 
 out vec4 f_colour;
 
@@ -24,23 +33,27 @@ float linear_depth(float d) {
 }
 
 void main() {
-    vec4 tex;
-    if (u_has_texture) {
-        tex = texture(u_texture, v_uv);
-    } else {
-        float r = length(v_corner);
-        float a = clamp(1.0 - r * r, 0.0, 1.0);  // a soft round dot
-        tex = vec4(1.0, 1.0, 1.0, a * a);
-    }
-    float scene = linear_depth(texture(u_scene_depth, gl_FragCoord.xy / u_viewport).r);
+#ifdef TEXTURED
+    vec4 tex = texture(u_texture, v_uv);
+#else
+    float r = length(v_corner);
+    float dot_alpha = clamp(1.0 - r * r, 0.0, 1.0);
+    vec4 tex = vec4(1.0, 1.0, 1.0, dot_alpha * dot_alpha);
+#endif
+    // same-size depth texture: fetch the texel under this fragment, no filtering
+    float scene = linear_depth(texelFetch(u_scene_depth, ivec2(gl_FragCoord.xy), 0).r);
     float gap = scene - v_view_depth;
     if (gap <= 0.0) discard;
-    float fade = u_soft_distance > 0.0 ? clamp(gap / u_soft_distance, 0.0, 1.0) : 1.0;
+#ifdef SOFT
+    float fade = clamp(gap / u_soft_distance, 0.0, 1.0);
+#else
+    float fade = 1.0;
+#endif
     vec4 c = tex * v_colour;
-    if (u_blend_mode == 2) {
-        f_colour = c * fade;                    // colour already premultiplied
-    } else {
-        float a = c.a * fade;
-        f_colour = vec4(c.rgb * a, u_blend_mode == 0 ? 0.0 : a);
-    }
+#if BLEND_MODE == 2
+    f_colour = c * fade;                    // colour already premultiplied
+#else
+    float a = c.a * fade;
+    f_colour = vec4(c.rgb * a, BLEND_MODE == 0 ? 0.0 : a);
+#endif
 }

@@ -22,7 +22,8 @@ class ParticleDrawer:
         entry = self._textures.get(id(image))
         if entry is None or entry[0] is not image:
             from game.render.textures import texture_from_image
-            entry = (image, texture_from_image(self.ctx, np.ascontiguousarray(image), srgb=True, repeat=False))
+            entry = (image, texture_from_image(self.ctx, np.ascontiguousarray(image), srgb=True, repeat=False,
+                                                      anisotropy=1.0))   # sprites face the camera
             self._textures[id(image)] = entry
         return entry[1]
 

@@ -360,7 +360,9 @@ class ParticleSystem:
             self._extra_forces(pos, vel, p["tmpl"], p["inst"])
         tmp = self._scratch[:n]
         collide = np.flatnonzero(t.collide[p["tmpl"]]) if self._any_collision else None
-        z_before = pos[collide, 2].copy() if collide is not None else None
+        z_before = None
+        if collide is not None:
+            z_before = pos[:, 2].copy() if len(collide) == n else pos[collide, 2]
         phi3, dpos = p["phi3"], p["dpos"]
         if self._any_speed_curve:
             mult = t.lut_speed[self._lut_index()][:, None]
@@ -410,20 +412,35 @@ class ParticleSystem:
                 vel[sel] += forces.attractor_accel(pos[sel], center, float(strength), float(radius)) * dt
 
     def _collide(self, sel: np.ndarray, z_before: np.ndarray) -> None:
+        """Bounce, slide or kill the ``sel`` rows that went below their floor or through
+        the play plane this step. The test reads two columns; only rows that hit are
+        gathered (when every row collides, the columns are read as views: gathering
+        whole (N, 3) rows costs numpy far more than the arithmetic)."""
         p, t = self.particles, self.table
         pos, vel = p["pos"], p["vel"]
-        ts = p["tmpl"][sel]
-        q, v = pos[sel], vel[sel]
-        floor = t.floor_y[ts]
-        below = t.col_floor[ts] & (q[:, 1] < floor)
-        plane = t.plane_z[ts]
-        crossed = t.col_plane[ts] & ((z_before - plane) * (q[:, 2] - plane) < 0)
-        hit = below | crossed
-        if not hit.any():
+        every = len(sel) == p.n
+        ts = p["tmpl"] if every else p["tmpl"][sel]
+        single = len(t.floor_y) == 1          # one template: its parameters as scalars
+        param = (lambda a: a[0]) if single else (lambda a: a[ts])
+        y = pos[:, 1] if every else pos[sel, 1]
+        z = pos[:, 2] if every else pos[sel, 2]
+        floor, plane = param(t.floor_y), param(t.plane_z)
+        below = param(t.col_floor) & (y < floor)
+        crossed = param(t.col_plane) & ((z_before - plane) * (z - plane) < 0)
+        h = np.flatnonzero(below | crossed)
+        if not len(h):
             return
+        rows = h if every else sel[h]
+        below, crossed, ts = below[h], crossed[h], ts[h]
+        at = (lambda a: a[0]) if single else (lambda a: a[ts])
+        floor, plane = at(t.floor_y), at(t.plane_z)
+        q, v = pos[rows], vel[rows]
         normal_speed = np.where(below, np.abs(v[:, 1]), np.abs(v[:, 2]))
-        kill = hit & t.kill_on_hit[ts]
-        bounce, keep = t.bounce[ts], t.keep_tangent[ts]
+        kill = np.broadcast_to(at(t.kill_on_hit), below.shape)
+        bounce = np.broadcast_to(at(t.bounce), below.shape)
+        keep = np.broadcast_to(at(t.keep_tangent), below.shape)
+        floor = np.broadcast_to(floor, below.shape)
+        plane = np.broadcast_to(plane, below.shape)
         fb = below & ~kill
         q[fb, 1] = 2 * floor[fb] - q[fb, 1]
         v[fb, 1] = -v[fb, 1] * bounce[fb]
@@ -434,12 +451,12 @@ class ParticleSystem:
         v[pc, 2] = -v[pc, 2] * bounce[pc]
         v[pc, 0] *= keep[pc]
         v[pc, 1] *= keep[pc]
-        pos[sel], vel[sel] = q, v
+        pos[rows], vel[rows] = q, v
         if kill.any():
-            p["age"][sel[kill]] = p["life"][sel[kill]]
+            p["age"][rows[kill]] = p["life"][rows[kill]]
         trig = TRIGGER_IDS["collision"]
         if self._any_children[trig]:
-            ev = sel[hit & (normal_speed > _BOUNCE_EVENT_SPEED)]
+            ev = rows[normal_speed > _BOUNCE_EVENT_SPEED]
             if len(ev):
                 slot = p["inst"][ev]
                 self._fire(trig, p["tmpl"][ev], self._world(pos[ev], slot, p["tmpl"][ev]), p["seed"][ev],

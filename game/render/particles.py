@@ -147,19 +147,32 @@ class ParticleRenderer:
         self.ctx = ctx
         self.library = library
         self.buffer = ctx.buffer(reserve=_FLOATS * 4 * 1024, dynamic=True)
-        self._vao = None
-        self._vao_key = None
+        self._vaos: dict[tuple, moderngl.VertexArray] = {}
         self._low: LowResTarget | None = None
         self._pending: tuple | None = None   # (target, camera) of a low-res pass not yet composited
 
+    def _program(self, batch: ParticleBatch) -> moderngl.Program:
+        """The particle program specialized for this batch's texture, softness and blend
+        (compile-time switches: llvmpipe would run every side of a uniform branch)."""
+        defines = {"BLEND_MODE": BLEND_MODES[batch.blend]}
+        if batch.texture is not None:
+            defines["TEXTURED"] = 1
+        if batch.soft_distance > 0:
+            defines["SOFT"] = 1
+        return self.library.program("particles.vert", "particles.frag", defines=defines)
+
     def _vertex_array(self, prog: moderngl.Program) -> moderngl.VertexArray:
         key = (prog.glo, self.buffer.glo, getattr(self.library, "reloads", 0))
-        if self._vao is None or self._vao_key != key:
-            self._vao = self.ctx.vertex_array(prog, [(self.buffer, "3f 1f 1f 4f 1f/i", "in_center",
-                                                      "in_size", "in_rotation", "in_colour", "in_frame")],
-                                              skip_errors=True)
-            self._vao_key = key
-        return self._vao
+        vao = self._vaos.get(key)
+        if vao is None:
+            if len(self._vaos) > 16:       # stale ones (old buffers, reloaded shaders)
+                for old in self._vaos.values():
+                    old.release()
+                self._vaos.clear()
+            vao = self._vaos[key] = self.ctx.vertex_array(
+                prog, [(self.buffer, "3f 1f 1f 4f 1f/i", "in_center", "in_size", "in_rotation",
+                        "in_colour", "in_frame")], skip_errors=True)
+        return vao
 
     def _low_target(self, size: tuple[int, int]) -> LowResTarget:
         if self._low is None or self._low.size != size:
@@ -254,21 +267,16 @@ class ParticleRenderer:
         rest = [b for b in batches if b.blend != "additive"]
         centres = [np.asarray(b.positions, np.float64).mean(axis=0) @ view[2, :3] for b in rest]
         order += [rest[i] for i in np.argsort(centres, kind="stable")]
-        prog = self.library.program("particles.vert", "particles.frag")
         ctx = self.ctx
         td = time.thread_time()
         fbo.use()  # a framebuffer switch: llvmpipe flushes queued work here
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         ctx.enable(moderngl.BLEND)
-        prog["u_view"].write(gl_matrix(view))
-        prog["u_proj"].write(gl_matrix(camera.projection()))
-        prog["u_near_far"].value = (camera.near, camera.far)
-        prog["u_viewport"].value = tuple(float(s) for s in size)
+        view_matrix, proj_matrix = gl_matrix(view), gl_matrix(camera.projection())
         scene_depth.use(5)
-        prog["u_scene_depth"].value = 5
-        prog["u_texture"].value = 6
         calls = total = 0
         driver = time.thread_time() - td
+        current = None
         for batch in order:
             data = pack_instances(batch, view)
             td = time.thread_time()
@@ -276,13 +284,22 @@ class ParticleRenderer:
                 self.buffer.orphan(max(data.nbytes, self.buffer.size * 2))
             self.buffer.write(data)
             driver += time.thread_time() - td
+            prog = self._program(batch)
+            if prog is not current:
+                current = prog
+                prog["u_view"].write(view_matrix)
+                prog["u_proj"].write(proj_matrix)
+                prog["u_near_far"].value = (camera.near, camera.far)
+                prog["u_scene_depth"].value = 5
+                if "u_texture" in prog:
+                    prog["u_texture"].value = 6
             vao = self._vertex_array(prog)
             ctx.blend_func = (moderngl.ONE, moderngl.ONE) if batch.blend == "additive" \
                 else (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
-            prog["u_blend_mode"].value = BLEND_MODES[batch.blend]
-            prog["u_soft_distance"].value = float(batch.soft_distance)
-            prog["u_flipbook"].value = (int(batch.flipbook[0]), int(batch.flipbook[1]))
-            prog["u_has_texture"].value = batch.texture is not None
+            if "u_soft_distance" in prog:
+                prog["u_soft_distance"].value = float(batch.soft_distance)
+            if "u_flipbook" in prog:       # untextured programs have no uv
+                prog["u_flipbook"].value = (int(batch.flipbook[0]), int(batch.flipbook[1]))
             if batch.texture is not None:
                 batch.texture.use(6)
             td = time.thread_time()

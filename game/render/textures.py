@@ -12,8 +12,11 @@ GL_SRGB8_ALPHA8 = 0x8C43
 
 
 def texture_from_image(ctx: moderngl.Context, image: np.ndarray, srgb: bool = True,
-                       mipmaps: bool = True, repeat: bool = True) -> moderngl.Texture:
-    """Upload an (H, W, 3|4) uint8 image; srgb for colour maps, False for normal maps."""
+                       mipmaps: bool = True, repeat: bool = True,
+                       anisotropy: float = 8.0) -> moderngl.Texture:
+    """Upload an (H, W, 3|4) uint8 image; srgb for colour maps, False for normal maps.
+    anisotropy: for surfaces seen at grazing angles; camera-facing sprites want 1 (on
+    llvmpipe every extra tap is paid per fragment)."""
     img = np.asarray(image)
     if img.ndim != 3 or img.shape[2] not in (3, 4) or img.dtype != np.uint8:
         raise ValueError(f"texture image must be (H, W, 3|4) uint8, got {img.shape} {img.dtype}")
@@ -27,7 +30,7 @@ def texture_from_image(ctx: moderngl.Context, image: np.ndarray, srgb: bool = Tr
     if mipmaps:
         tex.build_mipmaps()
         tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
-        tex.anisotropy = 8.0
+        tex.anisotropy = float(anisotropy)
     else:
         tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
     return tex
