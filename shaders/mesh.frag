@@ -17,11 +17,17 @@ uniform float u_alpha_cutoff;      // > 0: alpha-tested (cutout) material
 
 out vec4 f_colour;
 
+// MATTE (Material.matte): Lambert only, no normal map and no specular: a compile-time
+// switch, since a software rasterizer pays for both sides of a runtime branch.
 void main() {
     vec4 base = texture(u_base_texture, v_uv) * u_base_colour;
     if (u_alpha_cutoff > 0.0 && base.a < u_alpha_cutoff) discard;
     vec3 N = normalize(v_world_normal);
     if (!gl_FrontFacing) N = -N;
+#ifdef MATTE
+    vec3 V = vec3(0.0, 1.0, 0.0);   // unused: no specular term
+    f_colour = vec4(shade(v_world_position, N, V, base.rgb, 0.0, 1.0), base.a);
+#else
     vec3 T = v_world_tangent.xyz - N * dot(N, v_world_tangent.xyz);
     float tl = length(T);
     if (tl > 1e-5) {
@@ -35,4 +41,5 @@ void main() {
     }
     vec3 V = normalize(u_camera_position - v_world_position);
     f_colour = vec4(shade(v_world_position, N, V, base.rgb, u_specular, u_shininess), base.a);
+#endif
 }

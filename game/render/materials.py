@@ -18,3 +18,4 @@ class Material:
     double_sided: bool = False
     alpha_cutoff: float = 0.0    # > 0: fragments with base alpha below it are cut (grills, foliage)
     shader: str = "mesh"         # vertex/fragment stem in shaders/
+    matte: bool = False          # diffuse only: no normal map, no specular (cheap large floors)

@@ -133,7 +133,7 @@ class Renderer:
 
     # -- programs and vertex arrays ------------------------------------------------
     def _program(self, material: Material, mesh: GpuMesh, depth_only: bool) -> moderngl.Program:
-        key = (material.shader, mesh.influences, depth_only)
+        key = (material.shader, mesh.influences, depth_only, material.matte and not depth_only)
         prog = self._programs.get(key)
         if prog is None:
             prog = self._programs[key] = self._load_program(material, mesh, depth_only)
@@ -142,6 +142,8 @@ class Renderer:
     def _load_program(self, material: Material, mesh: GpuMesh, depth_only: bool) -> moderngl.Program:
         defines = {"SKINNED": None, "INFLUENCES": mesh.influences} if mesh.skinned else {}
         defines.update(self.shadow_defines)
+        if material.matte and not depth_only:
+            defines["MATTE"] = None
         frag = "depth.frag" if depth_only else f"{material.shader}.frag"
         prog = self.library.program(f"{material.shader}.vert", frag, defines=defines)
         # texture units and the light block binding never change: set them once

@@ -11,13 +11,13 @@ from typing import TYPE_CHECKING
 import dearpygui.dearpygui as dpg
 
 from tools.preview_texture import UV_MAX, UV_MIN, PreviewTexture
+from tools.window_theme import bind_flat_backgrounds
 
 if TYPE_CHECKING:
     from tools.anim_blender.app import AnimBlender
 
 LEFT_WIDTH = 440
 TRACK_WIDTH = 210
-WINDOW_BACKGROUND = (15, 15, 15, 255)    # Dear PyGui's dark window colour
 VIEWPORT_SIZE = (1320, 860)
 
 
@@ -43,8 +43,8 @@ def build_window(editor: "AnimBlender") -> None:
                         height=420, directory_selector=True, label="Open a model folder")
     # A plain window sized to the viewport, without a background (the viewport's clear
     # colour shows): a primary window always fills its background, which costs
-    # llvmpipe about 10 ms a frame at this size.
-    dpg.set_viewport_clear_color(list(WINDOW_BACKGROUND))
+    # llvmpipe about 10 ms a frame at this size; panels likewise (tools/window_theme.py).
+    bind_flat_backgrounds(dpg)
     with dpg.window(tag="main", pos=(0, 0), width=VIEWPORT_SIZE[0], height=VIEWPORT_SIZE[1],
                     no_title_bar=True, no_move=True, no_resize=True, no_collapse=True,
                     no_scrollbar=True, no_background=True, no_bring_to_front_on_focus=True):

@@ -177,4 +177,4 @@ def _checker_floor(ctx):
     rgba = np.where(checker, [150, 152, 158, 255], [108, 111, 118, 255]).astype(np.uint8)
     texture = texture_from_image(ctx, rgba, mipmaps=False)
     texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-    return Material(base_colour=(1, 1, 1, 1), base_texture=texture, specular=0.1, shininess=20)
+    return Material(base_colour=(1, 1, 1, 1), base_texture=texture, matte=True)

@@ -18,9 +18,11 @@ from tools.particle_editor.document import PRESETS, EditError, EffectDocument
 from tools.particle_editor.preview import BACKGROUNDS, LivePreview
 from tools.particle_editor.schema import SECTIONS
 from tools.preview_texture import UV_MAX, UV_MIN, PreviewTexture
+from tools.window_theme import bind_flat_backgrounds
 
 AUTOSAVE_SECONDS = 10.0
 TIMELINE_SECONDS = 6.0
+VIEWPORT_SIZE = (1360, 860)
 
 
 def _c255(c) -> list[float]:
@@ -52,7 +54,9 @@ class ParticleEditor:
     def build(self) -> None:
         dpg.create_context()
         dpg.configure_app(manual_callback_management=True)
-        dpg.create_viewport(title="Sweet Water particles", width=1360, height=860, disable_close=True)
+        dpg.create_viewport(title="Sweet Water particles", width=VIEWPORT_SIZE[0], height=VIEWPORT_SIZE[1],
+                            disable_close=True)
+        bind_flat_backgrounds(dpg)   # panels without fills: half the window's cost on llvmpipe
         w, h = self.preview.size
         with dpg.texture_registry() as registry:
             self.preview.output = PreviewTexture(dpg, "preview_tex", (w, h), registry)
@@ -60,7 +64,11 @@ class ParticleEditor:
         with dpg.file_dialog(show=False, callback=self._on_file_dialog, tag="file_dialog", width=600, height=400,
                              directory_selector=False):
             dpg.add_file_extension(".json", color=(150, 255, 150, 255))
-        with dpg.window(tag="main"):
+        # not a primary window (that always fills its background): a plain one sized to
+        # the viewport, without a background, following it when the viewport is resized
+        with dpg.window(tag="main", pos=(0, 0), width=VIEWPORT_SIZE[0], height=VIEWPORT_SIZE[1],
+                        no_title_bar=True, no_move=True, no_resize=True, no_collapse=True,
+                        no_background=True, no_bring_to_front_on_focus=True):
             with dpg.menu_bar():
                 with dpg.menu(label="File"):
                     with dpg.menu(label="New from preset"):
@@ -140,7 +148,7 @@ class ParticleEditor:
             dpg.add_key_press_handler(dpg.mvKey_Y, callback=lambda: self._shortcut(self.redo))
             dpg.add_key_press_handler(dpg.mvKey_S, callback=lambda: self._shortcut(self.save))
         self._drag_from: tuple[float, float] | None = None
-        dpg.set_primary_window("main", True)
+        dpg.set_viewport_resize_callback(self._on_resize)
         dpg.set_exit_callback(lambda: self.guard(dpg.stop_dearpygui))
         self.refresh(full=True)
         self._check_recovery()
@@ -569,6 +577,10 @@ class ParticleEditor:
         elapsed = time.perf_counter() - self._fps_t0
         if elapsed > 0.5:
             self.fps, self._fps_t0, self._fps_frames = self._fps_frames / elapsed, time.perf_counter(), 0
+
+    def _on_resize(self) -> None:
+        dpg.configure_item("main", width=dpg.get_viewport_client_width(),
+                           height=dpg.get_viewport_client_height())
 
     def show(self) -> None:
         dpg.setup_dearpygui()
