@@ -19,7 +19,7 @@ from tools.anim_blender.mix import Mix
 
 CLEAR = (0.11, 0.12, 0.14, 1.0)
 AMBIENT = (0.2, 0.21, 0.25)
-FLOOR_RADII = 4.0        # floor width in model radii: room for the shadow, few pixels to shade
+FLOOR_RADII = 3.0        # floor width in model radii: room for the shadow, few pixels to shade
 KEY_LIGHT_DIRECTION = (-0.45, -1.0, -0.6)
 CASTER_PAD = 0.12        # of the model's height: mesh beyond the joints (head, boots, rifle)
 SHADOW_RESOLUTION = 256  # fitted to the model and its shadow: texels as fine as 512 on the floor
