@@ -6,12 +6,18 @@
 // Compiled per batch kind (game/render/particles.py), because a software rasterizer
 // runs both sides of a branch on a uniform: TEXTURED (else a soft round dot), SOFT
 // (fade over u_soft_distance, else a hard depth test), BLEND_MODE 0 additive,
-// 1 alpha, 2 premultiplied.
+// 1 alpha, 2 premultiplied, POINT_SPRITES (see particles.vert).
 #ifndef BLEND_MODE
 #define BLEND_MODE 1
 #endif
+#ifdef POINT_SPRITES
+flat in vec3 v_spin;
+flat in vec2 v_cell;
+uniform ivec2 u_flipbook;
+#else
 in vec2 v_uv;
 in vec2 v_corner;
+#endif
 in vec4 v_colour;
 in float v_view_depth;
 
@@ -33,6 +39,14 @@ float linear_depth(float d) {
 }
 
 void main() {
+#ifdef POINT_SPRITES
+    // the point's square, in sprite units, turned back by the rotation: the quad's corner
+    vec2 q = vec2(gl_PointCoord.x * 2.0 - 1.0, 1.0 - gl_PointCoord.y * 2.0) * v_spin.z;
+    vec2 v_corner = vec2(v_spin.x * q.x + v_spin.y * q.y, -v_spin.y * q.x + v_spin.x * q.y);
+    if (any(greaterThan(abs(v_corner), vec2(1.0)))) discard;   // outside the rotated sprite
+    vec2 v_uv = (v_cell + vec2(v_corner.x * 0.5 + 0.5, 0.5 - v_corner.y * 0.5))
+                / vec2(max(u_flipbook, ivec2(1)));
+#endif
 #ifdef TEXTURED
     vec4 tex = texture(u_texture, v_uv);
 #else

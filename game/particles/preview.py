@@ -33,7 +33,7 @@ class PreviewScene:
         mesh = upload_arrays(ctx, floor["positions"], floor["normals"], floor["triangles"],
                              tangents=floor.get("tangents"), uvs=floor.get("uvs"), name="floor")
         s.update(ctx=ctx, size=self.size, renderer=Renderer(ctx), target=RenderTarget(ctx, self.size),
-                 floor=DrawItem(mesh, Material(base_colour=(0.07, 0.07, 0.08, 1.0), specular=0.05)),
+                 floor=DrawItem(mesh, Material(base_colour=(0.07, 0.07, 0.08, 1.0), matte=True)),
                  lights=[DirectionalLight(direction=(-0.3, -1.0, -0.4), intensity=0.8)],
                  drawer=ParticleDrawer(ctx))
         return s

@@ -63,6 +63,7 @@ BLEND_MODES = {"additive": 0, "alpha": 1, "premultiplied": 2}
 _FLOATS = 10  # centre 3, size 1, rotation 1, colour 4, frame 1
 MIN_SCALE = 0.25
 DEPTH_TOLERANCE = 0.05  # composite: relative view-depth gap still counted as the same surface
+MAX_POINT_PIXELS = 48.0  # sprites up to this many pixels across may be drawn as points
 
 
 def check_scale(scale: float) -> float:
@@ -139,6 +140,22 @@ def pack_instances(batch: ParticleBatch, view: np.ndarray) -> np.ndarray:
     return data
 
 
+def point_sprite_rows(data: np.ndarray, view_proj: np.ndarray, projection: np.ndarray,
+                      height: int) -> np.ndarray:
+    """Which particles (rows of :func:`pack_instances`) may be drawn as point sprites:
+    those whose centre is inside the view volume (GL drops a point whose centre leaves
+    it, even when its square still overlaps the view) and whose rotated square is at
+    most MAX_POINT_PIXELS across. Small sprites are where points pay: a software
+    rasterizer's cost there is per vertex and per primitive, not per pixel."""
+    m = np.asarray(view_proj, np.float32)
+    clip = data[:, 0:3] @ m[:, :3].T + m[:, 3]
+    w = clip[:, 3]
+    inside = (w > 0) & np.all(np.abs(clip[:, :3]) <= w[:, None], axis=1)
+    bound = np.abs(np.cos(data[:, 4])) + np.abs(np.sin(data[:, 4]))
+    pixels = data[:, 3] * bound * (float(projection[1, 1]) * 0.5 * height) / np.maximum(w, 1e-6)
+    return inside & (pixels <= MAX_POINT_PIXELS)
+
+
 class ParticleRenderer:
     """Draws ParticleBatches into a RenderTarget's colour-only framebuffer, at full or
     reduced resolution (see the module docstring)."""
@@ -151,18 +168,22 @@ class ParticleRenderer:
         self._low: LowResTarget | None = None
         self._pending: tuple | None = None   # (target, camera) of a low-res pass not yet composited
 
-    def _program(self, batch: ParticleBatch) -> moderngl.Program:
-        """The particle program specialized for this batch's texture, softness and blend
-        (compile-time switches: llvmpipe would run every side of a uniform branch)."""
+    def _program(self, batch: ParticleBatch, points: bool = False) -> moderngl.Program:
+        """The particle program specialized for this batch's texture, softness and blend,
+        as quads or point sprites (compile-time switches: llvmpipe would run every side
+        of a uniform branch)."""
         defines = {"BLEND_MODE": BLEND_MODES[batch.blend]}
+        if points:
+            defines["POINT_SPRITES"] = 1
         if batch.texture is not None:
             defines["TEXTURED"] = 1
         if batch.soft_distance > 0:
             defines["SOFT"] = 1
         return self.library.program("particles.vert", "particles.frag", defines=defines)
 
-    def _vertex_array(self, prog: moderngl.Program) -> moderngl.VertexArray:
-        key = (prog.glo, self.buffer.glo, getattr(self.library, "reloads", 0))
+    def _vertex_array(self, prog: moderngl.Program, points: bool = False) -> moderngl.VertexArray:
+        """The particle buffer as per-instance (quads) or per-vertex (points) attributes."""
+        key = (prog.glo, self.buffer.glo, getattr(self.library, "reloads", 0), points)
         vao = self._vaos.get(key)
         if vao is None:
             if len(self._vaos) > 16:       # stale ones (old buffers, reloaded shaders)
@@ -170,8 +191,8 @@ class ParticleRenderer:
                     old.release()
                 self._vaos.clear()
             vao = self._vaos[key] = self.ctx.vertex_array(
-                prog, [(self.buffer, "3f 1f 1f 4f 1f/i", "in_center", "in_size", "in_rotation",
-                        "in_colour", "in_frame")], skip_errors=True)
+                prog, [(self.buffer, "3f 1f 1f 4f 1f" if points else "3f 1f 1f 4f 1f/i", "in_center",
+                        "in_size", "in_rotation", "in_colour", "in_frame")], skip_errors=True)
         return vao
 
     def _low_target(self, size: tuple[int, int]) -> LowResTarget:
@@ -272,40 +293,57 @@ class ParticleRenderer:
         fbo.use()  # a framebuffer switch: llvmpipe flushes queued work here
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         ctx.enable(moderngl.BLEND)
-        view_matrix, proj_matrix = gl_matrix(view), gl_matrix(camera.projection())
+        projection = camera.projection()
+        view_proj = projection @ view
+        view_matrix, proj_matrix = gl_matrix(view), gl_matrix(projection)
         scene_depth.use(5)
         calls = total = 0
         driver = time.thread_time() - td
         current = None
         for batch in order:
             data = pack_instances(batch, view)
-            td = time.thread_time()
-            if data.nbytes > self.buffer.size:
-                self.buffer.orphan(max(data.nbytes, self.buffer.size * 2))
-            self.buffer.write(data)
-            driver += time.thread_time() - td
-            prog = self._program(batch)
-            if prog is not current:
-                current = prog
-                prog["u_view"].write(view_matrix)
-                prog["u_proj"].write(proj_matrix)
-                prog["u_near_far"].value = (camera.near, camera.far)
-                prog["u_scene_depth"].value = 5
-                if "u_texture" in prog:
-                    prog["u_texture"].value = 6
-            vao = self._vertex_array(prog)
-            ctx.blend_func = (moderngl.ONE, moderngl.ONE) if batch.blend == "additive" \
-                else (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
-            if "u_soft_distance" in prog:
-                prog["u_soft_distance"].value = float(batch.soft_distance)
-            if "u_flipbook" in prog:       # untextured programs have no uv
-                prog["u_flipbook"].value = (int(batch.flipbook[0]), int(batch.flipbook[1]))
-            if batch.texture is not None:
-                batch.texture.use(6)
-            td = time.thread_time()
-            vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=len(data))
-            driver += time.thread_time() - td
-            calls += 1
+            rows = point_sprite_rows(data, view_proj, projection, size[1])
+            if batch.blend == "additive":      # order-free: points where they may, quads elsewhere
+                parts = [(data[~rows], False), (data[rows], True)] if rows.any() else [(data, False)]
+            else:                              # sorted: one kind, or the order would break
+                parts = [(data, bool(rows.all()))]
+            for part, points in parts:
+                if not len(part):
+                    continue
+                td = time.thread_time()
+                if part.nbytes > self.buffer.size:
+                    self.buffer.orphan(max(part.nbytes, self.buffer.size * 2))
+                self.buffer.write(np.ascontiguousarray(part))
+                driver += time.thread_time() - td
+                prog = self._program(batch, points)
+                if prog is not current:
+                    current = prog
+                    prog["u_view"].write(view_matrix)
+                    prog["u_proj"].write(proj_matrix)
+                    prog["u_near_far"].value = (camera.near, camera.far)
+                    prog["u_scene_depth"].value = 5
+                    if "u_texture" in prog:
+                        prog["u_texture"].value = 6
+                    if "u_viewport_height" in prog:
+                        prog["u_viewport_height"].value = float(size[1])
+                vao = self._vertex_array(prog, points)
+                ctx.blend_func = (moderngl.ONE, moderngl.ONE) if batch.blend == "additive" \
+                    else (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
+                if "u_soft_distance" in prog:
+                    prog["u_soft_distance"].value = float(batch.soft_distance)
+                if "u_flipbook" in prog:       # untextured programs have no uv
+                    prog["u_flipbook"].value = (int(batch.flipbook[0]), int(batch.flipbook[1]))
+                if batch.texture is not None:
+                    batch.texture.use(6)
+                td = time.thread_time()
+                if points:
+                    ctx.enable(moderngl.PROGRAM_POINT_SIZE)
+                    vao.render(moderngl.POINTS, vertices=len(part))
+                    ctx.disable(moderngl.PROGRAM_POINT_SIZE)
+                else:
+                    vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=len(part))
+                driver += time.thread_time() - td
+                calls += 1
             total += len(data)
         ctx.disable(moderngl.BLEND)
         ctx.blend_func = moderngl.DEFAULT_BLENDING
