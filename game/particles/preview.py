@@ -38,9 +38,10 @@ class PreviewScene:
                  drawer=ParticleDrawer(ctx))
         return s
 
-    def draw(self, ctx, player: EffectPlayer, target=None):
+    def draw(self, ctx, player: EffectPlayer, target=None, defer_particles: bool = False):
         """Draw the player's current state into ``target`` (a RenderTarget of this size;
-        default: the scene's own HDR one) and return that target."""
+        default: the scene's own HDR one) and return that target. defer_particles: see
+        Renderer.render; finish with :meth:`finish`."""
         from game.render.camera import Camera
         s = self._setup(ctx)
         target = target if target is not None else s["target"]
@@ -48,8 +49,13 @@ class PreviewScene:
         batches = s["drawer"].convert(player.batches(self.eye))
         items = [s["floor"]] if self.floor else []
         s["renderer"].render(target, camera, items, s["lights"], ambient=(0.15, 0.15, 0.17),
-                             particles=batches, clear_colour=self.background)
+                             particles=batches, clear_colour=self.background,
+                             defer_particles=defer_particles)
         return target
+
+    def finish(self, target) -> None:
+        """Composite particles a deferred :meth:`draw` left pending."""
+        self._state["renderer"].finish_particles(target)
 
     def render(self, ctx, player: EffectPlayer) -> np.ndarray:
         """(H, W, 4) uint8 sRGB image of the player's current state."""

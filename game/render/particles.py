@@ -229,6 +229,12 @@ class ParticleRenderer:
             self._pending = (target, camera)
             return calls + 1, total, driver
         td = time.thread_time()
+        self._composite(target, low, camera)
+        driver += time.thread_time() - td
+        return calls + 2, total, driver
+
+    def _composite(self, target, low: LowResTarget, camera: Camera) -> None:
+        """Lay the low-res particles over the target's colour (a blended full-screen pass)."""
         prog = self.library.program("fullscreen.vert", "particles_composite.frag")
         target.colour_only_fbo.use()
         self.ctx.enable(moderngl.BLEND)
@@ -236,8 +242,16 @@ class ParticleRenderer:
         self._upsample(prog, target, low, camera)
         self.ctx.disable(moderngl.BLEND)
         self.ctx.blend_func = moderngl.DEFAULT_BLENDING
-        driver += time.thread_time() - td
-        return calls + 2, total, driver
+
+    def composite_pending(self, target) -> bool:
+        """Composite a low-res pass left pending for ``target`` into its colour (the
+        deferred form of draw's composite); False when none is pending."""
+        if self._pending is None or self._pending[0] is not target:
+            return False
+        camera = self._pending[1]
+        self._pending = None
+        self._composite(target, self._low, camera)
+        return True
 
     def resolve_pending(self, target, exposure: float = 1.0) -> bool:
         """Resolve ``target`` to sRGB with the pending low-res particles laid over it;

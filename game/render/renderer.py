@@ -170,6 +170,15 @@ class Renderer:
         self._vaos[key] = [mesh, vao, self._frame]
         return vao
 
+    def finish_particles(self, target) -> None:
+        """Composite the particles that ``render(..., defer_particles=True)`` left pending."""
+        hdr = getattr(target, "hdr", True)
+        if not hdr:
+            target.begin()
+        self.particles.composite_pending(target)
+        if not hdr:
+            target.end()
+
     def _purge(self, max_age: int = 300) -> None:
         """Release VAOs not drawn for max_age frames (meshes the game dropped)."""
         old = [k for k, e in self._vaos.items() if self._frame - e[2] > max_age]
@@ -197,8 +206,13 @@ class Renderer:
                scene_bounds: np.ndarray | None = None,
                particles: list[ParticleBatch] = (), debug: DebugLines | None = None,
                clear_colour: tuple[float, float, float, float] = (0.02, 0.02, 0.03, 1.0),
-               exposure: float = 1.0, wireframe: bool = False, resolve: bool = True) -> FrameStats:
-        """Draw one frame into target (a RenderTarget) and resolve it to sRGB."""
+               exposure: float = 1.0, wireframe: bool = False, resolve: bool = True,
+               defer_particles: bool = False) -> FrameStats:
+        """Draw one frame into target (a RenderTarget) and resolve it to sRGB.
+
+        defer_particles (sRGB targets): leave a low-res particle pass uncomposited, so
+        the caller can do other work while it rasterizes, then :meth:`finish_particles`
+        (compositing right away makes this thread wait for the particle pass)."""
         t0 = time.perf_counter()
         c0 = time.thread_time()
         self._driver = 0.0  # seconds inside GL calls that do real work (clears, uploads, draws)
@@ -293,7 +307,7 @@ class Renderer:
         if particles:
             calls, count, particle_driver = self.particles.draw(target, camera, list(particles),
                                                                 scale=self.particle_scale,
-                                                                composite=not (resolve and hdr))
+                                                                composite=not (resolve and hdr) and not defer_particles)
             driver += particle_driver
             stats.draw_calls += calls
             stats.particles = count

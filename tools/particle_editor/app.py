@@ -556,8 +556,12 @@ class ParticleEditor:
         if self._preview_revision != self.doc.revision:
             self._preview_revision = self.doc.revision
             self.preview.set_effect(self.doc.compiled())
+        # draw the current state, then step the simulation while llvmpipe rasterizes
+        # its particles, then composite them (straight into the widget's texture)
+        drawn = self.preview.render(finish=False)
         self.preview.advance()
-        self.preview.render()       # straight into the widget's texture
+        if drawn:
+            self.preview.finish()
         player = self.preview.player
         if player is not None:
             if self.preview.playing:

@@ -61,6 +61,7 @@ class LivePreview:
         self.output = None       # tools.preview_texture.PreviewTexture shown by the window
         self.image_tags: tuple[str, ...] = ()
         self._target = None      # without an output (tests): an sRGB target of our own
+        self._drawing = None     # the target of a render() not finished yet
 
     def set_particle_scale(self, scale: float) -> None:
         """Draw particles at this fraction of the preview's resolution (0.25..1)."""
@@ -115,25 +116,37 @@ class LivePreview:
         if self.ctx is not None and self.output is not None:
             self.output.attach(self.ctx, self.image_tags)
 
-    def render(self) -> bool:
-        """Draw the current state into the output; False when there is nothing to draw."""
+    def render(self, finish: bool = True) -> bool:
+        """Draw the current state into the output; False when there is nothing to draw.
+        finish=False leaves the particles' composite for :meth:`finish`, so the caller
+        can step the simulation while llvmpipe rasterizes the particles."""
         if self.ctx is None or self.player is None:
             return False
         from game.render.context import RenderTarget
         self.scene.eye = self.eye()
         self.scene.target = self.target
         t0 = time.perf_counter()
-        if self.output is not None:
-            self.scene.draw(self.ctx, self.player, self.output.target)
-            self.output.present()
-        else:
-            if self._target is None:
-                self._target = RenderTarget(self.ctx, self.size, hdr=False)
-            self.scene.draw(self.ctx, self.player, self._target)
-            if self.ctx.screen is not None:
-                self.ctx.screen.use()
+        if self.output is None and self._target is None:
+            self._target = RenderTarget(self.ctx, self.size, hdr=False)
+        self._drawing = self.output.target if self.output is not None else self._target
+        self.scene.draw(self.ctx, self.player, self._drawing, defer_particles=True)
         self.render_ms = (time.perf_counter() - t0) * 1e3
+        if finish:
+            self.finish()
         return True
+
+    def finish(self) -> None:
+        """Composite the particles of the last :meth:`render` and hand the frame over."""
+        if self._drawing is None:
+            return
+        t0 = time.perf_counter()
+        self.scene.finish(self._drawing)
+        self._drawing = None
+        if self.output is not None:
+            self.output.present()
+        elif self.ctx.screen is not None:
+            self.ctx.screen.use()
+        self.render_ms += (time.perf_counter() - t0) * 1e3
 
     def image(self) -> np.ndarray:
         """The last frame as (H, W, 4) uint8, top row first (tests and screenshots)."""
