@@ -156,6 +156,34 @@ def point_sprite_rows(data: np.ndarray, view_proj: np.ndarray, projection: np.nd
     return inside & (pixels <= MAX_POINT_PIXELS)
 
 
+def screen_rect(batches: list[ParticleBatch], camera: Camera, size: tuple[int, int],
+                margin: int = 4) -> tuple[int, int, int, int] | None:
+    """(x, y, width, height) in pixels, GL's bottom-left origin, holding every sprite of
+    the batches plus ``margin`` pixels; None when a particle is at or behind the camera
+    plane (the whole frame, then); (0, 0, 0, 0) when none is in view. The composite pass
+    only needs this rectangle: elsewhere the low-res buffer holds nothing."""
+    m = np.asarray(camera.projection() @ camera.view(), np.float64)
+    sy = float(camera.projection()[1, 1])
+    sx = float(camera.projection()[0, 0])
+    lo, hi = np.array([np.inf, np.inf]), np.array([-np.inf, -np.inf])
+    for batch in batches:
+        p = np.asarray(batch.positions, np.float64)
+        clip = p @ m[:, :3].T + m[:, 3]
+        w = clip[:, 3]
+        if np.any(w <= 1e-6):
+            return None
+        half = np.asarray(batch.sizes, np.float64) * (0.5 * 2 ** 0.5) / w   # rotated sprite's bound
+        ndc = clip[:, :2] / w[:, None]
+        lo = np.minimum(lo, (ndc - half[:, None] * (sx, sy)).min(axis=0))
+        hi = np.maximum(hi, (ndc + half[:, None] * (sx, sy)).max(axis=0))
+    w_px, h_px = size
+    x0 = int(np.clip(np.floor((lo[0] + 1) * 0.5 * w_px) - margin, 0, w_px))
+    y0 = int(np.clip(np.floor((lo[1] + 1) * 0.5 * h_px) - margin, 0, h_px))
+    x1 = int(np.clip(np.ceil((hi[0] + 1) * 0.5 * w_px) + margin, 0, w_px))
+    y1 = int(np.clip(np.ceil((hi[1] + 1) * 0.5 * h_px) + margin, 0, h_px))
+    return (x0, y0, max(x1 - x0, 0), max(y1 - y0, 0))
+
+
 class ParticleRenderer:
     """Draws ParticleBatches into a RenderTarget's colour-only framebuffer, at full or
     reduced resolution (see the module docstring)."""
@@ -225,21 +253,28 @@ class ParticleRenderer:
         driver = time.thread_time() - td
         calls, total, pass_driver = self._draw_batches(low.colour_fbo, low.depth, size, camera, batches)
         driver += pass_driver
+        rect = screen_rect(batches, camera, target.size)
         if not composite:
-            self._pending = (target, camera)
+            self._pending = (target, camera, rect)
             return calls + 1, total, driver
         td = time.thread_time()
-        self._composite(target, low, camera)
+        self._composite(target, low, camera, rect)
         driver += time.thread_time() - td
         return calls + 2, total, driver
 
-    def _composite(self, target, low: LowResTarget, camera: Camera) -> None:
-        """Lay the low-res particles over the target's colour (a blended full-screen pass)."""
+    def _composite(self, target, low: LowResTarget, camera: Camera,
+                   rect: tuple[int, int, int, int] | None = None) -> None:
+        """Lay the low-res particles over the target's colour: a blended full-screen pass,
+        scissored to ``rect`` (see :func:`screen_rect`) when given."""
+        if rect is not None and (rect[2] == 0 or rect[3] == 0):
+            return                                   # no particle in view
         prog = self.library.program("fullscreen.vert", "particles_composite.frag")
         target.colour_only_fbo.use()
         self.ctx.enable(moderngl.BLEND)
         self.ctx.blend_func = (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
+        self.ctx.scissor = rect
         self._upsample(prog, target, low, camera)
+        self.ctx.scissor = None
         self.ctx.disable(moderngl.BLEND)
         self.ctx.blend_func = moderngl.DEFAULT_BLENDING
 
@@ -248,9 +283,9 @@ class ParticleRenderer:
         deferred form of draw's composite); False when none is pending."""
         if self._pending is None or self._pending[0] is not target:
             return False
-        camera = self._pending[1]
+        _, camera, rect = self._pending
         self._pending = None
-        self._composite(target, self._low, camera)
+        self._composite(target, self._low, camera, rect)
         return True
 
     def resolve_pending(self, target, exposure: float = 1.0) -> bool:

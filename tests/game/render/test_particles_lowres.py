@@ -106,3 +106,26 @@ def test_scale_is_checked_and_sizes_round():
 def test_renderer_rejects_bad_scale(ctx):
     with pytest.raises(ValueError, match="particle_scale"):
         Renderer(ctx, particle_scale=2.0)
+
+
+def test_composite_rect_holds_every_sprite_and_only_them(ctx, renderers, wall):
+    from game.render.particles import screen_rect
+    camera = Camera(position=(0, 0, 3), target=(0, 0, 0), fov_y=50)
+    camera.aspect = SIZE[0] / SIZE[1]
+    corner = ParticleBatch(np.array([[-0.8, 0.5, 0.2]]), np.array([0.2]), np.array([[1.0, 1.0, 1.0, 1.0]]),
+                           blend="additive")
+    x, y, w, h = screen_rect([corner], camera, SIZE)
+    assert 0 < w < SIZE[0] / 3 and 0 < h < SIZE[1] / 3 and x < SIZE[0] / 3 and y > SIZE[1] / 2
+    # the sprite drawn at full resolution lands inside the rectangle
+    image = shoot(ctx, renderers[1.0], [], [corner])[::-1]          # bottom row first, as GL
+    lit = np.argwhere(image.max(axis=2) > 0)
+    assert len(lit) and lit[:, 1].min() >= x and lit[:, 1].max() < x + w
+    assert lit[:, 0].min() >= y and lit[:, 0].max() < y + h
+    # scissoring the composite to it changes nothing: the half-resolution frame matches
+    # the full one as in the unscissored case
+    low = shoot(ctx, renderers[0.5], [], [corner])[::-1]
+    assert (low.max(axis=2) > 0)[:y].sum() == 0 and (low.max(axis=2) > 0)[y + h:].sum() == 0
+    behind = ParticleBatch(np.array([[0.0, 0.0, 4.0]]), np.array([0.2]), np.array([[1.0, 1.0, 1.0, 1.0]]))
+    assert screen_rect([corner, behind], camera, SIZE) is None       # behind the camera: whole frame
+    away = ParticleBatch(np.array([[40.0, 0.0, 0.0]]), np.array([0.2]), np.array([[1.0, 1.0, 1.0, 1.0]]))
+    assert screen_rect([away], camera, SIZE)[2] == 0                 # nothing in view: nothing to do
