@@ -4,7 +4,9 @@
    gradient, a size curve); ms per step (the update) and per step plus render output
    (colours, sizes, frames). Baseline: a plain numpy update of the same work written
    the obvious way (euler integration, respawn by mask, np.interp per channel).
-2. 1000 emitters x 10 particles: ms per step of the shared pool.
+2. The same 100k with collision on (floor and play plane, bouncing): the cost of the
+   collision test, which touches every particle each step.
+3. 1000 emitters x 10 particles: ms per step of the shared pool.
 
     .venv/bin/python -m bench.bench_particles
 """
@@ -16,7 +18,8 @@ import numpy as np
 
 from game.particles.compiled import compile_effect
 from game.particles.curves import Curve, Gradient
-from game.particles.effect import Effect, Emission, Emitter, Forces, OverLifetime, Range, Shape, Start
+from game.particles.effect import (Collision, Effect, Emission, Emitter, Forces, OverLifetime, Range, Shape,
+                                   Start)
 from game.particles.simulation import ParticleSystem
 
 DT = 1.0 / 60.0
@@ -68,8 +71,10 @@ def plain_numpy_update(n: int) -> float:
     return _best(step, 5, 20)
 
 
-def _emitter(name: str, rate: float, lifetime: float, max_particles: int, seed: int) -> Emitter:
+def _emitter(name: str, rate: float, lifetime: float, max_particles: int, seed: int,
+             collision: bool = False) -> Emitter:
     return Emitter(name=name, seed=seed,
+                   collision=Collision(enabled=collision, floor_height=-0.5, bounce=0.4, friction=0.2),
                    emission=Emission(rate=Curve.constant(rate), duration=1.0, looping=True,
                                      max_particles=max_particles),
                    shape=Shape(type="sphere", radius=0.5),
@@ -79,8 +84,8 @@ def _emitter(name: str, rate: float, lifetime: float, max_particles: int, seed: 
                    over_lifetime=OverLifetime(color=GRADIENT, size=SIZE))
 
 
-def pool_100k() -> dict[str, float]:
-    effect = Effect("bench", [_emitter("big", 60_000.0, 2.0, 101_000, 1)])
+def pool_100k(collision: bool = False) -> dict[str, float]:
+    effect = Effect("bench", [_emitter("big", 60_000.0, 2.0, 101_000, 1, collision)])
     system = ParticleSystem(DT, capacity=110_000)
     system.play(compile_effect(effect))
     for _ in range(130):                       # fill to the steady state
@@ -110,6 +115,7 @@ def many_emitters(n_emitters: int = 1000, per: int = 10) -> dict[str, float]:
 def run() -> dict:
     """All figures as a dict (the CI and the notes read these)."""
     big = pool_100k()
+    colliding = pool_100k(collision=True)
     n = int(big["particles"])
     plain = plain_numpy_update(n)
     small = many_emitters()
@@ -120,6 +126,7 @@ def run() -> dict:
         "pool_updates_per_s": n / (big["update_output_ms"] / 1e3),
         "speedup_vs_plain": plain * 1e3 / big["update_output_ms"],
         "emitters_1000x10": small,
+        "pool_100k_collision": colliding,
     }
 
 
@@ -133,6 +140,8 @@ def main() -> None:
          f"{big['particles'] / big['update_ms'] / 1e3:.1f} M/s"),
         ("pool step + render output", f"{big['particles']:,}", f"{big['update_output_ms']:.2f} ms",
          f"{r['pool_updates_per_s'] / 1e6:.1f} M/s  ({r['speedup_vs_plain']:.2f}x baseline; target <= 5 ms)"),
+        ("pool step, collision on", f"{r['pool_100k_collision']['particles']:,}",
+         f"{r['pool_100k_collision']['update_ms']:.2f} ms", ""),
         ("1000 emitters x 10: step", f"{small['particles']:,}", f"{small['step_ms']:.2f} ms", "target <= 2 ms"),
         ("1000 emitters x 10: step + output", f"{small['particles']:,}", f"{small['step_output_ms']:.2f} ms", ""),
     ]

@@ -1,4 +1,5 @@
-"""The particles hook: instanced camera-facing quads drawn from plain numpy arrays.
+"""The particles hook: camera-facing sprites drawn from plain numpy arrays, as instanced
+quads or, when small and in view, as point sprites (:func:`point_sprite_rows`).
 
 The simulation (game/particles/) hands over one :class:`ParticleBatch` per emitter or
 per blend mode each frame::
@@ -44,8 +45,9 @@ into a smaller off-screen target and laid over the full-resolution frame:
    there are no halos at geometry edges.
 
 On llvmpipe this helps fill-bound effects (big overlapping sprites: smoke, fire, 2-4x
-less particle time); many tiny sprites are bound by per-particle vertex and setup work,
-which the resolution does not change, and look slightly softer at half resolution.
+less particle time); many tiny sprites are bound by per-sprite costs (vertices, setup,
+partly covered 4x4 blocks), which the resolution barely changes, and look slightly
+softer at half resolution. The composite is scissored to the sprites' rectangle.
 
 ``particle_scale=1.0`` (the default) draws straight into the frame, as before.
 """
