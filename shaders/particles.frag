@@ -6,7 +6,8 @@
 // Compiled per batch kind (game/render/particles.py), because a software rasterizer
 // runs both sides of a branch on a uniform: TEXTURED (else a soft round dot), SOFT
 // (fade over u_soft_distance, else a hard depth test), BLEND_MODE 0 additive,
-// 1 alpha, 2 premultiplied, POINT_SPRITES (see particles.vert).
+// 1 alpha, 2 premultiplied, POINT_SPRITES (see particles.vert), LINEAR_SCENE_DEPTH
+// (the low-res pass: its reduced depth holds view depth in g, no conversion needed).
 #ifndef BLEND_MODE
 #define BLEND_MODE 1
 #endif
@@ -55,7 +56,11 @@ void main() {
     vec4 tex = vec4(1.0, 1.0, 1.0, dot_alpha * dot_alpha);
 #endif
     // same-size depth texture: fetch the texel under this fragment, no filtering
+#ifdef LINEAR_SCENE_DEPTH
+    float scene = texelFetch(u_scene_depth, ivec2(gl_FragCoord.xy), 0).g;   // reduced: view depth
+#else
     float scene = linear_depth(texelFetch(u_scene_depth, ivec2(gl_FragCoord.xy), 0).r);
+#endif
     float gap = scene - v_view_depth;
     if (gap <= 0.0) discard;
 #ifdef SOFT

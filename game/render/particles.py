@@ -198,13 +198,16 @@ class ParticleRenderer:
         self._low: LowResTarget | None = None
         self._pending: tuple | None = None   # (target, camera) of a low-res pass not yet composited
 
-    def _program(self, batch: ParticleBatch, points: bool = False) -> moderngl.Program:
+    def _program(self, batch: ParticleBatch, points: bool = False,
+                 linear_depth: bool = False) -> moderngl.Program:
         """The particle program specialized for this batch's texture, softness and blend,
         as quads or point sprites (compile-time switches: llvmpipe would run every side
         of a uniform branch)."""
         defines = {"BLEND_MODE": BLEND_MODES[batch.blend]}
         if points:
             defines["POINT_SPRITES"] = 1
+        if linear_depth:
+            defines["LINEAR_SCENE_DEPTH"] = 1
         if batch.texture is not None:
             defines["TEXTURED"] = 1
         if batch.soft_distance > 0:
@@ -245,17 +248,20 @@ class ParticleRenderer:
         if not batches:
             return 0, 0, 0.0
         size = low_res_size(target.size, scale)
+        prepared = self._prepare(batches, camera, size)
         if size == tuple(target.size):
-            return self._draw_batches(target.colour_only_fbo, target.depth, target.size, camera, batches)
+            return self._draw_batches(target.colour_only_fbo, target.depth, target.size, camera, prepared,
+                                      linear_depth=False)
+        rect = screen_rect(batches, camera, target.size)
         low = self._low_target(size)
         td = time.thread_time()
         self._reduce_depth(target, low, camera)
         low.colour_fbo.use()
         low.colour_fbo.clear(0.0, 0.0, 0.0, 0.0)
         driver = time.thread_time() - td
-        calls, total, pass_driver = self._draw_batches(low.colour_fbo, low.depth, size, camera, batches)
+        calls, total, pass_driver = self._draw_batches(low.colour_fbo, low.depth, size, camera, prepared,
+                                                       linear_depth=True)
         driver += pass_driver
-        rect = screen_rect(batches, camera, target.size)
         if not composite:
             self._pending = (target, camera, rect)
             return calls + 1, total, driver
@@ -330,27 +336,19 @@ class ParticleRenderer:
         prog["u_depth_tolerance"].value = DEPTH_TOLERANCE
         draw_fullscreen(self.ctx, prog)
 
-    def _draw_batches(self, fbo: moderngl.Framebuffer, scene_depth: moderngl.Texture,
-                      size: tuple[int, int], camera: Camera,
-                      batches: list[ParticleBatch]) -> tuple[int, int, float]:
-        """The particle pass proper, into ``fbo`` (colour only), tested against ``scene_depth``."""
+    def _prepare(self, batches: list[ParticleBatch], camera: Camera,
+                 size: tuple[int, int]) -> list[tuple[ParticleBatch, list[tuple[np.ndarray, bool]]]]:
+        """The numpy half of the particle pass, done before anything waits on the GPU (so
+        llvmpipe rasterizes the scene meanwhile): batches in drawing order, each with its
+        packed rows split into (rows, as points) draws."""
         view = camera.view()
         order = [b for b in batches if b.blend == "additive"]
         rest = [b for b in batches if b.blend != "additive"]
         centres = [np.asarray(b.positions, np.float64).mean(axis=0) @ view[2, :3] for b in rest]
         order += [rest[i] for i in np.argsort(centres, kind="stable")]
-        ctx = self.ctx
-        td = time.thread_time()
-        fbo.use()  # a framebuffer switch: llvmpipe flushes queued work here
-        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
-        ctx.enable(moderngl.BLEND)
         projection = camera.projection()
         view_proj = projection @ view
-        view_matrix, proj_matrix = gl_matrix(view), gl_matrix(projection)
-        scene_depth.use(5)
-        calls = total = 0
-        driver = time.thread_time() - td
-        current = None
+        prepared = []
         for batch in order:
             data = pack_instances(batch, view)
             rows = point_sprite_rows(data, view_proj, projection, size[1])
@@ -358,20 +356,39 @@ class ParticleRenderer:
                 parts = [(data[~rows], False), (data[rows], True)] if rows.any() else [(data, False)]
             else:                              # sorted: one kind, or the order would break
                 parts = [(data, bool(rows.all()))]
+            prepared.append((batch, [(np.ascontiguousarray(part), points) for part, points in parts
+                                     if len(part)]))
+        return prepared
+
+    def _draw_batches(self, fbo: moderngl.Framebuffer, scene_depth: moderngl.Texture,
+                      size: tuple[int, int], camera: Camera, prepared: list,
+                      linear_depth: bool) -> tuple[int, int, float]:
+        """The particle pass proper, into ``fbo`` (colour only), tested against ``scene_depth``
+        (window depth in r; linear_depth: the reduced low-res depth, view depth in g)."""
+        ctx = self.ctx
+        td = time.thread_time()
+        fbo.use()  # a framebuffer switch: llvmpipe flushes queued work here
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        ctx.enable(moderngl.BLEND)
+        view_matrix, proj_matrix = gl_matrix(camera.view()), gl_matrix(camera.projection())
+        scene_depth.use(5)
+        calls = total = 0
+        driver = time.thread_time() - td
+        current = None
+        for batch, parts in prepared:
             for part, points in parts:
-                if not len(part):
-                    continue
                 td = time.thread_time()
                 if part.nbytes > self.buffer.size:
                     self.buffer.orphan(max(part.nbytes, self.buffer.size * 2))
-                self.buffer.write(np.ascontiguousarray(part))
+                self.buffer.write(part)
                 driver += time.thread_time() - td
-                prog = self._program(batch, points)
+                prog = self._program(batch, points, linear_depth)
                 if prog is not current:
                     current = prog
                     prog["u_view"].write(view_matrix)
                     prog["u_proj"].write(proj_matrix)
-                    prog["u_near_far"].value = (camera.near, camera.far)
+                    if "u_near_far" in prog:
+                        prog["u_near_far"].value = (camera.near, camera.far)
                     prog["u_scene_depth"].value = 5
                     if "u_texture" in prog:
                         prog["u_texture"].value = 6
@@ -395,7 +412,7 @@ class ParticleRenderer:
                     vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=len(part))
                 driver += time.thread_time() - td
                 calls += 1
-            total += len(data)
+            total += len(batch)
         ctx.disable(moderngl.BLEND)
         ctx.blend_func = moderngl.DEFAULT_BLENDING
         return calls, total, driver
