@@ -89,6 +89,7 @@ class Renderer:
         if shadow_filter not in SHADOW_FILTERS:
             raise ValueError(f"shadow_filter must be one of {sorted(SHADOW_FILTERS)}, not {shadow_filter!r}")
         self.shadow_defines = SHADOW_FILTERS[shadow_filter]
+        self._shadowed = True        # this frame has a shadowed light (picks lit programs)
         self.ctx = ctx
         self._particle_scale = check_scale(particle_scale)
         self.library = library if library is not None else shader_library(ctx)
@@ -133,15 +134,19 @@ class Renderer:
 
     # -- programs and vertex arrays ------------------------------------------------
     def _program(self, material: Material, mesh: GpuMesh, depth_only: bool) -> moderngl.Program:
-        key = (material.shader, mesh.influences, depth_only, material.matte and not depth_only)
+        shadowed = depth_only or self._shadowed
+        key = (material.shader, mesh.influences, depth_only, material.matte and not depth_only, shadowed)
         prog = self._programs.get(key)
         if prog is None:
-            prog = self._programs[key] = self._load_program(material, mesh, depth_only)
+            prog = self._programs[key] = self._load_program(material, mesh, depth_only, shadowed)
         return prog
 
-    def _load_program(self, material: Material, mesh: GpuMesh, depth_only: bool) -> moderngl.Program:
+    def _load_program(self, material: Material, mesh: GpuMesh, depth_only: bool,
+                      shadowed: bool = True) -> moderngl.Program:
         defines = {"SKINNED": None, "INFLUENCES": mesh.influences} if mesh.skinned else {}
         defines.update(self.shadow_defines)
+        if not shadowed:
+            defines["NO_SHADOWS"] = None     # no shadowed light this frame: no lookups compiled in
         if material.matte and not depth_only:
             defines["MATTE"] = None
         frag = "depth.frag" if depth_only else f"{material.shader}.frag"
@@ -246,6 +251,7 @@ class Renderer:
             stats.shadow_draw_calls, stats.driver_ms = self._shadow_pass(groups, [d[3] for d in shadow_data])
             stats.shadow_maps = len(shadow_data)
         ubo = pack_lights(lights, ambient, slot_of, [d[:3] for d in shadow_data])
+        self._shadowed = bool(shadow_data)
         td = time.thread_time()
         self.lights_ubo.write(ubo)
 

@@ -1,5 +1,7 @@
 // Per-pixel Blinn-Phong in linear light: diffuse albedo * N.L, energy-normalized
 // specular ((n + 8) / 8) * (N.H)^n * N.L, per light, plus ambient * albedo.
+// NO_SHADOWS (the renderer's choice for frames without a shadowed light): a software
+// rasterizer runs the shadow lookups of a uniform branch even when no light has one.
 #include "lights.glsl"
 #include "shadows.glsl"
 
@@ -33,7 +35,11 @@ vec3 shade(vec3 P, vec3 N, vec3 V, vec3 albedo, float specular, float shininess)
         float ndl = dot(N, L);
         if (ndl <= 0.0 || dot(radiance, radiance) <= 0.0) continue;
         int slot = int(light.spot_shadow.z);
+#ifdef NO_SHADOWS
+        float lit = 1.0;
+#else
         float lit = slot >= 0 ? shadow_factor(slot, P, N, L, dist) : 1.0;
+#endif
         vec3 H = normalize(L + V);
         float spec = specular * (shininess + 8.0) / 8.0 * pow(max(dot(N, H), 0.0), shininess);
         result += (albedo + vec3(spec)) * radiance * (ndl * lit);
