@@ -150,11 +150,15 @@ def point_sprite_rows(data: np.ndarray, view_proj: np.ndarray, projection: np.nd
     most MAX_POINT_PIXELS across. Small sprites are where points pay: a software
     rasterizer's cost there is per vertex and per primitive, not per pixel."""
     m = np.asarray(view_proj, np.float32)
-    clip = data[:, 0:3] @ m[:, :3].T + m[:, 3]
-    w = clip[:, 3]
-    inside = (w > 0) & np.all(np.abs(clip[:, :3]) <= w[:, None], axis=1)
-    bound = np.abs(np.cos(data[:, 4])) + np.abs(np.sin(data[:, 4]))
-    pixels = data[:, 3] * bound * (float(projection[1, 1]) * 0.5 * height) / np.maximum(w, 1e-6)
+    p = data[:, 0:3]
+    w = p @ m[3, :3] + m[3, 3]
+    inside = w > 0
+    for axis in range(3):                     # one clip coordinate at a time: few temporaries
+        inside &= np.abs(p @ m[axis, :3] + m[axis, 3]) <= w
+    pixels = data[:, 3] * (float(projection[1, 1]) * 0.5 * height) / np.maximum(w, 1e-6)
+    rotation = data[:, 4]
+    if rotation.any():                        # the rotated square's bound
+        pixels *= np.abs(np.cos(rotation)) + np.abs(np.sin(rotation))
     return inside & (pixels <= MAX_POINT_PIXELS)
 
 
