@@ -101,3 +101,39 @@ def test_rotation_turns_the_sprite(ctx, renderer):
     upright, flipped = shots
     assert upright[20, 32] > 200 and upright[44, 32] < 20   # texture top at the sprite's top
     assert flipped[20, 32] < 20 and flipped[44, 32] > 200   # rotated half a turn
+
+
+def _sprites(ctx, renderer, texture, rotations=None, size=(64, 48)):
+    rng = np.random.default_rng(3)
+    n = 40
+    pos = np.column_stack([rng.uniform(-1.2, 1.2, n), rng.uniform(-0.8, 0.8, n), rng.uniform(-0.5, 0.5, n)])
+    batch = ParticleBatch(pos, rng.uniform(0.2, 0.5, n), np.tile([1.0, 0.6, 0.2, 0.8], (n, 1)),
+                          rotations=rotations if rotations is None else rotations[:n], blend="alpha",
+                          texture=texture, flipbook=(2, 2), frames=np.arange(n) % 4.0)
+    target = RenderTarget(ctx, size)
+    renderer.render(target, Camera(position=(0, 0, 3), target=(0, 0, 0)), [], [], particles=[batch],
+                    clear_colour=(0, 0, 0, 1))
+    image = target.read().astype(int)
+    target.release()
+    return image
+
+
+def test_point_sprites_draw_like_quads_rotated_and_flipbooked(ctx, renderer, monkeypatch):
+    """Small sprites go out as GL points; forcing quads gives the same picture."""
+    from game.render import particles as particles_module
+    from game.render.textures import texture_from_image
+    yy, xx = np.mgrid[0:32, 0:32]
+    sheet = np.dstack([(xx * 8) % 256, (yy * 8) % 256, np.full((32, 32), 200),
+                       np.full((32, 32), 255)]).astype(np.uint8)
+    tex = texture_from_image(ctx, sheet, repeat=False, anisotropy=1.0)
+    rotations = np.random.default_rng(5).uniform(0, 6.3, 40)
+    seen = []
+    real = particles_module.point_sprite_rows
+    monkeypatch.setattr(particles_module, "point_sprite_rows",
+                        lambda *a: seen.append(real(*a)) or seen[-1])
+    as_points = _sprites(ctx, renderer, tex, rotations)
+    assert seen and seen[-1].all()                                  # every sprite was a point
+    monkeypatch.setattr(particles_module, "point_sprite_rows", lambda data, *a: np.zeros(len(data), bool))
+    as_quads = _sprites(ctx, renderer, tex, rotations)
+    differ = np.abs(as_points - as_quads).max(axis=2) > 24
+    assert as_points.std() > 5 and differ.mean() < 0.02             # edge pixels only
