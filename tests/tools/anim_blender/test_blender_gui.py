@@ -25,27 +25,6 @@ UPPER = {"spine_2", "neck", "head", "l_shoulder", "l_upper_arm", "l_lower_arm", 
          "r_shoulder", "r_upper_arm", "r_lower_arm", "r_hand", "weapon"}
 
 
-@pytest.fixture(scope="module")
-def display():
-    if not shutil.which("Xvfb"):
-        pytest.skip("Xvfb is not installed (the GUI test needs an X server)")
-    read_fd, write_fd = os.pipe()       # Xvfb picks a free display and writes its number here
-    proc = subprocess.Popen(["Xvfb", "-displayfd", str(write_fd), "-screen", "0", "1400x900x24",
-                             "-nolisten", "tcp"], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, pass_fds=(write_fd,))
-    os.close(write_fd)
-    with os.fdopen(read_fd) as pipe:
-        number = pipe.readline().strip()
-    if not number:
-        proc.kill()
-        pytest.skip("Xvfb did not start")
-    try:
-        yield f":{number}"
-    finally:
-        proc.terminate()
-        proc.wait(timeout=10)
-
-
 def test_blender_session(display, tmp_path: Path) -> None:
     env = dict(os.environ, DISPLAY=display)
     result = subprocess.run([sys.executable, "-m", "tests.tools.anim_blender.test_blender_gui", str(tmp_path)],

@@ -18,30 +18,6 @@ import pytest
 pytestmark = pytest.mark.gui
 
 
-@pytest.fixture(scope="module")
-def display():
-    if os.environ.get("DISPLAY"):
-        yield os.environ["DISPLAY"]
-        return
-    if not shutil.which("Xvfb"):
-        pytest.skip("no Xvfb")
-    read_fd, write_fd = os.pipe()       # Xvfb picks a free display and writes its number here
-    proc = subprocess.Popen(["Xvfb", "-displayfd", str(write_fd), "-screen", "0", "1400x900x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, pass_fds=(write_fd,))
-    os.close(write_fd)
-    with os.fdopen(read_fd) as pipe:
-        number = pipe.readline().strip()
-    if not number:
-        proc.kill()
-        pytest.skip("Xvfb did not start")
-    name = f":{number}"
-    try:
-        yield name
-    finally:
-        proc.terminate()
-        proc.wait(timeout=10)
-
-
 def click(tag: str, app_data=None) -> None:
     import dearpygui.dearpygui as dpg
     callback = dpg.get_item_configuration(tag)["callback"]
