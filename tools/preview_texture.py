@@ -21,6 +21,7 @@ import ctypes
 import ctypes.util
 import zlib
 
+import moderngl
 import numpy as np
 
 UV_MIN, UV_MAX = (0.0, 1.0), (1.0, 0.0)     # GL's bottom-up rows shown top-down
@@ -83,8 +84,11 @@ def find_texture_name(ctx, size: tuple[int, int], signature: np.ndarray) -> int 
             gl.glGetTexLevelParameteriv(GL_TEXTURE_2D, 0, GL_TEXTURE_HEIGHT, ctypes.byref(h))
             if (w.value, h.value) != tuple(size):
                 continue
-            texture = ctx.external_texture(name, tuple(size), 4, 0, "f1")
-            data = np.frombuffer(texture.read(alignment=1), np.uint8)
+            try:          # a depth or float texture of this size does not read as RGBA8
+                data = np.frombuffer(ctx.external_texture(name, tuple(size), 4, 0, "f1").read(alignment=1),
+                                     np.uint8)
+            except moderngl.Error:
+                continue
             if data.size == signature.size and np.array_equal(data.reshape(signature.shape), signature):
                 found = name
                 break
@@ -118,15 +122,18 @@ class PreviewTexture:
             return
         from game.render.context import RenderTarget
         self.ctx = ctx
-        name = None
-        if "GL_EXT_texture_sRGB_decode" in ctx.extensions:
-            name = find_texture_name(ctx, self.size, self._signature)
-        if name is not None:
-            make_srgb_undecoded(name, self.size)
-            colour = ctx.external_texture(name, self.size, 4, 0, "f1")
-            self.target = RenderTarget(ctx, self.size, hdr=False, colour=colour)
-            self.direct = True
-            return
+        try:
+            name = None
+            if "GL_EXT_texture_sRGB_decode" in ctx.extensions:
+                name = find_texture_name(ctx, self.size, self._signature)
+            if name is not None:
+                make_srgb_undecoded(name, self.size)
+                colour = ctx.external_texture(name, self.size, 4, 0, "f1")
+                self.target = RenderTarget(ctx, self.size, hdr=False, colour=colour)
+                self.direct = True
+                return
+        except (OSError, AttributeError, moderngl.Error):   # no usable libGL entry points
+            self.target, self.direct = None, False
         self.target = RenderTarget(ctx, self.size, hdr=False)
         w, h = self.size
         self.pixels = np.zeros(w * h * 4, np.float32)
