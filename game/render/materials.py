@@ -19,3 +19,4 @@ class Material:
     alpha_cutoff: float = 0.0    # > 0: fragments with base alpha below it are cut (grills, foliage)
     shader: str = "mesh"         # vertex/fragment stem in shaders/
     matte: bool = False          # diffuse only: no normal map, no specular (cheap large floors)
+    receive_shadows: bool = True # False: drawn without shadow lookups (ground no shadow reaches)

@@ -134,7 +134,7 @@ class Renderer:
 
     # -- programs and vertex arrays ------------------------------------------------
     def _program(self, material: Material, mesh: GpuMesh, depth_only: bool) -> moderngl.Program:
-        shadowed = depth_only or self._shadowed
+        shadowed = depth_only or (self._shadowed and material.receive_shadows)
         key = (material.shader, mesh.influences, depth_only, material.matte and not depth_only, shadowed)
         prog = self._programs.get(key)
         if prog is None:

@@ -15,6 +15,7 @@ import time
 import numpy as np
 
 from tools.anim_blender.camera import OrbitCamera
+from tools.anim_blender.floor import SplitFloor
 from tools.anim_blender.mix import Mix
 
 CLEAR = (0.11, 0.12, 0.14, 1.0)
@@ -40,7 +41,7 @@ class Viewport:
         self.render_ms = 0.0
         self.renders = 0              # frames actually drawn (the preview redraws on change)
         self._drawn_key: tuple | None = None
-        self._floor_material = None
+        self._floor = None            # tools.anim_blender.floor.SplitFloor
         self._model = None
         self._bounds = None
 
@@ -73,8 +74,8 @@ class Viewport:
         if self.target is None:       # the widget's own texture when there is one
             self.target = (self.output.target if self.output is not None and self.output.target
                            else RenderTarget(self.ctx, self.size, hdr=False))
-        if self._floor_material is None:
-            self._floor_material = _checker_floor(self.ctx)
+        if self._floor is None:
+            self._floor = SplitFloor(self.ctx, _checker_floor(self.ctx))
         self._drawn_key = None
 
     def key(self, mix: Mix) -> tuple:
@@ -108,17 +109,17 @@ class Viewport:
         lo, hi = self._bounds
         radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-3)
         floor_y = float(lo[1])
-        floor = np.diag([radius * FLOOR_RADII, 1, radius * FLOOR_RADII, 1]).astype(np.float32)
-        floor[:3, 3] = ((lo[0] + hi[0]) / 2, floor_y, (lo[2] + hi[2]) / 2)
         palette = mix.skin_palette()
-        items = [DrawItem(preview.floor_mesh, self._floor_material, floor, cast_shadow=False)]
+        joints = mix.model_matrices()
+        scene = shadow_bounds(self._bounds, joints[:, :3, 3], KEY_LIGHT_DIRECTION, floor_y)
+        centre = ((lo[0] + hi[0]) / 2, (lo[2] + hi[2]) / 2)
+        items = self._floor.items(centre, radius * FLOOR_RADII / 2, floor_y,
+                                  scene if self.show_shadows else None)
         items += [DrawItem(mesh, material, palette=palette)
                   for mesh, material in zip(preview.gpu_meshes, preview.materials)]
         lights = [
             DirectionalLight(direction=KEY_LIGHT_DIRECTION, colour=(1.0, 0.96, 0.9), intensity=1.6,
                              shadow=self.show_shadows, shadow_distance=radius * 6)]
-        joints = mix.model_matrices()
-        scene = shadow_bounds(self._bounds, joints[:, :3, 3], KEY_LIGHT_DIRECTION, floor_y)
         debug = None
         if self.show_skeleton:
             debug = DebugLines()

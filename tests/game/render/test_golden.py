@@ -66,3 +66,16 @@ def test_particles_blending(ctx, renderer):
     image, stats = render(ctx, renderer, items, camera, lights, scene_bounds=bounds, particles=batches)
     compare_golden(image, "particles_blend")
     assert stats.particles == 3 * n
+
+
+def test_materials_that_do_not_receive_shadows_show_none(ctx, renderer):
+    from dataclasses import replace
+    items, camera, lights, bounds = scenes.shadowed(ctx)
+    shadowed, _ = render(ctx, renderer, items, camera, lights, scene_bounds=bounds)
+    bare = [replace(item, material=replace(item.material, receive_shadows=False)) for item in items]
+    unshadowed, _ = render(ctx, renderer, bare, camera, lights, scene_bounds=bounds)
+    for light in lights:
+        light.shadow = False
+    no_lights_shadow, _ = render(ctx, renderer, items, camera, lights, scene_bounds=bounds)
+    assert (np.abs(shadowed.astype(int) - unshadowed.astype(int)).sum(axis=2) > 30).mean() > 0.03
+    assert np.abs(unshadowed.astype(int) - no_lights_shadow.astype(int)).max() <= 1

@@ -61,3 +61,20 @@ def test_each_new_pose_is_drawn_once_and_shows_the_model(soldier_mix):
     assert not np.array_equal(first, second), "the pose moves between frames"
     distinct = np.abs(second[..., :3].astype(int) - second[0, 0, :3].astype(int)).max(axis=2) > 30
     assert distinct.mean() > 0.05, "the model and the floor fill part of the frame"
+
+
+def test_split_floor_looks_like_a_floor_that_receives_everywhere(soldier_mix):
+    ctx, model, mix = soldier_mix
+    viewport = Viewport((160, 160))
+    viewport.ctx = ctx
+    viewport.set_model(model)
+    mix.advance(0.1)
+    viewport.render(mix)                       # makes the floor
+    images = []
+    for everywhere in (False, True):           # the split, then shadow lookups on the whole floor
+        viewport._floor.unshadowed.receive_shadows = everywhere
+        viewport._drawn_key = None
+        assert viewport.render(mix)
+        images.append(viewport.image().astype(int))
+    diff = np.abs(images[0] - images[1]).max(axis=2)
+    assert diff.max() <= 2, "no seam and no shadow lost outside the shadow's cell"
