@@ -100,9 +100,12 @@ def find_texture_name(ctx, size: tuple[int, int], signature: np.ndarray) -> int 
 class PreviewTexture:
     """The texture an editor's image widget shows, and the RenderTarget that draws it."""
 
-    def __init__(self, dpg, tag: str, size: tuple[int, int], registry) -> None:
-        """Add the static texture to ``registry`` (call before the first frame is drawn)."""
+    def __init__(self, dpg, tag: str, size: tuple[int, int], registry,
+                 shown_by: tuple[str, ...] = ()) -> None:
+        """Add the static texture to ``registry`` (call before the first frame is drawn);
+        ``shown_by``: the image widgets showing it (switched over if it falls back)."""
         self.dpg, self.tag, self.size, self.registry = dpg, tag, (int(size[0]), int(size[1])), registry
+        self.shown_by = tuple(shown_by)
         self._signature = _signature(tag, self.size)
         dpg.add_static_texture(self.size[0], self.size[1],
                                (self._signature.reshape(-1) / np.float32(255)).astype(np.float32),
@@ -114,10 +117,10 @@ class PreviewTexture:
         self._readback: np.ndarray | None = None
         self._raw_tag = f"{tag}:raw"
 
-    def attach(self, ctx, image_tags: tuple[str, ...] = ()) -> None:
+    def attach(self, ctx) -> None:
         """Find the texture in ``ctx`` (Dear PyGui's own context, after a frame was drawn)
-        and make :attr:`target`; when it cannot be used, switch ``image_tags`` to a raw
-        texture fed by read-back."""
+        and make :attr:`target`; when it cannot be used, switch the widgets showing it to
+        a raw texture fed by read-back."""
         if self.ctx is not None:
             return
         from game.render.context import RenderTarget
@@ -140,7 +143,7 @@ class PreviewTexture:
         self._readback = np.zeros((h, w, 4), np.uint8)
         self.dpg.add_raw_texture(w, h, self.pixels, format=self.dpg.mvFormat_Float_rgba,
                                  tag=self._raw_tag, parent=self.registry)
-        for tag in image_tags:
+        for tag in self.shown_by:
             self.dpg.configure_item(tag, texture_tag=self._raw_tag)
 
     def present(self) -> None:
@@ -159,3 +162,13 @@ class PreviewTexture:
         if self.target is None:
             return np.zeros((self.size[1], self.size[0], 4), np.uint8)
         return self.target.read()
+
+
+def attach_to_window(output: PreviewTexture | None):
+    """(moderngl context, None) attached to this thread's GL context (Dear PyGui's), with
+    ``output`` attached to it; or (None, error line) for the preview to show."""
+    from game.render.context import try_wrap_window_context
+    ctx, error = try_wrap_window_context()
+    if ctx is not None and output is not None:
+        output.attach(ctx)
+    return ctx, error

@@ -60,6 +60,15 @@ def orthographic(left, right, bottom, top, near, far) -> np.ndarray:
     return m
 
 
+def orbit_eye(target, yaw_deg: float, pitch_deg: float, distance: float) -> tuple[float, float, float]:
+    """Where an orbit camera sits: ``distance`` from ``target``, turned ``yaw_deg`` about +y
+    (0: on +z) and raised ``pitch_deg``."""
+    yaw, pitch = math.radians(yaw_deg), math.radians(pitch_deg)
+    tx, ty, tz = target
+    return (tx + distance * math.cos(pitch) * math.sin(yaw), ty + distance * math.sin(pitch),
+            tz + distance * math.cos(pitch) * math.cos(yaw))
+
+
 def gl_matrix(m: np.ndarray) -> bytes:
     """A 4x4 matrix as the column-major float32 bytes GLSL mat4 uniforms expect."""
     return np.ascontiguousarray(np.asarray(m, np.float32).T).tobytes()

@@ -168,9 +168,9 @@ def screen_rect(batches: list[ParticleBatch], camera: Camera, size: tuple[int, i
     the batches plus ``margin`` pixels; None when a particle is at or behind the camera
     plane (the whole frame, then); (0, 0, 0, 0) when none is in view. The composite pass
     only needs this rectangle: elsewhere the low-res buffer holds nothing."""
-    m = np.asarray(camera.projection() @ camera.view(), np.float64)
-    sy = float(camera.projection()[1, 1])
-    sx = float(camera.projection()[0, 0])
+    projection = camera.projection()
+    m = np.asarray(projection @ camera.view(), np.float64)
+    sx, sy = float(projection[0, 0]), float(projection[1, 1])
     lo, hi = np.array([np.inf, np.inf]), np.array([-np.inf, -np.inf])
     for batch in batches:
         p = np.asarray(batch.positions, np.float64)

@@ -36,7 +36,7 @@ def session(mode: str, out: Path) -> None:
     dpg.create_context()
     dpg.create_viewport(width=320, height=200)
     with dpg.texture_registry() as registry:
-        texture = preview_texture.PreviewTexture(dpg, "tex", SIZE, registry)
+        texture = preview_texture.PreviewTexture(dpg, "tex", SIZE, registry, shown_by=("img",))
     with dpg.window(tag="main", pos=(0, 0), width=320, height=200, no_title_bar=True):
         dpg.add_image("tex", tag="img", uv_min=preview_texture.UV_MIN, uv_max=preview_texture.UV_MAX)
     dpg.setup_dearpygui()
@@ -44,7 +44,7 @@ def session(mode: str, out: Path) -> None:
     dpg.render_dearpygui_frame()
     ctx, error = try_wrap_window_context()
     assert ctx is not None, error
-    texture.attach(ctx, ("img",))
+    texture.attach(ctx)
     target = texture.target
     target.begin()
     target.scene_fbo.use()

@@ -20,13 +20,14 @@ from tools.anim_blender.document import AnimDocument, DocumentError
 from tools.anim_blender.layout import build_model_panels, build_window, srgb255
 from tools.anim_blender.mix import Mix
 from tools.anim_blender.viewport import Viewport
+from tools.editor_loop import EditorLoop
 
 DEFAULT_OUT = "build/assets"
 ERROR_COLOUR = (255, 110, 100, 255)
 OK_COLOUR = (170, 220, 170, 255)
 
 
-class AnimBlender:
+class AnimBlender(EditorLoop):
     """The window: an animation table, a joint tree, the preview and the mix panel."""
 
     def __init__(self, out_root: str | Path = DEFAULT_OUT, preview_size=(512, 512)) -> None:
@@ -49,10 +50,6 @@ class AnimBlender:
     # ------------------------------------------------------------------ building
     def build(self) -> None:
         build_window(self)
-
-    def on_resize(self) -> None:
-        dpg.configure_item("main", width=dpg.get_viewport_client_width(),
-                           height=dpg.get_viewport_client_height())
 
     def _build_model_panels(self) -> None:
         build_model_panels(self)
@@ -351,16 +348,6 @@ class AnimBlender:
             dpg.set_value("cli_command", " \\\n".join(lines + [f"  -o {self.doc.name}.png"]))
         dpg.set_value("stats", f"{self.fps:.0f} fps   preview {self.viewport.render_ms:.1f} ms   "
                                f"{len(mix.animator.instances)} playing")
-
-    def show(self) -> None:
-        dpg.setup_dearpygui()
-        dpg.show_viewport()
-
-    def run(self) -> None:
-        self.show()
-        while dpg.is_dearpygui_running():
-            self.frame()
-        dpg.destroy_context()
 
 
 def main(argv: list[str] | None = None) -> int:

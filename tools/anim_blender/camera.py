@@ -38,11 +38,8 @@ class OrbitCamera:
             self.yaw, self.pitch, self.distance, self.target = self.home
 
     def eye(self) -> tuple[float, float, float]:
-        yaw, pitch = math.radians(self.yaw), math.radians(self.pitch)
-        tx, ty, tz = self.target
-        d = self.distance
-        return (tx + d * math.cos(pitch) * math.sin(yaw), ty + d * math.sin(pitch),
-                tz + d * math.cos(pitch) * math.cos(yaw))
+        from game.render.camera import orbit_eye
+        return orbit_eye(self.target, self.yaw, self.pitch, self.distance)
 
     def orbit(self, dx_pixels: float, dy_pixels: float) -> None:
         self.yaw = (self.yaw - dx_pixels * 0.4 + 180.0) % 360.0 - 180.0

@@ -37,8 +37,8 @@ def build_window(editor: "AnimBlender") -> None:
                         disable_close=True)
     w, h = editor.viewport.size
     with dpg.texture_registry() as registry:
-        editor.viewport.output = PreviewTexture(dpg, "preview_tex", (w, h), registry)
-    editor.viewport.image_tags = ("preview_image",)
+        editor.viewport.output = PreviewTexture(dpg, "preview_tex", (w, h), registry,
+                                                shown_by=("preview_image",))
     dpg.add_file_dialog(show=False, callback=editor.on_open_dialog, tag="open_dialog", width=640,
                         height=420, directory_selector=True, label="Open a model folder")
     # A plain window sized to the viewport, without a background (the viewport's clear

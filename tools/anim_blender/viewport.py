@@ -32,7 +32,6 @@ class Viewport:
         self.ctx = None
         self.error: str | None = None
         self.output = None            # tools.preview_texture.PreviewTexture shown by the window
-        self.image_tags: tuple[str, ...] = ()   # widgets showing it (for its fallback)
         self.preview = None           # game.render.preview.ModelPreview of the open model
         self.target = None            # the sRGB RenderTarget frames are drawn into
         self.camera = OrbitCamera()
@@ -49,10 +48,8 @@ class Viewport:
         """Attach moderngl to the GL context current on this (the main) thread."""
         if self.ctx is not None or self.error is not None:
             return
-        from game.render.context import try_wrap_window_context
-        self.ctx, self.error = try_wrap_window_context()
-        if self.ctx is not None and self.output is not None:
-            self.output.attach(self.ctx, self.image_tags)
+        from tools.preview_texture import attach_to_window
+        self.ctx, self.error = attach_to_window(self.output)
 
     def set_model(self, model) -> None:
         """Show another model (uploaded on the next render) and frame it."""

@@ -17,6 +17,7 @@ from game.particles.errors import EffectError
 from tools.particle_editor.document import PRESETS, EditError, EffectDocument
 from tools.particle_editor.preview import BACKGROUNDS, LivePreview
 from tools.particle_editor.schema import SECTIONS
+from tools.editor_loop import EditorLoop
 from tools.preview_texture import UV_MAX, UV_MIN, PreviewTexture
 from tools.window_theme import bind_flat_backgrounds
 
@@ -37,7 +38,7 @@ def _c01(value) -> list[float]:
     return [x / 255.0 for x in v] if max(v) > 1.0 else v
 
 
-class ParticleEditor:
+class ParticleEditor(EditorLoop):
     def __init__(self, document: EffectDocument | None = None, preview_size=(512, 384)) -> None:
         self.doc = document or EffectDocument.from_preset("fire")
         self.selected = "emitters[0]"
@@ -59,8 +60,8 @@ class ParticleEditor:
         bind_flat_backgrounds(dpg)   # panels without fills: half the window's cost on llvmpipe
         w, h = self.preview.size
         with dpg.texture_registry() as registry:
-            self.preview.output = PreviewTexture(dpg, "preview_tex", (w, h), registry)
-        self.preview.image_tags = ("preview_image",)
+            self.preview.output = PreviewTexture(dpg, "preview_tex", (w, h), registry,
+                                                 shown_by=("preview_image",))
         with dpg.file_dialog(show=False, callback=self._on_file_dialog, tag="file_dialog", width=600, height=400,
                              directory_selector=False):
             dpg.add_file_extension(".json", color=(150, 255, 150, 255))
@@ -148,7 +149,7 @@ class ParticleEditor:
             dpg.add_key_press_handler(dpg.mvKey_Y, callback=lambda: self._shortcut(self.redo))
             dpg.add_key_press_handler(dpg.mvKey_S, callback=lambda: self._shortcut(self.save))
         self._drag_from: tuple[float, float] | None = None
-        dpg.set_viewport_resize_callback(self._on_resize)
+        dpg.set_viewport_resize_callback(self.on_resize)
         dpg.set_exit_callback(lambda: self.guard(dpg.stop_dearpygui))
         self.refresh(full=True)
         self._check_recovery()
@@ -581,20 +582,6 @@ class ParticleEditor:
         elapsed = time.perf_counter() - self._fps_t0
         if elapsed > 0.5:
             self.fps, self._fps_t0, self._fps_frames = self._fps_frames / elapsed, time.perf_counter(), 0
-
-    def _on_resize(self) -> None:
-        dpg.configure_item("main", width=dpg.get_viewport_client_width(),
-                           height=dpg.get_viewport_client_height())
-
-    def show(self) -> None:
-        dpg.setup_dearpygui()
-        dpg.show_viewport()
-
-    def run(self) -> None:
-        self.show()
-        while dpg.is_dearpygui_running():
-            self.frame()
-        dpg.destroy_context()
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -10,7 +10,6 @@ editor well under 30 frames/s.
 """
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
@@ -59,7 +58,6 @@ class LivePreview:
         self._carry = 0.0
         self._last = time.perf_counter()
         self.output = None       # tools.preview_texture.PreviewTexture shown by the window
-        self.image_tags: tuple[str, ...] = ()
         self._target = None      # without an output (tests): an sRGB target of our own
         self._drawing = None     # the target of a render() not finished yet
 
@@ -101,20 +99,15 @@ class LivePreview:
         self.sim_ms = (time.perf_counter() - t0) * 1e3
 
     def eye(self) -> tuple[float, float, float]:
-        yaw, pitch = math.radians(self.yaw), math.radians(self.pitch)
-        tx, ty, tz = self.target
-        d = self.distance
-        return (tx + d * math.cos(pitch) * math.sin(yaw), ty + d * math.sin(pitch),
-                tz + d * math.cos(pitch) * math.cos(yaw))
+        from game.render.camera import orbit_eye
+        return orbit_eye(self.target, self.yaw, self.pitch, self.distance)
 
     def attach(self) -> None:
         """Attach moderngl to the GL context current on this (the main) thread."""
         if self.ctx is not None or self.error is not None:
             return
-        from game.render.context import try_wrap_window_context
-        self.ctx, self.error = try_wrap_window_context()
-        if self.ctx is not None and self.output is not None:
-            self.output.attach(self.ctx, self.image_tags)
+        from tools.preview_texture import attach_to_window
+        self.ctx, self.error = attach_to_window(self.output)
 
     def render(self, finish: bool = True) -> bool:
         """Draw the current state into the output; False when there is nothing to draw.
