@@ -29,8 +29,8 @@ def _assets() -> Path:
 
 
 def bench_load(figures: dict, assets: Path, models: dict) -> None:
-    from game.level import load_level
-    from game.world import GameWorld
+    from game.gameplay.level import load_level
+    from game.gameplay.world import GameWorld
     pack_times, world_times = [], []
     for _ in range(5):
         t0 = time.perf_counter()
@@ -45,13 +45,13 @@ def bench_load(figures: dict, assets: Path, models: dict) -> None:
 
 
 def bench_frame(figures: dict, assets: Path, models: dict) -> None:
-    from game.entities import Guard
-    from game.entities.player import PlayerInput
-    from game.hud import HudOverlay
-    from game.level import load_level
+    from game.gameplay.entities import Guard
+    from game.engine.events import PlayerInput
+    from game.gameplay.hud import HudOverlay
+    from game.gameplay.level import load_level
     from game.render.context import RenderTarget, create_headless_context
-    from game.view import GameView
-    from game.world import GameWorld
+    from game.gameplay.view import GameView
+    from game.gameplay.world import GameWorld
     ctx = create_headless_context()
     world = GameWorld(load_level(assets / "levels" / "cellblock.swpak"), models, level_name="cellblock")
     world.player.body.teleport(12.0, 0.02)
@@ -71,7 +71,7 @@ def bench_frame(figures: dict, assets: Path, models: dict) -> None:
         view.step(1 / 60)
     target = RenderTarget(ctx, (1280, 720))
     hud = HudOverlay(ctx)
-    from game.hud import HudState
+    from game.gameplay.hud import HudState
     update_ms, python_ms, submit_ms, total_ms, particles, guards = [], [], [], [], [], []
     for frame in range(8):
         t0 = time.perf_counter()

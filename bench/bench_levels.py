@@ -19,7 +19,7 @@ import numpy as np
 from PIL import Image
 
 from game.assets.pack import write_pack
-from game.level import load_level
+from game.gameplay.level import load_level
 from tools.asset_compiler import level_bake, texture_bake
 from tools.asset_compiler.errors import BuildWarnings
 from tools.asset_compiler.texture_encode import encode_level

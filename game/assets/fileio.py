@@ -5,9 +5,9 @@ import os
 import tempfile
 from pathlib import Path
 
+from game.errors import PackError
 
-class PackError(Exception):
-    """A pack that cannot be trusted: the message names the file and what is wrong."""
+__all__ = ["PackError", "atomic_write_bytes"]
 
 
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:

@@ -78,7 +78,7 @@ class PhysicsWorld:
         return count
 
     def add_level_collision(self, collision: Any) -> int:
-        """Add a level's baked play-plane section (game.level.Collision)."""
+        """Add a level's baked play-plane section (game.gameplay.level.Collision)."""
         count = self.add_static_polylines(collision.polygons, closed=True)
         count += self.add_static_polylines(collision.chains, closed=False)
         if count == 0 and len(collision.segments):

@@ -14,11 +14,12 @@ price is no exposure and clamping at each write rather than at the end.
 from __future__ import annotations
 
 import os
-import weakref
 from pathlib import Path
 
 import moderngl
 import numpy as np
+
+from game.render.gl_cache import context_cache
 
 GL_REQUIRED = 330
 GL_SRGB8_ALPHA8 = 0x8C43
@@ -30,16 +31,6 @@ class RenderUnavailable(RuntimeError):
 
 
 _headless: moderngl.Context | None = None
-_per_context: "weakref.WeakKeyDictionary[moderngl.Context, dict]" = weakref.WeakKeyDictionary()
-
-
-def context_cache(ctx: moderngl.Context) -> dict:
-    """Renderer objects shared per GL context (shader library, defaults), leaving ctx.extra
-    free for the application."""
-    cache = _per_context.get(ctx)
-    if cache is None:
-        cache = _per_context[ctx] = {}
-    return cache
 
 
 def bind_some_framebuffer(ctx: moderngl.Context) -> None:

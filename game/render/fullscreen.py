@@ -3,10 +3,11 @@ from __future__ import annotations
 
 import moderngl
 
+from game.render.gl_cache import context_cache
+
 
 def draw_fullscreen(ctx: moderngl.Context, prog: moderngl.Program) -> None:
     """Draw a single triangle covering the viewport; the vertex shader makes it from gl_VertexID."""
-    from game.render.context import context_cache
     cache = context_cache(ctx)
     key = ("fullscreen_vao", prog.glo)
     vao = cache.get(key)

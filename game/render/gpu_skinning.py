@@ -10,7 +10,8 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
-from game.render.context import bind_some_framebuffer, context_cache
+from game.render.context import bind_some_framebuffer
+from game.render.gl_cache import context_cache
 from game.render.meshes import upload_arrays
 from game.render.palette import PaletteTexture
 from game.render.shaders import ShaderLibrary

@@ -21,12 +21,12 @@ import numpy as np
 
 from game.render.camera import Camera, gl_matrix
 from game.render.debug import DebugLines, DebugRenderer
+from game.render.gpu_skinning import shader_library
 from game.render.lights import MAX_SHADOWS, DirectionalLight, Light, pack_lights
 from game.render.materials import Material
 from game.render.meshes import GpuMesh
 from game.render.palette import PaletteTexture
 from game.render.particles import ParticleBatch, ParticleRenderer, check_scale
-from game.render.gpu_skinning import shader_library
 from game.render.shaders import ShaderLibrary
 from game.render.shadows import ShadowAtlas, fit_directional, spot_frustum
 from game.render.textures import default_textures

@@ -8,6 +8,8 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
+from game.render.gl_cache import context_cache
+
 GL_SRGB8_ALPHA8 = 0x8C43
 
 
@@ -38,7 +40,6 @@ def texture_from_image(ctx: moderngl.Context, image: np.ndarray, srgb: bool = Tr
 
 def default_textures(ctx: moderngl.Context) -> dict[str, moderngl.Texture]:
     """1x1 white colour map and flat normal map, cached on the context."""
-    from game.render.context import context_cache
     cache = context_cache(ctx)
     cached = cache.get("default_textures")
     if cached is None:

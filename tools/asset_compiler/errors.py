@@ -3,20 +3,9 @@ from __future__ import annotations
 
 import os
 
+from game.errors import SourceError
 
-class SourceError(Exception):
-    """A source file is wrong. ``str()`` is the one line the user sees."""
-
-    def __init__(self, path: str | os.PathLike[str], line: int | None, message: str) -> None:
-        self.path = str(path)
-        self.line = line
-        self.message = message
-        super().__init__(str(self))
-
-    def __str__(self) -> str:
-        if self.line is None:
-            return f"{self.path}: {self.message}"
-        return f"{self.path}:{self.line}: {self.message}"
+__all__ = ["BuildWarnings", "SourceError"]
 
 
 class BuildWarnings:

@@ -195,7 +195,7 @@ def test_builds_through_the_compiler_and_plays_in_the_game(tmp_path, monkeypatch
     """Registered as the ``sound`` importer: built packs load into the game's AudioSystem."""
     import shutil
 
-    from game.audio import SilentBackend, create_audio_system
+    from game.engine.audio import SilentBackend, create_audio_system
     from tools.asset_compiler import jobs
     from tools.asset_compiler.build import build
 

@@ -1,0 +1,41 @@
+"""Where the game keeps its user files, and how a bad one is kept aside.
+
+Settings, saves and the log all live under XDG folders (``SWEETWATER_*_DIR`` override
+them, for tests and portable installs); a file that fails to load is never deleted,
+it is kept as ``<name>.bak-N`` so the player can recover or report it.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+APP = "sweetwater"
+
+_DIRS = {  # kind -> (override env var, XDG env var, fallback under ~)
+    "config": ("SWEETWATER_CONFIG_DIR", "XDG_CONFIG_HOME", ".config"),
+    "state": ("SWEETWATER_STATE_DIR", "XDG_STATE_HOME", ".local/state"),
+    "data": ("SWEETWATER_DATA_DIR", "XDG_DATA_HOME", ".local/share"),
+}
+
+
+def user_dir(kind: str) -> Path:
+    """The folder for ``"config"``, ``"state"`` (logs) or ``"data"`` (saves); not created."""
+    override, xdg, fallback = _DIRS[kind]
+    if os.environ.get(override):
+        return Path(os.environ[override])
+    base = os.environ.get(xdg)
+    root = Path(base) if base and os.path.isabs(base) else Path.home() / fallback
+    return root / APP
+
+
+def keep_backup(path: Path, move: bool = False) -> Path:
+    """Copy (or move) a bad user file to the first free ``<name>.bak-N``; returns that path."""
+    n = 1
+    while (backup := path.with_name(f"{path.name}.bak-{n}")).exists():
+        n += 1
+    if move:
+        os.replace(path, backup)
+    else:
+        shutil.copy2(path, backup)
+    return backup

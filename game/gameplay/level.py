@@ -1,0 +1,316 @@
+"""A level at run time: one memory-mapped pack, read as views, never parsed or copied.
+
+``load_level(path)`` gives the geometry batches (zero-copy slices of one vertex and
+one index buffer), materials naming their texture packs, lights, cameras, entities
+and the play-plane collision (segments, closed polygons, open chains, the grid).
+The level's frame is the game's: x right, y up, metres; play happens at z = 0.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from game.assets.pack import Pack, PackError, open_pack
+
+LEVEL_SECTIONS = ("vertex.position", "vertex.normal", "vertex.tangent", "vertex.uv", "index",
+                  "batches", "collision.segments", "collision.polygon_points",
+                  "collision.polygon_ranges", "collision.chain_points",
+                  "collision.chain_ranges", "collision.grid")
+
+
+@dataclass(frozen=True)
+class GeometryBatch:
+    """One draw call: a material's triangles, static (entity -1) or an entity's own."""
+
+    material: int
+    entity: int
+    positions: np.ndarray    # (n, 3) f4
+    normals: np.ndarray      # (n, 3) f4
+    tangents: np.ndarray     # (n, 4) f4; bitangent = cross(N, T) * w points along +v (down)
+    uvs: np.ndarray          # (n, 2) f4, origin top-left (glTF)
+    indices: np.ndarray      # (m,) u4, relative to this batch's first vertex
+
+    @property
+    def triangle_count(self) -> int:
+        return len(self.indices) // 3
+
+
+@dataclass(frozen=True)
+class Entity:
+    type: str
+    name: str
+    position: tuple[float, float, float]
+    rotation: tuple[float, float, float, float]   # quaternion x, y, z, w
+    scale: tuple[float, float, float]
+    properties: dict[str, Any]
+    bounds: tuple[tuple[float, ...], tuple[float, ...]] | None   # local AABB of its mesh
+
+
+@dataclass(frozen=True)
+class Collision:
+    plane_z: float
+    segments: np.ndarray                 # (s, 2, 2) every edge of the section
+    polygons: tuple[np.ndarray, ...]     # closed loops (k, 2), counter-clockwise = solid
+    chains: tuple[np.ndarray, ...]       # open polylines (k, 2)
+    grid: np.ndarray                     # (rows, cols) u1, row 0 at the lowest y
+    grid_origin: tuple[float, float]
+    cell: float
+
+    def cell_of(self, x: float, y: float) -> tuple[int, int]:
+        """(row, col) of the grid cell holding world point (x, y)."""
+        return (int(np.floor((y - self.grid_origin[1]) / self.cell)),
+                int(np.floor((x - self.grid_origin[0]) / self.cell)))
+
+    def solid_at(self, x: float, y: float) -> bool:
+        row, col = self.cell_of(x, y)
+        rows, cols = self.grid.shape
+        return 0 <= row < rows and 0 <= col < cols and bool(self.grid[row, col])
+
+
+@dataclass
+class Level:
+    name: str
+    path: Path
+    meta: dict[str, Any]
+    materials: list[dict[str, Any]]
+    textures: list[str]                  # texture pack paths relative to the asset root
+    batches: list[GeometryBatch]
+    lights: list[dict[str, Any]]
+    cameras: list[dict[str, Any]]
+    entities: list[Entity]
+    collision: Collision
+    pack: Pack
+
+    def entities_of(self, kind: str) -> list[Entity]:
+        return [e for e in self.entities if e.type == kind]
+
+    def static_batches(self) -> list[GeometryBatch]:
+        return [b for b in self.batches if b.entity < 0]
+
+    def close(self) -> None:
+        self.pack.close()
+
+
+def _split(points: np.ndarray, ranges: np.ndarray, path: Path, what: str) -> tuple[np.ndarray, ...]:
+    out = []
+    for start, count in ranges.tolist():
+        if start < 0 or count < 0 or start + count > len(points):
+            raise PackError(f"{path}: {what} range {start}+{count} out of bounds")
+        out.append(points[start:start + count])
+    return tuple(out)
+
+
+def load_level(path: str | Path) -> Level:
+    """Open a level pack; every range read from it is checked before it is used."""
+    path = Path(path)
+    pack = open_pack(path)
+    meta = pack.meta
+    if meta.get("kind") != "level":
+        pack.close()
+        raise PackError(f"{path}: not a level pack (kind {meta.get('kind')!r})")
+    missing = [name for name in LEVEL_SECTIONS if name not in pack.sections]
+    if missing:
+        pack.close()
+        raise PackError(f"{path}: level pack lacks section {missing[0]}")
+    positions, normals = pack["vertex.position"], pack["vertex.normal"]
+    tangents, uvs, indices = pack["vertex.tangent"], pack["vertex.uv"], pack["index"]
+    n_vertices = len(positions)
+    if not (len(normals) == len(tangents) == len(uvs) == n_vertices):
+        raise PackError(f"{path}: vertex sections differ in length")
+    materials = list(meta.get("materials", []))
+    entities_meta = list(meta.get("entities", []))
+    batches = []
+    for row in pack["batches"].tolist():
+        first_index, index_count, first_vertex, vertex_count, material, entity = row
+        if (first_index < 0 or index_count < 0 or first_index + index_count > len(indices)
+                or first_vertex < 0 or vertex_count < 0 or first_vertex + vertex_count > n_vertices
+                or not 0 <= material < len(materials) or not -1 <= entity < len(entities_meta)):
+            raise PackError(f"{path}: batch {row} out of bounds")
+        vs = slice(first_vertex, first_vertex + vertex_count)
+        batch_indices = indices[first_index:first_index + index_count]
+        if index_count and int(batch_indices.max()) >= vertex_count:
+            raise PackError(f"{path}: batch {row} indexes past its vertices")
+        batches.append(GeometryBatch(material, entity, positions[vs], normals[vs], tangents[vs],
+                                     uvs[vs], batch_indices))
+    entities = [Entity(e["type"], e["name"], tuple(e["position"]), tuple(e["rotation"]),
+                       tuple(e["scale"]), dict(e.get("properties", {})),
+                       None if e.get("bounds") is None else
+                       (tuple(e["bounds"][0]), tuple(e["bounds"][1])))
+                for e in entities_meta]
+    info = meta.get("collision", {})
+    collision = Collision(
+        float(info.get("plane_z", 0.0)), pack["collision.segments"],
+        _split(pack["collision.polygon_points"], pack["collision.polygon_ranges"], path, "polygon"),
+        _split(pack["collision.chain_points"], pack["collision.chain_ranges"], path, "chain"),
+        pack["collision.grid"], tuple(info.get("grid_origin", (0.0, 0.0))),
+        float(info.get("cell", 0.5)))
+    return Level(str(meta.get("name", path.stem)), path, meta, materials,
+                 list(meta.get("textures", [])), batches, list(meta.get("lights", [])),
+                 list(meta.get("cameras", [])), entities, collision, pack)
+
+
+# ---------------------------------------------------------------- drawing through game.render
+
+LUMENS_PER_WATT = 683.0
+"""Packs keep glTF's photometric units (lux, candela); the renderer's intensity 1.0 lights
+a white surface to its albedo. Dividing by 683 undoes Blender's export factor, so a sun
+of strength 3 (W/m2) in Blender shows as intensity 3 here, a 500 W spot as 500/4pi."""
+
+
+def render_lights(level: Level, shadow_distance: float = 40.0) -> list[Any]:
+    """The level's lights as game.render light objects (directional keeps its shadow flag);
+    ``shadow_distance``: metres of the view the key light's shadow map covers."""
+    import math
+
+    from game.render.lights import DirectionalLight, PointLight, SpotLight
+
+    out: list[Any] = []
+    for light in level.lights:
+        colour = tuple(float(c) for c in light["color"])
+        power = float(light["intensity"]) / LUMENS_PER_WATT
+        reach = float(light["range"]) if light.get("range") else 20.0
+        if light["type"] == "directional":
+            out.append(DirectionalLight(direction=tuple(light["direction"]), colour=colour,
+                                        intensity=power, shadow=bool(light.get("shadow")),
+                                        shadow_distance=shadow_distance))
+        elif light["type"] == "point":
+            out.append(PointLight(position=tuple(light["position"]), colour=colour,
+                                  intensity=power, range=reach))
+        else:
+            out.append(SpotLight(position=tuple(light["position"]),
+                                 direction=tuple(light["direction"]), colour=colour,
+                                 intensity=power, range=reach,
+                                 inner_angle=math.degrees(light.get("inner_cone", 0.3)),
+                                 outer_angle=math.degrees(light.get("outer_cone", 0.5)),
+                                 shadow=bool(light.get("shadow"))))
+    return out
+
+
+def entity_matrix(entity: Entity) -> np.ndarray:
+    """An entity's placement as a 4x4 (column vectors): T * R * S."""
+    x, y, z, w = entity.rotation
+    r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    m = np.eye(4, dtype=np.float32)
+    m[:3, :3] = r * np.asarray(entity.scale)[None, :]
+    m[:3, 3] = entity.position
+    return m
+
+
+def draw_items(level: Level, ctx: Any, asset_root: str | Path) -> list[Any]:
+    """GPU meshes and materials for every batch, as game.render DrawItems.
+
+    Entity batches are placed at their entity's transform; the game moves them later by
+    changing ``item.transform``. Textures are loaded from ``asset_root`` once each.
+    """
+    from game.assets.texture import load_texture, upload_texture
+    from game.render.materials import Material
+    from game.render.meshes import upload_arrays
+    from game.render.renderer import DrawItem
+
+    root = Path(asset_root)
+    textures: dict[str, Any] = {}
+
+    def texture(name: str | None) -> Any:
+        if not name:
+            return None
+        if name not in textures:
+            textures[name] = upload_texture(ctx, load_texture(root / name))
+        return textures[name]
+
+    materials = []
+    for m in level.materials:
+        materials.append(Material(
+            base_colour=tuple(float(c) for c in m["base_color"]),
+            base_texture=texture(m.get("base_color_texture")),
+            normal_texture=texture(m.get("normal_texture")),
+            normal_strength=float(m.get("normal_scale", 1.0)),
+            specular=0.1 + 0.5 * float(m.get("metallic", 0.0)) * (1.0 - float(m.get("roughness", 1.0))),
+            shininess=8.0 + 120.0 * (1.0 - float(m.get("roughness", 1.0))) ** 2,
+            double_sided=bool(m.get("double_sided", False))))
+    items = []
+    for index, batch in enumerate(level.batches):
+        mesh = upload_arrays(ctx, batch.positions, batch.normals, batch.indices.reshape(-1, 3),
+                             tangents=batch.tangents, uvs=batch.uvs,
+                             name=f"{level.name}.batch{index}")
+        transform = (np.eye(4, dtype=np.float32) if batch.entity < 0
+                     else entity_matrix(level.entities[batch.entity]))
+        items.append(DrawItem(mesh, materials[batch.material], transform))
+    return items
+
+
+def screenshot(level: Level, asset_root: str | Path, size: tuple[int, int] = (1280, 720),
+               eye: tuple[float, float, float] | None = None,
+               target: tuple[float, float, float] | None = None, fov_y: float = 40.0,
+               debug_collision: bool = False) -> np.ndarray:
+    """A headless render of the level (RGBA u1, top row first), by default the whole
+    level seen from the front; with ``debug_collision`` the play-plane section on top."""
+    from game.render.camera import Camera
+    from game.render.context import RenderTarget, create_headless_context
+    from game.render.debug import DebugLines
+    from game.render.renderer import Renderer
+
+    ctx = create_headless_context()
+    low, high = (np.asarray(b, np.float64) for b in level.meta["bounds"])
+    centre = (low + high) / 2.0
+    if target is None:
+        target = (float(centre[0]), float(centre[1]), 0.0)
+    if eye is None:
+        import math
+        span = max((high[0] - low[0]) / (size[0] / size[1]), high[1] - low[1])
+        distance = 0.55 * span / math.tan(math.radians(fov_y) / 2.0)
+        eye = (target[0], target[1] + 0.25 * span, distance)
+    camera = Camera(position=eye, target=target, fov_y=fov_y, near=0.5, far=400.0)
+    renderer = Renderer(ctx)
+    frame = RenderTarget(ctx, size)
+    lines = None
+    if debug_collision:
+        lines = DebugLines()
+        lines.segments_2d(level.collision.segments, plane_z=level.collision.plane_z + 0.01)
+    reach = float(np.linalg.norm(np.asarray(eye) - np.asarray(target))) + float(np.max(high - low))
+    renderer.render(frame, camera, draw_items(level, ctx, asset_root),
+                    render_lights(level, shadow_distance=reach),
+                    ambient=(0.06, 0.06, 0.07), scene_bounds=np.stack([low, high]), debug=lines)
+    image = frame.read()
+    frame.release()
+    return image
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m game.gameplay.level PACK [--screenshot OUT.png] [--assets DIR]``: summary/render."""
+    import argparse
+    import sys
+
+    parser = argparse.ArgumentParser(prog="python -m game.gameplay.level", description=main.__doc__)
+    parser.add_argument("pack")
+    parser.add_argument("--screenshot")
+    parser.add_argument("--assets", help="asset root holding textures/ (default: the pack's parent's parent)")
+    parser.add_argument("--collision", action="store_true", help="draw the play-plane section")
+    parser.add_argument("--view", nargs=6, type=float, metavar=("EX", "EY", "EZ", "TX", "TY", "TZ"),
+                        help="camera eye and target (default: the whole level from the front)")
+    args = parser.parse_args(argv)
+    try:
+        level = load_level(args.pack)
+    except PackError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    stats = level.meta.get("stats", {})
+    print(f"{level.name}: {stats.get('triangles', 0)} triangles in {len(level.batches)} batches, "
+          f"{len(level.lights)} lights, {len(level.cameras)} cameras, {len(level.entities)} "
+          f"entities, {len(level.collision.polygons)} collision polygons")
+    if args.screenshot:
+        from game.render.context import save_png
+        root = Path(args.assets) if args.assets else Path(args.pack).resolve().parent.parent
+        eye, target = (tuple(args.view[:3]), tuple(args.view[3:])) if args.view else (None, None)
+        save_png(screenshot(level, root, eye=eye, target=target, debug_collision=args.collision),
+                 args.screenshot)
+        print(f"wrote {args.screenshot}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
