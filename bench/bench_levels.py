@@ -20,10 +20,11 @@ from PIL import Image
 
 from game.assets.pack import write_pack
 from game.gameplay.level import load_level
-from tools.asset_compiler import level_bake, texture_bake
+from tools.asset_compiler.level import discover as level_bake
+from tools.asset_compiler.texture import discover as texture_bake
 from tools.asset_compiler.errors import BuildWarnings
-from tools.asset_compiler.texture_encode import encode_level
-from tools.asset_compiler.texture_mips import color_chain, height_to_normals, normal_chain
+from tools.asset_compiler.texture.encode import encode_level
+from tools.asset_compiler.texture.mips import color_chain, height_to_normals, normal_chain
 
 REPO = Path(__file__).resolve().parents[1]
 SRC = REPO / "assets_src"
@@ -63,8 +64,8 @@ def run() -> dict:
 
             load_ms = best_time(load, repeats=20) * 1000.0
             figures[f"load level {job.name} (ms, target <= 50)"] = round(load_ms, 3)
-            from tools.asset_compiler.level_geometry import load_primitives
-            from tools.asset_compiler import level_gltf
+            from tools.asset_compiler.level.geometry import load_primitives
+            from tools.asset_compiler.level import gltf as level_gltf
             gltf = job.inputs[0]
             parse_ms = best_time(lambda: load_primitives(gltf, level_gltf.read_gltf(gltf)),
                                  repeats=3) * 1000.0

@@ -44,8 +44,8 @@ def best_time(fn, repeats: int = 5, inner: int = 1) -> float:
 
 
 def bench_pack_vs_parse(figures: dict) -> None:
-    from tools.asset_compiler.md5 import parse_md5anim, parse_md5mesh
-    from tools.asset_compiler.model_bake import bake
+    from tools.asset_compiler.model.md5 import parse_md5anim, parse_md5mesh
+    from tools.asset_compiler.model.discover import bake
     from tools.asset_compiler.jobs import BuildJob
     from tools.asset_compiler.errors import BuildWarnings
     from game.assets.pack import write_pack

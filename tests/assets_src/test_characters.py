@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tools.asset_compiler.md5 import Md5Anim, Md5Model, parse_md5anim, parse_md5mesh
+from tools.asset_compiler.model.md5 import Md5Anim, Md5Model, parse_md5anim, parse_md5mesh
 
 ROOT = Path(__file__).resolve().parents[2]
 MODELS = ROOT / "assets_src" / "models"

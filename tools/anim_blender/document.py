@@ -18,7 +18,7 @@ from typing import Any
 
 import tomlkit
 
-from tools.asset_compiler.anim_toml import parse_anim_toml
+from tools.asset_compiler.model.anim_toml import parse_anim_toml
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 
 MAX_UNDO = 500
@@ -97,7 +97,7 @@ class AnimDocument:
     @classmethod
     def open(cls, folder: str | os.PathLike[str]) -> "AnimDocument":
         """Bake a model folder with the compiler (raises DocumentError with its one line)."""
-        from tools.asset_compiler.model_pack import bake_folder
+        from tools.asset_compiler.model.bake import bake_folder
         folder = Path(folder).resolve()
         if not folder.is_dir():
             raise DocumentError(f"{folder}: not a folder (open a model's source folder)")

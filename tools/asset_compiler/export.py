@@ -11,7 +11,7 @@ from game.anim.animator import Animator
 from game.anim.skinning import CpuSkin
 from game.assets.model import ModelAsset
 from game.assets.pack import atomic_write_bytes
-from tools.asset_compiler.model_pack import SOURCE_TO_GAME_ROT, to_source_positions
+from tools.asset_compiler.model.bake import SOURCE_TO_GAME_ROT, to_source_positions
 
 _ANIM_SPEC = re.compile(r"^(?P<name>[^@]+)@(?P<time>[-+]?\d*\.?\d+(?:[eE][-+]?\d+)?)$")
 

@@ -38,11 +38,11 @@ BakeResult = tuple[dict[str, Any], dict[str, Any]]   # (meta, {section name: nda
 
 # kind -> module path; each module has discover() and bake()
 IMPORTERS: dict[str, str] = {
-    "model": "tools.asset_compiler.model_bake",
-    "texture": "tools.asset_compiler.texture_bake",
-    "level": "tools.asset_compiler.level_bake",
-    "particle": "tools.asset_compiler.particle_bake",
-    "sound": "tools.asset_compiler.sound_bake",
+    "model": "tools.asset_compiler.model.discover",
+    "texture": "tools.asset_compiler.texture.discover",
+    "level": "tools.asset_compiler.level.discover",
+    "particle": "tools.asset_compiler.particle.bake",
+    "sound": "tools.asset_compiler.sound.bake",
 }
 
 

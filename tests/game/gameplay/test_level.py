@@ -16,7 +16,8 @@ REPO = Path(__file__).resolve().parents[3]
 @pytest.fixture(scope="module")
 def build(tmp_path_factory) -> Path:
     """The shipped levels and their textures baked into a temporary asset root."""
-    from tools.asset_compiler import level_bake, texture_bake
+    from tools.asset_compiler.level import discover as level_bake
+    from tools.asset_compiler.texture import discover as texture_bake
     from tools.asset_compiler.errors import BuildWarnings
 
     out = tmp_path_factory.mktemp("assets")

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from game.assets.pack import atomic_write_bytes, write_pack
 from game.particles.library import EffectLibrary
-from tools.asset_compiler.particle_bake import bake_file
+from tools.asset_compiler.particle.bake import bake_file
 
 SRC = Path(__file__).resolve().parents[3] / "assets_src" / "particles"
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.tools.asset_compiler.md5_samples import ANIM, MESH
+from tests.tools.asset_compiler.model.md5_samples import ANIM, MESH
 
 REPO = Path(__file__).resolve().parents[3]
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pymeshlab
 
-from tools.asset_compiler.level_bake import WELD_DISTANCE
+from tools.asset_compiler.level.discover import WELD_DISTANCE
 
 
 @dataclass

@@ -6,16 +6,16 @@ from typing import Any
 
 import numpy as np
 
-from tools.asset_compiler import level_gltf
+from tools.asset_compiler.level import gltf as level_gltf
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BakeResult, BuildJob
-from tools.asset_compiler.level_collision import Section, occupancy_grid, section_at_plane
-from tools.asset_compiler.level_entities import entity_from_extras
-from tools.asset_compiler.level_geometry import (Batch, inherited_flag, load_primitives,
+from tools.asset_compiler.level.collision import Section, occupancy_grid, section_at_plane
+from tools.asset_compiler.level.entities import entity_from_extras
+from tools.asset_compiler.level.geometry import (Batch, inherited_flag, load_primitives,
                                                  merge_batches, owner_of, place)
-from tools.asset_compiler.level_bake import DEFAULT_SETTINGS, KIND
-from tools.asset_compiler.level_mesh import clean_collision_mesh
-from tools.asset_compiler.texture_bake import IMAGE_SUFFIXES, output_for_image
+from tools.asset_compiler.level.discover import DEFAULT_SETTINGS, KIND
+from tools.asset_compiler.level.mesh import clean_collision_mesh
+from tools.asset_compiler.texture.discover import IMAGE_SUFFIXES, output_for_image
 
 
 rounded = level_gltf.rounded

@@ -11,9 +11,9 @@ from game.assets.model import load_model
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.export import (AnimSpec, pose_animator, read_obj_positions, skinned_meshes,
                                          write_obj)
-from tools.asset_compiler.md5 import parse_md5anim
-from tools.asset_compiler.model_pack import bake_folder, gpu_influences, to_source_positions
-from tests.tools.asset_compiler.md5_samples import random_model
+from tools.asset_compiler.model.md5 import parse_md5anim
+from tools.asset_compiler.model.bake import bake_folder, gpu_influences, to_source_positions
+from tests.tools.asset_compiler.model.md5_samples import random_model
 
 REFERENCE_BIND = {  # from assets_real/_reference/numpy_reference.txt (MD5 frame)
     "simplecube": ([-32.000007, -32.000008, -32.000007], [32.000006, 32.000007, 32.000003]),
@@ -162,7 +162,7 @@ def test_gpu_influences_keep_largest_eight_and_renormalize():
 
 
 def test_anim_toml_applies(tmp_path):
-    from tests.tools.asset_compiler.md5_samples import ANIM, MESH
+    from tests.tools.asset_compiler.model.md5_samples import ANIM, MESH
     folder = tmp_path / "m"
     folder.mkdir()
     (folder / "m.md5mesh").write_text(MESH)
@@ -178,7 +178,7 @@ def test_anim_toml_applies(tmp_path):
 
 
 def test_default_prioritized_are_flagged_joints(tmp_path):
-    from tests.tools.asset_compiler.md5_samples import ANIM, MESH
+    from tests.tools.asset_compiler.model.md5_samples import ANIM, MESH
     folder = tmp_path / "m"
     folder.mkdir()
     (folder / "m.md5mesh").write_text(MESH)
@@ -202,7 +202,7 @@ TOML_ERRORS = [
 
 @pytest.mark.parametrize("text,line,message", TOML_ERRORS)
 def test_anim_toml_errors(tmp_path, text, line, message):
-    from tests.tools.asset_compiler.md5_samples import ANIM, MESH
+    from tests.tools.asset_compiler.model.md5_samples import ANIM, MESH
     folder = tmp_path / "m"
     folder.mkdir()
     (folder / "m.md5mesh").write_text(MESH)
@@ -216,7 +216,7 @@ def test_anim_toml_errors(tmp_path, text, line, message):
 
 
 def test_anim_joint_count_mismatch_is_an_error(tmp_path):
-    from tests.tools.asset_compiler.md5_samples import ANIM, MESH
+    from tests.tools.asset_compiler.model.md5_samples import ANIM, MESH
     folder = tmp_path / "m"
     folder.mkdir()
     (folder / "m.md5mesh").write_text(MESH)

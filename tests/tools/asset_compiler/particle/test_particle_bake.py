@@ -16,9 +16,9 @@ from game.particles.errors import EffectError
 from game.particles.pack_io import effect_from_pack, load_effect_pack
 from game.particles.simulation import ParticleSystem
 from tools.asset_compiler.errors import BuildWarnings, SourceError
-from tools.asset_compiler.particle_bake import bake, bake_file, discover
+from tools.asset_compiler.particle.bake import bake, bake_file, discover
 
-SRC = Path(__file__).resolve().parents[3] / "assets_src"
+SRC = Path(__file__).resolve().parents[4] / "assets_src"
 PRESETS = ["bullet_impact", "explosion", "fire", "muzzle_flash", "smoke", "sparks", "steam"]
 
 

@@ -10,13 +10,14 @@ import numpy as np
 import pytest
 
 from game.assets.pack import encode_pack
-from tools.asset_compiler import level_bake, texture_bake
+from tools.asset_compiler.level import discover as level_bake
+from tools.asset_compiler.texture import discover as texture_bake
 from tools.asset_compiler.errors import BuildWarnings, SourceError
-from tools.asset_compiler.level_collision import chain_segments, occupancy_grid, signed_area
-from tools.asset_compiler.level_entities import ENTITY_TYPES
-from tools.asset_compiler.level_mesh import compute_tangents
+from tools.asset_compiler.level.collision import chain_segments, occupancy_grid, signed_area
+from tools.asset_compiler.level.entities import ENTITY_TYPES
+from tools.asset_compiler.level.mesh import compute_tangents
 
-REPO = Path(__file__).resolve().parents[3]
+REPO = Path(__file__).resolve().parents[4]
 REAL = Path("/work/shared/gltf_real")
 if not REAL.is_dir():
     REAL = REPO.parent / "shared" / "gltf_real"
@@ -316,8 +317,8 @@ def test_changing_a_texture_rebuilds_the_levels_that_use_it_only(tmp_path: Path)
         path.chmod(0o755 if path.is_dir() else 0o644)
     saved = dict(registry.IMPORTERS)
     registry.IMPORTERS.clear()
-    registry.IMPORTERS.update(texture="tools.asset_compiler.texture_bake",
-                              level="tools.asset_compiler.level_bake")
+    registry.IMPORTERS.update(texture="tools.asset_compiler.texture.discover",
+                              level="tools.asset_compiler.level.discover")
     try:
         build(src, tmp_path / "out", jobs=1)
         image = src / "levels" / "bricks" / "brick_albedo.png"

@@ -9,15 +9,15 @@ from PIL import Image
 
 from game.assets.pack import encode_pack, load_pack_bytes
 from game.assets.texture import TextureData, TextureLevel, decode_level, load_texture
-from tools.asset_compiler import texture_bake
+from tools.asset_compiler.texture import discover as texture_bake
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BuildJob
-from tools.asset_compiler.texture_encode import encode_level
-from tools.asset_compiler.texture_mips import (color_chain, decode_normals, halve,
+from tools.asset_compiler.texture.encode import encode_level
+from tools.asset_compiler.texture.mips import (color_chain, decode_normals, halve,
                                                height_to_normals, normal_chain)
-from tools.asset_compiler.texture_settings import settings_for
+from tools.asset_compiler.texture.settings import settings_for
 
-REPO = Path(__file__).resolve().parents[3]
+REPO = Path(__file__).resolve().parents[4]
 
 
 def checker(size: int = 64) -> np.ndarray:

@@ -7,13 +7,13 @@ of the play plane z = 0. glTF is already Y up in metres, the game's frame, so no
 change is applied. docs/levels.md describes the authoring rules and the pack.
 
 Discovery stays import-light (no trimesh or pymeshlab) so that a no-op build is quick;
-the bake itself lives in :mod:`tools.asset_compiler.level_pack`.
+the bake itself lives in :mod:`tools.asset_compiler.level.bake`.
 """
 from __future__ import annotations
 
 from pathlib import Path
 
-from tools.asset_compiler import level_gltf
+from tools.asset_compiler.level import gltf as level_gltf
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BakeResult, BuildJob
 
@@ -61,12 +61,12 @@ def discover(src_root: Path) -> list[BuildJob]:
 
 
 def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
-    from tools.asset_compiler.level_pack import bake_job
+    from tools.asset_compiler.level.bake import bake_job
     return bake_job(job, warnings)
 
 
 def bake_file(path: Path, warnings: BuildWarnings, name: str | None = None,
               settings: dict | None = None) -> BakeResult:
     """Bake one glTF level file, anywhere (see level_pack.bake_file)."""
-    from tools.asset_compiler import level_pack
+    from tools.asset_compiler.level import bake as level_pack
     return level_pack.bake_file(path, warnings, name, settings)

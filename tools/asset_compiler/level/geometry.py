@@ -15,8 +15,8 @@ import numpy as np
 import trimesh
 
 from tools.asset_compiler.errors import SourceError
-from tools.asset_compiler.level_gltf import SceneNode
-from tools.asset_compiler.level_mesh import (RenderMesh, clean_render_mesh, compute_tangents,
+from tools.asset_compiler.level.gltf import SceneNode
+from tools.asset_compiler.level.mesh import (RenderMesh, clean_render_mesh, compute_tangents,
                                             transform_mesh)
 
 TRIANGLE_MODES = (4, 5)          # what trimesh turns into Trimesh geometry

@@ -1,7 +1,7 @@
 """Model importer: ``models/<name>/`` (one .md5mesh, its .md5anims, an anim.toml) -> a pack.
 
 Discovery stays import-light (no numpy) so that a no-op build is quick; the bake
-itself lives in :mod:`tools.asset_compiler.model_pack`.
+itself lives in :mod:`tools.asset_compiler.model.bake`.
 """
 from __future__ import annotations
 
@@ -31,5 +31,5 @@ def discover(src_root: Path) -> list[BuildJob]:
 
 
 def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
-    from tools.asset_compiler.model_pack import bake_folder
+    from tools.asset_compiler.model.bake import bake_folder
     return bake_folder(Path(job.settings["folder"]), warnings)

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 from game.assets.pack import open_pack, write_pack
-from tools.asset_compiler import sound_bake
+from tools.asset_compiler.sound import bake as sound_bake
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 
-REPO = Path(__file__).resolve().parents[3]
+REPO = Path(__file__).resolve().parents[4]
 SOUNDS = REPO / "assets_src" / "sounds"
 EXPECTED = {"pistol_shot", "rifle_shot", "guard_shot", "impact_metal", "hit_flesh", "footstep_1", "footstep_2",
             "jump", "land", "door_open", "elevator_hum", "pickup", "reload", "dry_fire", "death", "alarm",
@@ -61,7 +61,7 @@ def test_discover_finds_every_wav(tmp_path):
 
 
 def test_module_is_import_light():
-    code = "import sys, tools.asset_compiler.sound_bake; print('numpy' in sys.modules)"
+    code = "import sys, tools.asset_compiler.sound.bake; print('numpy' in sys.modules)"
     import subprocess
     out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
@@ -199,7 +199,7 @@ def test_builds_through_the_compiler_and_plays_in_the_game(tmp_path, monkeypatch
     from tools.asset_compiler import jobs
     from tools.asset_compiler.build import build
 
-    monkeypatch.setitem(jobs.IMPORTERS, "sound", "tools.asset_compiler.sound_bake")
+    monkeypatch.setitem(jobs.IMPORTERS, "sound", "tools.asset_compiler.sound.bake")
     (tmp_path / "src" / "sounds").mkdir(parents=True)
     for name in ("pickup", "footstep_1", "footstep_2"):
         shutil.copy(SOUNDS / f"{name}.wav", tmp_path / "src" / "sounds")

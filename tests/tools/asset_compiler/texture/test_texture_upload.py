@@ -8,12 +8,12 @@ import pytest
 
 from game.assets.pack import write_pack
 from game.assets.texture import load_texture, supports_compressed, upload_texture
-from tools.asset_compiler import texture_bake
+from tools.asset_compiler.texture import discover as texture_bake
 from tools.asset_compiler.errors import BuildWarnings
 from tools.asset_compiler.jobs import BuildJob
-from tools.asset_compiler.texture_settings import settings_for
+from tools.asset_compiler.texture.settings import settings_for
 
-REPO = Path(__file__).resolve().parents[3]
+REPO = Path(__file__).resolve().parents[4]
 
 
 @pytest.fixture(scope="module")

@@ -16,10 +16,10 @@ from game.anim.quat import qconj, qmul, transform_matrices
 from game.anim.skeleton import compose, depth_levels
 from game.anim.skinning import CpuSkin
 from tools.asset_compiler import COMPILER_VERSION
-from tools.asset_compiler.anim_toml import ModelSettings, parse_anim_toml, resolve_joints
+from tools.asset_compiler.model.anim_toml import ModelSettings, parse_anim_toml, resolve_joints
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BakeResult
-from tools.asset_compiler.md5 import Md5Anim, Md5Model, parse_md5anim, parse_md5mesh
+from tools.asset_compiler.model.md5 import Md5Anim, Md5Model, parse_md5anim, parse_md5mesh
 from tools.asset_compiler.tangents import vertex_normals, vertex_tangents
 
 MAX_INFLUENCES = 8
@@ -30,7 +30,7 @@ MESH_SECTIONS = {key: (key, dtype, width) for key, dtype, width in (
     ("skin_weights", np.float32, "K"), ("weight_start", np.uint32, None),
     ("weight_count", np.uint32, None), ("weight_joint", np.uint32, None),
     ("weight_bias", np.float32, None), ("weight_pos", np.float32, 3))}
-from tools.asset_compiler.model_bake import TEXTURE_EXTS  # noqa: E402  (one list of extensions)
+from tools.asset_compiler.model.discover import TEXTURE_EXTS  # noqa: E402  (one list of extensions)
 MAX_TEXTURE = 2048
 # R as a quaternion: a -90 degree turn about X takes Z up to Y up
 SOURCE_TO_GAME_QUAT = np.array([-np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5)])

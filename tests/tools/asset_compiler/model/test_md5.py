@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from tools.asset_compiler.errors import SourceError
-from tools.asset_compiler.md5 import parse_md5anim, parse_md5mesh
-from tests.tools.asset_compiler.md5_samples import ANIM, MESH, line_of, random_model
+from tools.asset_compiler.model.md5 import parse_md5anim, parse_md5mesh
+from tests.tools.asset_compiler.model.md5_samples import ANIM, MESH, line_of, random_model
 
 # (folder/file, joints, meshes, verts, tris, weights) from assets_real/SOURCES.md
 REAL_MESHES = [

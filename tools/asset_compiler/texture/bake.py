@@ -9,9 +9,9 @@ from PIL import Image, UnidentifiedImageError
 
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BakeResult, BuildJob
-from tools.asset_compiler.texture_bake import KIND
-from tools.asset_compiler.texture_encode import encode_level
-from tools.asset_compiler.texture_mips import (color_chain, fit_max_size, height_to_normals,
+from tools.asset_compiler.texture.discover import KIND
+from tools.asset_compiler.texture.encode import encode_level
+from tools.asset_compiler.texture.mips import (color_chain, fit_max_size, height_to_normals,
                                                normal_chain)
 
 

@@ -11,10 +11,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from tools.asset_compiler import level_gltf
+from tools.asset_compiler.level import gltf as level_gltf
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BakeResult, BuildJob
-from tools.asset_compiler.texture_settings import SETTINGS_FILE, read_settings_file, settings_for
+from tools.asset_compiler.texture.settings import SETTINGS_FILE, read_settings_file, settings_for
 
 KIND = "texture"
 IMAGE_SUFFIXES = (".png", ".tga", ".jpg", ".jpeg")
@@ -87,5 +87,5 @@ def _level_images(src_root: Path) -> list[tuple[Path, str]]:
 
 def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
     """Bake one image (the work, with numpy, Pillow and etcpak, is in texture_pack)."""
-    from tools.asset_compiler.texture_pack import bake_job
+    from tools.asset_compiler.texture.bake import bake_job
     return bake_job(job, warnings)

@@ -1,0 +1,1 @@
+"""The level asset kind: discovery and bake (see tools.asset_compiler.jobs)."""

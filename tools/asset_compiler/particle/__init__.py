@@ -1,0 +1,1 @@
+"""The particle asset kind: discovery and bake (see tools.asset_compiler.jobs)."""
