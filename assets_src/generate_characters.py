@@ -7,6 +7,7 @@ again after changing the generator (assets_src/models/_charactergen/) and commit
 
     python assets_src/generate_characters.py [--out DIR] [--only soldier|guard]
 """
+
 from __future__ import annotations
 
 import argparse

@@ -9,6 +9,7 @@ Blender's units (lux for the sun, candela for point and spot), cameras, and enti
 empties whose custom properties (glTF ``extras``) say what they are. Play happens
 along x at z = 0; walls at z ~ -3 and floors spanning z -3..+2 are for looks.
 """
+
 from __future__ import annotations
 
 import json
@@ -18,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-TILE = 2.0                        # metres per texture repeat
+TILE = 2.0  # metres per texture repeat
 WATTS_TO_CANDELA = 683.0 / (4.0 * math.pi)
 
 MATERIALS = {
@@ -38,14 +39,15 @@ MATERIALS = {
 
 # ---------------------------------------------------------------- mesh shapes
 
+
 def _face_frame(axis: int, sign: int) -> tuple[np.ndarray, np.ndarray]:
     """(texture right, texture up) world directions for a box face, so text reads upright."""
     e = np.eye(3)
-    if axis == 1:                                   # floor / ceiling: u along x, up along -z
+    if axis == 1:  # floor / ceiling: u along x, up along -z
         return e[0], -e[2] * sign
-    if axis == 2:                                   # front/back: u along +-x
+    if axis == 2:  # front/back: u along +-x
         return e[0] * sign, e[1]
-    return -e[2] * sign, e[1]                       # sides: u along -+z
+    return -e[2] * sign, e[1]  # sides: u along -+z
 
 
 def box(size: tuple[float, float, float], world_offset: np.ndarray) -> dict[str, np.ndarray]:
@@ -74,8 +76,12 @@ def box(size: tuple[float, float, float], world_offset: np.ndarray) -> dict[str,
                 normals.append(n)
                 uvs.append((world @ right / TILE, -(world @ up) / TILE))
             indices += [base, base + 1, base + 2, base, base + 2, base + 3]
-    return {"POSITION": np.asarray(positions), "NORMAL": np.asarray(normals),
-            "TEXCOORD_0": np.asarray(uvs), "indices": np.asarray(indices)}
+    return {
+        "POSITION": np.asarray(positions),
+        "NORMAL": np.asarray(normals),
+        "TEXCOORD_0": np.asarray(uvs),
+        "indices": np.asarray(indices),
+    }
 
 
 def cylinder_x(radius: float, length: float, segments: int = 16) -> dict[str, np.ndarray]:
@@ -91,8 +97,12 @@ def cylinder_x(radius: float, length: float, segments: int = 16) -> dict[str, np
     for i in range(segments):
         a, b, c, d = 2 * i, 2 * i + 1, 2 * i + 2, 2 * i + 3
         indices += [a, c, b, b, c, d]
-    return {"POSITION": np.asarray(positions), "NORMAL": np.asarray(normals),
-            "TEXCOORD_0": np.asarray(uvs), "indices": np.asarray(indices)}
+    return {
+        "POSITION": np.asarray(positions),
+        "NORMAL": np.asarray(normals),
+        "TEXCOORD_0": np.asarray(uvs),
+        "indices": np.asarray(indices),
+    }
 
 
 def look_rotation(direction: tuple[float, float, float]) -> list[float]:
@@ -107,14 +117,14 @@ def look_rotation(direction: tuple[float, float, float]) -> list[float]:
     m = np.column_stack([x_axis, y_axis, z_axis])
     w = math.sqrt(max(0.0, 1.0 + m[0, 0] + m[1, 1] + m[2, 2])) / 2.0
     if w > 1e-6:
-        q = [(m[2, 1] - m[1, 2]) / (4 * w), (m[0, 2] - m[2, 0]) / (4 * w),
-             (m[1, 0] - m[0, 1]) / (4 * w), w]
-    else:                                   # 180 degrees: any axis perpendicular works
+        q = [(m[2, 1] - m[1, 2]) / (4 * w), (m[0, 2] - m[2, 0]) / (4 * w), (m[1, 0] - m[0, 1]) / (4 * w), w]
+    else:  # 180 degrees: any axis perpendicular works
         q = [0.0, 1.0, 0.0, 0.0] if abs(m[0, 0] + 1) < 1e-6 else [1.0, 0.0, 0.0, 0.0]
     return [round(float(v), 7) for v in q]
 
 
 # ---------------------------------------------------------------- the glTF writer
+
 
 class GltfLevel:
     """Collects objects like a Blender scene and writes .gltf + .bin."""
@@ -149,8 +159,12 @@ class GltfLevel:
             view["target"] = target
         self.blob += data.tobytes()
         self.views.append(view)
-        accessor = {"bufferView": len(self.views) - 1, "componentType": component,
-                    "count": int(len(data)), "type": kind}
+        accessor = {
+            "bufferView": len(self.views) - 1,
+            "componentType": component,
+            "count": int(len(data)),
+            "type": kind,
+        }
         if with_bounds:
             accessor["max"] = [round(float(v), 6) for v in data.max(axis=0)]
             accessor["min"] = [round(float(v), 6) for v in data.min(axis=0)]
@@ -178,8 +192,7 @@ class GltfLevel:
 
     def _texture(self, image: str) -> int:
         if image not in self.image_index:
-            self.images.append({"mimeType": "image/png", "name": image,
-                                "uri": f"../../textures/{image}.png"})
+            self.images.append({"mimeType": "image/png", "name": image, "uri": f"../../textures/{image}.png"})
             self.image_index[image] = len(self.images) - 1
         return self.image_index[image]
 
@@ -190,8 +203,12 @@ class GltfLevel:
             "TEXCOORD_0": self._accessor(shape["TEXCOORD_0"], "VEC2", 34962, False),
         }
         indices = self._accessor(shape["indices"], "SCALAR", 34963, False)
-        self.meshes.append({"name": f"{name}_mesh", "primitives": [
-            {"attributes": attributes, "indices": indices, "material": self._material(material)}]})
+        self.meshes.append(
+            {
+                "name": f"{name}_mesh",
+                "primitives": [{"attributes": attributes, "indices": indices, "material": self._material(material)}],
+            }
+        )
         return len(self.meshes) - 1
 
     # -- objects
@@ -204,65 +221,105 @@ class GltfLevel:
             self.nodes[parent].setdefault("children", []).append(index)
         return index
 
-    def block(self, name: str, low: tuple[float, float, float], high: tuple[float, float, float],
-              material: str, parent: int | None = None, parent_origin=(0.0, 0.0, 0.0),
-              extras: dict | None = None) -> int:
+    def block(
+        self,
+        name: str,
+        low: tuple[float, float, float],
+        high: tuple[float, float, float],
+        material: str,
+        parent: int | None = None,
+        parent_origin=(0.0, 0.0, 0.0),
+        extras: dict | None = None,
+    ) -> int:
         """A box object from corner ``low`` to ``high`` (world metres), origin at its centre."""
         low_a, high_a = np.asarray(low, float), np.asarray(high, float)
         centre = (low_a + high_a) / 2.0
         mesh = self._mesh(name, box(tuple(high_a - low_a), centre), material)
-        node = {"mesh": mesh, "name": name,
-                "translation": [round(float(v), 6) for v in centre - np.asarray(parent_origin)]}
+        node = {
+            "mesh": mesh,
+            "name": name,
+            "translation": [round(float(v), 6) for v in centre - np.asarray(parent_origin)],
+        }
         if extras:
             node["extras"] = extras
         return self._node(node, parent)
 
     def pipe(self, name: str, x0: float, x1: float, y: float, z: float, radius: float) -> int:
         mesh = self._mesh(name, cylinder_x(radius, x1 - x0), "MetalPlate")
-        return self._node({"extras": {"collision": False}, "mesh": mesh, "name": name,
-                           "translation": [(x0 + x1) / 2.0, y, z]}, None)
+        return self._node(
+            {"extras": {"collision": False}, "mesh": mesh, "name": name, "translation": [(x0 + x1) / 2.0, y, z]}, None
+        )
 
     def entity(self, name: str, position: tuple[float, float, float], extras: dict) -> int:
-        return self._node({"extras": extras, "name": name,
-                           "translation": [float(v) for v in position]}, None)
+        return self._node({"extras": extras, "name": name, "translation": [float(v) for v in position]}, None)
 
-    def light(self, name: str, kind: str, position, colour, power: float,
-              direction=(0.0, -1.0, 0.0), cone_deg: float = 30.0, blend: float = 0.15,
-              shadow: bool = False, range_m: float | None = None) -> int:
+    def light(
+        self,
+        name: str,
+        kind: str,
+        position,
+        colour,
+        power: float,
+        direction=(0.0, -1.0, 0.0),
+        cone_deg: float = 30.0,
+        blend: float = 0.15,
+        shadow: bool = False,
+        range_m: float | None = None,
+    ) -> int:
         """Blender units in: sun strength W/m2 (-> lux x683), lamp watts (-> candela)."""
-        light: dict = {"color": [round(float(c), 6) for c in colour], "name": f"{name}_data",
-                       "type": kind}
-        light["intensity"] = round(power * 683.0 if kind == "directional"
-                                   else power * WATTS_TO_CANDELA, 4)
+        light: dict = {"color": [round(float(c), 6) for c in colour], "name": f"{name}_data", "type": kind}
+        light["intensity"] = round(power * 683.0 if kind == "directional" else power * WATTS_TO_CANDELA, 4)
         if kind == "spot":
             outer = math.radians(cone_deg)
-            light["spot"] = {"innerConeAngle": round(outer * (1.0 - blend), 6),
-                             "outerConeAngle": round(outer, 6)}
+            light["spot"] = {"innerConeAngle": round(outer * (1.0 - blend), 6), "outerConeAngle": round(outer, 6)}
         if range_m is not None:
             light["range"] = range_m
         self.lights.append(light)
-        node = {"extensions": {"KHR_lights_punctual": {"light": len(self.lights) - 1}},
-                "name": name, "rotation": look_rotation(direction),
-                "translation": [float(v) for v in position]}
+        node = {
+            "extensions": {"KHR_lights_punctual": {"light": len(self.lights) - 1}},
+            "name": name,
+            "rotation": look_rotation(direction),
+            "translation": [float(v) for v in position],
+        }
         if shadow:
             node["extras"] = {"shadow": True}
         return self._node(node, None)
 
-    def camera(self, name: str, position, direction=(0.0, 0.0, -1.0), yfov_deg: float = 40.0,
-               orthographic: tuple[float, float] | None = None) -> int:
+    def camera(
+        self,
+        name: str,
+        position,
+        direction=(0.0, 0.0, -1.0),
+        yfov_deg: float = 40.0,
+        orthographic: tuple[float, float] | None = None,
+    ) -> int:
         if orthographic:
-            camera = {"name": f"{name}_data", "type": "orthographic",
-                      "orthographic": {"xmag": orthographic[0], "ymag": orthographic[1],
-                                       "znear": 0.1, "zfar": 200.0}}
+            camera = {
+                "name": f"{name}_data",
+                "type": "orthographic",
+                "orthographic": {"xmag": orthographic[0], "ymag": orthographic[1], "znear": 0.1, "zfar": 200.0},
+            }
         else:
-            camera = {"name": f"{name}_data", "type": "perspective",
-                      "perspective": {"aspectRatio": 1.7777777777777777,
-                                      "yfov": round(math.radians(yfov_deg), 7),
-                                      "zfar": 200.0, "znear": 0.1}}
+            camera = {
+                "name": f"{name}_data",
+                "type": "perspective",
+                "perspective": {
+                    "aspectRatio": 1.7777777777777777,
+                    "yfov": round(math.radians(yfov_deg), 7),
+                    "zfar": 200.0,
+                    "znear": 0.1,
+                },
+            }
         self.cameras.append(camera)
-        return self._node({"camera": len(self.cameras) - 1, "name": name,
-                           "rotation": look_rotation(direction),
-                           "translation": [float(v) for v in position]}, None)
+        return self._node(
+            {
+                "camera": len(self.cameras) - 1,
+                "name": name,
+                "rotation": look_rotation(direction),
+                "translation": [float(v) for v in position],
+            },
+            None,
+        )
 
     def write(self, folder: Path) -> None:
         folder.mkdir(parents=True, exist_ok=True)
@@ -270,8 +327,7 @@ class GltfLevel:
             self.blob.append(0)
         bin_name = f"{self.name}.bin"
         doc = {
-            "asset": {"generator": "Sweet Water generate_levels.py (Blender glTF I/O layout)",
-                      "version": "2.0"},
+            "asset": {"generator": "Sweet Water generate_levels.py (Blender glTF I/O layout)", "version": "2.0"},
             "extensionsUsed": ["KHR_lights_punctual"],
             "extensionsRequired": ["KHR_lights_punctual"],
             "extensions": {"KHR_lights_punctual": {"lights": self.lights}},
@@ -301,56 +357,76 @@ def _atomic_write(path: Path, data: bytes) -> None:
 
 # ---------------------------------------------------------------- shared pieces
 
+
 def shell(level: GltfLevel, x0: float, x1: float, height: float, floor_material: str) -> None:
     """Floor slab, back wall, end walls and roof: the box the level plays in."""
-    level.block("Floor", (x0 - 1, -4.0, -3.0), (x1 + 1, 0.0, 2.0), floor_material)   # deep: no void below the view
+    level.block("Floor", (x0 - 1, -4.0, -3.0), (x1 + 1, 0.0, 2.0), floor_material)  # deep: no void below the view
     level.block("BackWall", (x0 - 1, 0.0, -3.4), (x1 + 1, height, -3.0), "WallPanel")
     level.block("Wall_Left", (x0 - 1, 0.0, -3.0), (x0, height, 2.0), "WallPanel")
     level.block("Wall_Right", (x1, 0.0, -3.0), (x1 + 1, height, 2.0), "WallPanel")
     level.block("Roof", (x0 - 1, height, -3.4), (x1 + 1, height + 0.5, 2.0), "Hull")
 
 
-def door(level: GltfLevel, name: str, x: float, floor_y: float, key: str, material: str,
-         height: float = 2.6) -> None:
+def door(level: GltfLevel, name: str, x: float, floor_y: float, key: str, material: str, height: float = 2.6) -> None:
     """A door entity at the floor, with its panel as a child mesh (it slides up)."""
     origin = (x, floor_y, 0.0)
     node = level.entity(name, origin, {"entity": "door", "key": key, "open_height": height})
-    level.block(f"{name}_Panel", (x - 0.2, floor_y, -1.2), (x + 0.2, floor_y + height, 1.2),
-                material, parent=node, parent_origin=origin)
+    level.block(
+        f"{name}_Panel",
+        (x - 0.2, floor_y, -1.2),
+        (x + 0.2, floor_y + height, 1.2),
+        material,
+        parent=node,
+        parent_origin=origin,
+    )
 
 
 def elevator(level: GltfLevel, name: str, x0: float, x1: float, y: float, travel: float) -> None:
     origin = ((x0 + x1) / 2.0, y, 0.0)
     node = level.entity(name, origin, {"entity": "elevator", "travel": travel, "speed": 2.0})
-    level.block(f"{name}_Platform", (x0, y - 0.3, -1.5), (x1, y, 1.5), "WarningStripes",
-                parent=node, parent_origin=origin)
+    level.block(
+        f"{name}_Platform", (x0, y - 0.3, -1.5), (x1, y, 1.5), "WarningStripes", parent=node, parent_origin=origin
+    )
 
 
 def crate(level: GltfLevel, name: str, x: float, y: float, size: float = 1.2) -> None:
     origin = (x, y + size / 2.0, 0.0)
     node = level.entity(name, origin, {"entity": "crate"})
-    level.block(f"{name}_Box", (x - size / 2, y, -size / 2), (x + size / 2, y + size, size / 2),
-                "Crate", parent=node, parent_origin=origin)
+    level.block(
+        f"{name}_Box",
+        (x - size / 2, y, -size / 2),
+        (x + size / 2, y + size, size / 2),
+        "Crate",
+        parent=node,
+        parent_origin=origin,
+    )
 
 
 def railing(level: GltfLevel, name: str, x0: float, x1: float, y: float, z: float) -> None:
     """Decoration along the front of a walkway: a top rail and posts (no collision)."""
-    level.block(f"{name}_Rail", (x0, y + 1.0, z - 0.04), (x1, y + 1.08, z + 0.04), "MetalPlate",
-                extras={"collision": False})
+    level.block(
+        f"{name}_Rail", (x0, y + 1.0, z - 0.04), (x1, y + 1.08, z + 0.04), "MetalPlate", extras={"collision": False}
+    )
     for i, x in enumerate(np.arange(x0 + 0.1, x1, 2.0)):
-        level.block(f"{name}_Post{i}", (x - 0.04, y, z - 0.04), (x + 0.04, y + 1.0, z + 0.04),
-                    "MetalPlate", extras={"collision": False})
+        level.block(
+            f"{name}_Post{i}",
+            (x - 0.04, y, z - 0.04),
+            (x + 0.04, y + 1.0, z + 0.04),
+            "MetalPlate",
+            extras={"collision": False},
+        )
 
 
-def lamp(level: GltfLevel, name: str, x: float, y: float, power: float = 120.0,
-         colour=(1.0, 0.8, 0.55)) -> None:
+def lamp(level: GltfLevel, name: str, x: float, y: float, power: float = 120.0, colour=(1.0, 0.8, 0.55)) -> None:
     """A wall lamp on the back wall: a glowing box and its point light."""
-    level.block(f"{name}_Glow", (x - 0.3, y - 0.1, -3.0), (x + 0.3, y + 0.1, -2.85), "LampGlow",
-                extras={"collision": False})
+    level.block(
+        f"{name}_Glow", (x - 0.3, y - 0.1, -3.0), (x + 0.3, y + 0.1, -2.85), "LampGlow", extras={"collision": False}
+    )
     level.light(name, "point", (x, y - 0.3, -2.4), colour, power, range_m=9.0)
 
 
 # ---------------------------------------------------------------- level 1: the cell block
+
 
 def cellblock() -> GltfLevel:
     """Break out of the cell block: cell door, corridor, steps to the upper walkway,
@@ -365,14 +441,11 @@ def cellblock() -> GltfLevel:
     # steps up to the walkway
     lv.block("Step_Low", (20.0, 0.0, -2.5), (23.0, 1.3, 1.5), "MetalPlate")
     lv.block("Step_High", (23.0, 0.0, -2.5), (26.0, 2.6, 1.5), "MetalPlate")
-    lv.block("Step_Edge_Low", (20.0, 1.3, 1.3), (23.0, 1.36, 1.5), "WarningStripes",
-             extras={"collision": False})
-    lv.block("Step_Edge_High", (23.0, 2.6, 1.3), (26.0, 2.66, 1.5), "WarningStripes",
-             extras={"collision": False})
+    lv.block("Step_Edge_Low", (20.0, 1.3, 1.3), (23.0, 1.36, 1.5), "WarningStripes", extras={"collision": False})
+    lv.block("Step_Edge_High", (23.0, 2.6, 1.3), (26.0, 2.66, 1.5), "WarningStripes", extras={"collision": False})
     # a ledge below the top step: down into the gap under the walkway, and back up
     lv.block("Step_Return", (26.0, 0.0, -2.5), (27.2, 1.3, 1.5), "MetalPlate")
-    lv.block("Step_Edge_Return", (26.0, 1.3, 1.3), (27.2, 1.36, 1.5), "WarningStripes",
-             extras={"collision": False})
+    lv.block("Step_Edge_Return", (26.0, 1.3, 1.3), (27.2, 1.36, 1.5), "WarningStripes", extras={"collision": False})
     # the upper walkway over the end of the corridor (a leap from the top step), and
     # the shaft base below it
     lv.block("Walkway_Upper", (28.5, 3.6, -3.0), (44.0, 4.0, 2.0), "Grating")
@@ -403,16 +476,49 @@ def cellblock() -> GltfLevel:
     lv.entity("Guard_Top", (57.0, 10.0, 0.0), {"entity": "guard", "patrol": 4.0})
     lv.entity("Exit_Cellblock", (62.0, 10.0, 0.0), {"entity": "exit", "next": "hangar"})
     # lights: a shadowed key light, spots, lamps
-    lv.light("KeyLight", "directional", (30.0, 20.0, 12.0), (1.0, 0.96, 0.9), 2.2,
-             direction=(0.35, -0.8, -0.5), shadow=True)
-    lv.light("Spot_Cell", "spot", (3.0, 3.5, 1.0), (0.7, 0.8, 1.0), 250.0,
-             direction=(0.0, -1.0, -0.2), cone_deg=40.0, range_m=8.0)
-    lv.light("Spot_Guard", "spot", (15.0, 7.0, 2.0), (1.0, 0.95, 0.85), 600.0,
-             direction=(0.0, -1.0, -0.25), cone_deg=35.0, range_m=12.0)
-    lv.light("Spot_RedDoor", "spot", (42.0, 8.0, 2.5), (1.0, 0.3, 0.25), 500.0,
-             direction=(0.2, -1.0, -0.4), cone_deg=30.0, range_m=10.0)
-    lv.light("Spot_Exit", "spot", (60.0, 13.5, 1.5), (0.4, 1.0, 0.5), 500.0,
-             direction=(0.1, -1.0, -0.2), cone_deg=35.0, range_m=9.0)
+    lv.light(
+        "KeyLight", "directional", (30.0, 20.0, 12.0), (1.0, 0.96, 0.9), 2.2, direction=(0.35, -0.8, -0.5), shadow=True
+    )
+    lv.light(
+        "Spot_Cell",
+        "spot",
+        (3.0, 3.5, 1.0),
+        (0.7, 0.8, 1.0),
+        250.0,
+        direction=(0.0, -1.0, -0.2),
+        cone_deg=40.0,
+        range_m=8.0,
+    )
+    lv.light(
+        "Spot_Guard",
+        "spot",
+        (15.0, 7.0, 2.0),
+        (1.0, 0.95, 0.85),
+        600.0,
+        direction=(0.0, -1.0, -0.25),
+        cone_deg=35.0,
+        range_m=12.0,
+    )
+    lv.light(
+        "Spot_RedDoor",
+        "spot",
+        (42.0, 8.0, 2.5),
+        (1.0, 0.3, 0.25),
+        500.0,
+        direction=(0.2, -1.0, -0.4),
+        cone_deg=30.0,
+        range_m=10.0,
+    )
+    lv.light(
+        "Spot_Exit",
+        "spot",
+        (60.0, 13.5, 1.5),
+        (0.4, 1.0, 0.5),
+        500.0,
+        direction=(0.1, -1.0, -0.2),
+        cone_deg=35.0,
+        range_m=9.0,
+    )
     for i, (x, y) in enumerate(((10.0, 2.8), (30.0, 2.8), (36.0, 6.0), (54.0, 12.0))):
         lamp(lv, f"Lamp_{i}", x, y)
     lv.camera("MainCamera", (2.5, 3.0, 16.0), direction=(0.0, -0.1, -1.0))
@@ -421,6 +527,7 @@ def cellblock() -> GltfLevel:
 
 
 # ---------------------------------------------------------------- level 2: the hangar
+
 
 def hangar() -> GltfLevel:
     """Escape from the hangar: containers and catwalks, an elevator to the high catwalk,
@@ -434,16 +541,26 @@ def hangar() -> GltfLevel:
     lv.block("Catwalk_Low", (22.0, 4.4, -2.0), (36.0, 4.8, 1.6), "Grating")
     railing(lv, "Catwalk_Low_Railing", 22.0, 36.0, 4.8, 1.5)
     for i, x in enumerate((26.0, 31.0, 35.5)):
-        lv.block(f"Catwalk_Low_Strut{i}", (x - 0.15, 0.0, -2.0), (x + 0.15, 4.4, -1.7), "MetalPlate",
-                 extras={"collision": False})
+        lv.block(
+            f"Catwalk_Low_Strut{i}",
+            (x - 0.15, 0.0, -2.0),
+            (x + 0.15, 4.4, -1.7),
+            "MetalPlate",
+            extras={"collision": False},
+        )
     # the elevator to the high catwalk
     elevator(lv, "Elevator_Hangar", 37.0, 40.0, 0.3, 8.7)
     lv.block("Elevator_Pit_Edge", (36.6, 0.0, -1.6), (37.0, 0.3, 1.6), "WarningStripes")
     lv.block("Catwalk_High", (40.0, 8.6, -2.0), (60.0, 9.0, 1.6), "Grating")
     railing(lv, "Catwalk_High_Railing", 40.0, 60.0, 9.0, 1.5)
     for i, x in enumerate((44.0, 52.0, 59.5)):
-        lv.block(f"Catwalk_High_Strut{i}", (x - 0.15, 0.0, -2.0), (x + 0.15, 8.6, -1.7), "MetalPlate",
-                 extras={"collision": False})
+        lv.block(
+            f"Catwalk_High_Strut{i}",
+            (x - 0.15, 0.0, -2.0),
+            (x + 0.15, 8.6, -1.7),
+            "MetalPlate",
+            extras={"collision": False},
+        )
     lv.block("Ledge_Down", (60.0, 0.0, -2.8), (62.5, 4.5, 1.2), "MetalPlate")
     # the bay bulkhead and its blue door
     lv.block("Bulkhead", (65.6, 4.2, -3.0), (66.4, 16.0, 2.0), "Hull")
@@ -455,11 +572,18 @@ def hangar() -> GltfLevel:
     lv.block("EscapeShip_Hull", (70.0, 0.8, -2.9), (82.0, 4.0, -0.5), "Hull", parent=node, parent_origin=ship)
     lv.block("EscapeShip_Cockpit", (68.0, 1.6, -2.5), (70.0, 3.4, -0.9), "Hull", parent=node, parent_origin=ship)
     lv.block("EscapeShip_Fin", (78.0, 4.0, -2.0), (81.5, 6.0, -1.4), "Hull", parent=node, parent_origin=ship)
-    lv.block("EscapeShip_Hatch", (75.0, 0.8, -0.5), (77.0, 3.2, -0.4), "WarningStripes",
-             parent=node, parent_origin=ship)
+    lv.block(
+        "EscapeShip_Hatch", (75.0, 0.8, -0.5), (77.0, 3.2, -0.4), "WarningStripes", parent=node, parent_origin=ship
+    )
     for i, x in enumerate((72.0, 80.0)):
-        lv.block(f"EscapeShip_Gear{i}", (x - 0.2, 0.0, -1.9), (x + 0.2, 0.8, -1.5), "MetalPlate",
-                 parent=node, parent_origin=ship)
+        lv.block(
+            f"EscapeShip_Gear{i}",
+            (x - 0.2, 0.0, -1.9),
+            (x + 0.2, 0.8, -1.5),
+            "MetalPlate",
+            parent=node,
+            parent_origin=ship,
+        )
     lv.pipe("Pipe_Wall_Low", 0.0, 84.0, 3.0, -2.7, 0.2)
     lv.pipe("Pipe_Wall_High", 0.0, 65.6, 12.0, -2.6, 0.3)
     # entities
@@ -477,15 +601,46 @@ def hangar() -> GltfLevel:
     lv.entity("Pickup_Ammo_High", (57.0, 9.5, 0.0), {"entity": "pickup", "item": "ammo", "amount": 20})
     lv.entity("Guard_Bay", (72.0, 0.0, 0.0), {"entity": "guard", "patrol": 3.0})
     # lights
-    lv.light("KeyLight", "directional", (40.0, 30.0, 15.0), (0.85, 0.9, 1.0), 2.0,
-             direction=(-0.3, -0.85, -0.45), shadow=True)
+    lv.light(
+        "KeyLight",
+        "directional",
+        (40.0, 30.0, 15.0),
+        (0.85, 0.9, 1.0),
+        2.0,
+        direction=(-0.3, -0.85, -0.45),
+        shadow=True,
+    )
     for i, x in enumerate((8.0, 29.0, 50.0)):
-        lv.light(f"Spot_Roof_{i}", "spot", (x, 15.0, 1.0), (1.0, 0.95, 0.85), 1500.0,
-                 direction=(0.0, -1.0, -0.15), cone_deg=35.0, range_m=20.0)
-    lv.light("Spot_BlueDoor", "spot", (64.0, 8.0, 2.5), (0.4, 0.6, 1.0), 600.0,
-             direction=(0.25, -1.0, -0.4), cone_deg=30.0, range_m=12.0)
-    lv.light("Spot_Ship", "spot", (76.0, 14.0, 3.0), (0.9, 1.0, 0.9), 1500.0,
-             direction=(0.0, -1.0, -0.3), cone_deg=40.0, range_m=20.0)
+        lv.light(
+            f"Spot_Roof_{i}",
+            "spot",
+            (x, 15.0, 1.0),
+            (1.0, 0.95, 0.85),
+            1500.0,
+            direction=(0.0, -1.0, -0.15),
+            cone_deg=35.0,
+            range_m=20.0,
+        )
+    lv.light(
+        "Spot_BlueDoor",
+        "spot",
+        (64.0, 8.0, 2.5),
+        (0.4, 0.6, 1.0),
+        600.0,
+        direction=(0.25, -1.0, -0.4),
+        cone_deg=30.0,
+        range_m=12.0,
+    )
+    lv.light(
+        "Spot_Ship",
+        "spot",
+        (76.0, 14.0, 3.0),
+        (0.9, 1.0, 0.9),
+        1500.0,
+        direction=(0.0, -1.0, -0.3),
+        cone_deg=40.0,
+        range_m=20.0,
+    )
     for i, (x, y) in enumerate(((18.0, 6.0), (45.0, 11.0), (62.0, 6.5))):
         lamp(lv, f"Lamp_{i}", x, y, colour=(1.0, 0.35, 0.2))
     lv.camera("MainCamera", (2.0, 3.0, 18.0), direction=(0.0, -0.1, -1.0))

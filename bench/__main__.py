@@ -4,6 +4,7 @@ Each ``bench/bench_*.py`` module has ``run() -> dict`` (figure name -> number). 
 figures are ratios or times measured beside their baseline in the same run, since
 these machines are noisy.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -26,7 +27,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("names", nargs="*", help="benchmarks to run (e.g. md5 render); default all")
     parser.add_argument("--json", action="store_true", help="print the figures as JSON")
     args = parser.parse_args(argv)
-    chosen = [m for m in modules() if not args.names or m[len("bench_"):] in args.names or m in args.names]
+    chosen = [m for m in modules() if not args.names or m[len("bench_") :] in args.names or m in args.names]
     results: dict[str, dict] = {}
     failed = False
     for name in chosen:
@@ -44,7 +45,7 @@ def main(argv: list[str] | None = None) -> int:
             width = max((len(k) for k in figures), default=10)
             for key, value in figures.items():
                 if key.startswith("_"):
-                    continue          # large attachments (images) are not figures
+                    continue  # large attachments (images) are not figures
                 shown = f"{value:,.4g}" if isinstance(value, (int, float)) and not isinstance(value, bool) else value
                 print(f"  {key:<{width}}  {shown}")
     if args.json:

@@ -8,6 +8,7 @@
 
     .venv/bin/python -m bench game
 """
+
 from __future__ import annotations
 
 import statistics
@@ -23,6 +24,7 @@ def _assets() -> Path:
     if (built / "levels" / "cellblock.swpak").exists():
         return built
     from tools.asset_compiler.build import build
+
     out = Path(tempfile.mkdtemp()) / "assets"
     build(REPO / "assets_src", out, jobs=2)
     return out
@@ -31,6 +33,7 @@ def _assets() -> Path:
 def bench_load(figures: dict, assets: Path, models: dict) -> None:
     from game.gameplay.level import load_level
     from game.gameplay.world import GameWorld
+
     pack_times, world_times = [], []
     for _ in range(5):
         t0 = time.perf_counter()
@@ -45,25 +48,26 @@ def bench_load(figures: dict, assets: Path, models: dict) -> None:
 
 
 def bench_frame(figures: dict, assets: Path, models: dict) -> None:
-    from game.gameplay.entities import Guard
     from game.engine.events import PlayerInput
+    from game.gameplay.entities import Guard
     from game.gameplay.hud import HudOverlay
     from game.gameplay.level import load_level
-    from game.render.context import RenderTarget, create_headless_context
     from game.gameplay.view import GameView
     from game.gameplay.world import GameWorld
+    from game.render.context import RenderTarget, create_headless_context
+
     ctx = create_headless_context()
     world = GameWorld(load_level(assets / "levels" / "cellblock.swpak"), models, level_name="cellblock")
     world.player.body.teleport(12.0, 0.02)
     world.intro_done = True
     present = len(world.of_kind(Guard))
-    for k in range(10 - present):              # ten guards, on the corridor floor around the player
+    for k in range(10 - present):  # ten guards, on the corridor floor around the player
         world.add(Guard(world, f"Bench_Guard_{k}", 6.5 + 1.6 * k, 0.02, {"patrol": 2.0}))
     for guard in world.of_kind(Guard):
-        guard.sees_player = lambda: False      # no shooting: keep the scene the same each frame
+        guard.sees_player = lambda: False  # no shooting: keep the scene the same each frame
     view = GameView(ctx, world, assets)
     k = 0
-    for _ in range(240):                        # fire, smoke and steam until 5k particles live
+    for _ in range(240):  # fire, smoke and steam until 5k particles live
         if view.particles.count < 5000 and k < 400:
             view.play_effect(("fire", "smoke", "steam")[k % 3], (4.0 + (k % 40) * 0.4, 0.2, -1.0))
             k += 1
@@ -72,6 +76,7 @@ def bench_frame(figures: dict, assets: Path, models: dict) -> None:
     target = RenderTarget(ctx, (1280, 720))
     hud = HudOverlay(ctx)
     from game.gameplay.hud import HudState
+
     update_ms, python_ms, submit_ms, total_ms, particles, guards = [], [], [], [], [], []
     for frame in range(8):
         t0 = time.perf_counter()
@@ -102,13 +107,14 @@ def bench_frame(figures: dict, assets: Path, models: dict) -> None:
 
 def run() -> dict:
     from game.assets.model import load_model
+
     assets = _assets()
     models = {n: load_model(assets / "models" / f"{n}.swpak") for n in ("soldier", "guard")}
     figures: dict = {}
     bench_load(figures, assets, models)
     try:
         bench_frame(figures, assets, models)
-    except Exception as exc:   # no EGL here: the load figures still stand
+    except Exception as exc:  # no EGL here: the load figures still stand
         figures["frame"] = f"skipped: {exc}"
     return figures
 

@@ -9,6 +9,7 @@
 
     .venv/bin/python -m bench levels
 """
+
 from __future__ import annotations
 
 import tempfile
@@ -20,9 +21,9 @@ from PIL import Image
 
 from game.assets.pack import write_pack
 from game.gameplay.level import load_level
+from tools.asset_compiler.errors import BuildWarnings
 from tools.asset_compiler.level import discover as level_bake
 from tools.asset_compiler.texture import discover as texture_bake
-from tools.asset_compiler.errors import BuildWarnings
 from tools.asset_compiler.texture.encode import encode_level
 from tools.asset_compiler.texture.mips import color_chain, height_to_normals, normal_chain
 
@@ -64,11 +65,11 @@ def run() -> dict:
 
             load_ms = best_time(load, repeats=20) * 1000.0
             figures[f"load level {job.name} (ms, target <= 50)"] = round(load_ms, 3)
-            from tools.asset_compiler.level.geometry import load_primitives
             from tools.asset_compiler.level import gltf as level_gltf
+            from tools.asset_compiler.level.geometry import load_primitives
+
             gltf = job.inputs[0]
-            parse_ms = best_time(lambda: load_primitives(gltf, level_gltf.read_gltf(gltf)),
-                                 repeats=3) * 1000.0
+            parse_ms = best_time(lambda: load_primitives(gltf, level_gltf.read_gltf(gltf)), repeats=3) * 1000.0
             figures[f"load level {job.name}: x faster than decoding its glTF"] = round(parse_ms / load_ms, 1)
 
     with Image.open(SRC / "textures" / "metal_plate.png") as im:

@@ -9,6 +9,7 @@
 
     .venv/bin/python -m bench md5
 """
+
 from __future__ import annotations
 
 import shutil
@@ -44,11 +45,12 @@ def best_time(fn, repeats: int = 5, inner: int = 1) -> float:
 
 
 def bench_pack_vs_parse(figures: dict) -> None:
-    from tools.asset_compiler.model.md5 import parse_md5anim, parse_md5mesh
-    from tools.asset_compiler.model.discover import bake
-    from tools.asset_compiler.jobs import BuildJob
-    from tools.asset_compiler.errors import BuildWarnings
     from game.assets.pack import write_pack
+    from tools.asset_compiler.errors import BuildWarnings
+    from tools.asset_compiler.jobs import BuildJob
+    from tools.asset_compiler.model.discover import bake
+    from tools.asset_compiler.model.md5 import parse_md5anim, parse_md5mesh
+
     folder = REAL / "unv_human" if (REAL / "unv_human").is_dir() else None
     if folder is None:
         figures["pack_vs_parse"] = "skipped: ../shared/assets_real missing"
@@ -110,19 +112,21 @@ def bench_skinning(figures: dict) -> None:
     m34 = mats[:, :3, :]
 
     def gather_einsum() -> np.ndarray:
-        g = m34[j4]                                              # (V, 4, 3, 4)
+        g = m34[j4]  # (V, 4, 3, 4)
         return np.einsum("vk,vkij,vkj->vi", b4, g[..., :3], w4) + np.einsum("vk,vki->vi", b4, g[..., 3])
+
     t_einsum = best_time(gather_einsum, 3)
     np.testing.assert_allclose(gather_einsum(), skin.positions(mats), atol=1e-9)
 
     loop_verts = 2_000
 
-    def seed_loop() -> None:   # the seed's per-vertex, per-weight loop
+    def seed_loop() -> None:  # the seed's per-vertex, per-weight loop
         out = np.zeros((loop_verts, 3))
         for v in range(loop_verts):
             for w in range(start[v], start[v] + count[v]):
                 j = joint[w]
                 out[v] += bias[w] * (pos[j] + qrot(quat[j], wpos[w]))
+
     t_loop = best_time(seed_loop, 1) / loop_verts * verts
     figures["skinning_sparse_Mverts_per_s (target >= 10)"] = verts / t_sparse / 1e6
     figures["skinning_gather_einsum_Mverts_per_s"] = verts / t_einsum / 1e6
@@ -133,25 +137,28 @@ def bench_skinning(figures: dict) -> None:
 
 def humanoid_skeleton(joints: int = 60) -> Skeleton:
     """A 60-joint humanoid: spine and head, two arms with five 3-joint fingers, two legs."""
-    parents = [-1, 0, 1, 2, 3, 4]                     # hips, spine x3, neck, head
+    parents = [-1, 0, 1, 2, 3, 4]  # hips, spine x3, neck, head
+
     def chain(parent: int, length: int) -> int:
         for _ in range(length):
             parents.append(parent)
             parent = len(parents) - 1
         return parent
+
     for _side in range(2):
-        hand = chain(3, 4)                            # clavicle, upper, lower, hand
+        hand = chain(3, 4)  # clavicle, upper, lower, hand
         for _finger in range(5):
             chain(hand, 3)
     for _side in range(2):
-        chain(0, 4)                                   # thigh, shin, foot, toe
+        chain(0, 4)  # thigh, shin, foot, toe
     while len(parents) < joints:
-        chain(5, 1)                                   # head props (jaw, eyes...)
+        chain(5, 1)  # head props (jaw, eyes...)
     parents = np.array(parents[:joints])
     names = [f"j{i}" for i in range(joints)]
     eye = np.tile(np.eye(4, dtype=np.float32), (joints, 1, 1))
-    return Skeleton(names, parents, np.zeros((joints, 3), np.float32),
-                    np.tile(np.array([0, 0, 0, 1], np.float32), (joints, 1)), eye)
+    return Skeleton(
+        names, parents, np.zeros((joints, 3), np.float32), np.tile(np.array([0, 0, 0, 1], np.float32), (joints, 1)), eye
+    )
 
 
 def bench_animation(figures: dict) -> None:
@@ -161,10 +168,17 @@ def bench_animation(figures: dict) -> None:
     clips = []
     for k, (priority, frames) in enumerate(((0, 31), (1, 25), (3, 16))):
         mask = np.zeros(joints, bool)
-        mask[k * 10:] = True
-        clips.append(Clip(f"c{k}", 30.0, rng.normal(size=(frames, joints, 3)).astype(np.float32),
-                          qnormalize(rng.normal(size=(frames, joints, 4))).astype(np.float32),
-                          priority=priority, prioritized=mask))
+        mask[k * 10 :] = True
+        clips.append(
+            Clip(
+                f"c{k}",
+                30.0,
+                rng.normal(size=(frames, joints, 3)).astype(np.float32),
+                qnormalize(rng.normal(size=(frames, joints, 4))).astype(np.float32),
+                priority=priority,
+                prioritized=mask,
+            )
+        )
     bank = ClipBank.from_clips(clips)
     animators = []
     for n in range(100):
@@ -193,8 +207,7 @@ def bench_noop_rebuild(figures: dict) -> None:
         return
     out = Path(tempfile.mkdtemp())
     try:
-        cmd = [sys.executable, "-m", "tools.asset_compiler.cli", "build", str(src), "-o", str(out),
-               "-q", "-j", "2"]
+        cmd = [sys.executable, "-m", "tools.asset_compiler.cli", "build", str(src), "-o", str(out), "-q", "-j", "2"]
         first = time.perf_counter()
         subprocess.run(cmd, check=True, cwd=REPO)
         figures["clean_build_s (-j 2)"] = time.perf_counter() - first

@@ -10,6 +10,7 @@
 
     .venv/bin/python -m bench.bench_particles
 """
+
 from __future__ import annotations
 
 import time
@@ -18,8 +19,7 @@ import numpy as np
 
 from game.particles.compiled import compile_effect
 from game.particles.curves import Curve, Gradient
-from game.particles.effect import (Collision, Effect, Emission, Emitter, Forces, OverLifetime, Range, Shape,
-                                   Start)
+from game.particles.effect import Collision, Effect, Emission, Emitter, Forces, OverLifetime, Range, Shape, Start
 from game.particles.simulation import ParticleSystem
 
 DT = 1.0 / 60.0
@@ -71,24 +71,26 @@ def plain_numpy_update(n: int) -> float:
     return _best(step, 5, 20)
 
 
-def _emitter(name: str, rate: float, lifetime: float, max_particles: int, seed: int,
-             collision: bool = False) -> Emitter:
-    return Emitter(name=name, seed=seed,
-                   collision=Collision(enabled=collision, floor_height=-0.5, bounce=0.4, friction=0.2),
-                   emission=Emission(rate=Curve.constant(rate), duration=1.0, looping=True,
-                                     max_particles=max_particles),
-                   shape=Shape(type="sphere", radius=0.5),
-                   start=Start(lifetime=Range.of(lifetime), speed=Range(1.0, 2.0), spread=30.0,
-                               size=Range.of(0.2)),
-                   forces=Forces(gravity=(0.0, -9.81, 0.0), drag=0.5),
-                   over_lifetime=OverLifetime(color=GRADIENT, size=SIZE))
+def _emitter(
+    name: str, rate: float, lifetime: float, max_particles: int, seed: int, collision: bool = False
+) -> Emitter:
+    return Emitter(
+        name=name,
+        seed=seed,
+        collision=Collision(enabled=collision, floor_height=-0.5, bounce=0.4, friction=0.2),
+        emission=Emission(rate=Curve.constant(rate), duration=1.0, looping=True, max_particles=max_particles),
+        shape=Shape(type="sphere", radius=0.5),
+        start=Start(lifetime=Range.of(lifetime), speed=Range(1.0, 2.0), spread=30.0, size=Range.of(0.2)),
+        forces=Forces(gravity=(0.0, -9.81, 0.0), drag=0.5),
+        over_lifetime=OverLifetime(color=GRADIENT, size=SIZE),
+    )
 
 
 def pool_100k(collision: bool = False) -> dict[str, float]:
     effect = Effect("bench", [_emitter("big", 60_000.0, 2.0, 101_000, 1, collision)])
     system = ParticleSystem(DT, capacity=110_000)
     system.play(compile_effect(effect))
-    for _ in range(130):                       # fill to the steady state
+    for _ in range(130):  # fill to the steady state
         system.step()
     count = system.count
     update = _best(system.step, 5, 20)
@@ -108,8 +110,12 @@ def many_emitters(n_emitters: int = 1000, per: int = 10) -> dict[str, float]:
     count = system.count
     step = _best(system.step, 5, 20)
     full = _best(lambda: (system.step(), system.render_arrays()), 5, 20)
-    return {"emitters": system.active_instances, "particles": count, "step_ms": step * 1e3,
-            "step_output_ms": full * 1e3}
+    return {
+        "emitters": system.active_instances,
+        "particles": count,
+        "step_ms": step * 1e3,
+        "step_output_ms": full * 1e3,
+    }
 
 
 def run() -> dict:
@@ -121,8 +127,7 @@ def run() -> dict:
     small = many_emitters()
     return {
         "pool_100k": big,
-        "plain_numpy": {"particles": n, "update_ms": plain * 1e3,
-                        "updates_per_s": n / plain},
+        "plain_numpy": {"particles": n, "update_ms": plain * 1e3, "updates_per_s": n / plain},
         "pool_updates_per_s": n / (big["update_output_ms"] / 1e3),
         "speedup_vs_plain": plain * 1e3 / big["update_output_ms"],
         "emitters_1000x10": small,
@@ -134,14 +139,30 @@ def main() -> None:
     r = run()
     big, plain, small = r["pool_100k"], r["plain_numpy"], r["emitters_1000x10"]
     rows = [
-        ("plain numpy update (baseline)", f"{plain['particles']:,}", f"{plain['update_ms']:.2f} ms",
-         f"{plain['updates_per_s'] / 1e6:.1f} M/s"),
-        ("pool step", f"{big['particles']:,}", f"{big['update_ms']:.2f} ms",
-         f"{big['particles'] / big['update_ms'] / 1e3:.1f} M/s"),
-        ("pool step + render output", f"{big['particles']:,}", f"{big['update_output_ms']:.2f} ms",
-         f"{r['pool_updates_per_s'] / 1e6:.1f} M/s  ({r['speedup_vs_plain']:.2f}x baseline; target <= 5 ms)"),
-        ("pool step, collision on", f"{r['pool_100k_collision']['particles']:,}",
-         f"{r['pool_100k_collision']['update_ms']:.2f} ms", ""),
+        (
+            "plain numpy update (baseline)",
+            f"{plain['particles']:,}",
+            f"{plain['update_ms']:.2f} ms",
+            f"{plain['updates_per_s'] / 1e6:.1f} M/s",
+        ),
+        (
+            "pool step",
+            f"{big['particles']:,}",
+            f"{big['update_ms']:.2f} ms",
+            f"{big['particles'] / big['update_ms'] / 1e3:.1f} M/s",
+        ),
+        (
+            "pool step + render output",
+            f"{big['particles']:,}",
+            f"{big['update_output_ms']:.2f} ms",
+            f"{r['pool_updates_per_s'] / 1e6:.1f} M/s  ({r['speedup_vs_plain']:.2f}x baseline; target <= 5 ms)",
+        ),
+        (
+            "pool step, collision on",
+            f"{r['pool_100k_collision']['particles']:,}",
+            f"{r['pool_100k_collision']['update_ms']:.2f} ms",
+            "",
+        ),
         ("1000 emitters x 10: step", f"{small['particles']:,}", f"{small['step_ms']:.2f} ms", "target <= 2 ms"),
         ("1000 emitters x 10: step + output", f"{small['particles']:,}", f"{small['step_output_ms']:.2f} ms", ""),
     ]

@@ -9,6 +9,7 @@ vertices, 2 shadowed lights (directional key + spot), 10k alpha-sorted particles
 the driver's work inside draw calls, which llvmpipe does on this thread) and the total
 frame time with the GPU (ctx.finish) on whatever rasterizer the context has.
 """
+
 from __future__ import annotations
 
 import time
@@ -27,8 +28,16 @@ from game.render.renderer import DrawItem, Renderer
 
 
 def _upload(ctx, m):
-    return upload_arrays(ctx, m["positions"], m["normals"], m["triangles"], tangents=m["tangents"], uvs=m["uvs"],
-                         skin_joints=m.get("skin_joints"), skin_weights=m.get("skin_weights"))
+    return upload_arrays(
+        ctx,
+        m["positions"],
+        m["normals"],
+        m["triangles"],
+        tangents=m["tangents"],
+        uvs=m["uvs"],
+        skin_joints=m.get("skin_joints"),
+        skin_weights=m.get("skin_weights"),
+    )
 
 
 def _character():
@@ -39,6 +48,7 @@ def _character():
 def bench_skinning(ctx, repeats: int = 20) -> dict:
     """GPU (transform feedback, incl. palette upload and read-back) vs numpy on one mesh."""
     from game.anim.skinning import skin_gpu_form
+
     tube = primitives.skinned_tube(joints=60, length=1.8, radius=0.25, rings=399, segments=99, influences=4)
     v = len(tube["positions"])
     palette = (primitives.bend_pose(tube["bind"], tube["parents"], 3.0) @ tube["inverse_bind"]).astype(np.float32)
@@ -56,12 +66,17 @@ def bench_skinning(ctx, repeats: int = 20) -> dict:
     cpu_s = (time.perf_counter() - t0) / max(repeats // 4, 3)
     skinner.release()
     diag = float(np.linalg.norm(cp.max(0) - cp.min(0)))
-    return {"skin_vertices": v, "gpu_skin_mverts_per_s": v / gpu_s / 1e6, "cpu_skin_mverts_per_s": v / cpu_s / 1e6,
-            "gpu_over_cpu": cpu_s / gpu_s, "gpu_cpu_max_err_over_diag": float(np.abs(gp - cp).max()) / diag}
+    return {
+        "skin_vertices": v,
+        "gpu_skin_mverts_per_s": v / gpu_s / 1e6,
+        "cpu_skin_mverts_per_s": v / cpu_s / 1e6,
+        "gpu_over_cpu": cpu_s / gpu_s,
+        "gpu_cpu_max_err_over_diag": float(np.abs(gp - cp).max()) / diag,
+    }
 
 
 def build_scene(ctx):
-    sphere = primitives.uv_sphere(0.6, rings=32, segments=64)      # 4096 triangles
+    sphere = primitives.uv_sphere(0.6, rings=32, segments=64)  # 4096 triangles
     box = primitives.box((0.8, 0.8, 0.8))
     floor = primitives.plane(60.0, uv_repeat=30)
     meshes = {"sphere": _upload(ctx, sphere), "box": _upload(ctx, box), "floor": _upload(ctx, floor)}
@@ -84,12 +99,24 @@ def build_scene(ctx):
         m = np.eye(4, dtype=np.float32)
         m[:3, 3] = (-12 + i * 1.25, 0.0, 3.0)
         chars.append(m)
-    lights = [DirectionalLight(direction=(-0.4, -1.0, -0.5), intensity=1.0, shadow=True, shadow_distance=30),
-              SpotLight(position=(0, 6, 6), direction=(0, -1, -0.8), intensity=40, range=25,
-                        inner_angle=25, outer_angle=35, shadow=True)]
+    lights = [
+        DirectionalLight(direction=(-0.4, -1.0, -0.5), intensity=1.0, shadow=True, shadow_distance=30),
+        SpotLight(
+            position=(0, 6, 6),
+            direction=(0, -1, -0.8),
+            intensity=40,
+            range=25,
+            inner_angle=25,
+            outer_angle=35,
+            shadow=True,
+        ),
+    ]
     n = 10_000
-    particles = {"pos": np.column_stack([rng.uniform(-12, 12, n), rng.uniform(0.2, 4, n), rng.uniform(-6, 4, n)]),
-                 "size": rng.uniform(0.05, 0.3, n), "col": np.tile([1.0, 0.6, 0.2, 0.5], (n, 1))}
+    particles = {
+        "pos": np.column_stack([rng.uniform(-12, 12, n), rng.uniform(0.2, 4, n), rng.uniform(-6, 4, n)]),
+        "size": rng.uniform(0.05, 0.3, n),
+        "col": np.tile([1.0, 0.6, 0.2, 0.5], (n, 1)),
+    }
     return meshes, statics, chars, char, lights, particles, mats
 
 
@@ -120,14 +147,20 @@ def bench_scene(ctx, frames: int = 10, size=(1280, 720)) -> dict:
 
     def med(values):
         return float(np.median(values))
-    return {"frame_size": f"{size[0]}x{size[1]}", "triangles_main_pass": tris,
-            "draw_calls": results[-1][0].draw_calls, "shadow_draw_calls": results[-1][0].shadow_draw_calls,
-            "particles": results[-1][0].particles,
-            "submit_python_ms": med([s.python_ms for s, _ in results]),
-            "submit_python_ms_min": float(min(s.python_ms for s, _ in results)),
-            "submit_cpu_ms": med([s.cpu_ms for s, _ in results]),
-            "frame_total_ms": med([t for _, t in results]),
-            "renderer": ctx.info.get("GL_RENDERER", "?"), "_image": image}
+
+    return {
+        "frame_size": f"{size[0]}x{size[1]}",
+        "triangles_main_pass": tris,
+        "draw_calls": results[-1][0].draw_calls,
+        "shadow_draw_calls": results[-1][0].shadow_draw_calls,
+        "particles": results[-1][0].particles,
+        "submit_python_ms": med([s.python_ms for s, _ in results]),
+        "submit_python_ms_min": float(min(s.python_ms for s, _ in results)),
+        "submit_cpu_ms": med([s.cpu_ms for s, _ in results]),
+        "frame_total_ms": med([t for _, t in results]),
+        "renderer": ctx.info.get("GL_RENDERER", "?"),
+        "_image": image,
+    }
 
 
 def reference_ms(repeats: int = 50) -> float:
@@ -154,10 +187,12 @@ def run(frames: int = 10) -> dict:
 
 def main() -> None:
     import sys
+
     out = run()
     image = out.pop("_image")
     if len(sys.argv) > 1:
         from game.render.context import save_png
+
         save_png(image, sys.argv[1])
     width = max(len(k) for k in out)
     for key, value in out.items():

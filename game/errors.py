@@ -4,6 +4,7 @@ Anything raised as a :class:`SweetwaterError` is an expected failure already phr
 the user: one line, exit 1 (:class:`UsageError`: exit 2). Any other exception is a bug
 and is reported as ``internal error`` (``--debug`` shows its traceback).
 """
+
 from __future__ import annotations
 
 import os

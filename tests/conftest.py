@@ -1,4 +1,5 @@
 """Shared fixtures: the real third-party MD5 files (read-only) and baked packs of them."""
+
 from __future__ import annotations
 
 import shutil
@@ -45,6 +46,7 @@ def real_src(tmp_path_factory) -> Path:
 def real_packs(real_src, tmp_path_factory) -> dict[str, Path]:
     """Each real model baked once for the whole session."""
     from tools.asset_compiler.build import build
+
     out = tmp_path_factory.mktemp("real_packs")
     report = build(real_src, out, jobs=1)
     assert report.ok, [r.error for r in report.results if r.error]
@@ -55,6 +57,7 @@ def real_packs(real_src, tmp_path_factory) -> dict[str, Path]:
 def built_assets(tmp_path_factory) -> Path:
     """Everything under assets_src baked once for the session (levels, models, effects...)."""
     from tools.asset_compiler.build import build
+
     out = tmp_path_factory.mktemp("built_assets")
     report = build(REPO / "assets_src", out, jobs=2)
     assert report.ok, [r.error for r in report.results if r.error]

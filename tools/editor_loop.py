@@ -1,4 +1,5 @@
 """The Dear PyGui loop both editors run: the app draws one frame in ``frame()``."""
+
 from __future__ import annotations
 
 import dearpygui.dearpygui as dpg
@@ -14,8 +15,7 @@ class EditorLoop:
     def on_resize(self) -> None:
         """Keep the background-less ``main`` window the viewport's size (a primary window
         would fill its background every frame: tools/window_theme.py)."""
-        dpg.configure_item("main", width=dpg.get_viewport_client_width(),
-                           height=dpg.get_viewport_client_height())
+        dpg.configure_item("main", width=dpg.get_viewport_client_width(), height=dpg.get_viewport_client_height())
 
     def show(self) -> None:
         dpg.setup_dearpygui()

@@ -15,6 +15,7 @@ raw texture, as slow as before but working.
 GL textures put row 0 at the bottom, so the image widget must show it flipped:
 ``dpg.add_image(tag, uv_min=UV_MIN, uv_max=UV_MAX)``.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -24,13 +25,13 @@ import zlib
 import moderngl
 import numpy as np
 
-UV_MIN, UV_MAX = (0.0, 1.0), (1.0, 0.0)     # GL's bottom-up rows shown top-down
+UV_MIN, UV_MAX = (0.0, 1.0), (1.0, 0.0)  # GL's bottom-up rows shown top-down
 GL_TEXTURE_2D = 0x0DE1
 GL_TEXTURE_WIDTH, GL_TEXTURE_HEIGHT = 0x1000, 0x1001
 GL_TEXTURE_BINDING_2D = 0x8069
 GL_SRGB8_ALPHA8, GL_RGBA, GL_UNSIGNED_BYTE = 0x8C43, 0x1908, 0x1401
 GL_TEXTURE_SRGB_DECODE_EXT, GL_SKIP_DECODE_EXT = 0x8A48, 0x8A4A
-MAX_GL_NAME = 4096        # texture names Mesa hands out count up from 1
+MAX_GL_NAME = 4096  # texture names Mesa hands out count up from 1
 
 
 def _signature(tag: str, size: tuple[int, int]) -> np.ndarray:
@@ -45,8 +46,17 @@ def _load_gl():
     gl.glIsTexture.restype = ctypes.c_ubyte
     gl.glIsTexture.argtypes = [ctypes.c_uint]
     gl.glBindTexture.argtypes = [ctypes.c_uint, ctypes.c_uint]
-    gl.glTexImage2D.argtypes = [ctypes.c_uint, ctypes.c_int, ctypes.c_int, ctypes.c_int, ctypes.c_int,
-                                ctypes.c_int, ctypes.c_uint, ctypes.c_uint, ctypes.c_void_p]
+    gl.glTexImage2D.argtypes = [
+        ctypes.c_uint,
+        ctypes.c_int,
+        ctypes.c_int,
+        ctypes.c_int,
+        ctypes.c_int,
+        ctypes.c_int,
+        ctypes.c_uint,
+        ctypes.c_uint,
+        ctypes.c_void_p,
+    ]
     gl.glTexParameteri.argtypes = [ctypes.c_uint, ctypes.c_uint, ctypes.c_int]
     return gl
 
@@ -58,8 +68,9 @@ def make_srgb_undecoded(name: int, size: tuple[int, int]) -> None:
     gl.glGetIntegerv(GL_TEXTURE_BINDING_2D, ctypes.byref(bound))
     try:
         gl.glBindTexture(GL_TEXTURE_2D, name)
-        gl.glTexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8_ALPHA8, int(size[0]), int(size[1]), 0,
-                        GL_RGBA, GL_UNSIGNED_BYTE, None)
+        gl.glTexImage2D(
+            GL_TEXTURE_2D, 0, GL_SRGB8_ALPHA8, int(size[0]), int(size[1]), 0, GL_RGBA, GL_UNSIGNED_BYTE, None
+        )
         gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_SRGB_DECODE_EXT, GL_SKIP_DECODE_EXT)
     finally:
         gl.glBindTexture(GL_TEXTURE_2D, bound.value)
@@ -84,9 +95,8 @@ def find_texture_name(ctx, size: tuple[int, int], signature: np.ndarray) -> int 
             gl.glGetTexLevelParameteriv(GL_TEXTURE_2D, 0, GL_TEXTURE_HEIGHT, ctypes.byref(h))
             if (w.value, h.value) != tuple(size):
                 continue
-            try:          # a depth or float texture of this size does not read as RGBA8
-                data = np.frombuffer(ctx.external_texture(name, tuple(size), 4, 0, "f1").read(alignment=1),
-                                     np.uint8)
+            try:  # a depth or float texture of this size does not read as RGBA8
+                data = np.frombuffer(ctx.external_texture(name, tuple(size), 4, 0, "f1").read(alignment=1), np.uint8)
             except moderngl.Error:
                 continue
             if data.size == signature.size and np.array_equal(data.reshape(signature.shape), signature):
@@ -100,20 +110,23 @@ def find_texture_name(ctx, size: tuple[int, int], signature: np.ndarray) -> int 
 class PreviewTexture:
     """The texture an editor's image widget shows, and the RenderTarget that draws it."""
 
-    def __init__(self, dpg, tag: str, size: tuple[int, int], registry,
-                 shown_by: tuple[str, ...] = ()) -> None:
+    def __init__(self, dpg, tag: str, size: tuple[int, int], registry, shown_by: tuple[str, ...] = ()) -> None:
         """Add the static texture to ``registry`` (call before the first frame is drawn);
         ``shown_by``: the image widgets showing it (switched over if it falls back)."""
         self.dpg, self.tag, self.size, self.registry = dpg, tag, (int(size[0]), int(size[1])), registry
         self.shown_by = tuple(shown_by)
         self._signature = _signature(tag, self.size)
-        dpg.add_static_texture(self.size[0], self.size[1],
-                               (self._signature.reshape(-1) / np.float32(255)).astype(np.float32),
-                               tag=tag, parent=registry)
+        dpg.add_static_texture(
+            self.size[0],
+            self.size[1],
+            (self._signature.reshape(-1) / np.float32(255)).astype(np.float32),
+            tag=tag,
+            parent=registry,
+        )
         self.ctx = None
-        self.target = None           # the sRGB RenderTarget to draw frames into
-        self.direct = False          # True: target's colour is the widget's own texture
-        self.pixels: np.ndarray | None = None   # fallback: float RGBA of the raw texture
+        self.target = None  # the sRGB RenderTarget to draw frames into
+        self.direct = False  # True: target's colour is the widget's own texture
+        self.pixels: np.ndarray | None = None  # fallback: float RGBA of the raw texture
         self._readback: np.ndarray | None = None
         self._raw_tag = f"{tag}:raw"
 
@@ -124,6 +137,7 @@ class PreviewTexture:
         if self.ctx is not None:
             return
         from game.render.context import RenderTarget
+
         self.ctx = ctx
         try:
             name = None
@@ -135,14 +149,15 @@ class PreviewTexture:
                 self.target = RenderTarget(ctx, self.size, hdr=False, colour=colour)
                 self.direct = True
                 return
-        except (OSError, AttributeError, moderngl.Error):   # no usable libGL entry points
+        except (OSError, AttributeError, moderngl.Error):  # no usable libGL entry points
             self.target, self.direct = None, False
         self.target = RenderTarget(ctx, self.size, hdr=False)
         w, h = self.size
         self.pixels = np.zeros(w * h * 4, np.float32)
         self._readback = np.zeros((h, w, 4), np.uint8)
-        self.dpg.add_raw_texture(w, h, self.pixels, format=self.dpg.mvFormat_Float_rgba,
-                                 tag=self._raw_tag, parent=self.registry)
+        self.dpg.add_raw_texture(
+            w, h, self.pixels, format=self.dpg.mvFormat_Float_rgba, tag=self._raw_tag, parent=self.registry
+        )
         for tag in self.shown_by:
             self.dpg.configure_item(tag, texture_tag=self._raw_tag)
 
@@ -152,10 +167,11 @@ class PreviewTexture:
             return
         if not self.direct:
             self.target.output.read_into(self._readback, alignment=1)
-            np.multiply(self._readback, np.float32(1.0 / 255.0),
-                        out=self.pixels.reshape(self._readback.shape), casting="unsafe")
+            np.multiply(
+                self._readback, np.float32(1.0 / 255.0), out=self.pixels.reshape(self._readback.shape), casting="unsafe"
+            )
         if self.ctx.screen is not None:
-            self.ctx.screen.use()    # hand the window's framebuffer back to Dear PyGui
+            self.ctx.screen.use()  # hand the window's framebuffer back to Dear PyGui
 
     def image(self) -> np.ndarray:
         """What the widget shows, as (H, W, 4) uint8, top row first (tests, screenshots)."""
@@ -168,6 +184,7 @@ def attach_to_window(output: PreviewTexture | None):
     """(moderngl context, None) attached to this thread's GL context (Dear PyGui's), with
     ``output`` attached to it; or (None, error line) for the preview to show."""
     from game.render.context import try_wrap_window_context
+
     ctx, error = try_wrap_window_context()
     if ctx is not None and output is not None:
         output.attach(ctx)

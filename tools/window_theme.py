@@ -6,9 +6,10 @@ window's frame: the blender's window drew at about 80 frames/s with them and abo
 145 without. So panels are transparent and the viewport's clear colour, Dear PyGui's
 own dark window colour, shows through: the same look, for a glClear.
 """
+
 from __future__ import annotations
 
-WINDOW_BACKGROUND = (15, 15, 15, 255)    # Dear PyGui's dark window colour
+WINDOW_BACKGROUND = (15, 15, 15, 255)  # Dear PyGui's dark window colour
 
 
 def bind_flat_backgrounds(dpg) -> None:
@@ -16,8 +17,7 @@ def bind_flat_backgrounds(dpg) -> None:
     bar backgrounds transparent; windows keep theirs (dialogs must stay opaque), so a
     full-viewport main window should be made with ``no_background=True``."""
     dpg.set_viewport_clear_color(list(WINDOW_BACKGROUND))
-    with dpg.theme() as theme:
-        with dpg.theme_component(dpg.mvAll):
-            dpg.add_theme_color(dpg.mvThemeCol_ChildBg, (0, 0, 0, 0))
-            dpg.add_theme_color(dpg.mvThemeCol_MenuBarBg, (0, 0, 0, 0))
+    with dpg.theme() as theme, dpg.theme_component(dpg.mvAll):
+        dpg.add_theme_color(dpg.mvThemeCol_ChildBg, (0, 0, 0, 0))
+        dpg.add_theme_color(dpg.mvThemeCol_MenuBarBg, (0, 0, 0, 0))
     dpg.bind_theme(theme)

@@ -8,6 +8,7 @@ inharmonic rings, envelopes) and peak-normalized to its own level, so the files
 already carry a sensible mix. Loops (music, elevator hum, alarm) are periodic by
 construction and carry a WAV ``smpl`` loop chunk that the sound bake reads.
 """
+
 from __future__ import annotations
 
 import struct
@@ -19,7 +20,7 @@ from scipy import signal
 
 HERE = Path(__file__).resolve().parent
 FX_RATE = 44100
-LONG_RATE = 22050        # loops and music: their content sits well under 11 kHz
+LONG_RATE = 22050  # loops and music: their content sits well under 11 kHz
 
 
 # -- building blocks ---------------------------------------------------------------------
@@ -62,7 +63,7 @@ def place(total: np.ndarray, part: np.ndarray, at: float, rate: int) -> None:
 def fade_out(x: np.ndarray, rate: int, seconds: float = 0.02) -> np.ndarray:
     n = min(len(x), int(seconds * rate))
     x = x.copy()
-    x[len(x) - n:] *= np.linspace(1.0, 0.0, n)
+    x[len(x) - n :] *= np.linspace(1.0, 0.0, n)
     return x
 
 
@@ -76,17 +77,24 @@ def periodic_noise(n: int, rate: int, low: float, high: float, rng: np.random.Ge
 
 
 # -- the sounds -----------------------------------------------------------------------------
-def gunshot(rng: np.random.Generator, rate: int, crack_band: tuple[float, float], thump: tuple[float, float],
-            body: float, tail: float, length: float) -> np.ndarray:
+def gunshot(
+    rng: np.random.Generator,
+    rate: int,
+    crack_band: tuple[float, float],
+    thump: tuple[float, float],
+    body: float,
+    tail: float,
+    length: float,
+) -> np.ndarray:
     t = times(length, rate)
     n = len(t)
     crack = filtered(noise(n, rng), rate, "bandpass", crack_band) * decay(t, 0.012, 0.0003)
     boom = sweep(t, thump[0], thump[1], rate, 0.3) * decay(t, 0.07, 0.001) * body
     room = filtered(noise(n, rng), rate, "lowpass", 1800) * decay(t, tail, 0.01) * 0.35
     click = np.zeros(n)
-    click[:int(0.0015 * rate)] = 1.0
+    click[: int(0.0015 * rate)] = 1.0
     raw = 2.2 * crack + boom + room + 0.6 * click
-    return fade_out(np.tanh(2.5 * raw / np.abs(raw).max()), rate)     # saturation: a denser bang
+    return fade_out(np.tanh(2.5 * raw / np.abs(raw).max()), rate)  # saturation: a denser bang
 
 
 def pistol_shot(rng):
@@ -170,8 +178,9 @@ def door_open(rng):
     servo = filtered(saw, rate, "bandpass", (150, 1400)) * np.clip(t / 0.05, 0, 1) * np.clip((0.95 - t) / 0.08, 0, 1)
     hiss = filtered(noise(n, rng), rate, "bandpass", (3000, 11000)) * decay(t, 0.14, 0.03) * 0.6
     clunk_t = times(0.3, rate)
-    clunk = (filtered(noise(len(clunk_t), rng), rate, "lowpass", 500) * decay(clunk_t, 0.04, 0.001) * 2
-             + ring(clunk_t, [(180, 0.6, 0.08), (520, 0.3, 0.05)]))
+    clunk = filtered(noise(len(clunk_t), rng), rate, "lowpass", 500) * decay(clunk_t, 0.04, 0.001) * 2 + ring(
+        clunk_t, [(180, 0.6, 0.08), (520, 0.3, 0.05)]
+    )
     out = 0.8 * servo + hiss
     place(out, clunk, 0.93, rate)
     return fade_out(out, rate), rate
@@ -179,7 +188,7 @@ def door_open(rng):
 
 def elevator_hum(rng):
     rate = LONG_RATE
-    seconds = 4.0              # every frequency below is a whole number of cycles: it loops
+    seconds = 4.0  # every frequency below is a whole number of cycles: it loops
     t = times(seconds, rate)
     hum = ring(t, [(60, 0.6, 1e9), (120, 0.35, 1e9), (180, 0.2, 1e9), (300, 0.08, 1e9)])
     wobble = 1 + 0.25 * np.sin(2 * np.pi * 0.5 * t)
@@ -192,7 +201,7 @@ def pickup(rng):
     rate = FX_RATE
     t = times(0.9, rate)
     out = np.zeros(len(t))
-    for at, f in ((0.0, 987.8), (0.09, 1318.5), (0.18, 1975.5)):     # B5 E6 B6: a bright chime
+    for at, f in ((0.0, 987.8), (0.09, 1318.5), (0.18, 1975.5)):  # B5 E6 B6: a bright chime
         bell = ring(t, [(f, 0.6, 0.25), (f * 2.0, 0.2, 0.12), (f * 2.76, 0.12, 0.07)]) * decay(t, 10, 0.006)
         place(out, bell, at, rate)
     return fade_out(out, rate), rate
@@ -209,13 +218,13 @@ def reload(rng):
     rate = FX_RATE
     t = times(1.05, rate)
     out = np.zeros(len(t))
-    place(out, click(rng, rate, 1800), 0.0, rate)                     # magazine release
+    place(out, click(rng, rate, 1800), 0.0, rate)  # magazine release
     slide_t = times(0.12, rate)
     slide = filtered(noise(len(slide_t), rng), rate, "bandpass", (1500, 5000)) * np.hanning(len(slide_t)) * 0.3
-    place(out, slide, 0.08, rate)                                     # magazine out
-    place(out, click(rng, rate, 1300, 0.08) * 1.2, 0.5, rate)         # magazine in
-    place(out, slide, 0.72, rate)                                     # slide back
-    place(out, click(rng, rate, 2400) * 1.3, 0.86, rate)              # slide forward
+    place(out, slide, 0.08, rate)  # magazine out
+    place(out, click(rng, rate, 1300, 0.08) * 1.2, 0.5, rate)  # magazine in
+    place(out, slide, 0.72, rate)  # slide back
+    place(out, click(rng, rate, 2400) * 1.3, 0.86, rate)  # slide forward
     return fade_out(out, rate), rate
 
 
@@ -239,23 +248,24 @@ def death(rng):
     out = np.zeros(n)
     place(out, formants * env * 1.5, 0.0, rate)
     fall_t = times(0.5, rate)
-    fall = (filtered(noise(len(fall_t), rng), rate, "lowpass", 300) * decay(fall_t, 0.07, 0.002) * 3
-            + ring(fall_t, [(210, 0.5, 0.1), (560, 0.3, 0.06)]))
+    fall = filtered(noise(len(fall_t), rng), rate, "lowpass", 300) * decay(fall_t, 0.07, 0.002) * 3 + ring(
+        fall_t, [(210, 0.5, 0.1), (560, 0.3, 0.06)]
+    )
     place(out, fall, 0.72, rate)
     return fade_out(out, rate), rate
 
 
 def alarm(rng):
     rate = LONG_RATE
-    seconds = 2.0                 # two klaxon cycles; whole cycles of every tone, so it loops
+    seconds = 2.0  # two klaxon cycles; whole cycles of every tone, so it loops
     t = times(seconds, rate)
-    cycle = (t % 1.0)
+    cycle = t % 1.0
     freq = np.where(cycle < 0.5, 660.0, 520.0)
     phase = np.cumsum(freq) / rate
     square = np.tanh(4 * np.sin(2 * np.pi * phase))
     env = np.clip(np.minimum((cycle % 0.5) / 0.02, (0.5 - cycle % 0.5) / 0.02), 0, 1)
     # keep the filter's start-up out of the loop: filter two periods, keep the second
-    tone = filtered(np.tile(square, 2), rate, "lowpass", 3000)[len(t):] * env
+    tone = filtered(np.tile(square, 2), rate, "lowpass", 3000)[len(t) :] * env
     return tone, rate
 
 
@@ -276,7 +286,10 @@ BPM = 80.0
 BEAT = 60.0 / BPM
 BARS = 8
 CHORDS = [  # two bars each, MIDI notes: D minor, Bb, G minor, A (the unresolved dominant)
-    (38, [50, 57, 62, 65]), (34, [46, 53, 58, 62]), (31, [43, 50, 55, 58]), (33, [45, 52, 57, 61]),
+    (38, [50, 57, 62, 65]),
+    (34, [46, 53, 58, 62]),
+    (31, [43, 50, 55, 58]),
+    (33, [45, 52, 57, 61]),
 ]
 
 
@@ -294,8 +307,8 @@ def saw_voice(t: np.ndarray, freq: float, detune_cents: float, rate: int) -> np.
 
 def music_loop(rng):
     rate = LONG_RATE
-    loop_seconds = BARS * 4 * BEAT                 # 24 s
-    tail = 3.0                                     # release tails fold back onto the start
+    loop_seconds = BARS * 4 * BEAT  # 24 s
+    tail = 3.0  # release tails fold back onto the start
     total = np.zeros(int(round((loop_seconds + tail) * rate)))
     chord_seconds = 2 * 4 * BEAT
     for i, (bass, notes) in enumerate(CHORDS):
@@ -327,7 +340,7 @@ def music_loop(rng):
     air = periodic_noise(int(round(loop_seconds * rate)), rate, 200, 1500, rng) * 0.04
     n = int(round(loop_seconds * rate))
     loop = total[:n].copy()
-    loop[: len(total) - n] += total[n:]                 # fold the tails: the loop is seamless
+    loop[: len(total) - n] += total[n:]  # fold the tails: the loop is seamless
     return loop + air, rate
 
 
@@ -356,7 +369,7 @@ SOUNDS = {  # name: (maker, peak dBFS, loops)
 
 def to_pcm16(x: np.ndarray, peak_db: float, loop: bool) -> np.ndarray:
     if loop:
-        x = x - x.mean()         # no DC in a loop; one-shots keep their silent ends
+        x = x - x.mean()  # no DC in a loop; one-shots keep their silent ends
     x = x / np.abs(x).max() * 10 ** (peak_db / 20)
     return np.clip(np.round(x * 32767), -32768, 32767).astype("<i2")
 
@@ -364,11 +377,13 @@ def to_pcm16(x: np.ndarray, peak_db: float, loop: bool) -> np.ndarray:
 def wav_bytes(pcm: np.ndarray, rate: int, loop: bool) -> bytes:
     """RIFF/WAVE, PCM 16-bit mono; loops get a ``smpl`` chunk with one forward loop."""
     data = pcm.astype("<i2").tobytes()
-    chunks = [b"fmt " + struct.pack("<IHHIIHH", 16, 1, 1, rate, rate * 2, 2, 16),
-              b"data" + struct.pack("<I", len(data)) + data]
+    chunks = [
+        b"fmt " + struct.pack("<IHHIIHH", 16, 1, 1, rate, rate * 2, 2, 16),
+        b"data" + struct.pack("<I", len(data)) + data,
+    ]
     if loop:
         smpl = struct.pack("<9I", 0, 0, round(1e9 / rate), 60, 0, 0, 0, 1, 0)
-        smpl += struct.pack("<6I", 0, 0, 0, len(pcm) - 1, 0, 0)   # end: last sample played
+        smpl += struct.pack("<6I", 0, 0, 0, len(pcm) - 1, 0, 0)  # end: last sample played
         chunks.append(b"smpl" + struct.pack("<I", len(smpl)) + smpl)
     body = b"WAVE" + b"".join(chunks)
     return b"RIFF" + struct.pack("<I", len(body)) + body

@@ -5,6 +5,7 @@
 Each material gets a colour map (sRGB) and a height map ``*_h`` that the texture bake
 turns into a normal map. All maps tile (noise and features wrap at the edges).
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -25,7 +26,7 @@ def noise(seed: int, size: int = SIZE, octaves: tuple[float, ...] = (32, 16, 8, 
     for i, sigma in enumerate(octaves):
         layer = gaussian_filter(rng.rand(size, size), sigma, mode="wrap")
         layer = (layer - layer.mean()) / (layer.std() + 1e-9)
-        amplitude = 0.6 ** i
+        amplitude = 0.6**i
         total += layer * amplitude
         weight += amplitude
     total /= weight
@@ -85,7 +86,7 @@ def metal_plate() -> None:
 def grating() -> None:
     x, y = grid()
     period = 32.0
-    bar_x = np.abs(np.mod(x, period) - period / 2) / (period / 2)   # 0 at the bar centre... 1 at edges
+    bar_x = np.abs(np.mod(x, period) - period / 2) / (period / 2)  # 0 at the bar centre... 1 at edges
     bar_y = np.abs(np.mod(y, period) - period / 2) / (period / 2)
     bars = np.maximum(np.clip((bar_x - 0.72) / 0.2, 0, 1), np.clip((bar_y - 0.72) / 0.2, 0, 1))
     grime = noise(21)
@@ -110,7 +111,7 @@ def warning_stripes() -> None:
     phase = np.mod((x + y) / 64.0, 1.0)
     stripe = (phase < 0.5).astype(float)
     wear = noise(41, octaves=(2.0, 4.0, 8.0))
-    worn = np.clip((wear - 0.62) * 6.0, 0.0, 1.0)   # paint chipped off to bare metal
+    worn = np.clip((wear - 0.62) * 6.0, 0.0, 1.0)  # paint chipped off to bare metal
     yellow = np.array([0.95, 0.72, 0.08])
     black = np.array([0.08, 0.08, 0.08])
     metal = np.array([0.5, 0.5, 0.52])

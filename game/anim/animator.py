@@ -5,10 +5,11 @@ holds only its running instances. ``advance(dt)`` moves time on, ends one-shots 
 finished fades; the pose functions run sample + priority blend + compose.
 :func:`evaluate_animators` does the same for many characters in one batched call.
 """
+
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Iterable
 
 import numpy as np
 
@@ -26,13 +27,13 @@ class AnimInstance:
     clip_index: int
     loop: bool
     priority: int
-    order: int                 # start order: ties in priority put the later on top
-    time: float = 0.0          # seconds into the clip
+    order: int  # start order: ties in priority put the later on top
+    time: float = 0.0  # seconds into the clip
     speed: float = 1.0
     paused: bool = False
     running: bool = True
-    age: float = 0.0           # seconds since play(), for the fade-in
-    stopping: float | None = None   # seconds since stop() while fading out
+    age: float = 0.0  # seconds since play(), for the fade-in
+    stopping: float | None = None  # seconds since stop() while fading out
 
     @property
     def name(self) -> str:
@@ -59,8 +60,7 @@ class AnimInstance:
 class Animator:
     """The running animations of one character and its current pose."""
 
-    def __init__(self, skeleton: Skeleton, clips: dict[str, Clip] | list[Clip],
-                 bank: ClipBank | None = None) -> None:
+    def __init__(self, skeleton: Skeleton, clips: dict[str, Clip] | list[Clip], bank: ClipBank | None = None) -> None:
         clip_list = list(clips.values()) if isinstance(clips, dict) else list(clips)
         self.skeleton = skeleton
         self.clips = {c.name: c for c in clip_list}
@@ -69,7 +69,7 @@ class Animator:
         self._order = 0
 
     @classmethod
-    def from_model(cls, model) -> "Animator":
+    def from_model(cls, model) -> Animator:
         """An animator for a ModelAsset; the clip bank is shared by all its characters."""
         bank = getattr(model, "_clip_bank", None)
         if bank is None and model.clips:
@@ -78,8 +78,16 @@ class Animator:
         return cls(model.skeleton, model.clips, bank)
 
     # -- control ---------------------------------------------------------------
-    def play(self, name: str, *, restart: bool = True, speed: float = 1.0, time: float = 0.0,
-             loop: bool | None = None, priority: int | None = None) -> AnimInstance:
+    def play(
+        self,
+        name: str,
+        *,
+        restart: bool = True,
+        speed: float = 1.0,
+        time: float = 0.0,
+        loop: bool | None = None,
+        priority: int | None = None,
+    ) -> AnimInstance:
         """Start (or restart) an animation; it goes on top of others of its priority."""
         clip = self.clips.get(name)
         if clip is None:
@@ -90,10 +98,15 @@ class Animator:
                 return current
             self.instances.remove(current)
         self._order += 1
-        inst = AnimInstance(clip=clip, clip_index=self.bank.index(name),
-                            loop=clip.loop if loop is None else loop,
-                            priority=clip.priority if priority is None else priority,
-                            order=self._order, time=time, speed=speed)
+        inst = AnimInstance(
+            clip=clip,
+            clip_index=self.bank.index(name),
+            loop=clip.loop if loop is None else loop,
+            priority=clip.priority if priority is None else priority,
+            order=self._order,
+            time=time,
+            speed=speed,
+        )
         self.instances.append(inst)
         return inst
 
@@ -156,11 +169,11 @@ class Animator:
     def model_matrices(self) -> np.ndarray:
         """(J, 4, 4) float32 model-space joint matrices of the current pose (bind if idle)."""
         if not self.instances:
-            return transform_matrices(np.asarray(self.skeleton.bind_pos, np.float32),
-                                      np.asarray(self.skeleton.bind_quat, np.float32))
+            return transform_matrices(
+                np.asarray(self.skeleton.bind_pos, np.float32), np.asarray(self.skeleton.bind_quat, np.float32)
+            )
         clip, time, weight, loop = self.layer_arrays()
-        return evaluate_batch(self.bank, self.skeleton, clip[None], time[None], weight[None],
-                              loop[None])[0]
+        return evaluate_batch(self.bank, self.skeleton, clip[None], time[None], weight[None], loop[None])[0]
 
     def model_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Model-space joint positions (J, 3) and rotations (J, 4) of the current pose."""
@@ -195,6 +208,7 @@ def evaluate_animators(animators: Iterable[Animator]) -> np.ndarray:
     mats = evaluate_batch(first.bank, first.skeleton, clip, time, weight, loop)
     idle = np.array([not a.instances for a in animators])
     if idle.any():
-        mats[idle] = transform_matrices(np.asarray(first.skeleton.bind_pos, np.float32),
-                                        np.asarray(first.skeleton.bind_quat, np.float32))
+        mats[idle] = transform_matrices(
+            np.asarray(first.skeleton.bind_pos, np.float32), np.asarray(first.skeleton.bind_quat, np.float32)
+        )
     return mats

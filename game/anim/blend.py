@@ -8,6 +8,7 @@ instead of replacing outright. Then the hierarchy is composed into model space.
 :class:`ClipBank` stacks every clip of a model into one array so that a single gather
 samples any mix of clips for any number of characters.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -26,13 +27,13 @@ class ClipBank:
     names: list[str]
     pos: np.ndarray
     quat: np.ndarray
-    offset: np.ndarray       # (C,) first frame of each clip in the stack
-    frames: np.ndarray       # (C,)
-    rate: np.ndarray         # (C,)
-    loop: np.ndarray         # (C,) bool
-    priority: np.ndarray     # (C,)
-    mask: np.ndarray         # (C, J) bool prioritized joints
-    tracks: np.ndarray | None = None   # (total_frames * J, 7): pos and quat side by side, flat
+    offset: np.ndarray  # (C,) first frame of each clip in the stack
+    frames: np.ndarray  # (C,)
+    rate: np.ndarray  # (C,)
+    loop: np.ndarray  # (C,) bool
+    priority: np.ndarray  # (C,)
+    mask: np.ndarray  # (C, J) bool prioritized joints
+    tracks: np.ndarray | None = None  # (total_frames * J, 7): pos and quat side by side, flat
 
     def __post_init__(self) -> None:
         if self.tracks is None:
@@ -40,7 +41,7 @@ class ClipBank:
             self.tracks = both.reshape(-1, 7)
 
     @classmethod
-    def from_clips(cls, clips: list[Clip]) -> "ClipBank":
+    def from_clips(cls, clips: list[Clip]) -> ClipBank:
         if not clips:
             raise ValueError("a clip bank needs at least one clip")
         frames = np.array([c.num_frames for c in clips], dtype=np.int64)
@@ -60,8 +61,9 @@ class ClipBank:
         return self.names.index(name)
 
 
-def sample_layers(bank: ClipBank, clip: np.ndarray, time: np.ndarray,
-                  loop: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def sample_layers(
+    bank: ClipBank, clip: np.ndarray, time: np.ndarray, loop: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Sample clip[i] at time[i] for every layer at once: (..., J, 3), (..., J, 4)."""
     clip = np.asarray(clip, dtype=np.int64)
     loops = bank.loop[clip] if loop is None else loop
@@ -75,8 +77,9 @@ def sample_layers(bank: ClipBank, clip: np.ndarray, time: np.ndarray,
     return pos, quat
 
 
-def blend_layers(pos: np.ndarray, quat: np.ndarray, masks: np.ndarray, weights: np.ndarray
-                 ) -> tuple[np.ndarray, np.ndarray]:
+def blend_layers(
+    pos: np.ndarray, quat: np.ndarray, masks: np.ndarray, weights: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Blend sampled layers (N, L, J, .) ordered bottom to top.
 
     Layer 0 sets every joint; layer l > 0 overrides the joints in masks[:, l] by
@@ -86,7 +89,7 @@ def blend_layers(pos: np.ndarray, quat: np.ndarray, masks: np.ndarray, weights: 
     out_pos = pos[:, 0].copy()
     out_quat = quat[:, 0].copy()
     for layer in range(1, pos.shape[1]):
-        w = masks[:, layer] * weights[:, layer, None].astype(np.float32)   # (N, J)
+        w = masks[:, layer] * weights[:, layer, None].astype(np.float32)  # (N, J)
         full = w >= 1.0
         np.copyto(out_pos, pos[:, layer], where=full[..., None])
         np.copyto(out_quat, quat[:, layer], where=full[..., None])
@@ -98,8 +101,9 @@ def blend_layers(pos: np.ndarray, quat: np.ndarray, masks: np.ndarray, weights: 
     return out_pos, out_quat
 
 
-def sample_blended(bank: ClipBank, clip: np.ndarray, time: np.ndarray, weight: np.ndarray,
-                   loop: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def sample_blended(
+    bank: ClipBank, clip: np.ndarray, time: np.ndarray, weight: np.ndarray, loop: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """The blended local pose (N, J, 3/4) of N characters, sampling only what shows.
 
     Same result as :func:`sample_layers` then :func:`blend_layers`, but each joint is
@@ -113,18 +117,18 @@ def sample_blended(bank: ClipBank, clip: np.ndarray, time: np.ndarray, weight: n
     joints = bank.mask.shape[1]
     loops = bank.loop[clip] if loop is None else loop
     f0, f1, alpha = frame_coords(time, bank.rate[clip], bank.frames[clip], loops)
-    g0 = bank.offset[clip] + f0                       # (N, L) rows of the stacked tracks
+    g0 = bank.offset[clip] + f0  # (N, L) rows of the stacked tracks
     g1 = bank.offset[clip] + f1
-    masks = bank.mask[clip]                           # (N, L, J)
+    masks = bank.mask[clip]  # (N, L, J)
     full = masks & (weight[..., None] >= 1.0)
-    full[:, 0] = True                                 # the lowest layer sets every joint
-    top = layers - 1 - np.argmax(full[:, ::-1], axis=1)   # (N, J): the layer each joint shows
+    full[:, 0] = True  # the lowest layer sets every joint
+    top = layers - 1 - np.argmax(full[:, ::-1], axis=1)  # (N, J): the layer each joint shows
     rows = np.arange(count)[:, None]
     cols = np.arange(joints)[None, :]
     pos, quat = _sample_at(bank, g0[rows, top], g1[rows, top], alpha[rows, top], cols)
     partial = masks & ((weight > 0.0) & (weight < 1.0))[..., None]
     for layer in range(1, layers):
-        fading = partial[:, layer] & (layer > top)    # a fade above the shown layer
+        fading = partial[:, layer] & (layer > top)  # a fade above the shown layer
         if not fading.any():
             continue
         n, j = np.nonzero(fading)
@@ -135,19 +139,26 @@ def sample_blended(bank: ClipBank, clip: np.ndarray, time: np.ndarray, weight: n
     return pos, quat
 
 
-def _sample_at(bank: ClipBank, g0: np.ndarray, g1: np.ndarray, alpha: np.ndarray,
-               joint: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _sample_at(
+    bank: ClipBank, g0: np.ndarray, g1: np.ndarray, alpha: np.ndarray, joint: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Interpolated local pose of ``joint`` between stacked frames g0 and g1."""
     joints = bank.mask.shape[1]
-    k0 = bank.tracks[g0 * joints + joint]             # one flat gather: pos and quat together
+    k0 = bank.tracks[g0 * joints + joint]  # one flat gather: pos and quat together
     k1 = bank.tracks[g1 * joints + joint]
     a = alpha.astype(np.float32)[..., None]
     pos = k0[..., :3] + a * (k1[..., :3] - k0[..., :3])
     return pos, slerp(k0[..., 3:], k1[..., 3:], a)
 
 
-def evaluate_batch(bank: ClipBank, skeleton: Skeleton, clip: np.ndarray, time: np.ndarray,
-                   weight: np.ndarray, loop: np.ndarray | None = None) -> np.ndarray:
+def evaluate_batch(
+    bank: ClipBank,
+    skeleton: Skeleton,
+    clip: np.ndarray,
+    time: np.ndarray,
+    weight: np.ndarray,
+    loop: np.ndarray | None = None,
+) -> np.ndarray:
     """Sample + blend + compose for N characters with L layers each, sorted bottom up.
 
     ``clip``, ``time``, ``weight``: (N, L). Returns model-space joint matrices

@@ -5,6 +5,7 @@ parent-relative space: lerp positions, shortest-path slerp rotations. A looping 
 wraps as Doom 3 does: its cycle is (frames - 1) / frameRate long, the last frame being
 the first again. A one-shot holds its last frame.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -18,13 +19,13 @@ from game.anim.quat import slerp
 class Clip:
     name: str
     frame_rate: float
-    pos: np.ndarray          # (F, J, 3) parent-relative
-    quat: np.ndarray         # (F, J, 4)
+    pos: np.ndarray  # (F, J, 3) parent-relative
+    quat: np.ndarray  # (F, J, 4)
     loop: bool = True
     priority: int = 0
-    prioritized: np.ndarray | None = None   # (J,) bool: joints this clip overrides
+    prioritized: np.ndarray | None = None  # (J,) bool: joints this clip overrides
     fade: float = 0.0
-    bounds: np.ndarray | None = None        # (F, 2, 3)
+    bounds: np.ndarray | None = None  # (F, 2, 3)
 
     def __post_init__(self) -> None:
         if self.prioritized is None:
@@ -45,8 +46,9 @@ class Clip:
 
     def frame_coords(self, time: float, loop: bool | None = None) -> tuple[int, int, float]:
         """(frame0, frame1, alpha) for a time; see :func:`frame_coords`."""
-        f0, f1, a = frame_coords(np.asarray([time], dtype=np.float64), self.frame_rate,
-                                 self.num_frames, self.loop if loop is None else loop)
+        f0, f1, a = frame_coords(
+            np.asarray([time], dtype=np.float64), self.frame_rate, self.num_frames, self.loop if loop is None else loop
+        )
         return int(f0[0]), int(f1[0]), float(a[0])
 
     def sample(self, time: float, loop: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -59,8 +61,9 @@ class Clip:
         return pos0 + alpha * (pos1 - pos0), slerp(q0, q1, alpha)
 
 
-def frame_coords(time: np.ndarray, frame_rate: np.ndarray | float, num_frames: np.ndarray | int,
-                 loop: np.ndarray | bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def frame_coords(
+    time: np.ndarray, frame_rate: np.ndarray | float, num_frames: np.ndarray | int, loop: np.ndarray | bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Vectorized frame pair and blend factor for times (any shape, broadcasting)."""
     time = np.asarray(time, dtype=np.float64)
     rate = np.asarray(frame_rate, dtype=np.float64)

@@ -1,4 +1,5 @@
 """A skeleton: joint names, parents, bind pose, and composing local poses to model space."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -13,10 +14,10 @@ class Skeleton:
     """Joint hierarchy; a parent always comes before its child (roots have -1)."""
 
     names: list[str]
-    parents: np.ndarray        # (J,) int
-    bind_pos: np.ndarray       # (J, 3) model space
-    bind_quat: np.ndarray      # (J, 4) model space (x, y, z, w)
-    inverse_bind: np.ndarray   # (J, 4, 4)
+    parents: np.ndarray  # (J,) int
+    bind_pos: np.ndarray  # (J, 3) model space
+    bind_quat: np.ndarray  # (J, 4) model space (x, y, z, w)
+    inverse_bind: np.ndarray  # (J, 4, 4)
     levels: list[np.ndarray] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -44,8 +45,7 @@ class Skeleton:
                 mask[j] = True
         return mask
 
-    def to_model(self, local_pos: np.ndarray, local_quat: np.ndarray
-                 ) -> tuple[np.ndarray, np.ndarray]:
+    def to_model(self, local_pos: np.ndarray, local_quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Compose parent-relative poses (..., J, 3/4) into model space."""
         return compose(self.parents, self.levels, local_pos, local_quat)
 
@@ -59,8 +59,9 @@ def depth_levels(parents: np.ndarray) -> list[np.ndarray]:
     return [np.flatnonzero(depth == d) for d in range(int(depth.max(initial=0)) + 1)]
 
 
-def compose(parents: np.ndarray, levels: list[np.ndarray], local_pos: np.ndarray,
-            local_quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def compose(
+    parents: np.ndarray, levels: list[np.ndarray], local_pos: np.ndarray, local_quat: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Model-space poses from local ones, one vectorized step per hierarchy depth.
 
     model_q = parent_q * local_q; model_p = parent_p + parent_q * local_p.
@@ -76,8 +77,9 @@ def compose(parents: np.ndarray, levels: list[np.ndarray], local_pos: np.ndarray
     return pos, quat
 
 
-def compose_matrices(parents: np.ndarray, levels: list[np.ndarray], local_pos: np.ndarray,
-                     local_quat: np.ndarray) -> np.ndarray:
+def compose_matrices(
+    parents: np.ndarray, levels: list[np.ndarray], local_pos: np.ndarray, local_quat: np.ndarray
+) -> np.ndarray:
     """Model-space 4x4 joint matrices (..., J, 4, 4) from local poses: one batched
     matrix product per hierarchy depth (fewer, larger numpy calls than quaternions)."""
     mats = transform_matrices(local_pos, local_quat)
@@ -86,10 +88,10 @@ def compose_matrices(parents: np.ndarray, levels: list[np.ndarray], local_pos: n
     return mats
 
 
-def to_local(parents: np.ndarray, model_pos: np.ndarray, model_quat: np.ndarray
-             ) -> tuple[np.ndarray, np.ndarray]:
+def to_local(parents: np.ndarray, model_pos: np.ndarray, model_quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Inverse of :func:`compose`: parent-relative poses from model-space ones."""
     from game.anim.quat import qconj
+
     pos = np.array(model_pos, copy=True)
     quat = np.array(model_quat, copy=True)
     child = np.flatnonzero(parents >= 0)

@@ -7,6 +7,7 @@ The bracketed vectors never change, so they form a constant sparse matrix S of s
 Many characters of one model are one product: B (4J, 3N). Per-vertex normals are the
 area-weighted sum of face normals (the seed's way), also a constant sparse product.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -16,9 +17,16 @@ import scipy.sparse as sp
 class CpuSkin:
     """Skinning data of one mesh, prepared once; call :meth:`positions` per pose."""
 
-    def __init__(self, weight_start: np.ndarray, weight_count: np.ndarray,
-                 weight_joint: np.ndarray, weight_bias: np.ndarray, weight_pos: np.ndarray,
-                 triangles: np.ndarray, num_joints: int) -> None:
+    def __init__(
+        self,
+        weight_start: np.ndarray,
+        weight_count: np.ndarray,
+        weight_joint: np.ndarray,
+        weight_bias: np.ndarray,
+        weight_pos: np.ndarray,
+        triangles: np.ndarray,
+        num_joints: int,
+    ) -> None:
         start = np.asarray(weight_start, dtype=np.int64)
         count = np.asarray(weight_count, dtype=np.int64)
         num_verts = len(start)
@@ -33,9 +41,7 @@ class CpuSkin:
         wpos = np.asarray(weight_pos, dtype=np.float64)[weights]
         homo = np.concatenate([wpos * bias[:, None], bias[:, None]], axis=1)  # (nnz, 4)
         cols = joint[:, None] * 4 + np.arange(4)
-        matrix = sp.csr_matrix(
-            (homo.ravel(), (np.repeat(rows, 4), cols.ravel())),
-            shape=(num_verts, 4 * num_joints))
+        matrix = sp.csr_matrix((homo.ravel(), (np.repeat(rows, 4), cols.ravel())), shape=(num_verts, 4 * num_joints))
         matrix.sum_duplicates()
         self.matrix = matrix
         self.triangles = np.ascontiguousarray(triangles, dtype=np.int64)
@@ -43,15 +49,23 @@ class CpuSkin:
         if tri_count:
             self.incidence = sp.csr_matrix(
                 (np.ones(3 * tri_count), (self.triangles.ravel(), np.repeat(np.arange(tri_count), 3))),
-                shape=(num_verts, tri_count))
+                shape=(num_verts, tri_count),
+            )
         else:
             self.incidence = None
 
     @classmethod
-    def from_pack_mesh(cls, arrays: dict, num_joints: int) -> "CpuSkin":
+    def from_pack_mesh(cls, arrays: dict, num_joints: int) -> CpuSkin:
         """From a model pack's ``mesh.i.*`` arrays (keys without the prefix)."""
-        return cls(arrays["weight_start"], arrays["weight_count"], arrays["weight_joint"],
-                   arrays["weight_bias"], arrays["weight_pos"], arrays["triangles"], num_joints)
+        return cls(
+            arrays["weight_start"],
+            arrays["weight_count"],
+            arrays["weight_joint"],
+            arrays["weight_bias"],
+            arrays["weight_pos"],
+            arrays["triangles"],
+            num_joints,
+        )
 
     def positions(self, joint_matrices: np.ndarray) -> np.ndarray:
         """Skinned positions from model-space joint matrices.
@@ -81,20 +95,21 @@ class CpuSkin:
             summed = self.incidence @ face
         else:
             n = face.shape[0]
-            summed = (self.incidence @ face.transpose(1, 0, 2).reshape(len(tri), 3 * n))
+            summed = self.incidence @ face.transpose(1, 0, 2).reshape(len(tri), 3 * n)
             summed = summed.reshape(self.num_verts, n, 3).transpose(1, 0, 2)
         length = np.linalg.norm(summed, axis=-1, keepdims=True)
         return summed / np.where(length > 0, length, 1.0)
 
 
-def skin_gpu_form(positions: np.ndarray, normals: np.ndarray, skin_joints: np.ndarray,
-                  skin_weights: np.ndarray, palette: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def skin_gpu_form(
+    positions: np.ndarray, normals: np.ndarray, skin_joints: np.ndarray, skin_weights: np.ndarray, palette: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """The GPU skinning formula on the CPU (bind pose x palette, K influences).
 
     Used to check the shader and for tools without a GL context. ``palette`` is
     (J, 4, 4) = model matrix @ inverse bind.
     """
-    mats = palette[skin_joints.astype(np.int64)]            # (V, K, 4, 4)
+    mats = palette[skin_joints.astype(np.int64)]  # (V, K, 4, 4)
     blended = np.einsum("vk,vkij->vij", skin_weights, mats)  # (V, 4, 4)
     pos = np.einsum("vij,vj->vi", blended[:, :3, :3], positions) + blended[:, :3, 3]
     nrm = np.einsum("vij,vj->vi", blended[:, :3, :3], normals)

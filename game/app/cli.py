@@ -6,6 +6,7 @@ same at any frame rate. ``--headless`` renders through EGL with no display at al
 with ``--demo`` a bot plays through both levels and screenshots plus a frame-time
 report are written (what ``make play`` does on a machine without a display).
 """
+
 from __future__ import annotations
 
 import sys
@@ -14,8 +15,15 @@ from pathlib import Path
 import click
 
 from game.app.session import LEVELS, GameOptions, default_assets
-from game.engine.cli import (CONTEXT_SETTINGS, SizeType, common_options, display_problem, log_level, run,
-                             verbosity_options)
+from game.engine.cli import (
+    CONTEXT_SETTINGS,
+    SizeType,
+    common_options,
+    display_problem,
+    log_level,
+    run,
+    verbosity_options,
+)
 from game.errors import SweetwaterError
 
 PROG = "sweetwater"
@@ -25,27 +33,45 @@ def check_assets(assets: Path) -> None:
     needed = [assets / "levels" / "cellblock.swpak", assets / "models" / "soldier.swpak"]
     missing = [str(p) for p in needed if not p.exists()]
     if missing:
-        raise SweetwaterError(f"baked assets missing ({', '.join(missing)}); "
-                              f"run: sweetwater-assets build assets_src -o {assets}")
+        raise SweetwaterError(
+            f"baked assets missing ({', '.join(missing)}); run: sweetwater-assets build assets_src -o {assets}"
+        )
 
 
 @click.command(context_settings=CONTEXT_SETTINGS)
-@click.option("--assets", type=click.Path(file_okay=False, path_type=Path), default=default_assets,
-              show_default="$SWEETWATER_ASSETS or build/assets",
-              help="Folder of baked packs (sweetwater-assets build assets_src -o DIR).")
+@click.option(
+    "--assets",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=default_assets,
+    show_default="$SWEETWATER_ASSETS or build/assets",
+    help="Folder of baked packs (sweetwater-assets build assets_src -o DIR).",
+)
 @click.option("--headless", is_flag=True, help="No window: render offscreen through EGL.")
 @click.option("--demo", is_flag=True, help="A bot plays through both levels.")
-@click.option("--seconds", type=click.FloatRange(min=0, min_open=True), default=20.0, show_default=True,
-              help="How long the headless run lasts (game time).")
-@click.option("--screenshots", type=click.Path(file_okay=False, path_type=Path),
-              help="Write screenshots and frame_report.json here.")
-@click.option("--shot-every", type=click.FloatRange(min=0, min_open=True), default=2.0, show_default=True,
-              help="Seconds of game time between screenshots.")
+@click.option(
+    "--seconds",
+    type=click.FloatRange(min=0, min_open=True),
+    default=20.0,
+    show_default=True,
+    help="How long the headless run lasts (game time).",
+)
+@click.option(
+    "--screenshots",
+    type=click.Path(file_okay=False, path_type=Path),
+    help="Write screenshots and frame_report.json here.",
+)
+@click.option(
+    "--shot-every",
+    type=click.FloatRange(min=0, min_open=True),
+    default=2.0,
+    show_default=True,
+    help="Seconds of game time between screenshots.",
+)
 @click.option("--level", type=click.Choice(LEVELS), help="Start in this level.")
-@click.option("--size", type=SizeType((64, 64)), default=None,
-              help="Render size WxH (default: the settings', or 1280x720).")
-@click.option("--seed", type=int, default=1, show_default=True,
-              help="Random seed (same seed and inputs, same run).")
+@click.option(
+    "--size", type=SizeType((64, 64)), default=None, help="Render size WxH (default: the settings', or 1280x720)."
+)
+@click.option("--seed", type=int, default=1, show_default=True, help="Random seed (same seed and inputs, same run).")
 @click.option("--fullscreen", is_flag=True, help="Fullscreen window.")
 @click.option("--debug-view", is_flag=True, help="Start with the debug view on.")
 @verbosity_options
@@ -54,15 +80,18 @@ def command(verbose: int, quiet: bool, **values: object) -> int:
     """Sweet Water: escape the prison ship."""
     options = GameOptions(**values)  # type: ignore[arg-type]  # click has checked each value's type
     from game.engine.log import setup_logging
+
     setup_logging(console_level=log_level(verbose, quiet))
     check_assets(options.assets)
     if options.headless:
         from game.app.headless import run_headless
+
         return run_headless(options)
     problem = display_problem()
     if problem is not None:
         raise SweetwaterError(f"{problem}; use --headless (--demo: a bot plays)")
     from game.app.window import WindowApp
+
     return WindowApp(options).run()
 
 

@@ -3,6 +3,7 @@
 What ``make play`` runs on a machine without a display: screenshots every few seconds
 of game time and ``frame_report.json`` with update and render timings.
 """
+
 from __future__ import annotations
 
 import json
@@ -16,9 +17,10 @@ from game.physics.world import STEP
 
 def run_headless(args: GameOptions) -> int:
     """Render offscreen (EGL); with --demo a bot plays. Writes screenshots and a report."""
-    from game.gameplay.bot import Bot
     from game.engine.events import PlayerInput
+    from game.gameplay.bot import Bot
     from game.render.context import RenderTarget, create_headless_context, save_png
+
     size = args.size or (1280, 720)
     ctx = create_headless_context()
     session = Session(ctx, args.assets, args.seed, "title", args.debug_view)
@@ -40,10 +42,17 @@ def run_headless(args: GameOptions) -> int:
         save_png(target.read(), path)
         shots.append(path.name)
         if stats is not None:
-            frames.append({"update_ms": update_ms[-1] if update_ms else 0.0, "render_cpu_ms": cpu,
-                           "render_python_ms": stats.python_ms, "frame_total_ms": total,
-                           "draw_calls": stats.draw_calls, "triangles": stats.triangles,
-                           "particles": stats.particles})
+            frames.append(
+                {
+                    "update_ms": update_ms[-1] if update_ms else 0.0,
+                    "render_cpu_ms": cpu,
+                    "render_python_ms": stats.python_ms,
+                    "frame_total_ms": total,
+                    "draw_calls": stats.draw_calls,
+                    "triangles": stats.triangles,
+                    "particles": stats.particles,
+                }
+            )
 
     frames: list[dict] = []
     update_ms: list[float] = []
@@ -59,7 +68,7 @@ def run_headless(args: GameOptions) -> int:
         flow = session.flow
         if flow.screen in ("complete",):
             shoot("level_complete")
-            flow.menu_select(0)             # continue to the next level
+            flow.menu_select(0)  # continue to the next level
             bot = Bot(flow.world) if args.demo else None
             continue
         if flow.screen in ("ending", "game_over"):
@@ -74,12 +83,15 @@ def run_headless(args: GameOptions) -> int:
     report = _report(frames, update_ms, size, args, session)
     if out is not None:
         (out / "frame_report.json").write_text(json.dumps(report, indent=2) + "\n")
-    print(f"sweetwater: headless {'demo ' if args.demo else ''}run of {args.seconds:g} s game time: "
-          f"{len(shots)} screenshots" + (f" in {out}" if out else "") +
-          f"; update {report['update_ms']['mean']:.2f} ms/step, render submit "
-          f"{report['render_cpu_ms']['mean']:.1f} ms (python {report['render_python_ms']['mean']:.1f} ms), "
-          f"frame total {report['frame_total_ms']['mean']:.0f} ms on {report['renderer']}; "
-          f"ended on '{session.flow.screen}' in {session.flow.progress.level}")
+    print(
+        f"sweetwater: headless {'demo ' if args.demo else ''}run of {args.seconds:g} s game time: "
+        f"{len(shots)} screenshots"
+        + (f" in {out}" if out else "")
+        + f"; update {report['update_ms']['mean']:.2f} ms/step, render submit "
+        f"{report['render_cpu_ms']['mean']:.1f} ms (python {report['render_python_ms']['mean']:.1f} ms), "
+        f"frame total {report['frame_total_ms']['mean']:.0f} ms on {report['renderer']}; "
+        f"ended on '{session.flow.screen}' in {session.flow.progress.level}"
+    )
     return 0
 
 
@@ -87,21 +99,27 @@ def _summary(values: list[float]) -> dict[str, float]:
     if not values:
         return {"mean": 0.0, "p95": 0.0, "max": 0.0}
     ordered = sorted(values)
-    return {"mean": statistics.fmean(values), "p95": ordered[int(0.95 * (len(ordered) - 1))],
-            "max": ordered[-1]}
+    return {"mean": statistics.fmean(values), "p95": ordered[int(0.95 * (len(ordered) - 1))], "max": ordered[-1]}
 
 
-def _report(frames: list[dict[str, Any]], update_ms: list[float], size: tuple[int, int],
-            args: GameOptions, session: Session) -> dict[str, Any]:
+def _report(
+    frames: list[dict[str, Any]], update_ms: list[float], size: tuple[int, int], args: GameOptions, session: Session
+) -> dict[str, Any]:
     world = session.flow.world
     return {
-        "size": list(size), "seconds": args.seconds, "seed": args.seed,
+        "size": list(size),
+        "seconds": args.seconds,
+        "seed": args.seed,
         "renderer": session.ctx.info.get("GL_RENDERER", "?"),
-        "steps": len(update_ms), "update_ms": _summary(update_ms),
+        "steps": len(update_ms),
+        "update_ms": _summary(update_ms),
         "render_cpu_ms": _summary([f["render_cpu_ms"] for f in frames]),
         "render_python_ms": _summary([f["render_python_ms"] for f in frames]),
         "frame_total_ms": _summary([f["frame_total_ms"] for f in frames]),
-        "frames": frames, "screen": session.flow.screen, "level": session.flow.progress.level,
-        "player": None if world is None else {"position": list(world.player.position),
-                                              "health": world.player.health, "lives": world.player.lives},
+        "frames": frames,
+        "screen": session.flow.screen,
+        "level": session.flow.progress.level,
+        "player": None
+        if world is None
+        else {"position": list(world.player.position), "health": world.player.health, "lives": world.player.lives},
     }

@@ -3,6 +3,7 @@
 A :class:`Session` owns the flow (screens, levels, saves), the current level's view and
 the HUD; the window and the headless runner both drive one.
 """
+
 from __future__ import annotations
 
 import os
@@ -44,14 +45,22 @@ class Session:
         from game.gameplay.flow import GameFlow
         from game.gameplay.hud import HudOverlay
         from game.render.renderer import Renderer
+
         self.ctx = ctx
         self.assets = assets
         self.renderer = Renderer(ctx)
         self.view = None
         self.debug_view = debug_view
         from game.gameplay import progress
-        self.flow = GameFlow(assets, seed=seed, start_screen=start_screen, on_world=self._new_world,
-                             load_progress=progress.load_progress, save_progress=progress.save_progress)
+
+        self.flow = GameFlow(
+            assets,
+            seed=seed,
+            start_screen=start_screen,
+            on_world=self._new_world,
+            load_progress=progress.load_progress,
+            save_progress=progress.save_progress,
+        )
         self.hud = HudOverlay(ctx)
         self.show_stats = False
         self.audio = None
@@ -59,6 +68,7 @@ class Session:
 
     def _new_world(self, world) -> None:
         from game.gameplay.view import GameView
+
         self.view = GameView(self.ctx, world, self.assets, renderer=self.renderer)
         self.view.debug = self.debug_view
         if self.audio is not None:
@@ -67,6 +77,7 @@ class Session:
     def attach_audio(self, audio) -> None:
         """Play the world's events as sounds (shots, hits, doors...) through ``audio``."""
         from game.gameplay.soundscape import Soundscape
+
         self.audio = audio
         self.soundscape = Soundscape(audio)
         if self.flow.world is not None:
@@ -89,8 +100,10 @@ class Session:
             target.resolve(self.renderer.library)
         text = ""
         if self.show_stats and stats is not None:
-            text = (f"{stats.draw_calls} draws  {stats.triangles} tris  "
-                    f"cpu {stats.cpu_ms:.1f} ms  python {stats.python_ms:.1f} ms")
+            text = (
+                f"{stats.draw_calls} draws  {stats.triangles} tris  "
+                f"cpu {stats.cpu_ms:.1f} ms  python {stats.python_ms:.1f} ms"
+            )
         self.hud.update(self.flow.hud_state(text), target.size)
         self.hud.composite(target, self.renderer.library)
         return stats

@@ -4,6 +4,7 @@ Simulation steps are fixed (1/60 s) and consumed from an accumulator of real tim
 each drawn frame is interpolated between the last two steps by the leftover fraction,
 so the game runs the same at 30, 60 or 144 frames a second.
 """
+
 from __future__ import annotations
 
 import logging
@@ -15,27 +16,36 @@ from game.engine.events import Action, attach_controller, attach_window, to_play
 from game.physics.world import STEP
 
 log = logging.getLogger(__name__)
-MAX_STEPS_PER_FRAME = 5          # after a long stall, slow down instead of spiralling
+MAX_STEPS_PER_FRAME = 5  # after a long stall, slow down instead of spiralling
 
 
 class WindowApp:
     def __init__(self, args: GameOptions) -> None:
         import pyglet
-        from game.render.context import RenderTarget, wrap_window_context
+
         from game.engine.settings import load_settings, save_settings
+        from game.render.context import RenderTarget, wrap_window_context
+
         self.args = args
         self.settings = load_settings()
         self._save_settings = save_settings
         size = args.size or tuple(self.settings.video.resolution)
-        config = pyglet.gl.Config(major_version=3, minor_version=3, forward_compatible=True,
-                                  double_buffer=True, depth_size=24)
-        self.window = pyglet.window.Window(width=size[0], height=size[1], caption="Sweet Water",
-                                           resizable=True, config=config,
-                                           vsync=self.settings.video.vsync,
-                                           fullscreen=args.fullscreen or self.settings.video.fullscreen)
+        config = pyglet.gl.Config(
+            major_version=3, minor_version=3, forward_compatible=True, double_buffer=True, depth_size=24
+        )
+        self.window = pyglet.window.Window(
+            width=size[0],
+            height=size[1],
+            caption="Sweet Water",
+            resizable=True,
+            config=config,
+            vsync=self.settings.video.vsync,
+            fullscreen=args.fullscreen or self.settings.video.fullscreen,
+        )
         self.ctx = wrap_window_context()
-        self.session = Session(self.ctx, args.assets, args.seed, "title",
-                               args.debug_view or self.settings.gameplay.debug_view)
+        self.session = Session(
+            self.ctx, args.assets, args.seed, "title", args.debug_view or self.settings.gameplay.debug_view
+        )
         self.session.show_stats = self.settings.gameplay.show_fps
         self.session.flow.settings = self.settings
         self.session.flow.on_settings_changed = self.apply_settings
@@ -57,14 +67,14 @@ class WindowApp:
         self.accumulator = 0.0
         self.last = time.perf_counter()
         self.frame_times: list[float] = []
-        self.window.push_handlers(on_draw=self.on_draw, on_close=self.on_close,
-                                  on_key_press=self.on_key_press)
+        self.window.push_handlers(on_draw=self.on_draw, on_close=self.on_close, on_key_press=self.on_key_press)
 
     def _open_audio(self):
         try:
             from game.engine.audio import create_audio
+
             audio = create_audio(self.settings.audio, asset_root=self.args.assets)
-        except Exception as exc:   # never let sound stop the game
+        except Exception as exc:  # never let sound stop the game
             log.warning("audio unavailable (%s); playing silently", exc)
             return None
         self.session.attach_audio(audio)
@@ -87,13 +97,15 @@ class WindowApp:
 
     def on_key_press(self, symbol, modifiers):
         import pyglet
+
         from game.engine.events import key_name
+
         if self.session.flow.awaiting_key is not None:
             self.session.flow.capture_key(key_name(symbol))
             self.mapper.release_all()
             return pyglet.event.EVENT_HANDLED
         if symbol == pyglet.window.key.ESCAPE:
-            return pyglet.event.EVENT_HANDLED   # handled as an action, never closes the window
+            return pyglet.event.EVENT_HANDLED  # handled as an action, never closes the window
         return None
 
     def handle_actions(self, snapshot) -> None:
@@ -102,6 +114,7 @@ class WindowApp:
             self.session.debug_view = not self.session.debug_view
         if snapshot.was_pressed(Action.SCREENSHOT) and self.target is not None:
             from game.render.context import save_png
+
             path = Path.home() / f"sweetwater-{time.strftime('%Y%m%d-%H%M%S')}.png"
             save_png(self.target.read(), path)
             flow.messages.add(f"Screenshot saved: {path.name}", flow.world.time if flow.world else 0.0)
@@ -149,6 +162,7 @@ class WindowApp:
 
     def run(self) -> int:
         import pyglet
-        pyglet.clock.schedule_interval(lambda dt: None, 1 / 120.0)   # keep on_draw coming
+
+        pyglet.clock.schedule_interval(lambda dt: None, 1 / 120.0)  # keep on_draw coming
         pyglet.app.run(interval=1 / 120.0)
         return 0

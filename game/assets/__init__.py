@@ -2,15 +2,20 @@
 
 Names are imported lazily so that tools needing only ``fileio`` do not pay for numpy.
 """
+
 from __future__ import annotations
 
 import importlib
 from typing import Any
 
 _EXPORTS = {
-    "PackError": "game.assets.fileio", "atomic_write_bytes": "game.assets.fileio",
-    "Pack": "game.assets.pack", "open_pack": "game.assets.pack", "write_pack": "game.assets.pack",
-    "encode_pack": "game.assets.pack", "load_pack_bytes": "game.assets.pack",
+    "PackError": "game.assets.fileio",
+    "atomic_write_bytes": "game.assets.fileio",
+    "Pack": "game.assets.pack",
+    "open_pack": "game.assets.pack",
+    "write_pack": "game.assets.pack",
+    "encode_pack": "game.assets.pack",
+    "load_pack_bytes": "game.assets.pack",
 }
 __all__ = sorted(_EXPORTS)
 

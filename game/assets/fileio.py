@@ -1,4 +1,5 @@
 """File writing and the pack error, kept free of numpy so that light tools start fast."""
+
 from __future__ import annotations
 
 import os

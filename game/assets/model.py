@@ -1,4 +1,5 @@
 """A model pack as runtime objects: skeleton, meshes and clips, all views over the mmap."""
+
 from __future__ import annotations
 
 import os
@@ -26,7 +27,7 @@ class MeshData:
     triangles: np.ndarray
     skin_joints: np.ndarray
     skin_weights: np.ndarray
-    weights: dict[str, np.ndarray]           # weight_start/count/joint/bias/pos: the exact CPU skin
+    weights: dict[str, np.ndarray]  # weight_start/count/joint/bias/pos: the exact CPU skin
     textures: dict[str, np.ndarray] = field(default_factory=dict)  # "color"/"normal" -> (H, W, 4) u1
 
     @property
@@ -40,8 +41,8 @@ class ModelAsset:
     skeleton: Skeleton
     meshes: list[MeshData]
     clips: dict[str, Clip]
-    bounds: np.ndarray                       # (2, 3) bind pose
-    scale: float                             # source units -> metres
+    bounds: np.ndarray  # (2, 3) bind pose
+    scale: float  # source units -> metres
     pack: Pack | None = None
 
     def clip(self, name: str) -> Clip:
@@ -64,9 +65,13 @@ def load_model(source: str | os.PathLike[str] | Pack, verify: bool = True) -> Mo
         raise PackError(f"{pack.path}: not a model pack (kind {meta.get('kind')!r})")
     try:
         names = list(meta["joints"])
-        skeleton = Skeleton(names=names, parents=pack["skeleton.parents"],
-                            bind_pos=pack["skeleton.bind_pos"], bind_quat=pack["skeleton.bind_quat"],
-                            inverse_bind=pack["skeleton.inverse_bind"])
+        skeleton = Skeleton(
+            names=names,
+            parents=pack["skeleton.parents"],
+            bind_pos=pack["skeleton.bind_pos"],
+            bind_quat=pack["skeleton.bind_quat"],
+            inverse_bind=pack["skeleton.inverse_bind"],
+        )
         num_joints = len(names)
         _check_shape(pack, "skeleton.parents", (num_joints,))
         _check_shape(pack, "skeleton.bind_pos", (num_joints, 3))
@@ -81,30 +86,40 @@ def load_model(source: str | os.PathLike[str] | Pack, verify: bool = True) -> Mo
             t0, nt = int(info["first_triangle"]), int(info["triangles"])
             w0, nw = int(info["first_weight"]), int(info["weights"])
             k = int(info["influences"])
-            ranges = {"triangles": (t0, nt), "weight_joint": (w0, nw), "weight_bias": (w0, nw),
-                      "weight_pos": (w0, nw)}
+            ranges = {"triangles": (t0, nt), "weight_joint": (w0, nw), "weight_bias": (w0, nw), "weight_pos": (w0, nw)}
             views = {}
             for key in _MESH_KEYS + _WEIGHT_KEYS:
                 full = pack[f"mesh.{key}"]
                 first, count = ranges.get(key, (v0, nv))
                 if first < 0 or count < 0 or first + count > len(full):
                     raise PackError(f"{pack.path}: mesh {i}: {key} range out of bounds")
-                views[key] = full[first:first + count]
+                views[key] = full[first : first + count]
             for key in ("skin_joints", "skin_weights"):
                 views[key] = views[key][:, :k]
-            textures = {slot: pack[f"tex.{i}.{slot}"] for slot in ("color", "normal")
-                        if f"tex.{i}.{slot}" in pack}
+            textures = {slot: pack[f"tex.{i}.{slot}"] for slot in ("color", "normal") if f"tex.{i}.{slot}" in pack}
             weights = {key: views.pop(key) for key in _WEIGHT_KEYS}
             _check_mesh(pack, i, views, weights, num_joints)
-            meshes.append(MeshData(name=info["name"], shader=info["shader"],
-                                   visible=bool(info["visible"]), weights=weights,
-                                   textures=textures, **views))
+            meshes.append(
+                MeshData(
+                    name=info["name"],
+                    shader=info["shader"],
+                    visible=bool(info["visible"]),
+                    weights=weights,
+                    textures=textures,
+                    **views,
+                )
+            )
         clips = {}
         all_pos, all_quat, all_bounds = pack["anim.pos"], pack["anim.quat"], pack["anim.bounds"]
         for info in meta["animations"]:
             frames, first = int(info["frames"]), int(info["first_frame"])
-            if frames < 1 or first < 0 or first + frames > len(all_pos) or \
-                    all_pos.shape[1:] != (num_joints, 3) or all_quat.shape != all_pos.shape[:2] + (4,):
+            if (
+                frames < 1
+                or first < 0
+                or first + frames > len(all_pos)
+                or all_pos.shape[1:] != (num_joints, 3)
+                or all_quat.shape != all_pos.shape[:2] + (4,)
+            ):
                 raise PackError(f"{pack.path}: animation {info['name']!r}: frames out of bounds")
             if not float(info["frame_rate"]) > 0:
                 raise PackError(f"{pack.path}: animation {info['name']!r}: frame rate must be positive")
@@ -115,17 +130,31 @@ def load_model(source: str | os.PathLike[str] | Pack, verify: bool = True) -> Mo
                 raise PackError(f"{pack.path}: animation {info['name']!r}: prioritized joint out of range")
             mask[prioritized] = True
             clips[info["name"]] = Clip(
-                name=info["name"], frame_rate=float(info["frame_rate"]), pos=all_pos[span],
-                quat=all_quat[span], loop=bool(info["loop"]), priority=int(info["priority"]),
-                prioritized=mask, fade=float(info["fade"]), bounds=all_bounds[span])
+                name=info["name"],
+                frame_rate=float(info["frame_rate"]),
+                pos=all_pos[span],
+                quat=all_quat[span],
+                loop=bool(info["loop"]),
+                priority=int(info["priority"]),
+                prioritized=mask,
+                fade=float(info["fade"]),
+                bounds=all_bounds[span],
+            )
         bounds = np.asarray(meta["bounds"], dtype=np.float32).reshape(2, 3)
         scale = float(meta.get("source", {}).get("scale", 1.0))
     except KeyError as exc:
         raise PackError(f"{pack.path}: model pack is missing {exc}") from None
     except (TypeError, ValueError) as exc:
         raise PackError(f"{pack.path}: malformed model metadata: {exc}") from None
-    return ModelAsset(name=str(meta.get("name", Path(pack.path).stem)), skeleton=skeleton,
-                      meshes=meshes, clips=clips, bounds=bounds, scale=scale, pack=pack)
+    return ModelAsset(
+        name=str(meta.get("name", Path(pack.path).stem)),
+        skeleton=skeleton,
+        meshes=meshes,
+        clips=clips,
+        bounds=bounds,
+        scale=scale,
+        pack=pack,
+    )
 
 
 def _check_shape(pack: Pack, name: str, shape: tuple[int, ...]) -> None:
@@ -133,8 +162,9 @@ def _check_shape(pack: Pack, name: str, shape: tuple[int, ...]) -> None:
         raise PackError(f"{pack.path}: section {name!r} has shape {pack[name].shape}, expected {shape}")
 
 
-def _check_mesh(pack: Pack, index: int, arrays: dict[str, np.ndarray],
-                weights: dict[str, np.ndarray], num_joints: int) -> None:
+def _check_mesh(
+    pack: Pack, index: int, arrays: dict[str, np.ndarray], weights: dict[str, np.ndarray], num_joints: int
+) -> None:
     """Indices that the runtime will follow must stay in range: refuse the pack if not."""
     where = f"{pack.path}: mesh {index}"
     verts = len(arrays["positions"])
@@ -149,8 +179,7 @@ def _check_mesh(pack: Pack, index: int, arrays: dict[str, np.ndarray],
         raise PackError(f"{where}: skin joint indices out of range")
     start, count = weights["weight_start"], weights["weight_count"]
     nweights = len(weights["weight_joint"])
-    if len(start) != verts or len(count) != verts or (
-            verts and int((start.astype(np.int64) + count).max()) > nweights):
+    if len(start) != verts or len(count) != verts or (verts and int((start.astype(np.int64) + count).max()) > nweights):
         raise PackError(f"{where}: weight ranges out of range")
     if nweights and int(weights["weight_joint"].max()) >= num_joints:
         raise PackError(f"{where}: weight joint indices out of range")

@@ -11,6 +11,7 @@ Reading is mmap + bounds checks + ``np.frombuffer`` views: no parsing, no copies
 Every offset, size and count read from a file is checked before it is used, so a
 corrupt or truncated pack raises :class:`PackError` naming the file, never garbage.
 """
+
 from __future__ import annotations
 
 import json
@@ -47,9 +48,16 @@ _ENTRY = struct.Struct("<36sBBHQQQ4Q")
 assert _HEADER.size == HEADER_HASHED and _ENTRY.size == ENTRY_SIZE
 
 DTYPES: dict[int, np.dtype] = {
-    1: np.dtype("<f4"), 2: np.dtype("<f8"),
-    3: np.dtype("i1"), 4: np.dtype("<i2"), 5: np.dtype("<i4"), 6: np.dtype("<i8"),
-    7: np.dtype("u1"), 8: np.dtype("<u2"), 9: np.dtype("<u4"), 10: np.dtype("<u8"),
+    1: np.dtype("<f4"),
+    2: np.dtype("<f8"),
+    3: np.dtype("i1"),
+    4: np.dtype("<i2"),
+    5: np.dtype("<i4"),
+    6: np.dtype("<i8"),
+    7: np.dtype("u1"),
+    8: np.dtype("<u2"),
+    9: np.dtype("<u4"),
+    10: np.dtype("<u8"),
     11: np.dtype("<f2"),
 }
 _CODES = {dt: code for code, dt in DTYPES.items()}
@@ -79,8 +87,9 @@ def encode_pack(meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> by
     names = sorted(arrays)
     if len(names) > MAX_SECTIONS:
         raise ValueError("too many sections")
-    meta_bytes = json.dumps(meta, sort_keys=True, separators=(",", ":"),
-                            ensure_ascii=False, allow_nan=False).encode("utf-8")
+    meta_bytes = json.dumps(meta, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode(
+        "utf-8"
+    )
     table_offset = HEADER_SIZE
     meta_offset = table_offset + ENTRY_SIZE * len(names)
     data_offset = _align(meta_offset + len(meta_bytes))
@@ -98,8 +107,7 @@ def encode_pack(meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> by
         code = _dtype_code(array, name)
         data = np.ascontiguousarray(array, dtype=DTYPES[code]).tobytes()
         shape = list(array.shape) + [0] * (MAX_DIMS - array.ndim)
-        entries.append(_ENTRY.pack(raw_name, code, array.ndim, 0, _hash(data), cursor,
-                                   len(data), *shape))
+        entries.append(_ENTRY.pack(raw_name, code, array.ndim, 0, _hash(data), cursor, len(data), *shape))
         blobs.append((cursor, data))
         cursor = _align(cursor + len(data))
     file_size = cursor
@@ -107,18 +115,27 @@ def encode_pack(meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> by
     out = bytearray(file_size)
     table = b"".join(entries)
     out[table_offset:meta_offset] = table
-    out[meta_offset:meta_offset + len(meta_bytes)] = meta_bytes
+    out[meta_offset : meta_offset + len(meta_bytes)] = meta_bytes
     for offset, data in blobs:
-        out[offset:offset + len(data)] = data
-    header = _HEADER.pack(MAGIC, FORMAT_VERSION, 0, file_size, len(names), table_offset,
-                          meta_offset, len(meta_bytes), _hash(meta_bytes), _hash(table))
+        out[offset : offset + len(data)] = data
+    header = _HEADER.pack(
+        MAGIC,
+        FORMAT_VERSION,
+        0,
+        file_size,
+        len(names),
+        table_offset,
+        meta_offset,
+        len(meta_bytes),
+        _hash(meta_bytes),
+        _hash(table),
+    )
     out[0:HEADER_HASHED] = header
     out[HEADER_HASHED:HEADER_SIZE] = _HEADER_HASH.pack(_hash(header))
     return bytes(out)
 
 
-def write_pack(path: str | os.PathLike[str], meta: Mapping[str, Any],
-               arrays: Mapping[str, np.ndarray]) -> bytes:
+def write_pack(path: str | os.PathLike[str], meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> bytes:
     """Encode and atomically write a pack; returns the bytes written."""
     data = encode_pack(meta, arrays)
     atomic_write_bytes(path, data)
@@ -130,8 +147,7 @@ class SectionInfo:
 
     __slots__ = ("name", "dtype", "shape", "offset", "nbytes", "hash")
 
-    def __init__(self, name: str, dtype: np.dtype, shape: tuple[int, ...], offset: int,
-                 nbytes: int, hash: int) -> None:
+    def __init__(self, name: str, dtype: np.dtype, shape: tuple[int, ...], offset: int, nbytes: int, hash: int) -> None:
         self.name, self.dtype, self.shape = name, dtype, shape
         self.offset, self.nbytes, self.hash = offset, nbytes, hash
 
@@ -142,8 +158,9 @@ class SectionInfo:
 class Pack(Mapping[str, np.ndarray]):
     """An open pack: ``meta`` (dict) and read-only zero-copy array views by name."""
 
-    def __init__(self, path: Path, buffer: Any, meta: dict[str, Any],
-                 sections: dict[str, SectionInfo], mapped: mmap.mmap | None) -> None:
+    def __init__(
+        self, path: Path, buffer: Any, meta: dict[str, Any], sections: dict[str, SectionInfo], mapped: mmap.mmap | None
+    ) -> None:
         self.path = path
         self.meta = meta
         self.sections = sections
@@ -156,8 +173,7 @@ class Pack(Mapping[str, np.ndarray]):
         if view is None:
             info = self.sections[name]
             count = math.prod(info.shape)
-            view = np.frombuffer(self._buffer, dtype=info.dtype, count=count,
-                                 offset=info.offset).reshape(info.shape)
+            view = np.frombuffer(self._buffer, dtype=info.dtype, count=count, offset=info.offset).reshape(info.shape)
             self._views[name] = view
         return view
 
@@ -186,7 +202,7 @@ class Pack(Mapping[str, np.ndarray]):
                 pass  # a caller still holds a view; the map is freed with it
             self._mmap = None
 
-    def __enter__(self) -> "Pack":
+    def __enter__(self) -> Pack:
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -209,8 +225,9 @@ def parse_pack(path: Path, buf: Any, verify: bool = True) -> tuple[dict, dict[st
     view = memoryview(buf)
     if bytes(view[0:8]) != MAGIC:
         raise _fail(path, "not a Sweet Water pack (bad magic)")
-    (_, version, flags, file_size, count, table_offset, meta_offset, meta_size,
-     meta_hash, table_hash) = _HEADER.unpack_from(view, 0)
+    (_, version, flags, file_size, count, table_offset, meta_offset, meta_size, meta_hash, table_hash) = (
+        _HEADER.unpack_from(view, 0)
+    )
     if version != FORMAT_VERSION:
         raise _fail(path, f"pack format version {version}, this build reads {FORMAT_VERSION}")
     (header_hash,) = _HEADER_HASH.unpack_from(view, HEADER_HASHED)
@@ -230,7 +247,7 @@ def parse_pack(path: Path, buf: Any, verify: bool = True) -> tuple[dict, dict[st
         raise _fail(path, "metadata runs past the end of the file")
     if _hash(view[table_offset:table_end]) != table_hash:
         raise _fail(path, "section table checksum mismatch")
-    meta_bytes = view[meta_offset:meta_offset + meta_size]
+    meta_bytes = view[meta_offset : meta_offset + meta_size]
     if _hash(meta_bytes) != meta_hash:
         raise _fail(path, "metadata checksum mismatch")
     try:
@@ -244,14 +261,15 @@ def parse_pack(path: Path, buf: Any, verify: bool = True) -> tuple[dict, dict[st
     return meta, sections
 
 
-def _parse_table(path: Path, view: memoryview, count: int, table_offset: int, meta_end: int,
-                 size: int, verify: bool) -> dict[str, SectionInfo]:
+def _parse_table(
+    path: Path, view: memoryview, count: int, table_offset: int, meta_end: int, size: int, verify: bool
+) -> dict[str, SectionInfo]:
     """Check every table entry: dtype, shape against size, alignment, order, bounds."""
     sections: dict[str, SectionInfo] = {}
-    cursor = _align(meta_end)           # the earliest offset the next section may have
-    used_end = meta_end                 # the end of the last meaningful byte so far
+    cursor = _align(meta_end)  # the earliest offset the next section may have
+    used_end = meta_end  # the end of the last meaningful byte so far
     gaps = []
-    table = view[table_offset:table_offset + count * ENTRY_SIZE]
+    table = view[table_offset : table_offset + count * ENTRY_SIZE]
     for index, raw in enumerate(_ENTRY.iter_unpack(table)):
         raw_name, code, ndim, reserved, entry_hash, offset, nbytes = raw[:7]
         dims = raw[7:]
@@ -290,7 +308,7 @@ def _parse_table(path: Path, view: memoryview, count: int, table_offset: int, me
     gaps.append((used_end, size))
     if verify:
         for info in sections.values():
-            if _hash(view[info.offset:info.offset + info.nbytes]) != info.hash:
+            if _hash(view[info.offset : info.offset + info.nbytes]) != info.hash:
                 raise _fail(path, f"section {info.name!r}: checksum mismatch (corrupt data)")
         for start, stop in gaps:
             if stop > start and bytes(view[start:stop]).strip(b"\0"):
@@ -324,4 +342,3 @@ def load_pack_bytes(data: bytes, name: str = "<bytes>", verify: bool = True) -> 
     """Open pack bytes held in memory (tests, network, embedded packs)."""
     meta, sections = parse_pack(Path(name), data, verify=verify)
     return Pack(Path(name), data, meta, sections, None)
-

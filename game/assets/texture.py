@@ -10,6 +10,7 @@ llvmpipe does); otherwise they are decoded here once, with a log line saying so.
 BC5 normal maps hold only x and y: shaders rebuild z = sqrt(1 - x^2 - y^2) (the
 decoded fallback fills blue with that z, so either path gives the same normal).
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -21,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from game.assets.pack import PackError, open_pack, Pack
+from game.assets.pack import Pack, PackError, open_pack
 
 log = logging.getLogger(__name__)
 
@@ -33,11 +34,11 @@ GL_TEXTURE_2D = 0x0DE1
 GL_TEXTURE0 = 0x84C0
 GL_TEXTURE_MAX_LEVEL = 0x813D
 GL_INTERNAL_FORMATS = {
-    ("bc1", False): 0x83F0,   # COMPRESSED_RGB_S3TC_DXT1 (index 3 is opaque black)
-    ("bc1", True): 0x8C4C,    # COMPRESSED_SRGB_S3TC_DXT1
-    ("bc3", False): 0x83F3,   # COMPRESSED_RGBA_S3TC_DXT5
-    ("bc3", True): 0x8C4F,    # COMPRESSED_SRGB_ALPHA_S3TC_DXT5
-    ("bc5", False): 0x8DBD,   # COMPRESSED_RG_RGTC2
+    ("bc1", False): 0x83F0,  # COMPRESSED_RGB_S3TC_DXT1 (index 3 is opaque black)
+    ("bc1", True): 0x8C4C,  # COMPRESSED_SRGB_S3TC_DXT1
+    ("bc3", False): 0x83F3,  # COMPRESSED_RGBA_S3TC_DXT5
+    ("bc3", True): 0x8C4F,  # COMPRESSED_SRGB_ALPHA_S3TC_DXT5
+    ("bc5", False): 0x8DBD,  # COMPRESSED_RG_RGTC2
 }
 GL_SRGB8_ALPHA8 = 0x8C43
 # BC5 stores a normal's x and y only. Until the mesh shader rebuilds z itself
@@ -50,7 +51,7 @@ GL_RGBA8 = 0x8058
 class TextureLevel:
     width: int
     height: int
-    data: np.ndarray          # zero-copy view of the pack section
+    data: np.ndarray  # zero-copy view of the pack section
 
 
 @dataclass(frozen=True)
@@ -58,9 +59,9 @@ class TextureData:
     """One texture's mip chain as stored: format, colour space, levels (largest first)."""
 
     name: str
-    format: str               # "rgba8" | "bc1" | "bc3" | "bc5"
-    srgb: bool                # colour data encoded in sRGB (sample through an sRGB format)
-    usage: str                # "color" | "normal"
+    format: str  # "rgba8" | "bc1" | "bc3" | "bc5"
+    srgb: bool  # colour data encoded in sRGB (sample through an sRGB format)
+    usage: str  # "color" | "normal"
     levels: tuple[TextureLevel, ...]
     pack: Pack | None = None  # keeps the mapping alive while views are in use
 
@@ -75,8 +76,7 @@ class TextureData:
     def rgba(self, level: int = 0) -> np.ndarray:
         """Level ``level`` as (h, w, 4) u1, decoding block compression if needed."""
         lv = self.levels[level]
-        return decode_level(lv.data, self.format, lv.width, lv.height,
-                            rebuild_z=self.usage == "normal")
+        return decode_level(lv.data, self.format, lv.width, lv.height, rebuild_z=self.usage == "normal")
 
 
 def load_texture(path: str | Path) -> TextureData:
@@ -99,11 +99,18 @@ def load_texture(path: str | Path) -> TextureData:
         w, h = int(size[0]), int(size[1])
         array = pack[name]
         if array.shape != level_shape(fmt, w, h):
-            raise PackError(f"{path}: {name} has shape {array.shape}, "
-                            f"a {w}x{h} {fmt} level needs {level_shape(fmt, w, h)}")
+            raise PackError(
+                f"{path}: {name} has shape {array.shape}, a {w}x{h} {fmt} level needs {level_shape(fmt, w, h)}"
+            )
         levels.append(TextureLevel(w, h, array))
-    return TextureData(str(meta.get("name", Path(path).stem)), fmt, bool(meta.get("srgb")),
-                       str(meta.get("usage", "color")), tuple(levels), pack)
+    return TextureData(
+        str(meta.get("name", Path(path).stem)),
+        fmt,
+        bool(meta.get("srgb")),
+        str(meta.get("usage", "color")),
+        tuple(levels),
+        pack,
+    )
 
 
 def level_shape(fmt: str, width: int, height: int) -> tuple[int, ...]:
@@ -114,12 +121,12 @@ def level_shape(fmt: str, width: int, height: int) -> tuple[int, ...]:
 
 # ---------------------------------------------------------------- numpy BCn decoding
 
+
 def _expand565(c: np.ndarray) -> np.ndarray:
     r = (c >> 11) & 31
     g = (c >> 5) & 63
     b = c & 31
-    return np.stack([(r << 3) | (r >> 2), (g << 2) | (g >> 4), (b << 3) | (b >> 2)],
-                    axis=-1).astype(np.int32)
+    return np.stack([(r << 3) | (r >> 2), (g << 2) | (g >> 4), (b << 3) | (b >> 2)], axis=-1).astype(np.int32)
 
 
 def _color_block(blocks: np.ndarray, four_colour_only: bool) -> np.ndarray:
@@ -133,8 +140,9 @@ def _color_block(blocks: np.ndarray, four_colour_only: bool) -> np.ndarray:
     p3 = np.where(f, (p0 + 2 * p1 + 1) // 3, 0)
     alpha = np.full((len(blocks), 4), 255, np.int32)
     alpha[:, 3] = np.where(four, 255, 0)
-    palette = np.stack([np.concatenate([p, alpha[:, i:i + 1]], axis=1)
-                        for i, p in enumerate((p0, p1, p2, p3))], axis=1)  # (N, 4, 4)
+    palette = np.stack(
+        [np.concatenate([p, alpha[:, i : i + 1]], axis=1) for i, p in enumerate((p0, p1, p2, p3))], axis=1
+    )  # (N, 4, 4)
     bits = blocks[:, 4:8].copy().view("<u4")[:, 0]
     index = (bits[:, None] >> (2 * np.arange(16, dtype=np.uint32))) & 3
     return np.take_along_axis(palette, index[:, :, None].astype(np.intp), axis=1)
@@ -149,8 +157,7 @@ def _bc4_block(blocks: np.ndarray) -> np.ndarray:
     interp8 = ((7 - k) * a0[:, None] + k * a1[:, None] + 3) // 7
     k5 = np.arange(1, 5, dtype=np.int32)[None, :]
     interp6 = ((5 - k5) * a0[:, None] + k5 * a1[:, None] + 2) // 5
-    six = np.concatenate([interp6, np.zeros_like(a0)[:, None],
-                          np.full_like(a0, 255)[:, None]], axis=1)
+    six = np.concatenate([interp6, np.zeros_like(a0)[:, None], np.full_like(a0, 255)[:, None]], axis=1)
     palette = np.concatenate([a0[:, None], a1[:, None], np.where(eight, interp8, six)], axis=1)
     raw = np.zeros((len(blocks), 8), np.uint8)
     raw[:, :6] = blocks[:, 2:8]
@@ -159,8 +166,7 @@ def _bc4_block(blocks: np.ndarray) -> np.ndarray:
     return np.take_along_axis(palette, index.astype(np.intp), axis=1)
 
 
-def decode_level(data: np.ndarray, fmt: str, width: int, height: int,
-                 rebuild_z: bool = False) -> np.ndarray:
+def decode_level(data: np.ndarray, fmt: str, width: int, height: int, rebuild_z: bool = False) -> np.ndarray:
     """A stored level to (height, width, 4) u1 RGBA; BC5 gives (x, y, z or 0, 255)."""
     if fmt == "rgba8":
         return np.asarray(data)
@@ -189,10 +195,11 @@ def decode_level(data: np.ndarray, fmt: str, width: int, height: int,
 
 # ---------------------------------------------------------------- OpenGL upload
 
+
 class _GL:
     """The two GL entry points moderngl lacks (compressed image upload), via ctypes."""
 
-    _instance: "_GL | None" = None
+    _instance: _GL | None = None
 
     def __init__(self) -> None:
         lib = None
@@ -212,13 +219,20 @@ class _GL:
         self.bind_texture.argtypes = [ctypes.c_uint, ctypes.c_uint]
         self.compressed_tex_image_2d = lib.glCompressedTexImage2D
         self.compressed_tex_image_2d.argtypes = [
-            ctypes.c_uint, ctypes.c_int, ctypes.c_uint, ctypes.c_int, ctypes.c_int,
-            ctypes.c_int, ctypes.c_int, ctypes.c_void_p]
+            ctypes.c_uint,
+            ctypes.c_int,
+            ctypes.c_uint,
+            ctypes.c_int,
+            ctypes.c_int,
+            ctypes.c_int,
+            ctypes.c_int,
+            ctypes.c_void_p,
+        ]
         self.tex_parameter_i = lib.glTexParameteri
         self.tex_parameter_i.argtypes = [ctypes.c_uint, ctypes.c_uint, ctypes.c_int]
 
     @classmethod
-    def get(cls) -> "_GL":
+    def get(cls) -> _GL:
         if cls._instance is None:
             cls._instance = cls()
         return cls._instance
@@ -230,8 +244,11 @@ def supports_compressed(ctx: Any, fmt: str) -> bool:
     if fmt in ("bc1", "bc3"):
         return "GL_EXT_texture_compression_s3tc" in ext
     if fmt == "bc5":
-        return "GL_ARB_texture_compression_rgtc" in ext or "GL_EXT_texture_compression_rgtc" in ext \
+        return (
+            "GL_ARB_texture_compression_rgtc" in ext
+            or "GL_EXT_texture_compression_rgtc" in ext
             or ctx.version_code >= 300
+        )
     return False
 
 
@@ -256,7 +273,7 @@ def upload_texture(ctx: Any, texture: TextureData, compressed: bool | None = Non
     if direct:
         internal = GL_INTERNAL_FORMATS[(fmt, srgb and fmt != "bc5")]
         tex = ctx.texture((texture.width, texture.height), 4)
-        stale = ctx.error      # reading clears an error left by earlier, unrelated calls
+        stale = ctx.error  # reading clears an error left by earlier, unrelated calls
         if stale != "GL_NO_ERROR":
             log.debug("texture %s: cleared an earlier pending %s", texture.name, stale)
         gl = _GL.get()
@@ -264,21 +281,21 @@ def upload_texture(ctx: Any, texture: TextureData, compressed: bool | None = Non
         gl.bind_texture(GL_TEXTURE_2D, tex.glo)
         for index, level in enumerate(texture.levels):
             data = np.ascontiguousarray(level.data)
-            gl.compressed_tex_image_2d(GL_TEXTURE_2D, index, internal, level.width,
-                                       level.height, 0, data.nbytes, data.ctypes.data)
+            gl.compressed_tex_image_2d(
+                GL_TEXTURE_2D, index, internal, level.width, level.height, 0, data.nbytes, data.ctypes.data
+            )
         gl.tex_parameter_i(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, len(texture.levels) - 1)
         error = ctx.error
         if error != "GL_NO_ERROR":
             raise RuntimeError(f"texture {texture.name}: compressed upload failed: {error}")
     else:
         internal = GL_SRGB8_ALPHA8 if srgb else GL_RGBA8
-        tex = ctx.texture((texture.width, texture.height), 4,
-                          texture.rgba(0).tobytes(), internal_format=internal)
+        tex = ctx.texture((texture.width, texture.height), 4, texture.rgba(0).tobytes(), internal_format=internal)
         if len(texture.levels) > 1:
-            tex.build_mipmaps(0, len(texture.levels) - 1)   # allocates the levels
+            tex.build_mipmaps(0, len(texture.levels) - 1)  # allocates the levels
             for index in range(1, len(texture.levels)):
                 tex.write(texture.rgba(index).tobytes(), level=index)
     tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
     tex.repeat_x = tex.repeat_y = True
-    tex.anisotropy = 8.0     # floors and walls are seen at grazing angles in a side view
+    tex.anisotropy = 8.0  # floors and walls are seen at grazing angles in a side view
     return tex

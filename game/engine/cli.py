@@ -7,6 +7,7 @@ expected failure (a :class:`~game.errors.SweetwaterError` or an ``OSError``), sa
 one line; 1 ``internal error`` for a bug, whose traceback ``--debug`` shows.
 Shell completion is click's: ``eval "$(_SWEETWATER_COMPLETE=bash_source sweetwater)"``.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -32,7 +33,7 @@ def package_version() -> str:
     """The installed distribution's version (the one place it is written is pyproject.toml)."""
     try:
         return metadata.version("sweetwater")
-    except metadata.PackageNotFoundError:   # running from a checkout that was never installed
+    except metadata.PackageNotFoundError:  # running from a checkout that was never installed
         return "0+unknown"
 
 
@@ -44,11 +45,20 @@ def _set_debug(ctx: click.Context, _param: click.Parameter, value: bool) -> bool
 
 def common_options(prog_name: str) -> Callable[[F], F]:
     """``--version`` and ``--debug``: the flags every program (or group) carries."""
+
     def decorate(f: F) -> F:
-        f = click.option("--debug", is_flag=True, expose_value=False, is_eager=True, callback=_set_debug,
-                         help="Show tracebacks instead of one-line errors.")(f)
-        return click.version_option(package_version(), "--version", prog_name=prog_name,
-                                    message="%(prog)s %(version)s")(f)
+        f = click.option(
+            "--debug",
+            is_flag=True,
+            expose_value=False,
+            is_eager=True,
+            callback=_set_debug,
+            help="Show tracebacks instead of one-line errors.",
+        )(f)
+        return click.version_option(
+            package_version(), "--version", prog_name=prog_name, message="%(prog)s %(version)s"
+        )(f)
+
     return decorate
 
 
@@ -94,7 +104,7 @@ def display_problem() -> str | None:
         return "no display (DISPLAY is not set; run under a desktop session or Xvfb)"
     name = ctypes.util.find_library("X11")
     if name is None:
-        return None       # can't check without Xlib: let the window library try
+        return None  # can't check without Xlib: let the window library try
     xlib = ctypes.CDLL(name)
     xlib.XOpenDisplay.restype = ctypes.c_void_p
     xlib.XOpenDisplay.argtypes = [ctypes.c_char_p]
@@ -122,8 +132,7 @@ def error_line(prog_name: str, exc: BaseException) -> str:
     if isinstance(exc, OSError):
         where = f"{exc.filename}: " if exc.filename else ""
         return f"{prog_name}: {where}{exc.strerror or exc}"
-    return (f"{prog_name}: internal error: {type(exc).__name__}: {exc} "
-            f"(a bug; run with --debug for the traceback)")
+    return f"{prog_name}: internal error: {type(exc).__name__}: {exc} (a bug; run with --debug for the traceback)"
 
 
 def run(command: click.Command, prog_name: str, argv: Sequence[str] | None = None) -> int:

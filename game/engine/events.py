@@ -11,28 +11,31 @@ Edge detection fits a fixed-step loop: events arrive between steps and are count
 counts. A press that happens between two steps is seen by exactly one step, even when
 the key is released again before that step runs.
 """
+
 from __future__ import annotations
 
 import string
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Any, Iterable, Mapping
+from typing import Any
+
 
 class Group(Enum):
     """Where an action is live; actions of overlapping groups may not share an input."""
 
     GAMEPLAY = "gameplay"
     MENU = "menu"
-    GLOBAL = "global"          # live everywhere: overlaps both
+    GLOBAL = "global"  # live everywhere: overlaps both
 
-    def overlaps(self, other: "Group") -> bool:
+    def overlaps(self, other: Group) -> bool:
         return self is other or Group.GLOBAL in (self, other)
 
 
 class Action(Enum):
     MOVE_LEFT = "move_left"
     MOVE_RIGHT = "move_right"
-    AIM_LEFT = "aim_left"            # face left whatever the movement (walk backward)
+    AIM_LEFT = "aim_left"  # face left whatever the movement (walk backward)
     AIM_RIGHT = "aim_right"
     JUMP = "jump"
     FIRE = "fire"
@@ -65,25 +68,78 @@ KEY_NAMES: frozenset[str] = frozenset(
     + [f"_{d}" for d in range(10)]
     + [f"NUM_{d}" for d in range(10)]
     + [f"F{n}" for n in range(1, 13)]
-    + ["LEFT", "RIGHT", "UP", "DOWN", "SPACE", "ENTER", "ESCAPE", "TAB",
-       "BACKSPACE", "DELETE", "INSERT", "HOME", "END", "PAGEUP", "PAGEDOWN",
-       "LSHIFT", "RSHIFT", "LCTRL", "RCTRL", "LALT", "RALT", "CAPSLOCK",
-       "QUOTELEFT", "MINUS", "EQUAL", "BRACKETLEFT", "BRACKETRIGHT", "BACKSLASH",
-       "SEMICOLON", "APOSTROPHE", "COMMA", "PERIOD", "SLASH",
-       "NUM_ENTER", "NUM_ADD", "NUM_SUBTRACT", "NUM_MULTIPLY", "NUM_DIVIDE", "NUM_DECIMAL",
-       "PRINT", "PAUSE"])
+    + [
+        "LEFT",
+        "RIGHT",
+        "UP",
+        "DOWN",
+        "SPACE",
+        "ENTER",
+        "ESCAPE",
+        "TAB",
+        "BACKSPACE",
+        "DELETE",
+        "INSERT",
+        "HOME",
+        "END",
+        "PAGEUP",
+        "PAGEDOWN",
+        "LSHIFT",
+        "RSHIFT",
+        "LCTRL",
+        "RCTRL",
+        "LALT",
+        "RALT",
+        "CAPSLOCK",
+        "QUOTELEFT",
+        "MINUS",
+        "EQUAL",
+        "BRACKETLEFT",
+        "BRACKETRIGHT",
+        "BACKSLASH",
+        "SEMICOLON",
+        "APOSTROPHE",
+        "COMMA",
+        "PERIOD",
+        "SLASH",
+        "NUM_ENTER",
+        "NUM_ADD",
+        "NUM_SUBTRACT",
+        "NUM_MULTIPLY",
+        "NUM_DIVIDE",
+        "NUM_DECIMAL",
+        "PRINT",
+        "PAUSE",
+    ]
+)
 # other spellings pyglet has for the same symbol -> the name symbol_string() gives
 KEY_ALIASES: dict[str, str] = {"RETURN": "ENTER", "GRAVE": "QUOTELEFT"}
 MOUSE_NAMES: frozenset[str] = frozenset({"MOUSE_LEFT", "MOUSE_RIGHT", "MOUSE_MIDDLE"})
-PAD_BUTTONS = ("a", "b", "x", "y", "leftshoulder", "rightshoulder", "leftstick", "rightstick",
-               "start", "back", "guide", "dpup", "dpdown", "dpleft", "dpright")
+PAD_BUTTONS = (
+    "a",
+    "b",
+    "x",
+    "y",
+    "leftshoulder",
+    "rightshoulder",
+    "leftstick",
+    "rightstick",
+    "start",
+    "back",
+    "guide",
+    "dpup",
+    "dpdown",
+    "dpleft",
+    "dpright",
+)
 PAD_BUTTON_NAMES: frozenset[str] = frozenset(f"PAD_{b.upper()}" for b in PAD_BUTTONS)
 PAD_AXIS_NAMES: frozenset[str] = frozenset(
     [f"PAD_{axis}{sign}" for axis in ("LEFTX", "LEFTY", "RIGHTX", "RIGHTY") for sign in "-+"]
-    + ["PAD_LEFTTRIGGER", "PAD_RIGHTTRIGGER"])
+    + ["PAD_LEFTTRIGGER", "PAD_RIGHTTRIGGER"]
+)
 PAD_NAMES = PAD_BUTTON_NAMES | PAD_AXIS_NAMES
 INPUT_NAMES = KEY_NAMES | MOUSE_NAMES | PAD_NAMES
-DEADZONE = 0.35          # an axis counts as held past this
+DEADZONE = 0.35  # an axis counts as held past this
 
 
 def canonical_name(name: str) -> str:
@@ -170,7 +226,7 @@ def find_conflicts(bindings: Mapping[Action, Iterable[str]]) -> list[Conflict]:
     conflicts = []
     for name, actions in owners.items():
         for i, first in enumerate(actions):
-            for second in actions[i + 1:]:
+            for second in actions[i + 1 :]:
                 if first.group.overlaps(second.group):
                     conflicts.append(Conflict(name, first, second))
     return conflicts
@@ -183,9 +239,9 @@ class InputSnapshot:
 
     step: int
     held: frozenset[Action] = frozenset()
-    pressed: frozenset[Action] = frozenset()       # went down since the previous step
-    released: frozenset[Action] = frozenset()      # went up since the previous step
-    values: Mapping[Action, float] = field(default_factory=dict)   # 0..1 strength of held
+    pressed: frozenset[Action] = frozenset()  # went down since the previous step
+    released: frozenset[Action] = frozenset()  # went up since the previous step
+    values: Mapping[Action, float] = field(default_factory=dict)  # 0..1 strength of held
 
     def is_held(self, action: Action) -> bool:
         return action in self.held
@@ -204,12 +260,12 @@ class InputSnapshot:
 class PlayerInput:
     """One fixed step of the player's intent, already mapped from keys or a pad."""
 
-    move: float = 0.0            # -1 left .. 1 right
-    aim: int = 0                 # -1 / +1 to aim that way (walking backward), 0: face movement
-    jump: bool = False           # pressed this step
+    move: float = 0.0  # -1 left .. 1 right
+    aim: int = 0  # -1 / +1 to aim that way (walking backward), 0: face movement
+    jump: bool = False  # pressed this step
     jump_held: bool = False
-    fire: bool = False           # held
-    fire_pressed: bool = False   # pressed this step
+    fire: bool = False  # held
+    fire_pressed: bool = False  # pressed this step
     reload: bool = False
     switch_weapon: bool = False
     use_health: bool = False
@@ -236,18 +292,18 @@ def to_player_input(snapshot: InputSnapshot) -> PlayerInput:
 class InputMapper:
     """Bindings plus the live state of every input; one snapshot per fixed step."""
 
-    def __init__(self, keys: Mapping[Action, Iterable[str]] | None = None,
-                 pad: Mapping[Action, Iterable[str]] | None = None) -> None:
+    def __init__(
+        self, keys: Mapping[Action, Iterable[str]] | None = None, pad: Mapping[Action, Iterable[str]] | None = None
+    ) -> None:
         self._bindings: dict[Action, tuple[str, ...]] = {}
-        self._values: dict[str, float] = {}          # input name -> 0..1 while down
+        self._values: dict[str, float] = {}  # input name -> 0..1 while down
         self._pressed: set[Action] = set()
         self._released: set[Action] = set()
         self._step = 0
         self.set_bindings(DEFAULT_KEYS if keys is None else keys, DEFAULT_PAD if pad is None else pad)
 
     # bindings
-    def set_bindings(self, keys: Mapping[Action, Iterable[str]],
-                     pad: Mapping[Action, Iterable[str]]) -> None:
+    def set_bindings(self, keys: Mapping[Action, Iterable[str]], pad: Mapping[Action, Iterable[str]]) -> None:
         """Replace all bindings; raises BindingError / BindingConflict and keeps the old ones."""
         merged: dict[Action, tuple[str, ...]] = {}
         for action in Action:
@@ -271,9 +327,11 @@ class InputMapper:
     def conflicts_for(self, action: Action, name: str) -> list[Conflict]:
         """What binding ``name`` to ``action`` would clash with."""
         name = canonical_name(name)
-        return [Conflict(name, action, other) for other in Action
-                if other is not action and name in self._bindings[other]
-                and action.group.overlaps(other.group)]
+        return [
+            Conflict(name, action, other)
+            for other in Action
+            if other is not action and name in self._bindings[other] and action.group.overlaps(other.group)
+        ]
 
     def bind(self, action: Action, name: str, steal: bool = False) -> list[Conflict]:
         """Add ``name`` to ``action``. A clash raises BindingConflict unless ``steal``,
@@ -330,8 +388,13 @@ class InputMapper:
     def step(self) -> InputSnapshot:
         """This fixed step's snapshot; the press / release counts start again afterwards."""
         values = {a: v for a in Action if (v := self._action_value(a)) > 0}
-        snapshot = InputSnapshot(step=self._step, held=frozenset(values), pressed=frozenset(self._pressed),
-                                 released=frozenset(self._released), values=values)
+        snapshot = InputSnapshot(
+            step=self._step,
+            held=frozenset(values),
+            pressed=frozenset(self._pressed),
+            released=frozenset(self._released),
+            values=values,
+        )
         self._pressed.clear()
         self._released.clear()
         self._step += 1
@@ -342,7 +405,7 @@ class InputMapper:
 
 
 # -- pyglet adapters (pyglet imported only here) -------------------------------------------
-MOUSE_BUTTONS = {1: "MOUSE_LEFT", 2: "MOUSE_MIDDLE", 4: "MOUSE_RIGHT"}   # pyglet.window.mouse
+MOUSE_BUTTONS = {1: "MOUSE_LEFT", 2: "MOUSE_MIDDLE", 4: "MOUSE_RIGHT"}  # pyglet.window.mouse
 
 
 def key_name(symbol: int) -> str:
@@ -380,9 +443,13 @@ def attach_window(mapper: InputMapper, window: Any) -> None:
     def on_deactivate() -> None:
         mapper.release_all()
 
-    window.push_handlers(on_key_press=on_key_press, on_key_release=on_key_release,
-                         on_mouse_press=on_mouse_press, on_mouse_release=on_mouse_release,
-                         on_deactivate=on_deactivate)
+    window.push_handlers(
+        on_key_press=on_key_press,
+        on_key_release=on_key_release,
+        on_mouse_press=on_mouse_press,
+        on_mouse_release=on_mouse_release,
+        on_deactivate=on_deactivate,
+    )
 
 
 def pad_button_name(button: str) -> str:
@@ -392,13 +459,21 @@ def pad_button_name(button: str) -> str:
 def stick_values(stick: str, x: float, y: float) -> dict[str, float]:
     """``("leftstick", x, y)`` -> the four half-axis values (y up is ``+``)."""
     side = "LEFT" if stick.startswith("left") else "RIGHT"
-    return {f"PAD_{side}X-": max(0.0, -x), f"PAD_{side}X+": max(0.0, x),
-            f"PAD_{side}Y-": max(0.0, -y), f"PAD_{side}Y+": max(0.0, y)}
+    return {
+        f"PAD_{side}X-": max(0.0, -x),
+        f"PAD_{side}X+": max(0.0, x),
+        f"PAD_{side}Y-": max(0.0, -y),
+        f"PAD_{side}Y+": max(0.0, y),
+    }
 
 
 def dpad_values(x: float, y: float) -> dict[str, float]:
-    return {"PAD_DPLEFT": float(x < 0), "PAD_DPRIGHT": float(x > 0),
-            "PAD_DPDOWN": float(y < 0), "PAD_DPUP": float(y > 0)}
+    return {
+        "PAD_DPLEFT": float(x < 0),
+        "PAD_DPRIGHT": float(x > 0),
+        "PAD_DPDOWN": float(y < 0),
+        "PAD_DPUP": float(y > 0),
+    }
 
 
 def attach_controller(mapper: InputMapper, controller: Any) -> None:
@@ -423,6 +498,10 @@ def attach_controller(mapper: InputMapper, controller: Any) -> None:
     def on_trigger_motion(ctrl: Any, trigger: str, value: float) -> None:
         mapper.set_axis(f"PAD_{trigger.upper()}", value)
 
-    controller.push_handlers(on_button_press=on_button_press, on_button_release=on_button_release,
-                             on_stick_motion=on_stick_motion, on_dpad_motion=on_dpad_motion,
-                             on_trigger_motion=on_trigger_motion)
+    controller.push_handlers(
+        on_button_press=on_button_press,
+        on_button_release=on_button_release,
+        on_stick_motion=on_stick_motion,
+        on_dpad_motion=on_dpad_motion,
+        on_trigger_motion=on_trigger_motion,
+    )

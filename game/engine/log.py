@@ -5,6 +5,7 @@ Every game module logs through ``logging.getLogger(__name__)``, so configuring t
 player's bug report has the details; the console shows what the ``--log-level`` flag
 asks for. :func:`warn_bad_data` reports a bad asset or save once, not every frame.
 """
+
 from __future__ import annotations
 
 import logging
@@ -42,8 +43,12 @@ def parse_level(level: str | int) -> int:
     return getattr(logging, name.upper())
 
 
-def setup_logging(console_level: str | int = "warning", log_file: Path | None | bool = True,
-                  file_level: str | int = "debug", console: bool = True) -> Path | None:
+def setup_logging(
+    console_level: str | int = "warning",
+    log_file: Path | None | bool = True,
+    file_level: str | int = "debug",
+    console: bool = True,
+) -> Path | None:
     """Configure the game's logging; returns the log file's path (None without a file).
 
     ``log_file``: True for the default place, a path, or False for no file. A log file
@@ -63,8 +68,9 @@ def setup_logging(console_level: str | int = "warning", log_file: Path | None | 
         path = log_path() if log_file is True else Path(log_file)
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
-            handler = logging.handlers.RotatingFileHandler(path, maxBytes=MAX_BYTES, backupCount=BACKUPS,
-                                                           encoding="utf-8")
+            handler = logging.handlers.RotatingFileHandler(
+                path, maxBytes=MAX_BYTES, backupCount=BACKUPS, encoding="utf-8"
+            )
         except OSError as exc:
             logger.warning("no log file: cannot open %s (%s)", path, exc.strerror or exc)
             path = None

@@ -6,24 +6,35 @@ the good one as ``settings.toml.bak-N`` before the repaired settings are written
 
 Where the file lives and how a bad one is kept aside come from :mod:`game.engine.userfiles`.
 """
+
 from __future__ import annotations
 
 import logging
 import math
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from game.assets.fileio import atomic_write_bytes
+from game.engine.events import (
+    DEFAULT_KEYS,
+    DEFAULT_PAD,
+    Action,
+    BindingError,
+    InputMapper,
+    canonical_name,
+    find_conflicts,
+    is_pad_name,
+)
 from game.engine.size import parse_size
 from game.engine.userfiles import keep_backup, user_dir
-from game.engine.events import (DEFAULT_KEYS, DEFAULT_PAD, Action, BindingError, InputMapper,
-                         canonical_name, find_conflicts, is_pad_name)
 
 log = logging.getLogger(__name__)
 
 FILE_NAME = "settings.toml"
+
 
 def settings_path() -> Path:
     return user_dir("config") / FILE_NAME
@@ -62,15 +73,16 @@ class ControlSettings:
 
     def mapper(self) -> InputMapper:
         """An InputMapper with these bindings (valid: parse_settings resolved conflicts)."""
-        return InputMapper({Action(a): n for a, n in self.keys.items()},
-                           {Action(a): n for a, n in self.gamepad.items()})
+        return InputMapper(
+            {Action(a): n for a, n in self.keys.items()}, {Action(a): n for a, n in self.gamepad.items()}
+        )
 
 
 @dataclass
 class GameplaySettings:
     difficulty: str = "normal"
     show_fps: bool = False
-    debug_view: bool = False        # start with the debug view on (its key: controls.keys.debug_view)
+    debug_view: bool = False  # start with the debug view on (its key: controls.keys.debug_view)
 
 
 @dataclass
@@ -86,10 +98,15 @@ class Settings:
         return {
             "video": {"resolution": f"{w}x{h}", "fullscreen": self.video.fullscreen, "vsync": self.video.vsync},
             "audio": {"master": self.audio.master, "music": self.audio.music, "effects": self.audio.effects},
-            "controls": {"keys": {a: list(n) for a, n in self.controls.keys.items()},
-                         "gamepad": {a: list(n) for a, n in self.controls.gamepad.items()}},
-            "gameplay": {"difficulty": self.gameplay.difficulty, "show_fps": self.gameplay.show_fps,
-                         "debug_view": self.gameplay.debug_view},
+            "controls": {
+                "keys": {a: list(n) for a, n in self.controls.keys.items()},
+                "gamepad": {a: list(n) for a, n in self.controls.gamepad.items()},
+            },
+            "gameplay": {
+                "difficulty": self.gameplay.difficulty,
+                "show_fps": self.gameplay.show_fps,
+                "debug_view": self.gameplay.debug_view,
+            },
         }
 
 
@@ -158,8 +175,9 @@ def _parse_simple(data: dict, name: str, problems: list[str]) -> Any:
     return cls(**values)
 
 
-def _parse_bindings(table: Any, where: str, defaults: dict[Action, tuple[str, ...]], pad: bool,
-                    problems: list[str]) -> tuple[dict[Action, list[str]], set[Action]]:
+def _parse_bindings(
+    table: Any, where: str, defaults: dict[Action, tuple[str, ...]], pad: bool, problems: list[str]
+) -> tuple[dict[Action, list[str]], set[Action]]:
     """One bindings table; returns the bindings and the actions the file set explicitly."""
     bindings = {a: list(n) for a, n in defaults.items()}
     explicit: set[Action] = set()
@@ -218,10 +236,12 @@ def parse_settings(data: dict[str, Any]) -> tuple[Settings, list[str]]:
     for key in data:
         if key not in ("video", "audio", "controls", "gameplay"):
             problems.append(f"[{key}]: unknown section, ignored")
-    settings = Settings(video=_parse_simple(data, "video", problems),
-                        audio=_parse_simple(data, "audio", problems),
-                        controls=_parse_controls(data, problems),
-                        gameplay=_parse_simple(data, "gameplay", problems))
+    settings = Settings(
+        video=_parse_simple(data, "video", problems),
+        audio=_parse_simple(data, "audio", problems),
+        controls=_parse_controls(data, problems),
+        gameplay=_parse_simple(data, "gameplay", problems),
+    )
     return settings, problems
 
 
@@ -280,13 +300,16 @@ def settings_toml(settings: Settings) -> str:
 
     data = settings.to_dict()
     doc = tomlkit.document()
-    doc.add(tomlkit.comment("Sweet Water settings. A bad value falls back to its default; "
-                            "the bad file is kept as settings.toml.bak-N."))
+    doc.add(
+        tomlkit.comment(
+            "Sweet Water settings. A bad value falls back to its default; the bad file is kept as settings.toml.bak-N."
+        )
+    )
     notes = {
         "video": 'resolution "WIDTHxHEIGHT"',
         "audio": "volumes from 0 to 1",
         "controls": "action = [input names]: pyglet key names (A, LEFT, SPACE, LCTRL), MOUSE_LEFT; "
-                    "gamepad PAD_A, PAD_DPUP, PAD_LEFTX-, PAD_RIGHTTRIGGER",
+        "gamepad PAD_A, PAD_DPUP, PAD_LEFTX-, PAD_RIGHTTRIGGER",
         "gameplay": f"difficulty: {', '.join(DIFFICULTIES)}",
     }
     for name in ("video", "audio", "controls", "gameplay"):
@@ -307,4 +330,3 @@ def save_settings(settings: Settings, path: Path | None = None) -> Path:
     path = Path(path) if path is not None else settings_path()
     atomic_write_bytes(path, settings_toml(settings).encode("utf-8"))
     return path
-

@@ -1,9 +1,11 @@
 """``WIDTHxHEIGHT`` sizes, parsed in one place for the command lines and the settings file."""
+
 from __future__ import annotations
 
 
-def parse_size(text: str, smallest: tuple[int, int] = (1, 1),
-               largest: tuple[int, int] = (8192, 8192)) -> tuple[int, int]:
+def parse_size(
+    text: str, smallest: tuple[int, int] = (1, 1), largest: tuple[int, int] = (8192, 8192)
+) -> tuple[int, int]:
     """``"1280x720"`` -> ``(1280, 720)``; ``ValueError`` with a one-line reason otherwise."""
     parts = text.strip().lower().split("x")
     if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):

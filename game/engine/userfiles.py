@@ -4,6 +4,7 @@ Settings, saves and the log all live under XDG folders (``SWEETWATER_*_DIR`` ove
 them, for tests and portable installs); a file that fails to load is never deleted,
 it is kept as ``<name>.bak-N`` so the player can recover or report it.
 """
+
 from __future__ import annotations
 
 import os

@@ -7,32 +7,39 @@ to x (jumping over what blocks it, or up to y when y is higher and close);
 ``("ride", x, y)`` stands at x until carried up to y (elevators). Fighting overrides
 the route while a guard is in sight.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from game.gameplay.entities.guard import Guard
 from game.engine.events import PlayerInput
+from game.gameplay.entities.guard import Guard
 from game.gameplay.world import GameWorld
 
 Waypoint = tuple  # (mode, x, y) or ("leap", x, y, from_x)
 
 ROUTES: dict[str, list[Waypoint]] = {
     "cellblock": [
-        ("go", 41.0, 0.0),      # over the steps, down the ledge: the red keycard under the walkway
-        ("go", 27.0, 1.3), ("go", 24.8, 2.6),          # back up the ledge and the top step
-        ("leap", 30.0, 4.0, 25.7),                     # across the gap onto the walkway
-        ("go", 46.1, 4.0),      # through the red door onto the elevator
+        ("go", 41.0, 0.0),  # over the steps, down the ledge: the red keycard under the walkway
+        ("go", 27.0, 1.3),
+        ("go", 24.8, 2.6),  # back up the ledge and the top step
+        ("leap", 30.0, 4.0, 25.7),  # across the gap onto the walkway
+        ("go", 46.1, 4.0),  # through the red door onto the elevator
         ("ride", 46.1, 10.0),
-        ("go", 62.0, 10.0),     # the exit
+        ("go", 62.0, 10.0),  # the exit
     ],
     "hangar": [
-        ("go", 15.5, 1.2), ("go", 18.5, 2.4), ("go", 21.0, 3.6), ("go", 24.0, 4.8),
-        ("go", 34.5, 4.8),      # the blue keycard on the low catwalk
-        ("go", 38.5, 0.3),      # drop to the floor, onto the elevator
+        ("go", 15.5, 1.2),
+        ("go", 18.5, 2.4),
+        ("go", 21.0, 3.6),
+        ("go", 24.0, 4.8),
+        ("go", 34.5, 4.8),  # the blue keycard on the low catwalk
+        ("go", 38.5, 0.3),  # drop to the floor, onto the elevator
         ("ride", 38.5, 9.0),
-        ("go", 59.5, 9.0), ("go", 61.5, 4.5), ("go", 64.0, 0.0),
-        ("go", 76.0, 0.0),      # through the blue door to the escape ship
+        ("go", 59.5, 9.0),
+        ("go", 61.5, 4.5),
+        ("go", 64.0, 0.0),
+        ("go", 76.0, 0.0),  # through the blue door to the escape ship
     ],
 }
 SIGHT = 13.0
@@ -83,7 +90,7 @@ class Bot:
             inp.aim = 1 if gx > x else -1
             inp.fire = True
             inp.fire_pressed = self.step_count % 10 == 0
-            if abs(gx - x) < 6.0:          # close: stand and shoot
+            if abs(gx - x) < 6.0:  # close: stand and shoot
                 return inp
         if player.inventory.weapon.loaded == 0:
             inp.reload = True

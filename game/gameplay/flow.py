@@ -4,11 +4,13 @@
 actions and world states. It knows nothing of windows or GL: the app feeds it actions
 and draws what it says (``hud_state``), so the flow is tested headless.
 """
+
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from game.engine.events import PlayerInput
 from game.gameplay.hud import HudState, MessageLog
@@ -28,19 +30,38 @@ MENUS = {
     "ending": ("Back to title",),
 }
 RESOLUTIONS = ((960, 540), (1280, 720), (1600, 900), (1920, 1080), (2560, 1440))
-REBINDABLE = ("move_left", "move_right", "jump", "fire", "reload", "switch_weapon", "aim_left",
-              "aim_right", "use_health")
-PICKUP_NAMES = {"health": "a health pack", "ammo": "ammo", "rifle": "the rifle",
-                "keycard_red": "the red keycard", "keycard_blue": "the blue keycard"}
+REBINDABLE = (
+    "move_left",
+    "move_right",
+    "jump",
+    "fire",
+    "reload",
+    "switch_weapon",
+    "aim_left",
+    "aim_right",
+    "use_health",
+)
+PICKUP_NAMES = {
+    "health": "a health pack",
+    "ammo": "ammo",
+    "rifle": "the rifle",
+    "keycard_red": "the red keycard",
+    "keycard_blue": "the blue keycard",
+}
 
 
 class GameFlow:
     """Screens and transitions around the running world."""
 
-    def __init__(self, asset_root: str | Path, seed: int = 1, start_screen: str = "title",
-                 load_progress: Callable[[], Progress | None] | None = None,
-                 save_progress: Callable[[Progress], None] | None = None,
-                 on_world: Callable[[GameWorld], None] | None = None) -> None:
+    def __init__(
+        self,
+        asset_root: str | Path,
+        seed: int = 1,
+        start_screen: str = "title",
+        load_progress: Callable[[], Progress | None] | None = None,
+        save_progress: Callable[[Progress], None] | None = None,
+        on_world: Callable[[GameWorld], None] | None = None,
+    ) -> None:
         self.asset_root = Path(asset_root)
         self.seed = seed
         self.screen = start_screen
@@ -55,15 +76,16 @@ class GameFlow:
         self.quit_requested = False
         self.settings_return = "title"
         self.subtitle = ""
-        self.settings: Any = None                 # game.engine.settings.Settings, set by the app
+        self.settings: Any = None  # game.engine.settings.Settings, set by the app
         self.on_settings_changed: Callable[[], None] | None = None
-        self.awaiting_key: str | None = None      # an action being rebound: the next key wins
+        self.awaiting_key: str | None = None  # an action being rebound: the next key wins
         self.guards_down_before = 0
 
     # -- levels ------------------------------------------------------------------
     def _models(self) -> dict[str, Any]:
         if not self.models:
             from game.assets.model import load_model
+
             for name in ("soldier", "guard"):
                 path = self.asset_root / "models" / f"{name}.swpak"
                 if path.exists():
@@ -72,9 +94,15 @@ class GameFlow:
                     log.warning("model pack %s missing: %s will not be drawn", path, name)
         return self.models
 
-    def start_level(self, name: str, inventory: Inventory | None = None,
-                    checkpoint: tuple[float, float] | None = None, lives: int | None = None) -> GameWorld:
+    def start_level(
+        self,
+        name: str,
+        inventory: Inventory | None = None,
+        checkpoint: tuple[float, float] | None = None,
+        lives: int | None = None,
+    ) -> GameWorld:
         from game.gameplay.level import load_level
+
         level = load_level(self.asset_root / "levels" / f"{name}.swpak")
         world = GameWorld(level, self._models(), seed=self.seed, inventory=inventory, level_name=name)
         if checkpoint is not None:
@@ -152,8 +180,10 @@ class GameFlow:
                 self.subtitle = f"Next: {LEVEL_TITLES.get(nxt, nxt)}"
             else:
                 self.screen = "ending"
-                self.subtitle = ("You stole a shuttle and left the Sweet Water behind.\n"
-                                 f"Guards down: {self.guards_down}   Thanks for playing.")
+                self.subtitle = (
+                    "You stole a shuttle and left the Sweet Water behind.\n"
+                    f"Guards down: {self.guards_down}   Thanks for playing."
+                )
             self.menu_index = 0
         elif self.world.state == "game_over":
             self.screen = "game_over"
@@ -164,6 +194,7 @@ class GameFlow:
     def guards_down(self) -> int:
         """Guards beaten in finished levels plus the current one (for the ending)."""
         from game.gameplay.entities import Guard
+
         current = sum(1 for g in self.world.of_kind(Guard) if g.dead) if self.world else 0
         return self.guards_down_before + current
 
@@ -194,11 +225,14 @@ class GameFlow:
         if st is None:
             return ("Back",)
         w, h = st.video.resolution
-        items = [f"Resolution: {w}x{h}", f"Fullscreen: {'on' if st.video.fullscreen else 'off'}",
-                 f"Master volume: {round(st.audio.master * 100)}%",
-                 f"Music volume: {round(st.audio.music * 100)}%",
-                 f"Effects volume: {round(st.audio.effects * 100)}%",
-                 f"Show stats: {'on' if st.gameplay.show_fps else 'off'}"]
+        items = [
+            f"Resolution: {w}x{h}",
+            f"Fullscreen: {'on' if st.video.fullscreen else 'off'}",
+            f"Master volume: {round(st.audio.master * 100)}%",
+            f"Music volume: {round(st.audio.music * 100)}%",
+            f"Effects volume: {round(st.audio.effects * 100)}%",
+            f"Show stats: {'on' if st.gameplay.show_fps else 'off'}",
+        ]
         for action in REBINDABLE:
             keys = st.controls.keys.get(action, [])
             shown = "press a key..." if self.awaiting_key == action else (" / ".join(keys) or "-")
@@ -241,6 +275,7 @@ class GameFlow:
         if name == "ESCAPE":
             return True
         from game.engine.events import Action, BindingConflict
+
         mapper = self.settings.controls.mapper()
         try:
             for old in mapper.bindings(Action(action)):
@@ -278,7 +313,7 @@ class GameFlow:
             self.new_game()
         elif choice == "Continue" and self.screen == "title":
             self.continue_game()
-        elif choice == "Continue":                 # level complete
+        elif choice == "Continue":  # level complete
             inventory = Inventory.from_dict(self.progress.inventory)
             self.start_level(self.progress.level, inventory, None, self.progress.lives)
         elif choice == "Settings":
@@ -295,17 +330,24 @@ class GameFlow:
             self._save()
             self.screen, self.menu_index, self.world = "title", 0, None
         elif choice == "Try again":
-            self.start_level(self.progress.level, Inventory.from_dict(self.progress.inventory)
-                             if self.progress.inventory else None)
+            self.start_level(
+                self.progress.level, Inventory.from_dict(self.progress.inventory) if self.progress.inventory else None
+            )
 
     # -- what to draw ----------------------------------------------------------------------
     def hud_state(self, stats: str = "") -> HudState:
         world = self.world
         now = world.time if world else 0.0
-        state = HudState(screen=self.screen, menu=self.menu_items(), menu_index=self.menu_index,
-                         messages=self.messages.current(now), stats=stats,
-                         subtitle=self.subtitle if self.screen in ("complete", "ending", "game_over")
-                         else ("Escape the prison ship" if self.screen == "title" else ""))
+        state = HudState(
+            screen=self.screen,
+            menu=self.menu_items(),
+            menu_index=self.menu_index,
+            messages=self.messages.current(now),
+            stats=stats,
+            subtitle=self.subtitle
+            if self.screen in ("complete", "ending", "game_over")
+            else ("Escape the prison ship" if self.screen == "title" else ""),
+        )
         if world is not None and world.player is not None:
             player = world.player
             inv = player.inventory

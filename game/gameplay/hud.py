@@ -3,6 +3,7 @@
 The overlay image is redrawn only when what it shows changes (health, ammo, a message,
 the menu), then uploaded once; compositing it is one full-screen textured triangle.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -11,8 +12,7 @@ from functools import lru_cache
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-KEY_COLOURS = {"red": (230, 60, 50), "blue": (60, 120, 240), "green": (60, 200, 90),
-               "yellow": (240, 200, 40)}
+KEY_COLOURS = {"red": (230, 60, 50), "blue": (60, 120, 240), "green": (60, 200, 90), "yellow": (240, 200, 40)}
 MESSAGE_TIME = 2.5
 
 
@@ -42,7 +42,7 @@ class HudState:
     health_packs: int = 0
     messages: tuple[str, ...] = ()
     stats: str = ""
-    screen: str = "playing"          # playing | title | paused | settings | game_over | complete | ending
+    screen: str = "playing"  # playing | title | paused | settings | game_over | complete | ending
     menu: tuple[str, ...] = ()
     menu_index: int = 0
     subtitle: str = ""
@@ -99,8 +99,7 @@ def _draw_status(d: ImageDraw.ImageDraw, st: HudState, w: int, h: int, s: float)
     # health bar
     bw, bh = int(260 * s), int(22 * s)
     x0, y0 = pad, h - pad - bh
-    d.rounded_rectangle((x0 - 4, y0 - 30 * s, x0 + bw + 4, y0 + bh + 4), radius=int(8 * s),
-                        fill=(10, 12, 16, 150))
+    d.rounded_rectangle((x0 - 4, y0 - 30 * s, x0 + bw + 4, y0 + bh + 4), radius=int(8 * s), fill=(10, 12, 16, 150))
     frac = max(0.0, min(1.0, st.health / 100.0))
     colour = (70, 210, 90, 255) if frac > 0.5 else (240, 190, 40, 255) if frac > 0.25 else (235, 60, 50, 255)
     d.rectangle((x0, y0, x0 + bw, y0 + bh), fill=(40, 40, 40, 220))
@@ -108,8 +107,7 @@ def _draw_status(d: ImageDraw.ImageDraw, st: HudState, w: int, h: int, s: float)
     small = font(int(16 * s), bold=True)
     d.text((x0 + 6, y0 - 26 * s), f"HEALTH {st.health}", font=small, fill=(235, 235, 235, 255))
     lives = "  ".join(["\u25cf"] * max(0, st.lives))
-    d.text((x0 + bw - d.textlength(lives, font=small) - 4, y0 - 26 * s), lives, font=small,
-           fill=(240, 120, 100, 255))
+    d.text((x0 + bw - d.textlength(lives, font=small) - 4, y0 - 26 * s), lives, font=small, fill=(240, 120, 100, 255))
     if st.health_packs:
         d.text((x0 + bw * 0.45, y0 - 26 * s), f"+{st.health_packs} [H]", font=small, fill=(150, 240, 150, 255))
     # weapon and ammo
@@ -119,22 +117,41 @@ def _draw_status(d: ImageDraw.ImageDraw, st: HudState, w: int, h: int, s: float)
     aw = max(d.textlength(ammo, font=big), d.textlength(label, font=small)) + 24 * s
     ax0 = w - pad - aw
     d.rounded_rectangle((ax0, h - pad - 70 * s, w - pad, h - pad), radius=int(8 * s), fill=(10, 12, 16, 150))
-    d.text((ax0 + 12 * s, h - pad - 66 * s), label, font=small,
-           fill=(255, 200, 80, 255) if st.reloading else (200, 210, 220, 255))
-    d.text((ax0 + 12 * s, h - pad - 46 * s), ammo, font=big,
-           fill=(235, 60, 50, 255) if st.loaded == 0 else (245, 245, 245, 255))
+    d.text(
+        (ax0 + 12 * s, h - pad - 66 * s),
+        label,
+        font=small,
+        fill=(255, 200, 80, 255) if st.reloading else (200, 210, 220, 255),
+    )
+    d.text(
+        (ax0 + 12 * s, h - pad - 46 * s),
+        ammo,
+        font=big,
+        fill=(235, 60, 50, 255) if st.loaded == 0 else (245, 245, 245, 255),
+    )
     # keycards
     kx = pad
     for key in st.keys:
         colour = KEY_COLOURS.get(key, (220, 220, 220))
-        d.rounded_rectangle((kx, pad, kx + 46 * s, pad + 30 * s), radius=int(5 * s), fill=colour + (235,),
-                            outline=(255, 255, 255, 255), width=2)
+        d.rounded_rectangle(
+            (kx, pad, kx + 46 * s, pad + 30 * s),
+            radius=int(5 * s),
+            fill=colour + (235,),
+            outline=(255, 255, 255, 255),
+            width=2,
+        )
         d.text((kx + 7 * s, pad + 6 * s), "KEY", font=font(int(14 * s), bold=True), fill=(20, 20, 20, 255))
         kx += int(56 * s)
 
 
-TITLES = {"title": "SWEET WATER", "paused": "PAUSED", "settings": "SETTINGS",
-          "game_over": "GAME OVER", "complete": "LEVEL COMPLETE", "ending": "YOU ESCAPED"}
+TITLES = {
+    "title": "SWEET WATER",
+    "paused": "PAUSED",
+    "settings": "SETTINGS",
+    "game_over": "GAME OVER",
+    "complete": "LEVEL COMPLETE",
+    "ending": "YOU ESCAPED",
+}
 
 
 def _draw_screen(image: Image.Image, d: ImageDraw.ImageDraw, st: HudState, w: int, h: int, s: float) -> None:
@@ -158,8 +175,7 @@ def _draw_screen(image: Image.Image, d: ImageDraw.ImageDraw, st: HudState, w: in
         selected = i == st.menu_index
         text = f"\u25b6  {item}  \u25c0" if selected else item
         iw = d.textlength(text, font=mf)
-        d.text(((w - iw) / 2, y), text, font=mf,
-               fill=(255, 210, 90, 255) if selected else (170, 175, 185, 255))
+        d.text(((w - iw) / 2, y), text, font=mf, fill=(255, 210, 90, 255) if selected else (170, 175, 185, 255))
         y += spacing
 
 
@@ -189,7 +205,9 @@ class HudOverlay:
     def composite(self, target, library) -> None:
         """Alpha-blend the overlay over the target's resolved output."""
         import moderngl
+
         from game.render.fullscreen import draw_fullscreen
+
         if self.texture is None:
             return
         prog = library.program("fullscreen.vert", "overlay.frag")

@@ -1,4 +1,5 @@
 """The player's inventory: weapons with magazines and reserve ammo, health packs, keycards."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -8,20 +9,37 @@ from dataclasses import dataclass, field
 class WeaponSpec:
     name: str
     damage: float
-    fire_interval: float      # seconds between shots
+    fire_interval: float  # seconds between shots
     magazine: int
     reload_time: float
     bullet_speed: float
-    spread: float             # radians, random per shot (seeded)
-    automatic: bool           # fires while held
+    spread: float  # radians, random per shot (seeded)
+    automatic: bool  # fires while held
     infinite_reserve: bool = False
 
 
 WEAPONS: dict[str, WeaponSpec] = {
-    "pistol": WeaponSpec("pistol", damage=25.0, fire_interval=0.28, magazine=12, reload_time=1.1,
-                         bullet_speed=45.0, spread=0.01, automatic=False, infinite_reserve=True),
-    "rifle": WeaponSpec("rifle", damage=18.0, fire_interval=0.1, magazine=30, reload_time=1.6,
-                        bullet_speed=60.0, spread=0.035, automatic=True),
+    "pistol": WeaponSpec(
+        "pistol",
+        damage=25.0,
+        fire_interval=0.28,
+        magazine=12,
+        reload_time=1.1,
+        bullet_speed=45.0,
+        spread=0.01,
+        automatic=False,
+        infinite_reserve=True,
+    ),
+    "rifle": WeaponSpec(
+        "rifle",
+        damage=18.0,
+        fire_interval=0.1,
+        magazine=30,
+        reload_time=1.6,
+        bullet_speed=60.0,
+        spread=0.035,
+        automatic=True,
+    ),
 }
 HEALTH_PACK = 40.0
 MAX_HEALTH = 100.0
@@ -43,7 +61,7 @@ class Inventory:
     health_packs: int = 0
 
     @classmethod
-    def starting(cls) -> "Inventory":
+    def starting(cls) -> Inventory:
         inv = cls()
         inv.add_weapon("pistol", reserve=0)
         return inv
@@ -104,12 +122,16 @@ class Inventory:
         return moved
 
     def to_dict(self) -> dict:
-        return {"weapons": {n: [w.loaded, w.reserve] for n, w in self.weapons.items()},
-                "order": list(self.order), "current": self.current, "keys": sorted(self.keys),
-                "health_packs": self.health_packs}
+        return {
+            "weapons": {n: [w.loaded, w.reserve] for n, w in self.weapons.items()},
+            "order": list(self.order),
+            "current": self.current,
+            "keys": sorted(self.keys),
+            "health_packs": self.health_packs,
+        }
 
     @classmethod
-    def from_dict(cls, data: dict) -> "Inventory":
+    def from_dict(cls, data: dict) -> Inventory:
         inv = cls()
         for name in data.get("order", []):
             if name in WEAPONS:

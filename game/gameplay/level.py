@@ -5,6 +5,7 @@ one index buffer), materials naming their texture packs, lights, cameras, entiti
 and the play-plane collision (segments, closed polygons, open chains, the grid).
 The level's frame is the game's: x right, y up, metres; play happens at z = 0.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -15,10 +16,20 @@ import numpy as np
 
 from game.assets.pack import Pack, PackError, open_pack
 
-LEVEL_SECTIONS = ("vertex.position", "vertex.normal", "vertex.tangent", "vertex.uv", "index",
-                  "batches", "collision.segments", "collision.polygon_points",
-                  "collision.polygon_ranges", "collision.chain_points",
-                  "collision.chain_ranges", "collision.grid")
+LEVEL_SECTIONS = (
+    "vertex.position",
+    "vertex.normal",
+    "vertex.tangent",
+    "vertex.uv",
+    "index",
+    "batches",
+    "collision.segments",
+    "collision.polygon_points",
+    "collision.polygon_ranges",
+    "collision.chain_points",
+    "collision.chain_ranges",
+    "collision.grid",
+)
 
 
 @dataclass(frozen=True)
@@ -27,11 +38,11 @@ class GeometryBatch:
 
     material: int
     entity: int
-    positions: np.ndarray    # (n, 3) f4
-    normals: np.ndarray      # (n, 3) f4
-    tangents: np.ndarray     # (n, 4) f4; bitangent = cross(N, T) * w points along +v (down)
-    uvs: np.ndarray          # (n, 2) f4, origin top-left (glTF)
-    indices: np.ndarray      # (m,) u4, relative to this batch's first vertex
+    positions: np.ndarray  # (n, 3) f4
+    normals: np.ndarray  # (n, 3) f4
+    tangents: np.ndarray  # (n, 4) f4; bitangent = cross(N, T) * w points along +v (down)
+    uvs: np.ndarray  # (n, 2) f4, origin top-left (glTF)
+    indices: np.ndarray  # (m,) u4, relative to this batch's first vertex
 
     @property
     def triangle_count(self) -> int:
@@ -43,26 +54,28 @@ class Entity:
     type: str
     name: str
     position: tuple[float, float, float]
-    rotation: tuple[float, float, float, float]   # quaternion x, y, z, w
+    rotation: tuple[float, float, float, float]  # quaternion x, y, z, w
     scale: tuple[float, float, float]
     properties: dict[str, Any]
-    bounds: tuple[tuple[float, ...], tuple[float, ...]] | None   # local AABB of its mesh
+    bounds: tuple[tuple[float, ...], tuple[float, ...]] | None  # local AABB of its mesh
 
 
 @dataclass(frozen=True)
 class Collision:
     plane_z: float
-    segments: np.ndarray                 # (s, 2, 2) every edge of the section
-    polygons: tuple[np.ndarray, ...]     # closed loops (k, 2), counter-clockwise = solid
-    chains: tuple[np.ndarray, ...]       # open polylines (k, 2)
-    grid: np.ndarray                     # (rows, cols) u1, row 0 at the lowest y
+    segments: np.ndarray  # (s, 2, 2) every edge of the section
+    polygons: tuple[np.ndarray, ...]  # closed loops (k, 2), counter-clockwise = solid
+    chains: tuple[np.ndarray, ...]  # open polylines (k, 2)
+    grid: np.ndarray  # (rows, cols) u1, row 0 at the lowest y
     grid_origin: tuple[float, float]
     cell: float
 
     def cell_of(self, x: float, y: float) -> tuple[int, int]:
         """(row, col) of the grid cell holding world point (x, y)."""
-        return (int(np.floor((y - self.grid_origin[1]) / self.cell)),
-                int(np.floor((x - self.grid_origin[0]) / self.cell)))
+        return (
+            int(np.floor((y - self.grid_origin[1]) / self.cell)),
+            int(np.floor((x - self.grid_origin[0]) / self.cell)),
+        )
 
     def solid_at(self, x: float, y: float) -> bool:
         row, col = self.cell_of(x, y)
@@ -76,7 +89,7 @@ class Level:
     path: Path
     meta: dict[str, Any]
     materials: list[dict[str, Any]]
-    textures: list[str]                  # texture pack paths relative to the asset root
+    textures: list[str]  # texture pack paths relative to the asset root
     batches: list[GeometryBatch]
     lights: list[dict[str, Any]]
     cameras: list[dict[str, Any]]
@@ -99,7 +112,7 @@ def _split(points: np.ndarray, ranges: np.ndarray, path: Path, what: str) -> tup
     for start, count in ranges.tolist():
         if start < 0 or count < 0 or start + count > len(points):
             raise PackError(f"{path}: {what} range {start}+{count} out of bounds")
-        out.append(points[start:start + count])
+        out.append(points[start : start + count])
     return tuple(out)
 
 
@@ -125,31 +138,59 @@ def load_level(path: str | Path) -> Level:
     batches = []
     for row in pack["batches"].tolist():
         first_index, index_count, first_vertex, vertex_count, material, entity = row
-        if (first_index < 0 or index_count < 0 or first_index + index_count > len(indices)
-                or first_vertex < 0 or vertex_count < 0 or first_vertex + vertex_count > n_vertices
-                or not 0 <= material < len(materials) or not -1 <= entity < len(entities_meta)):
+        if (
+            first_index < 0
+            or index_count < 0
+            or first_index + index_count > len(indices)
+            or first_vertex < 0
+            or vertex_count < 0
+            or first_vertex + vertex_count > n_vertices
+            or not 0 <= material < len(materials)
+            or not -1 <= entity < len(entities_meta)
+        ):
             raise PackError(f"{path}: batch {row} out of bounds")
         vs = slice(first_vertex, first_vertex + vertex_count)
-        batch_indices = indices[first_index:first_index + index_count]
+        batch_indices = indices[first_index : first_index + index_count]
         if index_count and int(batch_indices.max()) >= vertex_count:
             raise PackError(f"{path}: batch {row} indexes past its vertices")
-        batches.append(GeometryBatch(material, entity, positions[vs], normals[vs], tangents[vs],
-                                     uvs[vs], batch_indices))
-    entities = [Entity(e["type"], e["name"], tuple(e["position"]), tuple(e["rotation"]),
-                       tuple(e["scale"]), dict(e.get("properties", {})),
-                       None if e.get("bounds") is None else
-                       (tuple(e["bounds"][0]), tuple(e["bounds"][1])))
-                for e in entities_meta]
+        batches.append(
+            GeometryBatch(material, entity, positions[vs], normals[vs], tangents[vs], uvs[vs], batch_indices)
+        )
+    entities = [
+        Entity(
+            e["type"],
+            e["name"],
+            tuple(e["position"]),
+            tuple(e["rotation"]),
+            tuple(e["scale"]),
+            dict(e.get("properties", {})),
+            None if e.get("bounds") is None else (tuple(e["bounds"][0]), tuple(e["bounds"][1])),
+        )
+        for e in entities_meta
+    ]
     info = meta.get("collision", {})
     collision = Collision(
-        float(info.get("plane_z", 0.0)), pack["collision.segments"],
+        float(info.get("plane_z", 0.0)),
+        pack["collision.segments"],
         _split(pack["collision.polygon_points"], pack["collision.polygon_ranges"], path, "polygon"),
         _split(pack["collision.chain_points"], pack["collision.chain_ranges"], path, "chain"),
-        pack["collision.grid"], tuple(info.get("grid_origin", (0.0, 0.0))),
-        float(info.get("cell", 0.5)))
-    return Level(str(meta.get("name", path.stem)), path, meta, materials,
-                 list(meta.get("textures", [])), batches, list(meta.get("lights", [])),
-                 list(meta.get("cameras", [])), entities, collision, pack)
+        pack["collision.grid"],
+        tuple(info.get("grid_origin", (0.0, 0.0))),
+        float(info.get("cell", 0.5)),
+    )
+    return Level(
+        str(meta.get("name", path.stem)),
+        path,
+        meta,
+        materials,
+        list(meta.get("textures", [])),
+        batches,
+        list(meta.get("lights", [])),
+        list(meta.get("cameras", [])),
+        entities,
+        collision,
+        pack,
+    )
 
 
 # ---------------------------------------------------------------- drawing through game.render
@@ -173,28 +214,43 @@ def render_lights(level: Level, shadow_distance: float = 40.0) -> list[Any]:
         power = float(light["intensity"]) / LUMENS_PER_WATT
         reach = float(light["range"]) if light.get("range") else 20.0
         if light["type"] == "directional":
-            out.append(DirectionalLight(direction=tuple(light["direction"]), colour=colour,
-                                        intensity=power, shadow=bool(light.get("shadow")),
-                                        shadow_distance=shadow_distance))
+            out.append(
+                DirectionalLight(
+                    direction=tuple(light["direction"]),
+                    colour=colour,
+                    intensity=power,
+                    shadow=bool(light.get("shadow")),
+                    shadow_distance=shadow_distance,
+                )
+            )
         elif light["type"] == "point":
-            out.append(PointLight(position=tuple(light["position"]), colour=colour,
-                                  intensity=power, range=reach))
+            out.append(PointLight(position=tuple(light["position"]), colour=colour, intensity=power, range=reach))
         else:
-            out.append(SpotLight(position=tuple(light["position"]),
-                                 direction=tuple(light["direction"]), colour=colour,
-                                 intensity=power, range=reach,
-                                 inner_angle=math.degrees(light.get("inner_cone", 0.3)),
-                                 outer_angle=math.degrees(light.get("outer_cone", 0.5)),
-                                 shadow=bool(light.get("shadow"))))
+            out.append(
+                SpotLight(
+                    position=tuple(light["position"]),
+                    direction=tuple(light["direction"]),
+                    colour=colour,
+                    intensity=power,
+                    range=reach,
+                    inner_angle=math.degrees(light.get("inner_cone", 0.3)),
+                    outer_angle=math.degrees(light.get("outer_cone", 0.5)),
+                    shadow=bool(light.get("shadow")),
+                )
+            )
     return out
 
 
 def entity_matrix(entity: Entity) -> np.ndarray:
     """An entity's placement as a 4x4 (column vectors): T * R * S."""
     x, y, z, w = entity.rotation
-    r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    r = np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
     m = np.eye(4, dtype=np.float32)
     m[:3, :3] = r * np.asarray(entity.scale)[None, :]
     m[:3, 3] = entity.position
@@ -224,29 +280,42 @@ def draw_items(level: Level, ctx: Any, asset_root: str | Path) -> list[Any]:
 
     materials = []
     for m in level.materials:
-        materials.append(Material(
-            base_colour=tuple(float(c) for c in m["base_color"]),
-            base_texture=texture(m.get("base_color_texture")),
-            normal_texture=texture(m.get("normal_texture")),
-            normal_strength=float(m.get("normal_scale", 1.0)),
-            specular=0.1 + 0.5 * float(m.get("metallic", 0.0)) * (1.0 - float(m.get("roughness", 1.0))),
-            shininess=8.0 + 120.0 * (1.0 - float(m.get("roughness", 1.0))) ** 2,
-            double_sided=bool(m.get("double_sided", False))))
+        materials.append(
+            Material(
+                base_colour=tuple(float(c) for c in m["base_color"]),
+                base_texture=texture(m.get("base_color_texture")),
+                normal_texture=texture(m.get("normal_texture")),
+                normal_strength=float(m.get("normal_scale", 1.0)),
+                specular=0.1 + 0.5 * float(m.get("metallic", 0.0)) * (1.0 - float(m.get("roughness", 1.0))),
+                shininess=8.0 + 120.0 * (1.0 - float(m.get("roughness", 1.0))) ** 2,
+                double_sided=bool(m.get("double_sided", False)),
+            )
+        )
     items = []
     for index, batch in enumerate(level.batches):
-        mesh = upload_arrays(ctx, batch.positions, batch.normals, batch.indices.reshape(-1, 3),
-                             tangents=batch.tangents, uvs=batch.uvs,
-                             name=f"{level.name}.batch{index}")
-        transform = (np.eye(4, dtype=np.float32) if batch.entity < 0
-                     else entity_matrix(level.entities[batch.entity]))
+        mesh = upload_arrays(
+            ctx,
+            batch.positions,
+            batch.normals,
+            batch.indices.reshape(-1, 3),
+            tangents=batch.tangents,
+            uvs=batch.uvs,
+            name=f"{level.name}.batch{index}",
+        )
+        transform = np.eye(4, dtype=np.float32) if batch.entity < 0 else entity_matrix(level.entities[batch.entity])
         items.append(DrawItem(mesh, materials[batch.material], transform))
     return items
 
 
-def screenshot(level: Level, asset_root: str | Path, size: tuple[int, int] = (1280, 720),
-               eye: tuple[float, float, float] | None = None,
-               target: tuple[float, float, float] | None = None, fov_y: float = 40.0,
-               debug_collision: bool = False) -> np.ndarray:
+def screenshot(
+    level: Level,
+    asset_root: str | Path,
+    size: tuple[int, int] = (1280, 720),
+    eye: tuple[float, float, float] | None = None,
+    target: tuple[float, float, float] | None = None,
+    fov_y: float = 40.0,
+    debug_collision: bool = False,
+) -> np.ndarray:
     """A headless render of the level (RGBA u1, top row first), by default the whole
     level seen from the front; with ``debug_collision`` the play-plane section on top."""
     from game.render.camera import Camera
@@ -261,6 +330,7 @@ def screenshot(level: Level, asset_root: str | Path, size: tuple[int, int] = (12
         target = (float(centre[0]), float(centre[1]), 0.0)
     if eye is None:
         import math
+
         span = max((high[0] - low[0]) / (size[0] / size[1]), high[1] - low[1])
         distance = 0.55 * span / math.tan(math.radians(fov_y) / 2.0)
         eye = (target[0], target[1] + 0.25 * span, distance)
@@ -272,9 +342,15 @@ def screenshot(level: Level, asset_root: str | Path, size: tuple[int, int] = (12
         lines = DebugLines()
         lines.segments_2d(level.collision.segments, plane_z=level.collision.plane_z + 0.01)
     reach = float(np.linalg.norm(np.asarray(eye) - np.asarray(target))) + float(np.max(high - low))
-    renderer.render(frame, camera, draw_items(level, ctx, asset_root),
-                    render_lights(level, shadow_distance=reach),
-                    ambient=(0.06, 0.06, 0.07), scene_bounds=np.stack([low, high]), debug=lines)
+    renderer.render(
+        frame,
+        camera,
+        draw_items(level, ctx, asset_root),
+        render_lights(level, shadow_distance=reach),
+        ambient=(0.06, 0.06, 0.07),
+        scene_bounds=np.stack([low, high]),
+        debug=lines,
+    )
     image = frame.read()
     frame.release()
     return image
@@ -290,8 +366,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--screenshot")
     parser.add_argument("--assets", help="asset root holding textures/ (default: the pack's parent's parent)")
     parser.add_argument("--collision", action="store_true", help="draw the play-plane section")
-    parser.add_argument("--view", nargs=6, type=float, metavar=("EX", "EY", "EZ", "TX", "TY", "TZ"),
-                        help="camera eye and target (default: the whole level from the front)")
+    parser.add_argument(
+        "--view",
+        nargs=6,
+        type=float,
+        metavar=("EX", "EY", "EZ", "TX", "TY", "TZ"),
+        help="camera eye and target (default: the whole level from the front)",
+    )
     args = parser.parse_args(argv)
     try:
         level = load_level(args.pack)
@@ -299,15 +380,17 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     stats = level.meta.get("stats", {})
-    print(f"{level.name}: {stats.get('triangles', 0)} triangles in {len(level.batches)} batches, "
-          f"{len(level.lights)} lights, {len(level.cameras)} cameras, {len(level.entities)} "
-          f"entities, {len(level.collision.polygons)} collision polygons")
+    print(
+        f"{level.name}: {stats.get('triangles', 0)} triangles in {len(level.batches)} batches, "
+        f"{len(level.lights)} lights, {len(level.cameras)} cameras, {len(level.entities)} "
+        f"entities, {len(level.collision.polygons)} collision polygons"
+    )
     if args.screenshot:
         from game.render.context import save_png
+
         root = Path(args.assets) if args.assets else Path(args.pack).resolve().parent.parent
         eye, target = (tuple(args.view[:3]), tuple(args.view[3:])) if args.view else (None, None)
-        save_png(screenshot(level, root, eye=eye, target=target, debug_collision=args.collision),
-                 args.screenshot)
+        save_png(screenshot(level, root, eye=eye, target=target, debug_collision=args.collision), args.screenshot)
         print(f"wrote {args.screenshot}")
     return 0
 

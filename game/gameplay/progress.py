@@ -5,6 +5,7 @@ mid-save leaves the previous save. A save that cannot be trusted (unparsable, wr
 types, a newer format) is never half-used: the game starts fresh with a warning and
 the bad file is kept as ``progress.json.bak-N``.
 """
+
 from __future__ import annotations
 
 import json
@@ -29,16 +30,20 @@ MAX_LIVES = 99
 @dataclass
 class Progress:
     level: str = FIRST_LEVEL
-    checkpoint: tuple[float, float] | None = None      # None: the level's start
-    inventory: dict[str, Any] = field(default_factory=dict)   # Inventory.to_dict(); {} = starting kit
+    checkpoint: tuple[float, float] | None = None  # None: the level's start
+    inventory: dict[str, Any] = field(default_factory=dict)  # Inventory.to_dict(); {} = starting kit
     lives: int = START_LIVES
     levels_completed: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"version": FORMAT_VERSION, "level": self.level,
-                "checkpoint": list(self.checkpoint) if self.checkpoint is not None else None,
-                "inventory": self.inventory, "lives": self.lives,
-                "levels_completed": list(self.levels_completed)}
+        return {
+            "version": FORMAT_VERSION,
+            "level": self.level,
+            "checkpoint": list(self.checkpoint) if self.checkpoint is not None else None,
+            "inventory": self.inventory,
+            "lives": self.lives,
+            "levels_completed": list(self.levels_completed),
+        }
 
     def make_inventory(self) -> Any:
         """The saved inventory as a game.gameplay.inventory.Inventory (the starting kit when empty)."""
@@ -73,8 +78,11 @@ def _check_inventory(data: Any) -> dict[str, Any]:
         if name not in WEAPONS or name not in weapons:
             raise ProgressError(f"inventory: unknown or missing weapon {name!r}")
         ammo = weapons[name]
-        if (not isinstance(ammo, list) or len(ammo) != 2
-                or not all(isinstance(n, int) and not isinstance(n, bool) and n >= 0 for n in ammo)):
+        if (
+            not isinstance(ammo, list)
+            or len(ammo) != 2
+            or not all(isinstance(n, int) and not isinstance(n, bool) and n >= 0 for n in ammo)
+        ):
             raise ProgressError(f"inventory: weapon {name!r} ammo must be [loaded, reserve] counts")
     keys = data.get("keys", [])
     if not isinstance(keys, list) or not all(isinstance(k, str) for k in keys):
@@ -119,7 +127,7 @@ class ProgressLoad:
     progress: Progress
     problem: str | None = None
     backup: Path | None = None
-    found: bool = False            # a usable save existed
+    found: bool = False  # a usable save existed
 
 
 def read_progress(path: Path | None = None) -> ProgressLoad:

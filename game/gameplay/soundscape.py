@@ -4,6 +4,7 @@ game.engine.audio maps event kinds to positional effects (``AudioSystem.handle_e
 adds what no event says: the listener at the camera, footsteps while the player runs
 on the ground, and the music loop.
 """
+
 from __future__ import annotations
 
 from typing import Any

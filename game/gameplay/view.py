@@ -4,6 +4,7 @@ The view only reads the world: entity positions (interpolated between fixed step
 animators (batched per model into skinning palettes) and the world's events, which
 it turns into particle effects (muzzle flashes, sparks, impacts, steam, fire, smoke).
 """
+
 from __future__ import annotations
 
 import logging
@@ -16,33 +17,42 @@ import numpy as np
 
 from game.anim.animator import evaluate_animators
 from game.gameplay.entities import Character, Crate, Door, Elevator, Pickup, Projectile
+from game.gameplay.world import GameEvent, GameWorld
 from game.particles import ParticleSystem
 from game.particles.library import EffectLibrary
 from game.particles.render_adapter import ParticleDrawer
+from game.render import primitives
 from game.render.camera import Camera
 from game.render.debug import DebugLines
 from game.render.materials import Material
 from game.render.meshes import upload_arrays, upload_mesh
-from game.render import primitives
 from game.render.renderer import DrawItem, FrameStats, Renderer
 from game.render.textures import texture_from_image
-from game.gameplay.world import GameEvent, GameWorld
 
 log = logging.getLogger(__name__)
 
-FACING_YAW = math.radians(70.0)     # characters turn three-quarters toward the camera
+FACING_YAW = math.radians(70.0)  # characters turn three-quarters toward the camera
 CAMERA_DISTANCE = 13.0
-CAMERA_HEIGHT = 1.2        # the eye above the point looked at: a slight downward view
-CAMERA_AIM = 1.9           # the point looked at, above the player's feet
+CAMERA_HEIGHT = 1.2  # the eye above the point looked at: a slight downward view
+CAMERA_AIM = 1.9  # the point looked at, above the player's feet
 FOV_Y = 42.0
 LOOK_AHEAD = 2.2
-RELOAD_CHECK_STEPS = 60    # look for rebuilt effect packs once a second
-EFFECT_FOR_EVENT = {"impact": ("bullet_impact", "sparks"), "impact_flesh": ("bullet_impact",),
-                    "death": ("smoke",), "door": ("steam",), "intro_event": ("explosion",),
-                    "elevator_start": ("steam",)}
-PICKUP_COLOURS = {"health": (0.9, 0.15, 0.15, 1.0), "ammo": (0.85, 0.7, 0.2, 1.0),
-                  "rifle": (0.3, 0.3, 0.32, 1.0), "keycard_red": (0.95, 0.2, 0.15, 1.0),
-                  "keycard_blue": (0.2, 0.45, 0.95, 1.0)}
+RELOAD_CHECK_STEPS = 60  # look for rebuilt effect packs once a second
+EFFECT_FOR_EVENT = {
+    "impact": ("bullet_impact", "sparks"),
+    "impact_flesh": ("bullet_impact",),
+    "death": ("smoke",),
+    "door": ("steam",),
+    "intro_event": ("explosion",),
+    "elevator_start": ("steam",),
+}
+PICKUP_COLOURS = {
+    "health": (0.9, 0.15, 0.15, 1.0),
+    "ammo": (0.85, 0.7, 0.2, 1.0),
+    "rifle": (0.3, 0.3, 0.32, 1.0),
+    "keycard_red": (0.95, 0.2, 0.15, 1.0),
+    "keycard_blue": (0.2, 0.45, 0.95, 1.0),
+}
 
 
 def yaw_matrix(x: float, y: float, z: float, yaw: float) -> np.ndarray:
@@ -62,8 +72,8 @@ class FollowCamera:
     vx: float = 0.0
     vy: float = 0.0
     stiffness: float = 18.0
-    x_range: tuple[float, float] | None = None   # keep the view inside the level's walls
-    y_max: float | None = None                    # ... and under its roof
+    x_range: tuple[float, float] | None = None  # keep the view inside the level's walls
+    y_max: float | None = None  # ... and under its roof
     aspect: float = 16 / 9
 
     def snap(self, x: float, y: float) -> None:
@@ -96,11 +106,17 @@ class FollowCamera:
         aim = self.y + CAMERA_AIM
         if self.y_max is not None:
             half_height = (CAMERA_DISTANCE + 3.0) * math.tan(math.radians(FOV_Y / 2))
-            tilt = CAMERA_HEIGHT / CAMERA_DISTANCE * 3.0   # the view's centre drops toward the wall
+            tilt = CAMERA_HEIGHT / CAMERA_DISTANCE * 3.0  # the view's centre drops toward the wall
             aim = min(aim, self.y_max - half_height + tilt)
         x = self.view_x()
-        return Camera(position=(x, aim + CAMERA_HEIGHT, CAMERA_DISTANCE),
-                      target=(x, aim, 0.0), fov_y=FOV_Y, near=0.3, far=80.0, aspect=self.aspect)
+        return Camera(
+            position=(x, aim + CAMERA_HEIGHT, CAMERA_DISTANCE),
+            target=(x, aim, 0.0),
+            fov_y=FOV_Y,
+            near=0.3,
+            far=80.0,
+            aspect=self.aspect,
+        )
 
 
 class CharacterMeshes:
@@ -117,7 +133,9 @@ class CharacterMeshes:
                 base_colour=(1.0, 1.0, 1.0, 1.0),
                 base_texture=texture_from_image(ctx, np.asarray(colour)) if colour is not None else None,
                 normal_texture=texture_from_image(ctx, np.asarray(normal), srgb=False) if normal is not None else None,
-                specular=0.18, shininess=24.0)
+                specular=0.18,
+                shininess=24.0,
+            )
             self.meshes.append((upload_mesh(ctx, mesh), material))
 
 
@@ -126,6 +144,7 @@ class GameView:
 
     def __init__(self, ctx, world: GameWorld, asset_root: str | Path, renderer: Renderer | None = None) -> None:
         from game.gameplay.level import draw_items, render_lights
+
         self.ctx = ctx
         self.world = world
         self.asset_root = Path(asset_root)
@@ -141,19 +160,22 @@ class GameView:
                 node = level.entities[batch.entity]
                 live = world.find(node.name)
                 if live is not None:
-                    self.entity_items.append((live, item, item.transform.copy(),
-                                              (float(node.position[0]), float(node.position[1]))))
+                    self.entity_items.append(
+                        (live, item, item.transform.copy(), (float(node.position[0]), float(node.position[1])))
+                    )
         self.characters = {name: CharacterMeshes(ctx, model) for name, model in world.models.items()}
         self.particles = ParticleSystem()
         self.effects = EffectLibrary(self.asset_root)
         self.drawer = ParticleDrawer(ctx)
-        self.follow = FollowCamera(x_range=(float(self.bounds[0][0]), float(self.bounds[1][0])),
-                                   y_max=float(self.bounds[1][1]))
+        self.follow = FollowCamera(
+            x_range=(float(self.bounds[0][0]), float(self.bounds[1][0])), y_max=float(self.bounds[1][1])
+        )
         px, py = world.player.position
         self.follow.snap(px + LOOK_AHEAD, py)
         self.pickup_mesh = self._upload(primitives.box((0.36, 0.36, 0.36)), "pickup")
-        self.pickup_materials = {k: Material(base_colour=c, specular=0.6, shininess=64.0)
-                                 for k, c in PICKUP_COLOURS.items()}
+        self.pickup_materials = {
+            k: Material(base_colour=c, specular=0.6, shininess=64.0) for k, c in PICKUP_COLOURS.items()
+        }
         self.bullet_mesh = self._upload(primitives.uv_sphere(0.05, rings=6, segments=8), "bullet")
         self.bullet_material = Material(base_colour=(4.0, 3.2, 1.5, 1.0), specular=0.0)
         self.debug = False
@@ -163,8 +185,15 @@ class GameView:
         world.listeners.append(self.on_event)
 
     def _upload(self, mesh: dict, name: str):
-        return upload_arrays(self.ctx, mesh["positions"], mesh["normals"], mesh["triangles"],
-                             tangents=mesh.get("tangents"), uvs=mesh.get("uvs"), name=name)
+        return upload_arrays(
+            self.ctx,
+            mesh["positions"],
+            mesh["normals"],
+            mesh["triangles"],
+            tangents=mesh.get("tangents"),
+            uvs=mesh.get("uvs"),
+            name=name,
+        )
 
     # -- simulation-side hooks (called once per fixed step) ------------------------
     def on_event(self, event: GameEvent) -> None:
@@ -197,7 +226,7 @@ class GameView:
         self.particles.step()
         self._steps += 1
         if self._steps % RELOAD_CHECK_STEPS == 0:
-            for name in self.effects.reload_changed():    # a rebuilt effect pack: use it now
+            for name in self.effects.reload_changed():  # a rebuilt effect pack: use it now
                 log.info("particle effect %s reloaded", name)
         player = self.world.player
         px, py = player.position
@@ -232,12 +261,16 @@ class GameView:
             x, y = pickup.position
             bob = 0.12 * math.sin(pickup.spin * 3.0)
             material = self.pickup_materials.get(pickup.item, self.pickup_materials["ammo"])
-            items.append(DrawItem(self.pickup_mesh, material,
-                                  yaw_matrix(x, y + 0.25 + bob, 0.0, pickup.spin * 2.0), cast_shadow=True))
+            items.append(
+                DrawItem(
+                    self.pickup_mesh, material, yaw_matrix(x, y + 0.25 + bob, 0.0, pickup.spin * 2.0), cast_shadow=True
+                )
+            )
         for bullet in self.world.of_kind(Projectile):
             x, y = bullet.interpolated(alpha)
-            items.append(DrawItem(self.bullet_mesh, self.bullet_material, yaw_matrix(x, y, 0.0, 0.0),
-                                  cast_shadow=False))
+            items.append(
+                DrawItem(self.bullet_mesh, self.bullet_material, yaw_matrix(x, y, 0.0, 0.0), cast_shadow=False)
+            )
         return items
 
     def _character_items(self, alpha: float) -> list[DrawItem]:
@@ -261,19 +294,23 @@ class GameView:
     def debug_lines(self) -> DebugLines:
         lines = DebugLines()
         collision = self.world.level.collision
-        lines.grid_2d(collision.grid, origin=collision.grid_origin, cell=collision.cell,
-                      colour=(0.2, 0.4, 0.9))
+        lines.grid_2d(collision.grid, origin=collision.grid_origin, cell=collision.cell, colour=(0.2, 0.4, 0.9))
         lines.polygons_2d(collision.polygons, colour=(0.1, 1.0, 0.3))
         for entity in self.world.of_kind(Character):
             x, y = entity.position
             body = entity.body
-            lines.circles_2d([(x, y + body.radius), (x, y + body.height - body.radius)],
-                             [body.radius, body.radius], colour=(1.0, 0.8, 0.1) if not entity.dead else (0.5, 0.5, 0.5))
+            lines.circles_2d(
+                [(x, y + body.radius), (x, y + body.height - body.radius)],
+                [body.radius, body.radius],
+                colour=(1.0, 0.8, 0.1) if not entity.dead else (0.5, 0.5, 0.5),
+            )
         for entity in self.world.of_kind(Door) + self.world.of_kind(Elevator):
             x0, y0, x1, y1 = entity.extent
             x, y = entity.position
-            lines.polygons_2d([np.array([(x + x0, y + y0), (x + x1, y + y0), (x + x1, y + y1), (x + x0, y + y1)])],
-                              colour=(1.0, 0.3, 0.9))
+            lines.polygons_2d(
+                [np.array([(x + x0, y + y0), (x + x1, y + y0), (x + x1, y + y1), (x + x0, y + y1)])],
+                colour=(1.0, 0.3, 0.9),
+            )
         lines.light_gizmos(self.lights)
         for name, meshes in self.characters.items():
             for char in self.world.of_kind(Character):
@@ -292,9 +329,16 @@ class GameView:
         self.follow.aspect = target.size[0] / target.size[1]
         camera = self.camera()
         batches = self.drawer.convert(self.particles.render_batches(camera.position))
-        stats = self.renderer.render(target, camera, self.draw_items(alpha), self.lights,
-                                     ambient=(0.05, 0.055, 0.07), scene_bounds=self.bounds,
-                                     particles=batches, debug=self.debug_lines() if self.debug else None,
-                                     clear_colour=(0.01, 0.012, 0.018, 1.0))
+        stats = self.renderer.render(
+            target,
+            camera,
+            self.draw_items(alpha),
+            self.lights,
+            ambient=(0.05, 0.055, 0.07),
+            scene_bounds=self.bounds,
+            particles=batches,
+            debug=self.debug_lines() if self.debug else None,
+            clear_colour=(0.01, 0.012, 0.018, 1.0),
+        )
         self.last_stats = stats
         return stats

@@ -5,22 +5,24 @@ Everything here is deterministic: the same level, seed and inputs give the same 
 seeded generator). Presentation (drawing, sound, particles) listens to the events the
 world emits and never changes it.
 """
+
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
-from game.gameplay.entities import Checkpoint, Crate, Door, Elevator, Entity, Exit, Guard, Pickup, Player
 from game.engine.events import PlayerInput
+from game.gameplay.entities import Checkpoint, Crate, Door, Elevator, Entity, Exit, Guard, Pickup, Player
 from game.gameplay.inventory import Inventory
 from game.physics.world import STEP, PhysicsWorld
 
 log = logging.getLogger(__name__)
 
-INTRO_EVENT_TIME = 1.5       # the "mysterious event" that opens the cell doors
+INTRO_EVENT_TIME = 1.5  # the "mysterious event" that opens the cell doors
 INTRO_RADIUS = 12.0
 
 
@@ -37,8 +39,14 @@ class GameEvent:
 class GameWorld:
     """A running level."""
 
-    def __init__(self, level: Any = None, models: dict[str, Any] | None = None, seed: int = 1,
-                 inventory: Inventory | None = None, level_name: str = "") -> None:
+    def __init__(
+        self,
+        level: Any = None,
+        models: dict[str, Any] | None = None,
+        seed: int = 1,
+        inventory: Inventory | None = None,
+        level_name: str = "",
+    ) -> None:
         self.level = level
         self.level_name = level_name or (getattr(level, "name", "") if level is not None else "")
         self.models = models or {}
@@ -50,7 +58,7 @@ class GameWorld:
         self.steps = 0
         self.events: list[GameEvent] = []
         self.listeners: list[Callable[[GameEvent], None]] = []
-        self.state = "playing"          # playing | complete | game_over
+        self.state = "playing"  # playing | complete | game_over
         self.next_level: str | None = None
         self.kill_height = -20.0
         self.intro_done = False
@@ -84,15 +92,13 @@ class GameWorld:
             elif kind == "crate":
                 self.add(Crate(self, ent.name, x, y, props, ent.bounds))
             else:
-                log.warning("level %s: unknown entity type %r (node %s) ignored",
-                            self.level_name, kind, ent.name)
+                log.warning("level %s: unknown entity type %r (node %s) ignored", self.level_name, kind, ent.name)
         if start is None:
             raise ValueError(f"level {self.level_name!r} has no player_start")
         x, y, props = start
         self.spawn_player(x, y, props, inventory)
 
-    def spawn_player(self, x: float, y: float, props: dict | None = None,
-                     inventory: Inventory | None = None) -> Player:
+    def spawn_player(self, x: float, y: float, props: dict | None = None, inventory: Inventory | None = None) -> Player:
         self.player = Player(self, "player", x, y + 0.02, props, inventory)
         self.entities.insert(0, self.player)
         return self.player
@@ -107,6 +113,7 @@ class GameWorld:
         if model is None:
             return None
         from game.anim.animator import Animator
+
         return Animator.from_model(model)
 
     # -- events ------------------------------------------------------------------

@@ -4,9 +4,10 @@ The particle pool keeps its live rows packed at the front; removing rows moves
 the last live rows into the holes (cost proportional to the removed count, not
 to the pool size). Everything is deterministic, so stepping is reproducible.
 """
+
 from __future__ import annotations
 
-from typing import Mapping
+from collections.abc import Mapping
 
 import numpy as np
 

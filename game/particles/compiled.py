@@ -6,6 +6,7 @@ of ``LUT_SIZE`` entries here, once; the compiler bakes exactly these tables into
 packs, and an effect loaded from a pack uses the baked tables, so a pack plays
 the same particles as its JSON source.
 """
+
 from __future__ import annotations
 
 import os
@@ -35,7 +36,7 @@ def emitter_luts(emitter: Emitter, size: int = LUT_SIZE) -> dict[str, np.ndarray
 @dataclass
 class EmitterSpec:
     emitter: Emitter
-    path: str                                  # field path in the effect, e.g. emitters[0]
+    path: str  # field path in the effect, e.g. emitters[0]
     luts: dict[str, np.ndarray]
     children: list[tuple[str, int]] = field(default_factory=list)  # (trigger, spec index)
     is_root: bool = True
@@ -52,16 +53,16 @@ class CompiledEffect:
         return [i for i, s in enumerate(self.specs) if s.is_root]
 
 
-def compile_effect(effect: Effect, luts: dict[str, dict[str, np.ndarray]] | None = None,
-                   textures: dict[str, np.ndarray] | None = None) -> CompiledEffect:
+def compile_effect(
+    effect: Effect, luts: dict[str, dict[str, np.ndarray]] | None = None, textures: dict[str, np.ndarray] | None = None
+) -> CompiledEffect:
     """Flatten the tree; ``luts`` (by emitter path) replaces sampling (baked packs)."""
     specs: list[EmitterSpec] = []
 
     def visit(path: str, emitter: Emitter, is_root: bool) -> int:
         table = luts[path] if luts is not None else emitter_luts(emitter)
         index = len(specs)
-        specs.append(EmitterSpec(emitter, path, {k: np.asarray(table[k]) for k in LUT_NAMES},
-                                 is_root=is_root))
+        specs.append(EmitterSpec(emitter, path, {k: np.asarray(table[k]) for k in LUT_NAMES}, is_root=is_root))
         for i, child in enumerate(emitter.children):
             child_index = visit(f"{path}.children[{i}].emitter", child.emitter, False)
             specs[index].children.append((child.trigger, child_index))
@@ -76,5 +77,6 @@ def load_compiled(path: str | os.PathLike[str]) -> CompiledEffect:
     """Read a ``.particle.json`` with its textures (relative to its folder) and compile it."""
     from game.particles.effect import load_effect
     from game.particles.textures import load_effect_textures
+
     effect = load_effect(path)
     return compile_effect(effect, textures=load_effect_textures(effect, Path(path).parent, str(path)))

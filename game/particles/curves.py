@@ -5,6 +5,7 @@ them. The simulation never evaluates them directly: it reads tables of
 ``LUT_SIZE`` evenly spaced samples over [0, 1], made once per emitter (and baked
 into packs), so a curve costs one gather per particle.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -21,7 +22,7 @@ class Curve:
     keys: list[tuple[float, float]] = field(default_factory=lambda: [(0.0, 1.0)])
 
     @classmethod
-    def constant(cls, value: float) -> "Curve":
+    def constant(cls, value: float) -> Curve:
         return cls([(0.0, float(value))])
 
     def evaluate(self, t: np.ndarray | float) -> np.ndarray:
@@ -46,7 +47,8 @@ class Gradient:
     """Colour stops (t, RGBA) sorted by t; linear RGBA interpolation between them."""
 
     stops: list[tuple[float, tuple[float, float, float, float]]] = field(
-        default_factory=lambda: [(0.0, (1.0, 1.0, 1.0, 1.0))])
+        default_factory=lambda: [(0.0, (1.0, 1.0, 1.0, 1.0))]
+    )
 
     def evaluate(self, t: np.ndarray | float) -> np.ndarray:
         ts = np.array([s[0] for s in self.stops], dtype=np.float64)

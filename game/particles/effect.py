@@ -6,6 +6,7 @@ documented in docs/particles.md. Loading validates everything and reports the
 first problem as ``path: field: message`` (an :class:`EffectError`); saving writes
 canonical, sorted JSON atomically, so a saved file loads back to an equal effect.
 """
+
 from __future__ import annotations
 
 import json
@@ -41,7 +42,7 @@ class Range:
     max: float
 
     @classmethod
-    def of(cls, value: float) -> "Range":
+    def of(cls, value: float) -> Range:
         return cls(float(value), float(value))
 
 
@@ -81,9 +82,9 @@ class Shape:
 
     type: str = "point"
     radius: float = 0.5
-    angle: float = 25.0                      # cone half-angle, degrees
-    size: Vec3 = (1.0, 1.0, 1.0)             # box edge lengths
-    length: float = 1.0                      # edge length (along X)
+    angle: float = 25.0  # cone half-angle, degrees
+    size: Vec3 = (1.0, 1.0, 1.0)  # box edge lengths
+    length: float = 1.0  # edge length (along X)
     emit_from: str = "volume"
 
 
@@ -93,39 +94,39 @@ class Start:
 
     lifetime: Range = field(default_factory=lambda: Range.of(1.0))
     speed: Range = field(default_factory=lambda: Range.of(1.0))
-    direction: Vec3 = (0.0, 1.0, 0.0)       # the shape's +Y axis is turned onto this
-    spread: float = 0.0                      # degrees of random deviation
+    direction: Vec3 = (0.0, 1.0, 0.0)  # the shape's +Y axis is turned onto this
+    spread: float = 0.0  # degrees of random deviation
     size: Range = field(default_factory=lambda: Range.of(0.2))
-    rotation: Range = field(default_factory=lambda: Range.of(0.0))          # degrees
+    rotation: Range = field(default_factory=lambda: Range.of(0.0))  # degrees
     angular_velocity: Range = field(default_factory=lambda: Range.of(0.0))  # degrees/s
     color: ColorRange = field(default_factory=ColorRange)
 
 
 @dataclass
 class Turbulence:
-    strength: float = 0.0       # acceleration, m/s^2
-    frequency: float = 1.0      # spatial frequency, 1/m
-    scroll: float = 0.5         # how fast the field changes, 1/s
+    strength: float = 0.0  # acceleration, m/s^2
+    frequency: float = 1.0  # spatial frequency, 1/m
+    scroll: float = 0.5  # how fast the field changes, 1/s
 
 
 @dataclass
 class Attractor:
-    position: Vec3 = (0.0, 0.0, 0.0)   # emitter space
-    strength: float = 1.0              # m/s^2 towards the point (negative repels)
-    radius: float = 1.0                # full strength outside, fading to zero inside
+    position: Vec3 = (0.0, 0.0, 0.0)  # emitter space
+    strength: float = 1.0  # m/s^2 towards the point (negative repels)
+    radius: float = 1.0  # full strength outside, fading to zero inside
 
 
 @dataclass
 class Vortex:
     axis: Vec3 = (0.0, 1.0, 0.0)
     center: Vec3 = (0.0, 0.0, 0.0)
-    strength: float = 0.0       # tangential acceleration, m/s^2
+    strength: float = 0.0  # tangential acceleration, m/s^2
 
 
 @dataclass
 class Forces:
     gravity: Vec3 = (0.0, 0.0, 0.0)
-    drag: float = 0.0           # 1/s: velocity relaxes towards the wind
+    drag: float = 0.0  # 1/s: velocity relaxes towards the wind
     wind: Vec3 = (0.0, 0.0, 0.0)
     turbulence: Turbulence = field(default_factory=Turbulence)
     attractors: list[Attractor] = field(default_factory=list)
@@ -157,9 +158,9 @@ class Flipbook:
 
 @dataclass
 class Render:
-    texture: str | None = None        # relative to the effect file's folder
+    texture: str | None = None  # relative to the effect file's folder
     blend: str = "additive"
-    soft_fade: float = 0.0            # metres over which sprites fade into the depth buffer
+    soft_fade: float = 0.0  # metres over which sprites fade into the depth buffer
     sort: str = "none"
     space: str = "world"
 
@@ -167,19 +168,19 @@ class Render:
 @dataclass
 class Collision:
     enabled: bool = False
-    play_plane: bool = True           # particles stay on their side of z = plane_z
+    play_plane: bool = True  # particles stay on their side of z = plane_z
     plane_z: float = 0.0
-    floor: bool = True                # and above y = floor_height
+    floor: bool = True  # and above y = floor_height
     floor_height: float = 0.0
-    bounce: float = 0.5               # kept share of the normal speed
-    friction: float = 0.0             # lost share of the tangential speed
-    kill: bool = False                # die on contact instead of bouncing
+    bounce: float = 0.5  # kept share of the normal speed
+    friction: float = 0.0  # lost share of the tangential speed
+    kill: bool = False  # die on contact instead of bouncing
 
 
 @dataclass
 class SubEmitter:
     trigger: str
-    emitter: "Emitter"
+    emitter: Emitter
 
 
 @dataclass
@@ -218,6 +219,7 @@ class Effect:
 
 # ----------------------------------------------------------------------------- reading
 
+
 class _Reader:
     """Reads one JSON object, checking types and ranges, naming the field on error."""
 
@@ -246,12 +248,13 @@ class _Reader:
         if unknown:
             raise self.fail(unknown[0], "unknown field")
 
-    def sub(self, key: str) -> "_Reader":
+    def sub(self, key: str) -> _Reader:
         value = self.get(key)
         return _Reader(self.path, self.at(key), {} if value is None else value)
 
-    def number(self, key: str, default: float, lo: float | None = None,
-               hi: float | None = None, above: float | None = None) -> float:
+    def number(
+        self, key: str, default: float, lo: float | None = None, hi: float | None = None, above: float | None = None
+    ) -> float:
         value = self.get(key)
         if value is None:
             return float(default)
@@ -293,8 +296,9 @@ class _Reader:
             raise self.fail(key, "must be a non-empty string")
         return value
 
-    def vector(self, key: str, default: tuple[float, ...], n: int = 3,
-               lo: float | None = None, hi: float | None = None) -> tuple[float, ...]:
+    def vector(
+        self, key: str, default: tuple[float, ...], n: int = 3, lo: float | None = None, hi: float | None = None
+    ) -> tuple[float, ...]:
         value = self.get(key)
         if value is None:
             return tuple(default)
@@ -318,8 +322,7 @@ class _Reader:
             return Range(lo_v, hi_v)
         raise self.fail(key, "must be a number or {min, max}")
 
-    def curve(self, key: str, default: Curve, lo: float | None = None,
-              t_max: float | None = 1.0) -> Curve:
+    def curve(self, key: str, default: Curve, lo: float | None = None, t_max: float | None = 1.0) -> Curve:
         value = self.get(key)
         if value is None:
             return Curve(list(default.keys))
@@ -359,8 +362,7 @@ class _Reader:
         return Gradient(stops)
 
 
-def _check_number(r: _Reader, key: str, value: Any, lo: float | None, hi: float | None,
-                  above: float | None) -> float:
+def _check_number(r: _Reader, key: str, value: Any, lo: float | None, hi: float | None, above: float | None) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise r.fail(key, "must be a number")
     value = float(value)
@@ -375,8 +377,7 @@ def _check_number(r: _Reader, key: str, value: Any, lo: float | None, hi: float 
     return value
 
 
-def _check_vector(r: _Reader, key: str, value: Any, n: int, lo: float | None,
-                  hi: float | None) -> tuple[float, ...]:
+def _check_vector(r: _Reader, key: str, value: Any, n: int, lo: float | None, hi: float | None) -> tuple[float, ...]:
     if not isinstance(value, list) or len(value) != n:
         raise r.fail(key, f"must be a list of {n} numbers")
     return tuple(_check_number(r, f"{key}[{i}]", v, lo, hi, None) for i, v in enumerate(value))
@@ -418,34 +419,47 @@ def _read_emitter(path: str, where: str, data: Any, depth: int = 0) -> Emitter:
         looping=em.boolean("looping", True),
         start_delay=em.number("start_delay", 0.0, lo=0.0),
         prewarm=em.boolean("prewarm", False),
-        max_particles=em.integer("max_particles", 1000, 1, MAX_PARTICLES_LIMIT))
+        max_particles=em.integer("max_particles", 1000, 1, MAX_PARTICLES_LIMIT),
+    )
     bursts = em.get("bursts")
     bursts = [] if bursts is None else bursts
     if not isinstance(bursts, list):
         raise em.fail("bursts", "must be a list")
     for i, item in enumerate(bursts):
         b = _Reader(path, em.at(f"bursts[{i}]"), item)
-        e.emission.bursts.append(Burst(
-            time=b.number("time", 0.0, lo=0.0), count=b.integer("count", 10, 0, MAX_PARTICLES_LIMIT),
-            repeat=b.integer("repeat", 1, 1, 100_000), interval=b.number("interval", 0.1, above=0.0)))
+        e.emission.bursts.append(
+            Burst(
+                time=b.number("time", 0.0, lo=0.0),
+                count=b.integer("count", 10, 0, MAX_PARTICLES_LIMIT),
+                repeat=b.integer("repeat", 1, 1, 100_000),
+                interval=b.number("interval", 0.1, above=0.0),
+            )
+        )
         b.done()
     em.done()
 
     sh = r.sub("shape")
-    e.shape = Shape(type=sh.choice("type", "point", SHAPES), radius=sh.number("radius", 0.5, lo=0.0),
-                    angle=sh.number("angle", 25.0, 0.0, 90.0),
-                    size=sh.vector("size", (1.0, 1.0, 1.0), 3, 0.0),
-                    length=sh.number("length", 1.0, lo=0.0),
-                    emit_from=sh.choice("emit_from", "volume", EMIT_FROM))
+    e.shape = Shape(
+        type=sh.choice("type", "point", SHAPES),
+        radius=sh.number("radius", 0.5, lo=0.0),
+        angle=sh.number("angle", 25.0, 0.0, 90.0),
+        size=sh.vector("size", (1.0, 1.0, 1.0), 3, 0.0),
+        length=sh.number("length", 1.0, lo=0.0),
+        emit_from=sh.choice("emit_from", "volume", EMIT_FROM),
+    )
     sh.done()
 
     st = r.sub("start")
-    e.start = Start(lifetime=st.range("lifetime", 1.0, lo=0.0), speed=st.range("speed", 1.0),
-                    direction=st.vector("direction", (0.0, 1.0, 0.0)),
-                    spread=st.number("spread", 0.0, 0.0, 180.0), size=st.range("size", 0.2, lo=0.0),
-                    rotation=st.range("rotation", 0.0),
-                    angular_velocity=st.range("angular_velocity", 0.0),
-                    color=_read_color_range(st, "color"))
+    e.start = Start(
+        lifetime=st.range("lifetime", 1.0, lo=0.0),
+        speed=st.range("speed", 1.0),
+        direction=st.vector("direction", (0.0, 1.0, 0.0)),
+        spread=st.number("spread", 0.0, 0.0, 180.0),
+        size=st.range("size", 0.2, lo=0.0),
+        rotation=st.range("rotation", 0.0),
+        angular_velocity=st.range("angular_velocity", 0.0),
+        color=_read_color_range(st, "color"),
+    )
     if e.start.lifetime.min <= 0.0:
         raise st.fail("lifetime", "must be > 0")
     if math.hypot(*e.start.direction) < 1e-9:
@@ -454,13 +468,18 @@ def _read_emitter(path: str, where: str, data: Any, depth: int = 0) -> Emitter:
 
     fo = r.sub("forces")
     tu = fo.sub("turbulence")
-    turbulence = Turbulence(strength=tu.number("strength", 0.0, lo=0.0),
-                            frequency=tu.number("frequency", 1.0, lo=0.0),
-                            scroll=tu.number("scroll", 0.5))
+    turbulence = Turbulence(
+        strength=tu.number("strength", 0.0, lo=0.0),
+        frequency=tu.number("frequency", 1.0, lo=0.0),
+        scroll=tu.number("scroll", 0.5),
+    )
     tu.done()
     vo = fo.sub("vortex")
-    vortex = Vortex(axis=vo.vector("axis", (0.0, 1.0, 0.0)), center=vo.vector("center", (0.0, 0.0, 0.0)),
-                    strength=vo.number("strength", 0.0))
+    vortex = Vortex(
+        axis=vo.vector("axis", (0.0, 1.0, 0.0)),
+        center=vo.vector("center", (0.0, 0.0, 0.0)),
+        strength=vo.number("strength", 0.0),
+    )
     if math.hypot(*vortex.axis) < 1e-9:
         raise vo.fail("axis", "must not be zero")
     vo.done()
@@ -471,39 +490,64 @@ def _read_emitter(path: str, where: str, data: Any, depth: int = 0) -> Emitter:
         raise fo.fail("attractors", "must be a list")
     for i, item in enumerate(items):
         a = _Reader(path, fo.at(f"attractors[{i}]"), item)
-        attractors.append(Attractor(position=a.vector("position", (0.0, 0.0, 0.0)),
-                                    strength=a.number("strength", 1.0),
-                                    radius=a.number("radius", 1.0, lo=0.0)))
+        attractors.append(
+            Attractor(
+                position=a.vector("position", (0.0, 0.0, 0.0)),
+                strength=a.number("strength", 1.0),
+                radius=a.number("radius", 1.0, lo=0.0),
+            )
+        )
         a.done()
-    e.forces = Forces(gravity=fo.vector("gravity", (0.0, 0.0, 0.0)), drag=fo.number("drag", 0.0, lo=0.0),
-                      wind=fo.vector("wind", (0.0, 0.0, 0.0)), turbulence=turbulence,
-                      attractors=attractors, vortex=vortex)
+    e.forces = Forces(
+        gravity=fo.vector("gravity", (0.0, 0.0, 0.0)),
+        drag=fo.number("drag", 0.0, lo=0.0),
+        wind=fo.vector("wind", (0.0, 0.0, 0.0)),
+        turbulence=turbulence,
+        attractors=attractors,
+        vortex=vortex,
+    )
     fo.done()
 
     ol = r.sub("over_lifetime")
-    e.over_lifetime = OverLifetime(color=ol.gradient("color"), size=ol.curve("size", Curve(), lo=0.0),
-                                   speed=ol.curve("speed", Curve()),
-                                   rotation_speed=ol.curve("rotation_speed", Curve()))
+    e.over_lifetime = OverLifetime(
+        color=ol.gradient("color"),
+        size=ol.curve("size", Curve(), lo=0.0),
+        speed=ol.curve("speed", Curve()),
+        rotation_speed=ol.curve("rotation_speed", Curve()),
+    )
     ol.done()
 
     fb = r.sub("flipbook")
-    e.flipbook = Flipbook(rows=fb.integer("rows", 1, 1, 64), cols=fb.integer("cols", 1, 1, 64),
-                          mode=fb.choice("mode", "lifetime", FLIPBOOK_MODES),
-                          fps=fb.number("fps", 30.0, above=0.0), random_start=fb.boolean("random_start", False))
+    e.flipbook = Flipbook(
+        rows=fb.integer("rows", 1, 1, 64),
+        cols=fb.integer("cols", 1, 1, 64),
+        mode=fb.choice("mode", "lifetime", FLIPBOOK_MODES),
+        fps=fb.number("fps", 30.0, above=0.0),
+        random_start=fb.boolean("random_start", False),
+    )
     fb.done()
 
     re = r.sub("render")
-    e.render = Render(texture=re.string("texture", None), blend=re.choice("blend", "additive", BLENDS),
-                      soft_fade=re.number("soft_fade", 0.0, lo=0.0), sort=re.choice("sort", "none", SORTS),
-                      space=re.choice("space", "world", SPACES))
+    e.render = Render(
+        texture=re.string("texture", None),
+        blend=re.choice("blend", "additive", BLENDS),
+        soft_fade=re.number("soft_fade", 0.0, lo=0.0),
+        sort=re.choice("sort", "none", SORTS),
+        space=re.choice("space", "world", SPACES),
+    )
     re.done()
 
     co = r.sub("collision")
-    e.collision = Collision(enabled=co.boolean("enabled", False), play_plane=co.boolean("play_plane", True),
-                            plane_z=co.number("plane_z", 0.0), floor=co.boolean("floor", True),
-                            floor_height=co.number("floor_height", 0.0),
-                            bounce=co.number("bounce", 0.5, 0.0, 2.0),
-                            friction=co.number("friction", 0.0, 0.0, 1.0), kill=co.boolean("kill", False))
+    e.collision = Collision(
+        enabled=co.boolean("enabled", False),
+        play_plane=co.boolean("play_plane", True),
+        plane_z=co.number("plane_z", 0.0),
+        floor=co.boolean("floor", True),
+        floor_height=co.number("floor_height", 0.0),
+        bounce=co.number("bounce", 0.5, 0.0, 2.0),
+        friction=co.number("friction", 0.0, 0.0, 1.0),
+        kill=co.boolean("kill", False),
+    )
     co.done()
 
     children = r.get("children")
@@ -564,6 +608,7 @@ def load_effect(path: str | os.PathLike[str]) -> Effect:
 
 # ----------------------------------------------------------------------------- writing
 
+
 def _range_json(r: Range) -> Any:
     return r.min if r.min == r.max else {"min": r.min, "max": r.max}
 
@@ -574,44 +619,92 @@ def _color_json(c: ColorRange) -> Any:
 
 def emitter_to_dict(e: Emitter) -> dict[str, Any]:
     """The canonical JSON form: every field written, so files are self-describing."""
-    em, sh, st, fo, ol, fb, re, co = (e.emission, e.shape, e.start, e.forces, e.over_lifetime,
-                                      e.flipbook, e.render, e.collision)
+    em, sh, st, fo, ol, fb, re, co = (
+        e.emission,
+        e.shape,
+        e.start,
+        e.forces,
+        e.over_lifetime,
+        e.flipbook,
+        e.render,
+        e.collision,
+    )
     return {
-        "name": e.name, "seed": e.seed,
-        "emission": {"rate": em.rate.to_json(), "duration": em.duration, "looping": em.looping,
-                     "start_delay": em.start_delay, "prewarm": em.prewarm,
-                     "max_particles": em.max_particles,
-                     "bursts": [{"time": b.time, "count": b.count, "repeat": b.repeat,
-                                 "interval": b.interval} for b in em.bursts]},
-        "shape": {"type": sh.type, "radius": sh.radius, "angle": sh.angle, "size": list(sh.size),
-                  "length": sh.length, "emit_from": sh.emit_from},
-        "start": {"lifetime": _range_json(st.lifetime), "speed": _range_json(st.speed),
-                  "direction": list(st.direction), "spread": st.spread, "size": _range_json(st.size),
-                  "rotation": _range_json(st.rotation),
-                  "angular_velocity": _range_json(st.angular_velocity), "color": _color_json(st.color)},
-        "forces": {"gravity": list(fo.gravity), "drag": fo.drag, "wind": list(fo.wind),
-                   "turbulence": {"strength": fo.turbulence.strength,
-                                  "frequency": fo.turbulence.frequency, "scroll": fo.turbulence.scroll},
-                   "attractors": [{"position": list(a.position), "strength": a.strength,
-                                   "radius": a.radius} for a in fo.attractors],
-                   "vortex": {"axis": list(fo.vortex.axis), "center": list(fo.vortex.center),
-                              "strength": fo.vortex.strength}},
-        "over_lifetime": {"color": ol.color.to_json(), "size": ol.size.to_json(),
-                          "speed": ol.speed.to_json(), "rotation_speed": ol.rotation_speed.to_json()},
-        "flipbook": {"rows": fb.rows, "cols": fb.cols, "mode": fb.mode, "fps": fb.fps,
-                     "random_start": fb.random_start},
-        "render": {"texture": re.texture, "blend": re.blend, "soft_fade": re.soft_fade,
-                   "sort": re.sort, "space": re.space},
-        "collision": {"enabled": co.enabled, "play_plane": co.play_plane, "plane_z": co.plane_z,
-                      "floor": co.floor, "floor_height": co.floor_height, "bounce": co.bounce,
-                      "friction": co.friction, "kill": co.kill},
+        "name": e.name,
+        "seed": e.seed,
+        "emission": {
+            "rate": em.rate.to_json(),
+            "duration": em.duration,
+            "looping": em.looping,
+            "start_delay": em.start_delay,
+            "prewarm": em.prewarm,
+            "max_particles": em.max_particles,
+            "bursts": [
+                {"time": b.time, "count": b.count, "repeat": b.repeat, "interval": b.interval} for b in em.bursts
+            ],
+        },
+        "shape": {
+            "type": sh.type,
+            "radius": sh.radius,
+            "angle": sh.angle,
+            "size": list(sh.size),
+            "length": sh.length,
+            "emit_from": sh.emit_from,
+        },
+        "start": {
+            "lifetime": _range_json(st.lifetime),
+            "speed": _range_json(st.speed),
+            "direction": list(st.direction),
+            "spread": st.spread,
+            "size": _range_json(st.size),
+            "rotation": _range_json(st.rotation),
+            "angular_velocity": _range_json(st.angular_velocity),
+            "color": _color_json(st.color),
+        },
+        "forces": {
+            "gravity": list(fo.gravity),
+            "drag": fo.drag,
+            "wind": list(fo.wind),
+            "turbulence": {
+                "strength": fo.turbulence.strength,
+                "frequency": fo.turbulence.frequency,
+                "scroll": fo.turbulence.scroll,
+            },
+            "attractors": [
+                {"position": list(a.position), "strength": a.strength, "radius": a.radius} for a in fo.attractors
+            ],
+            "vortex": {"axis": list(fo.vortex.axis), "center": list(fo.vortex.center), "strength": fo.vortex.strength},
+        },
+        "over_lifetime": {
+            "color": ol.color.to_json(),
+            "size": ol.size.to_json(),
+            "speed": ol.speed.to_json(),
+            "rotation_speed": ol.rotation_speed.to_json(),
+        },
+        "flipbook": {"rows": fb.rows, "cols": fb.cols, "mode": fb.mode, "fps": fb.fps, "random_start": fb.random_start},
+        "render": {
+            "texture": re.texture,
+            "blend": re.blend,
+            "soft_fade": re.soft_fade,
+            "sort": re.sort,
+            "space": re.space,
+        },
+        "collision": {
+            "enabled": co.enabled,
+            "play_plane": co.play_plane,
+            "plane_z": co.plane_z,
+            "floor": co.floor,
+            "floor_height": co.floor_height,
+            "bounce": co.bounce,
+            "friction": co.friction,
+            "kill": co.kill,
+        },
         "children": [{"trigger": c.trigger, "emitter": emitter_to_dict(c.emitter)} for c in e.children],
     }
 
 
 def effect_to_dict(effect: Effect) -> dict[str, Any]:
-    return {"version": FORMAT_VERSION, "name": effect.name,
-            "emitters": [emitter_to_dict(e) for e in effect.emitters]}
+    return {"version": FORMAT_VERSION, "name": effect.name, "emitters": [emitter_to_dict(e) for e in effect.emitters]}
 
 
 def effect_to_json(effect: Effect) -> str:

@@ -1,4 +1,5 @@
 """The one error type of the particle runtime: bad effect data, said in one line."""
+
 from __future__ import annotations
 
 

@@ -4,6 +4,7 @@ Turbulence is curl noise: the curl of a smooth vector potential built from
 products of sines, so the flow is divergence-free (particles swirl instead of
 bunching up). Its derivatives are analytic: no finite differences.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -30,9 +31,9 @@ def curl_noise(pos: np.ndarray, frequency: np.ndarray, phase: np.ndarray) -> np.
     s_x4, c_x4 = np.sin(x + p[4]), np.cos(x + p[4])
     s_y5, c_y5 = np.sin(c * y + p[5]), np.cos(c * y + p[5])
     out = np.empty_like(pos)
-    out[:, 0] = s_x4 * c * c_y5 - c_z2 * s_x3        # d psi_z/dy - d psi_y/dz
-    out[:, 1] = s_y0 * a * c_z1 - c_x4 * s_y5        # d psi_x/dz - d psi_z/dx
-    out[:, 2] = s_z2 * b * c_x3 - c_y0 * s_z1        # d psi_y/dx - d psi_x/dy
+    out[:, 0] = s_x4 * c * c_y5 - c_z2 * s_x3  # d psi_z/dy - d psi_y/dz
+    out[:, 1] = s_y0 * a * c_z1 - c_x4 * s_y5  # d psi_x/dz - d psi_z/dx
+    out[:, 2] = s_z2 * b * c_x3 - c_y0 * s_z1  # d psi_y/dx - d psi_x/dy
     return out
 
 

@@ -6,6 +6,7 @@ changed. New plays use the new version; particles already flying finish with the
 old one (the system keeps its templates). A rebuilt pack that is bad is reported
 and the previous version stays in use.
 """
+
 from __future__ import annotations
 
 import os

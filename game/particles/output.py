@@ -1,5 +1,6 @@
 """What the renderer needs from the pool: per-particle colours, sizes and frames from
 the lookup tables, grouped into one sorted batch per emitter."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -15,7 +16,7 @@ if TYPE_CHECKING:
     from game.particles.simulation import ParticleSystem
 
 
-def lut_index(p: "Columns") -> np.ndarray:
+def lut_index(p: Columns) -> np.ndarray:
     """Row of each particle in the stacked lookup tables (template row + normalized age)."""
     t = np.minimum(p["age"] * p["inv_life"], 1.0)
     return p["lut"] + (t * np.float32(LUT_SIZE - 1)).astype(np.int32)
@@ -27,11 +28,11 @@ class RenderBatch:
 
     template: int
     emitter: str
-    positions: np.ndarray   # (N, 3) f4, world space
-    sizes: np.ndarray       # (N,) f4
-    rotations: np.ndarray   # (N,) f4, radians
-    colors: np.ndarray      # (N, 4) f4, linear RGBA (straight alpha)
-    frames: np.ndarray      # (N,) f4, flipbook frame index
+    positions: np.ndarray  # (N, 3) f4, world space
+    sizes: np.ndarray  # (N,) f4
+    rotations: np.ndarray  # (N,) f4, radians
+    colors: np.ndarray  # (N, 4) f4, linear RGBA (straight alpha)
+    frames: np.ndarray  # (N,) f4, flipbook frame index
     texture: str | None
     texture_image: np.ndarray | None  # (H, W, 4) uint8 when the effect carries it
     blend: str
@@ -46,29 +47,29 @@ class OutputBuffers:
     def __init__(self) -> None:
         self.capacity = 0
 
-    def get(self, n: int) -> "OutputBuffers":
+    def get(self, n: int) -> OutputBuffers:
         if n > self.capacity:
             self.capacity = max(n, self.capacity * 2, 1024)
             self.index = np.empty(self.capacity, np.int32)
             self.t = np.empty(self.capacity, np.float32)
-            self.colors = np.empty(self.capacity, np.complex128)   # one RGBA float32 entry each
+            self.colors = np.empty(self.capacity, np.complex128)  # one RGBA float32 entry each
             self.sizes = np.empty(self.capacity, np.float32)
             self.frames = np.zeros(self.capacity, np.float32)
         return self
 
 
-def lut_index_into(p: "Columns", buf: OutputBuffers) -> np.ndarray:
+def lut_index_into(p: Columns, buf: OutputBuffers) -> np.ndarray:
     n = p.n
     t, k = buf.t[:n], buf.index[:n]
     np.multiply(p["age"], p["inv_life"], out=t)
     np.minimum(t, np.float32(1.0), out=t)
     t *= np.float32(LUT_SIZE - 1)
-    np.copyto(k, t, casting="unsafe")       # truncation, as astype(int32)
+    np.copyto(k, t, casting="unsafe")  # truncation, as astype(int32)
     k += p["lut"]
     return k
 
 
-def render_arrays(system: "ParticleSystem") -> dict[str, np.ndarray]:
+def render_arrays(system: ParticleSystem) -> dict[str, np.ndarray]:
     """World positions, sizes, rotations, colours and frames of every live particle.
 
     The arrays are views of reused buffers: use or copy them before the next call.
@@ -95,12 +96,20 @@ def render_arrays(system: "ParticleSystem") -> dict[str, np.ndarray]:
     pos = p["pos"]
     if system._any_local:
         pos = system._world(pos, p["inst"], p["tmpl"])
-    return {"positions": pos, "sizes": sizes, "rotations": p["rot"], "colors": colors,
-            "frames": frames, "templates": p["tmpl"], "ages": p["age"]}
+    return {
+        "positions": pos,
+        "sizes": sizes,
+        "rotations": p["rot"],
+        "colors": colors,
+        "frames": frames,
+        "templates": p["tmpl"],
+        "ages": p["age"],
+    }
 
 
-def render_batches(system: "ParticleSystem",
-               camera_position: tuple[float, float, float] | None = None) -> list[RenderBatch]:
+def render_batches(
+    system: ParticleSystem, camera_position: tuple[float, float, float] | None = None
+) -> list[RenderBatch]:
     """One batch per emitter with live particles, each sorted by its sort mode."""
     if not system.particles.n:
         return []
@@ -110,9 +119,9 @@ def render_batches(system: "ParticleSystem",
     key = np.zeros(len(tmpl), np.float32)
     if camera_position is not None and (sort == 1).any():
         d = arrays["positions"] - np.asarray(camera_position, np.float32)
-        key = np.where(sort == 1, -(d * d).sum(axis=1), key)     # far to near
-    key = np.where(sort == 2, -arrays["ages"], key)              # oldest drawn first
-    key = np.where(sort == 3, arrays["ages"], key)               # youngest drawn first
+        key = np.where(sort == 1, -(d * d).sum(axis=1), key)  # far to near
+    key = np.where(sort == 2, -arrays["ages"], key)  # oldest drawn first
+    key = np.where(sort == 3, arrays["ages"], key)  # youngest drawn first
     order = np.lexsort((np.arange(len(tmpl)), key, tmpl))
     sorted_tmpl = tmpl[order]
     cuts = np.flatnonzero(np.diff(sorted_tmpl)) + 1
@@ -120,9 +129,20 @@ def render_batches(system: "ParticleSystem",
     for chunk in np.split(order, cuts):
         tm = int(tmpl[chunk[0]])
         e = t.specs[tm].emitter
-        batches.append(RenderBatch(
-            tm, e.name, np.ascontiguousarray(arrays["positions"][chunk], np.float32),
-            arrays["sizes"][chunk], arrays["rotations"][chunk], arrays["colors"][chunk],
-            arrays["frames"][chunk], e.render.texture, system._texture_images[tm], BLENDS[t.blend[tm]],
-            (e.flipbook.rows, e.flipbook.cols), e.render.soft_fade))
+        batches.append(
+            RenderBatch(
+                tm,
+                e.name,
+                np.ascontiguousarray(arrays["positions"][chunk], np.float32),
+                arrays["sizes"][chunk],
+                arrays["rotations"][chunk],
+                arrays["colors"][chunk],
+                arrays["frames"][chunk],
+                e.render.texture,
+                system._texture_images[tm],
+                BLENDS[t.blend[tm]],
+                (e.flipbook.rows, e.flipbook.cols),
+                e.render.soft_fade,
+            )
+        )
     return batches

@@ -5,6 +5,7 @@ emitter (numbered in tree order, parents first), its lookup tables as arrays
 ``e<i>.<table>``; textures are ``tex.<i>`` RGBA8 arrays named in the metadata.
 Loading uses the baked tables, so the game plays what the compiler baked.
 """
+
 from __future__ import annotations
 
 import os
@@ -33,9 +34,14 @@ def pack_contents(effect: Effect, textures: dict[str, np.ndarray]) -> tuple[dict
     names = sorted(textures)
     for i, name in enumerate(names):
         arrays[f"tex.{i}"] = np.ascontiguousarray(textures[name], np.uint8)
-    meta = {"kind": PACK_KIND, "particle_version": PACK_VERSION, "lut_size": LUT_SIZE,
-            "effect": effect_to_dict(effect), "emitters": emitters,
-            "textures": {name: f"tex.{i}" for i, name in enumerate(names)}}
+    meta = {
+        "kind": PACK_KIND,
+        "particle_version": PACK_VERSION,
+        "lut_size": LUT_SIZE,
+        "effect": effect_to_dict(effect),
+        "emitters": emitters,
+        "textures": {name: f"tex.{i}" for i, name in enumerate(names)},
+    }
     return meta, arrays
 
 

@@ -4,6 +4,7 @@
 replays from the latest cached snapshot at or before ``t`` (snapshots are taken
 every ``snapshot_every`` steps while stepping), never interpolates.
 """
+
 from __future__ import annotations
 
 import bisect
@@ -13,9 +14,15 @@ from game.particles.simulation import DEFAULT_DT, ParticleSystem, RenderBatch
 
 
 class EffectPlayer:
-    def __init__(self, compiled: CompiledEffect, seed: int = 0, dt: float = DEFAULT_DT,
-                 position: tuple[float, float, float] = (0.0, 0.0, 0.0), snapshot_every: int = 30,
-                 max_snapshots: int = 64) -> None:
+    def __init__(
+        self,
+        compiled: CompiledEffect,
+        seed: int = 0,
+        dt: float = DEFAULT_DT,
+        position: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        snapshot_every: int = 30,
+        max_snapshots: int = 64,
+    ) -> None:
         self.compiled, self.seed, self.position = compiled, seed, position
         self.system = ParticleSystem(dt)
         self.snapshot_every, self.max_snapshots = snapshot_every, max_snapshots

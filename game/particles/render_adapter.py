@@ -4,6 +4,7 @@ Converts each :class:`RenderBatch` into a ``game.render.particles.ParticleBatch`
 uploads each sprite image once (cached by identity), premultiplies colours for the
 premultiplied blend mode, and passes the flipbook as the renderer's (cols, rows).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -22,22 +23,36 @@ class ParticleDrawer:
         entry = self._textures.get(id(image))
         if entry is None or entry[0] is not image:
             from game.render.textures import texture_from_image
-            entry = (image, texture_from_image(self.ctx, np.ascontiguousarray(image), srgb=True, repeat=False,
-                                                      anisotropy=1.0))   # sprites face the camera
+
+            entry = (
+                image,
+                texture_from_image(self.ctx, np.ascontiguousarray(image), srgb=True, repeat=False, anisotropy=1.0),
+            )  # sprites face the camera
             self._textures[id(image)] = entry
         return entry[1]
 
     def convert(self, batches: list[RenderBatch]) -> list:
         from game.render.particles import ParticleBatch
+
         out = []
         for b in batches:
             colours = b.colors
             if b.blend == "premultiplied":
                 colours = colours.copy()
                 colours[:, :3] *= colours[:, 3:4]
-            out.append(ParticleBatch(b.positions, b.sizes, colours, b.rotations, b.frames, b.blend,
-                                     self._texture(b.texture_image), (b.flipbook[1], b.flipbook[0]),
-                                     b.soft_fade))
+            out.append(
+                ParticleBatch(
+                    b.positions,
+                    b.sizes,
+                    colours,
+                    b.rotations,
+                    b.frames,
+                    b.blend,
+                    self._texture(b.texture_image),
+                    (b.flipbook[1], b.flipbook[0]),
+                    b.soft_fade,
+                )
+            )
         return out
 
     def release(self) -> None:

@@ -4,6 +4,7 @@ Each particle's random draws depend only on its emitter instance's seed and its
 serial number within that instance, never on what else is in the shared pool, so
 an emitter looks the same whatever else plays and seeking re-creates it bit for bit.
 """
+
 from __future__ import annotations
 
 import numpy as np

@@ -4,6 +4,7 @@ Shapes are defined in their own frame with +Y as the axis; the compiled emitter
 turns that frame onto its start direction. One masked pass per shape *type* (not
 per emitter), so the cost does not grow with the number of emitters.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -19,8 +20,15 @@ def _unit_sphere(u1: np.ndarray, u2: np.ndarray) -> np.ndarray:
     return np.stack([r * np.cos(phi), y, r * np.sin(phi)], axis=1)
 
 
-def sample_shapes(kind: np.ndarray, radius: np.ndarray, angle: np.ndarray, size: np.ndarray,
-                  length: np.ndarray, surface: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def sample_shapes(
+    kind: np.ndarray,
+    radius: np.ndarray,
+    angle: np.ndarray,
+    size: np.ndarray,
+    length: np.ndarray,
+    surface: np.ndarray,
+    u: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
     """Offsets and unit directions (both (M, 3) float32) in the shape frame.
 
     All parameter arrays are per new particle; ``u`` holds 4 uniforms per particle.
@@ -77,8 +85,7 @@ def sample_shapes(kind: np.ndarray, radius: np.ndarray, angle: np.ndarray, size:
     return offset, direction
 
 
-def spread_directions(direction: np.ndarray, spread: np.ndarray, u1: np.ndarray,
-                      u2: np.ndarray) -> np.ndarray:
+def spread_directions(direction: np.ndarray, spread: np.ndarray, u1: np.ndarray, u2: np.ndarray) -> np.ndarray:
     """Turn each unit direction by a random angle up to ``spread`` radians (uniform on the cap)."""
     cos_a = 1.0 - u1 * (1.0 - np.cos(spread))
     sin_a = np.sqrt(np.maximum(0.0, 1.0 - cos_a * cos_a))
@@ -90,8 +97,7 @@ def spread_directions(direction: np.ndarray, spread: np.ndarray, u1: np.ndarray,
     t = np.cross(direction, helper)
     t /= np.linalg.norm(t, axis=1, keepdims=True)
     b = np.cross(direction, t)
-    out = (direction * cos_a[:, None] + t * (sin_a * np.cos(phi))[:, None]
-           + b * (sin_a * np.sin(phi))[:, None])
+    out = direction * cos_a[:, None] + t * (sin_a * np.cos(phi))[:, None] + b * (sin_a * np.sin(phi))[:, None]
     return out.astype(np.float32)
 
 

@@ -8,6 +8,7 @@ particle). Random values come from a counter-based hash (game.particles.rng), so
 the same effect and seed give the same particles bit for bit, and replaying from
 step 0 (or from a snapshot) reproduces any time exactly.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -16,28 +17,50 @@ from game.particles import forces, output, rng
 from game.particles.columns import Columns
 from game.particles.compiled import CompiledEffect, EmitterSpec
 from game.particles.curves import LUT_SIZE
-from game.particles.shapes import sample_shapes, spread_directions
 from game.particles.output import RenderBatch
+from game.particles.shapes import sample_shapes, spread_directions
 from game.particles.templates import TRIGGER_IDS, TemplateTable
 
 DEFAULT_DT = 1.0 / 60.0
 NEVER = np.iinfo(np.int64).max // 4
 _L = LUT_SIZE
-_STREAMS = 13          # random values per new particle (see _spawn)
+_STREAMS = 13  # random values per new particle (see _spawn)
 _BOUNCE_EVENT_SPEED = 0.1  # slower contacts (resting particles) fire no collision events
 
 PARTICLE_COLUMNS = {
-    "pos": ((3,), "f4"), "vel": ((3,), "f4"), "age": ((), "f4"), "life": ((), "f4"),
-    "inv_life": ((), "f4"), "size0": ((), "f4"), "rot": ((), "f4"), "spin": ((), "f4"),
-    "color0": ((4,), "f4"), "tmpl": ((), "i4"), "inst": ((), "i4"), "lut": ((), "i4"),
+    "pos": ((3,), "f4"),
+    "vel": ((3,), "f4"),
+    "age": ((), "f4"),
+    "life": ((), "f4"),
+    "inv_life": ((), "f4"),
+    "size0": ((), "f4"),
+    "rot": ((), "f4"),
+    "spin": ((), "f4"),
+    "color0": ((4,), "f4"),
+    "tmpl": ((), "i4"),
+    "inst": ((), "i4"),
+    "lut": ((), "i4"),
     # the exact drag step per axis (see templates.drag_coefficients), stored per particle as
     # (N, 3) rows so the update is plain elementwise work with no broadcasting
-    "decay3": ((3,), "f4"), "phi3": ((3,), "f4"), "dpos": ((3,), "f4"), "dvel": ((3,), "f4"),
-    "fps": ((), "f4"), "frame0": ((), "f4"), "nframes": ((), "f4"), "serial": ((), "u4"), "seed": ((), "u4"),
+    "decay3": ((3,), "f4"),
+    "phi3": ((3,), "f4"),
+    "dpos": ((3,), "f4"),
+    "dvel": ((3,), "f4"),
+    "fps": ((), "f4"),
+    "frame0": ((), "f4"),
+    "nframes": ((), "f4"),
+    "serial": ((), "u4"),
+    "seed": ((), "u4"),
 }
 INSTANCE_COLUMNS = {
-    "tmpl": ((), "i8"), "origin": ((3,), "f8"), "start": ((), "i8"), "stop": ((), "i8"),
-    "serial": ((), "i8"), "seed": ((), "u4"), "live": ((), "i8"), "handle": ((), "i8"),
+    "tmpl": ((), "i8"),
+    "origin": ((3,), "f8"),
+    "start": ((), "i8"),
+    "stop": ((), "i8"),
+    "serial": ((), "i8"),
+    "seed": ((), "u4"),
+    "live": ((), "i8"),
+    "handle": ((), "i8"),
     "active": ((), "u1"),
 }
 
@@ -95,7 +118,7 @@ class ParticleSystem:
         self._texture_images: list[np.ndarray | None] = []
         self._local_ids = np.zeros(0, np.uint32)
         self.table = TemplateTable([], [], self.dt)
-        self._roots: dict[int, np.ndarray] = {}   # handle -> root slots
+        self._roots: dict[int, np.ndarray] = {}  # handle -> root slots
         self._next_handle = 1
         self._scratch = np.zeros((capacity, 3), np.float32)
         self._output = output.OutputBuffers()
@@ -130,8 +153,9 @@ class ParticleSystem:
         self._any_flipbook = bool((t.frames > 1).any())
         self._any_children = {k: bool(v.any()) for k, v in t.has_children.items()}
 
-    def play(self, compiled: CompiledEffect, position: tuple[float, float, float] = (0.0, 0.0, 0.0),
-             seed: int = 0) -> int:
+    def play(
+        self, compiled: CompiledEffect, position: tuple[float, float, float] = (0.0, 0.0, 0.0), seed: int = 0
+    ) -> int:
         """Start an effect at a position; returns a handle for move/stop."""
         base = self.register(compiled)
         roots = [base + i for i in compiled.roots]
@@ -139,11 +163,13 @@ class ParticleSystem:
         self._next_handle += 1
         tmpl = np.array(roots, np.int64)
         seeds = rng.combine(self.table.seed[tmpl], np.uint32(seed & 0xFFFFFFFF) ^ self._local_ids[tmpl])
-        slots = self._add_instances(tmpl, np.tile(np.asarray(position, np.float64), (len(roots), 1)),
-                                    seeds, handle, self.step_index)
+        slots = self._add_instances(
+            tmpl, np.tile(np.asarray(position, np.float64), (len(roots), 1)), seeds, handle, self.step_index
+        )
         self._roots[handle] = slots
-        prewarm = [k for k, t in enumerate(roots) if self.table.specs[t].emitter.emission.prewarm
-                   and self.table.looping[t]]
+        prewarm = [
+            k for k, t in enumerate(roots) if self.table.specs[t].emitter.emission.prewarm and self.table.looping[t]
+        ]
         if prewarm:
             self._prewarm(slots[prewarm])
         return handle
@@ -175,8 +201,9 @@ class ParticleSystem:
     def time(self) -> float:
         return self.step_index * self.dt
 
-    def _add_instances(self, tmpl: np.ndarray, origin: np.ndarray, seed: np.ndarray,
-                       handle: int | np.ndarray, start: int) -> np.ndarray:
+    def _add_instances(
+        self, tmpl: np.ndarray, origin: np.ndarray, seed: np.ndarray, handle: int | np.ndarray, start: int
+    ) -> np.ndarray:
         slots = self.instances.allocate(len(tmpl))
         d = self.instances.data
         d["tmpl"][slots] = tmpl
@@ -210,8 +237,9 @@ class ParticleSystem:
         mapping[wslots] = slots
         extra = np.flatnonzero((mapping < 0) & (wd["active"][: warm.instances.n] == 1))
         if len(extra):
-            mapping[extra] = self._add_instances(wd["tmpl"][extra], wd["origin"][extra], wd["seed"][extra],
-                                                 d["handle"][slots[0]], 0)
+            mapping[extra] = self._add_instances(
+                wd["tmpl"][extra], wd["origin"][extra], wd["seed"][extra], d["handle"][slots[0]], 0
+            )
         live = np.flatnonzero(mapping >= 0)
         for k in ("serial", "live", "stop"):
             d[k][mapping[live]] = wd[k][live]
@@ -264,8 +292,7 @@ class ParticleSystem:
         d, t, dt = inst.data, self.table, self.dt
         tm = d["tmpl"][act]
         since = (self.step_index - d["start"][act]).astype(np.float64)
-        stop_t = np.where(d["stop"][act] >= NEVER, np.inf,
-                          (d["stop"][act] - d["start"][act]) * dt - t.delay[tm])
+        stop_t = np.where(d["stop"][act] >= NEVER, np.inf, (d["stop"][act] - d["start"][act]) * dt - t.delay[tm])
         end_t = np.minimum(np.where(t.looping[tm], np.inf, t.duration[tm]), stop_t)
         te0 = np.clip(since * dt - t.delay[tm], 0.0, end_t)
         te1 = np.clip((since + 1.0) * dt - t.delay[tm], 0.0, end_t)
@@ -291,8 +318,9 @@ class ParticleSystem:
         seed = d["seed"][slot]
         u = rng.uniforms(seed, serial, _STREAMS)
         lerp = lambda lo, hi, k: lo[tmpl] + (hi[tmpl] - lo[tmpl]) * u[:, k]  # noqa: E731
-        offset, direction = sample_shapes(t.shape[tmpl], t.radius[tmpl], t.angle[tmpl], t.box[tmpl],
-                                          t.length[tmpl], t.surface[tmpl], u[:, 0:4])
+        offset, direction = sample_shapes(
+            t.shape[tmpl], t.radius[tmpl], t.angle[tmpl], t.box[tmpl], t.length[tmpl], t.surface[tmpl], u[:, 0:4]
+        )
         frame = t.frame[tmpl]
         offset = np.einsum("nij,nj->ni", frame, offset)
         direction = np.einsum("nij,nj->ni", frame, direction)
@@ -308,20 +336,31 @@ class ParticleSystem:
         fps = np.where(t.fps_mode[tmpl], t.fps[tmpl], frames / life)
         frame0 = np.where(t.random_start[tmpl], np.floor(u[:, 12] * frames), 0.0)
         values = {
-            "pos": pos, "vel": (direction * speed[:, None]).astype(np.float32),
-            "age": 0.0, "life": life, "inv_life": 1.0 / life,
-            "size0": lerp(t.size_lo, t.size_hi, 8), "rot": lerp(t.rot_lo, t.rot_hi, 9),
+            "pos": pos,
+            "vel": (direction * speed[:, None]).astype(np.float32),
+            "age": 0.0,
+            "life": life,
+            "inv_life": 1.0 / life,
+            "size0": lerp(t.size_lo, t.size_hi, 8),
+            "rot": lerp(t.rot_lo, t.rot_hi, 9),
             "spin": lerp(t.spin_lo, t.spin_hi, 10),
             "color0": t.color_lo[tmpl] + (t.color_hi[tmpl] - t.color_lo[tmpl]) * u[:, 11:12],
-            "tmpl": tmpl, "inst": slot, "lut": tmpl * _L,
-            "decay3": t.decay[tmpl][:, None], "phi3": t.phi[tmpl][:, None],
-            "dpos": t.accel[tmpl] * t.psi[tmpl][:, None], "dvel": t.accel[tmpl] * t.phi[tmpl][:, None],
-            "fps": fps, "frame0": frame0, "nframes": frames, "serial": serial, "seed": seed,
+            "tmpl": tmpl,
+            "inst": slot,
+            "lut": tmpl * _L,
+            "decay3": t.decay[tmpl][:, None],
+            "phi3": t.phi[tmpl][:, None],
+            "dpos": t.accel[tmpl] * t.psi[tmpl][:, None],
+            "dvel": t.accel[tmpl] * t.phi[tmpl][:, None],
+            "fps": fps,
+            "frame0": frame0,
+            "nframes": frames,
+            "serial": serial,
+            "seed": seed,
         }
         self.particles.append(values, total)
         if self._any_children[TRIGGER_IDS["birth"]]:
-            self._fire(TRIGGER_IDS["birth"], tmpl, self._world(pos, slot, tmpl), seed, serial,
-                       d["handle"][slot])
+            self._fire(TRIGGER_IDS["birth"], tmpl, self._world(pos, slot, tmpl), seed, serial, d["handle"][slot])
 
     def _world(self, pos: np.ndarray, slot: np.ndarray, tmpl: np.ndarray) -> np.ndarray:
         if not self._any_local:
@@ -329,8 +368,15 @@ class ParticleSystem:
         local = self.table.local[tmpl]
         return np.where(local[:, None], pos + self.instances.data["origin"][slot].astype(np.float32), pos)
 
-    def _fire(self, trigger: int, parent_tmpl: np.ndarray, world_pos: np.ndarray, seed: np.ndarray,
-              serial: np.ndarray, handle: np.ndarray) -> None:
+    def _fire(
+        self,
+        trigger: int,
+        parent_tmpl: np.ndarray,
+        world_pos: np.ndarray,
+        seed: np.ndarray,
+        serial: np.ndarray,
+        handle: np.ndarray,
+    ) -> None:
         """Start the sub-emitters of ``trigger`` at each event's position."""
         t = self.table
         has = np.flatnonzero(t.has_children[trigger][parent_tmpl])
@@ -342,10 +388,10 @@ class ParticleSystem:
         owner = np.repeat(has, nk)
         k = np.arange(int(nk.sum())) - np.repeat(np.cumsum(nk) - nk, nk)
         child = t.child_tmpl[trigger][np.repeat(starts, nk) + k]
-        child_seed = rng.combine(rng.combine(seed[owner], serial[owner]),
-                                 (self._local_ids[child] << np.uint32(2)) + np.uint32(trigger))
-        self._add_instances(child, world_pos[owner].astype(np.float64), child_seed, handle[owner],
-                            self.step_index + 1)
+        child_seed = rng.combine(
+            rng.combine(seed[owner], serial[owner]), (self._local_ids[child] << np.uint32(2)) + np.uint32(trigger)
+        )
+        self._add_instances(child, world_pos[owner].astype(np.float64), child_seed, handle[owner], self.step_index + 1)
 
     def _integrate(self) -> None:
         p, t, dt = self.particles, self.table, np.float32(self.dt)
@@ -393,7 +439,9 @@ class ParticleSystem:
             sel = np.flatnonzero(t.turb_strength[tmpl] > 0)
             if len(sel):
                 ts = tmpl[sel]
-                phase = (np.float32(self.time) * t.turb_scroll[ts])[:, None] * np.float32([1.0, 0.7, 1.3, 0.9, 1.1, 0.8])
+                phase = (np.float32(self.time) * t.turb_scroll[ts])[:, None] * np.float32(
+                    [1.0, 0.7, 1.3, 0.9, 1.1, 0.8]
+                )
                 phase += (ts.astype(np.float32) * np.float32(2.17))[:, None]
                 acc = forces.curl_noise(pos[sel], t.turb_frequency[ts], phase)
                 vel[sel] += acc * (t.turb_strength[ts] * dt)[:, None]
@@ -407,8 +455,11 @@ class ParticleSystem:
         for tm, position, strength, radius in t.attractors:
             sel = np.flatnonzero(tmpl == tm)
             if len(sel):
-                center = position if t.local[tm] else (
-                    self.instances.data["origin"][inst[sel]].astype(np.float32) + position)
+                center = (
+                    position
+                    if t.local[tm]
+                    else (self.instances.data["origin"][inst[sel]].astype(np.float32) + position)
+                )
                 vel[sel] += forces.attractor_accel(pos[sel], center, float(strength), float(radius)) * dt
 
     def _collide(self, sel: np.ndarray, z_before: np.ndarray) -> None:
@@ -420,7 +471,7 @@ class ParticleSystem:
         pos, vel = p["pos"], p["vel"]
         every = len(sel) == p.n
         ts = p["tmpl"] if every else p["tmpl"][sel]
-        single = len(t.floor_y) == 1          # one template: its parameters as scalars
+        single = len(t.floor_y) == 1  # one template: its parameters as scalars
         param = (lambda a: a[0]) if single else (lambda a: a[ts])
         y = pos[:, 1] if every else pos[sel, 1]
         z = pos[:, 2] if every else pos[sel, 2]
@@ -459,8 +510,14 @@ class ParticleSystem:
             ev = rows[normal_speed > _BOUNCE_EVENT_SPEED]
             if len(ev):
                 slot = p["inst"][ev]
-                self._fire(trig, p["tmpl"][ev], self._world(pos[ev], slot, p["tmpl"][ev]), p["seed"][ev],
-                           p["serial"][ev], self.instances.data["handle"][slot])
+                self._fire(
+                    trig,
+                    p["tmpl"][ev],
+                    self._world(pos[ev], slot, p["tmpl"][ev]),
+                    p["seed"][ev],
+                    p["serial"][ev],
+                    self.instances.data["handle"][slot],
+                )
 
     def _kill(self) -> None:
         p = self.particles
@@ -475,8 +532,14 @@ class ParticleSystem:
         trig = TRIGGER_IDS["death"]
         if self._any_children[trig]:
             tm = p["tmpl"][dead]
-            self._fire(trig, tm, self._world(p["pos"][dead], slot, tm), p["seed"][dead], p["serial"][dead],
-                       self.instances.data["handle"][slot])
+            self._fire(
+                trig,
+                tm,
+                self._world(p["pos"][dead], slot, tm),
+                p["seed"][dead],
+                p["serial"][dead],
+                self.instances.data["handle"][slot],
+            )
         p.remove(dead)
 
     def _retire(self) -> None:
@@ -500,9 +563,13 @@ class ParticleSystem:
     # ------------------------------------------------------------------ state
     def snapshot(self) -> dict:
         """Everything that changes while stepping (templates are shared, not copied)."""
-        return {"step": self.step_index, "particles": self.particles.snapshot(),
-                "instances": self.instances.snapshot(),
-                "roots": {h: s.copy() for h, s in self._roots.items()}, "next_handle": self._next_handle}
+        return {
+            "step": self.step_index,
+            "particles": self.particles.snapshot(),
+            "instances": self.instances.snapshot(),
+            "roots": {h: s.copy() for h, s in self._roots.items()},
+            "next_handle": self._next_handle,
+        }
 
     def restore(self, snap: dict) -> None:
         self.step_index = snap["step"]

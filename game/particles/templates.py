@@ -4,6 +4,7 @@ Every emitter of every registered effect is one template. The simulation gathers
 from these arrays with template ids instead of looping over emitters; the
 lookup tables of all templates are stacked so one gather serves them all.
 """
+
 from __future__ import annotations
 
 import math
@@ -26,7 +27,7 @@ def drag_coefficients(drag: float, dt: float) -> tuple[float, float, float]:
     """
     k = float(drag)
     if k * dt < 1e-6:
-        return 1.0 - k * dt, dt - 0.5 * k * dt * dt, 0.5 * dt * dt - k * dt ** 3 / 6.0
+        return 1.0 - k * dt, dt - 0.5 * k * dt * dt, 0.5 * dt * dt - k * dt**3 / 6.0
     decay = math.exp(-k * dt)
     phi = (1.0 - decay) / k
     return decay, phi, (dt - phi) / k
@@ -58,8 +59,11 @@ class TemplateTable:
         self.max_lifetime = f64([e.start.lifetime.max for e in em])
         self.seed = np.array([e.seed for e in em], np.uint32)
         L = LUT_SIZE
-        self.rate_cum = np.stack([cumulative_rate(s.luts["rate"], e.emission.duration)
-                                  for s, e in zip(specs, em)]) if n else np.zeros((0, L))
+        self.rate_cum = (
+            np.stack([cumulative_rate(s.luts["rate"], e.emission.duration) for s, e in zip(specs, em)])
+            if n
+            else np.zeros((0, L))
+        )
         self.rate_per_loop = self.rate_cum[:, -1].copy() if n else np.zeros(0)
         # bursts, flattened: one row per burst definition
         rows = [(t, b.time, b.count, b.repeat, b.interval) for t, e in enumerate(em) for b in e.emission.bursts]
@@ -103,10 +107,16 @@ class TemplateTable:
         self.vortex_strength = f32([f.vortex.strength for f in fo])
         self.vortex_axis = f32([np.divide(f.vortex.axis, np.linalg.norm(f.vortex.axis)) for f in fo]).reshape(n, 3)
         self.vortex_center = f32([f.vortex.center for f in fo]).reshape(n, 3)
-        self.attractors = [(t, np.asarray(a.position, np.float32), np.float32(a.strength), np.float32(a.radius))
-                           for t, f in enumerate(fo) for a in f.attractors if a.strength != 0.0]
+        self.attractors = [
+            (t, np.asarray(a.position, np.float32), np.float32(a.strength), np.float32(a.radius))
+            for t, f in enumerate(fo)
+            for a in f.attractors
+            if a.strength != 0.0
+        ]
         # over lifetime: stacked tables, row offset = template * LUT_SIZE
-        self.lut_color = np.concatenate([np.zeros((0, 4))] + [s.luts["color"] for s in specs]).astype(np.float32).reshape(-1, 4)
+        self.lut_color = (
+            np.concatenate([np.zeros((0, 4))] + [s.luts["color"] for s in specs]).astype(np.float32).reshape(-1, 4)
+        )
         # one 16-byte item per RGBA entry: a 1-D take is much faster than a 2-D gather
         self.lut_color_packed = np.ascontiguousarray(self.lut_color).view(np.complex128).ravel()
         self.lut_size = np.concatenate([np.zeros(0)] + [s.luts["size"] for s in specs]).astype(np.float32)

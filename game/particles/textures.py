@@ -4,6 +4,7 @@ Texture names are paths relative to the effect file's folder (e.g.
 ``textures/puff.png``). Packs carry the decoded RGBA8 images instead, so the game
 never reads PNGs; the compiler's bake uses this same reader.
 """
+
 from __future__ import annotations
 
 import os
@@ -44,8 +45,8 @@ def read_texture(path: Path, source: str, field: str) -> np.ndarray:
     return np.ascontiguousarray(rgba)
 
 
-def load_effect_textures(effect: Effect, base_dir: str | os.PathLike[str],
-                         source: str = "<effect>") -> dict[str, np.ndarray]:
+def load_effect_textures(
+    effect: Effect, base_dir: str | os.PathLike[str], source: str = "<effect>"
+) -> dict[str, np.ndarray]:
     """Every texture the effect names, decoded (raises EffectError for a missing one)."""
-    return {name: read_texture(path, source, field)
-            for name, (field, path) in texture_paths(effect, base_dir).items()}
+    return {name: read_texture(path, source, field) for name, (field, path) in texture_paths(effect, base_dir).items()}

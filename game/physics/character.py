@@ -5,6 +5,7 @@ speed (so the character still pushes crates and is pushed by knock-back), vertic
 motion is physics. Ground and wall contact come from the body's contact normals, and
 the ground's own velocity is inherited so elevators and moving platforms carry it.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -22,18 +23,27 @@ class MoveTuning:
     ground_accel: float = 60.0
     air_accel: float = 22.0
     jump_speed: float = 10.5
-    jump_cut: float = 0.45         # vertical speed kept when jump is released early
-    coyote_time: float = 0.10      # jump still allowed this long after leaving a ledge
-    jump_buffer: float = 0.12      # a jump pressed this long before landing still happens
+    jump_cut: float = 0.45  # vertical speed kept when jump is released early
+    coyote_time: float = 0.10  # jump still allowed this long after leaving a ledge
+    jump_buffer: float = 0.12  # a jump pressed this long before landing still happens
     max_fall: float = 22.0
 
 
 class CharacterBody:
     """The physics half of a character: a capsule of ``height`` standing at its feet."""
 
-    def __init__(self, world: PhysicsWorld, x: float, y: float, owner: object, category: int,
-                 height: float = 1.8, radius: float = 0.3, mass: float = 80.0,
-                 tuning: MoveTuning | None = None) -> None:
+    def __init__(
+        self,
+        world: PhysicsWorld,
+        x: float,
+        y: float,
+        owner: object,
+        category: int,
+        height: float = 1.8,
+        radius: float = 0.3,
+        mass: float = 80.0,
+        tuning: MoveTuning | None = None,
+    ) -> None:
         self.world = world
         self.tuning = tuning or MoveTuning()
         self.height = height
@@ -50,11 +60,11 @@ class CharacterBody:
         world.space.add(self.body, self.shape)
         self.grounded = False
         self.ground_velocity = (0.0, 0.0)
-        self.wall = 0                  # -1 wall on the left, +1 on the right, 0 none
+        self.wall = 0  # -1 wall on the left, +1 on the right, 0 none
         self.since_ground = 0.0
         self.jump_buffered = 0.0
-        self.jumped = False            # set for one step when a jump starts
-        self.landed = False            # set for one step on landing
+        self.jumped = False  # set for one step when a jump starts
+        self.landed = False  # set for one step on landing
         self.landing_speed = 0.0
         self._was_grounded = False
 
@@ -98,11 +108,10 @@ class CharacterBody:
             if other.sensor:
                 return
             normal = arbiter.normal if arbiter.shapes[0] is self.shape else -arbiter.normal
-            if normal.y < -0.6:                     # pushing down on something: ground
+            if normal.y < -0.6:  # pushing down on something: ground
                 grounded = True
                 v = other.body.velocity
-                ground_velocity = (v.x, v.y) if other.body.body_type != pymunk.Body.DYNAMIC \
-                    else (0.0, 0.0)
+                ground_velocity = (v.x, v.y) if other.body.body_type != pymunk.Body.DYNAMIC else (0.0, 0.0)
             elif abs(normal.x) > 0.8:
                 wall = 1 if normal.x > 0 else -1
 
@@ -112,8 +121,7 @@ class CharacterBody:
         self.ground_velocity = ground_velocity
 
     # -- control ---------------------------------------------------------------
-    def control(self, dt: float, move: float, jump_pressed: bool, jump_held: bool,
-                speed: float | None = None) -> None:
+    def control(self, dt: float, move: float, jump_pressed: bool, jump_held: bool, speed: float | None = None) -> None:
         """Steer for one fixed step. ``move`` in [-1, 1]; ``speed`` overrides run speed."""
         t = self.tuning
         self.sense_contacts()
@@ -131,16 +139,16 @@ class CharacterBody:
         step = accel * dt
         vx = min(target, vx + step) if vx < target else max(target, vx - step)
         if self.wall and move * self.wall < 0 and not self.grounded:
-            pass                                    # no wall-climbing: physics stops it
+            pass  # no wall-climbing: physics stops it
         if self.jump_buffered > 0 and self.since_ground <= t.coyote_time:
             vy = t.jump_speed + max(0.0, gy)
             self.jump_buffered = 0.0
             self.since_ground = t.coyote_time + 1.0
             self.jumped = True
         elif not jump_held and vy > 0 and not self.grounded:
-            vy *= t.jump_cut ** (dt * 60.0)        # released early: a shorter hop
+            vy *= t.jump_cut ** (dt * 60.0)  # released early: a shorter hop
         if self.grounded and not self.jumped and gy != 0.0:
-            vy = gy                                 # ride the elevator, do not bounce on it
+            vy = gy  # ride the elevator, do not bounce on it
         vy = max(vy, -t.max_fall)
         self.body.velocity = (vx, vy)
         self._was_grounded = self.grounded

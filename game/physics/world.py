@@ -4,15 +4,17 @@ The game is 2.5D: play happens in the plane z = 0, so the level's collision is i
 cross-section there (baked by the compiler as segments and polygons) and every body is
 2D. Collision categories keep bullets, sensors and characters apart.
 """
+
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 import pymunk
 
-GRAVITY = -25.0          # m/s^2: snappier than 9.81, as platformers are
+GRAVITY = -25.0  # m/s^2: snappier than 9.81, as platformers are
 STEP = 1.0 / 60.0
 WALL_RADIUS = 0.02
 
@@ -23,8 +25,8 @@ class Category:
     STATIC = 1 << 0
     PLAYER = 1 << 1
     GUARD = 1 << 2
-    SENSOR = 1 << 3      # pickups, triggers
-    MOVER = 1 << 4       # doors, elevators
+    SENSOR = 1 << 3  # pickups, triggers
+    MOVER = 1 << 4  # doors, elevators
     CRATE = 1 << 5
     CORPSE = 1 << 6
     SOLID = STATIC | MOVER | CRATE
@@ -42,7 +44,7 @@ class RayHit:
     normal: tuple[float, float]
     fraction: float
     shape: pymunk.Shape
-    owner: Any               # the entity the shape belongs to, or None for the level
+    owner: Any  # the entity the shape belongs to, or None for the level
 
 
 class PhysicsWorld:
@@ -55,8 +57,7 @@ class PhysicsWorld:
         self.space.iterations = 20
         self.static_shapes: list[pymunk.Shape] = []
 
-    def add_static_polylines(self, lines: Iterable[np.ndarray], closed: bool,
-                             friction: float = 0.9) -> int:
+    def add_static_polylines(self, lines: Iterable[np.ndarray], closed: bool, friction: float = 0.9) -> int:
         """Level collision: each polyline's edges as static segments; returns the count."""
         count = 0
         for points in lines:
@@ -85,8 +86,9 @@ class PhysicsWorld:
             count += self.add_static_polylines(list(collision.segments), closed=False)
         return count
 
-    def raycast(self, start: tuple[float, float], end: tuple[float, float], mask: int,
-                ignore: Any = None) -> RayHit | None:
+    def raycast(
+        self, start: tuple[float, float], end: tuple[float, float], mask: int, ignore: Any = None
+    ) -> RayHit | None:
         """The first shape a segment hits (shapes of ``ignore`` skipped)."""
         query_filter = shape_filter(Category.ALL, mask)
         hits = self.space.segment_query(start, end, 0.0, query_filter)
@@ -101,8 +103,13 @@ class PhysicsWorld:
                 best = hit
         if best is None:
             return None
-        return RayHit((best.point.x, best.point.y), (best.normal.x, best.normal.y), best.alpha,
-                      best.shape, getattr(best.shape, "owner", None))
+        return RayHit(
+            (best.point.x, best.point.y),
+            (best.normal.x, best.normal.y),
+            best.alpha,
+            best.shape,
+            getattr(best.shape, "owner", None),
+        )
 
     def line_of_sight(self, start: tuple[float, float], end: tuple[float, float]) -> bool:
         """True when no level geometry, door or crate lies between the two points."""

@@ -1,4 +1,5 @@
 """Cameras and the matrix helpers every pass uses (column-vector convention, v' = M @ v)."""
+
 from __future__ import annotations
 
 import math
@@ -33,11 +34,14 @@ def look_at(eye, target, up=(0.0, 1.0, 0.0)) -> np.ndarray:
         up = (0.0, 0.0, 1.0) if abs(f[2]) < 0.9 else (1.0, 0.0, 0.0)
     s = _unit(_cross(f, up))
     u = _cross(s, f)
-    return np.array([
-        [s[0], s[1], s[2], -(s[0] * ex + s[1] * ey + s[2] * ez)],
-        [u[0], u[1], u[2], -(u[0] * ex + u[1] * ey + u[2] * ez)],
-        [-f[0], -f[1], -f[2], f[0] * ex + f[1] * ey + f[2] * ez],
-        [0.0, 0.0, 0.0, 1.0]])
+    return np.array(
+        [
+            [s[0], s[1], s[2], -(s[0] * ex + s[1] * ey + s[2] * ez)],
+            [u[0], u[1], u[2], -(u[0] * ex + u[1] * ey + u[2] * ez)],
+            [-f[0], -f[1], -f[2], f[0] * ex + f[1] * ey + f[2] * ez],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
 
 
 def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
@@ -55,8 +59,7 @@ def orthographic(left, right, bottom, top, near, far) -> np.ndarray:
     m[0, 0] = 2.0 / (right - left)
     m[1, 1] = 2.0 / (top - bottom)
     m[2, 2] = -2.0 / (far - near)
-    m[:3, 3] = [-(right + left) / (right - left), -(top + bottom) / (top - bottom),
-                -(far + near) / (far - near)]
+    m[:3, 3] = [-(right + left) / (right - left), -(top + bottom) / (top - bottom), -(far + near) / (far - near)]
     return m
 
 
@@ -65,8 +68,11 @@ def orbit_eye(target, yaw_deg: float, pitch_deg: float, distance: float) -> tupl
     (0: on +z) and raised ``pitch_deg``."""
     yaw, pitch = math.radians(yaw_deg), math.radians(pitch_deg)
     tx, ty, tz = target
-    return (tx + distance * math.cos(pitch) * math.sin(yaw), ty + distance * math.sin(pitch),
-            tz + distance * math.cos(pitch) * math.cos(yaw))
+    return (
+        tx + distance * math.cos(pitch) * math.sin(yaw),
+        ty + distance * math.sin(pitch),
+        tz + distance * math.cos(pitch) * math.cos(yaw),
+    )
 
 
 def gl_matrix(m: np.ndarray) -> bytes:
@@ -77,6 +83,7 @@ def gl_matrix(m: np.ndarray) -> bytes:
 @dataclass
 class Camera:
     """A perspective look-at camera; aspect is usually set from the render target."""
+
     position: tuple[float, float, float] = (0.0, 1.5, 5.0)
     target: tuple[float, float, float] = (0.0, 1.0, 0.0)
     up: tuple[float, float, float] = (0.0, 1.0, 0.0)

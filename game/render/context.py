@@ -11,6 +11,7 @@ rasterizer: the colour buffer is itself 8-bit sRGB and every pass writes through
 GL_FRAMEBUFFER_SRGB (blending still in linear light), so there is no resolve pass; the
 price is no exposure and clamping at each write rather than at the end.
 """
+
 from __future__ import annotations
 
 import os
@@ -84,8 +85,9 @@ class RenderTarget:
     """An offscreen frame of any size: HDR colour + depth for drawing, RGBA8 sRGB for output
     (hdr=False: the colour is the sRGB output, drawn through GL_FRAMEBUFFER_SRGB)."""
 
-    def __init__(self, ctx: moderngl.Context, size: tuple[int, int], hdr: bool = True,
-                 colour: moderngl.Texture | None = None) -> None:
+    def __init__(
+        self, ctx: moderngl.Context, size: tuple[int, int], hdr: bool = True, colour: moderngl.Texture | None = None
+    ) -> None:
         """colour: an sRGB-format texture of this size to draw into (hdr=False only),
         e.g. one another library displays."""
         w, h = int(size[0]), int(size[1])
@@ -137,6 +139,7 @@ class RenderTarget:
         if not self.hdr:
             return
         from game.render.fullscreen import draw_fullscreen
+
         prog = library.program("fullscreen.vert", "resolve.frag")
         self.output_fbo.use()
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
@@ -168,13 +171,14 @@ class RenderTarget:
         owned = [self.scene_fbo, self.colour_only_fbo, self.output_fbo, self.depth]
         if self._owned_colour:
             owned += [self.colour, self.output]
-        for obj in {id(o): o for o in owned}.values():   # sRGB targets: output is colour
+        for obj in {id(o): o for o in owned}.values():  # sRGB targets: output is colour
             obj.release()
 
 
 def save_png(image: np.ndarray, path: str | os.PathLike[str]) -> None:
     """Write an (H, W, 3|4) uint8 image as PNG atomically (temp file + rename)."""
     from PIL import Image
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
@@ -185,6 +189,7 @@ def save_png(image: np.ndarray, path: str | os.PathLike[str]) -> None:
 def load_png(path: str | os.PathLike[str]) -> np.ndarray:
     """Read a PNG as (H, W, 4) uint8 RGBA."""
     from PIL import Image
+
     with Image.open(path) as im:
         return np.asarray(im.convert("RGBA")).copy()
 

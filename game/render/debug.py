@@ -13,6 +13,7 @@ Build a :class:`DebugLines` each frame from what the game hands in, then pass it
     lines.light_gizmos(lights)                               # arrows, crosses, cones
     lines.wireframe(positions, triangles, transform=None)   # triangle edges
 """
+
 from __future__ import annotations
 
 import math
@@ -35,7 +36,7 @@ class DebugLines:
     """An accumulating list of line segments (start, end, colour)."""
 
     def __init__(self) -> None:
-        self._points: list[np.ndarray] = []   # (S, 2, 3)
+        self._points: list[np.ndarray] = []  # (S, 2, 3)
         self._colours: list[np.ndarray] = []  # (S, 4)
         self.depth_test = True
 
@@ -83,8 +84,7 @@ class DebugLines:
             p = np.asarray(poly, np.float32).reshape(-1, 2)
             self.segments_2d(np.stack([p, np.roll(p, -1, axis=0)], axis=1), plane_z, colour)
 
-    def circles_2d(self, centres, radii, plane_z: float = 0.0, colour=(0.1, 1.0, 0.3),
-                   segments: int = 24) -> None:
+    def circles_2d(self, centres, radii, plane_z: float = 0.0, colour=(0.1, 1.0, 0.3), segments: int = 24) -> None:
         c = np.asarray(centres, np.float32).reshape(-1, 2)
         r = np.broadcast_to(np.asarray(radii, np.float32), (len(c),))
         a = np.linspace(0, 2 * math.pi, segments + 1, dtype=np.float32)
@@ -92,8 +92,15 @@ class DebugLines:
         pts = c[:, None, :] + r[:, None, None] * ring[None]
         self.segments_2d(np.stack([pts[:, :-1], pts[:, 1:]], axis=2).reshape(-1, 2, 2), plane_z, colour)
 
-    def grid_2d(self, solid, origin=(0.0, 0.0), cell: float = 1.0, plane_z: float = 0.0,
-                colour=(0.6, 0.6, 0.6), solid_colour=(1.0, 0.3, 0.1)) -> None:
+    def grid_2d(
+        self,
+        solid,
+        origin=(0.0, 0.0),
+        cell: float = 1.0,
+        plane_z: float = 0.0,
+        colour=(0.6, 0.6, 0.6),
+        solid_colour=(1.0, 0.3, 0.1),
+    ) -> None:
         """Grid lines over (rows, cols) cells (row 0 at origin y, rising), solid cells crossed."""
         g = np.asarray(solid).astype(bool)
         rows, cols = g.shape
@@ -128,7 +135,8 @@ class DebugLines:
                 d = np.asarray(light.direction, np.float32)
                 d /= max(np.linalg.norm(d), 1e-9)
                 helper = np.array([0, 1, 0], np.float32) if abs(d[1]) < 0.9 else np.array([1, 0, 0], np.float32)
-                u = np.cross(d, helper); u /= np.linalg.norm(u)
+                u = np.cross(d, helper)
+                u /= np.linalg.norm(u)
                 w = np.cross(d, u)
                 length = min(light.range, 2.0)
                 rad = length * math.tan(math.radians(light.outer_angle))

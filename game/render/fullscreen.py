@@ -1,4 +1,5 @@
 """One full-screen triangle, shared by post passes (the sRGB resolve)."""
+
 from __future__ import annotations
 
 import moderngl

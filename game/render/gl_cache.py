@@ -3,6 +3,7 @@
 Kept apart from ``ctx.extra`` so the application may use that freely; entries go away
 with their context.
 """
+
 from __future__ import annotations
 
 import weakref

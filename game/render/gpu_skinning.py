@@ -5,6 +5,7 @@ identity model matrix, and captures v_world_position and v_world_normal: the com
 ``export --gpu`` and the CPU/GPU parity tests use it, so they check the shader players
 see. :class:`GpuSkinner` keeps one mesh uploaded for repeated poses (benchmarks, tools).
 """
+
 from __future__ import annotations
 
 import moderngl
@@ -31,22 +32,40 @@ def shader_library(ctx: moderngl.Context) -> ShaderLibrary:
 class GpuSkinner:
     """One skinned mesh on the GPU; ``skin(palette)`` returns posed positions and normals."""
 
-    def __init__(self, ctx: moderngl.Context, positions: np.ndarray, normals: np.ndarray,
-                 tangents: np.ndarray | None, skin_joints: np.ndarray, skin_weights: np.ndarray) -> None:
+    def __init__(
+        self,
+        ctx: moderngl.Context,
+        positions: np.ndarray,
+        normals: np.ndarray,
+        tangents: np.ndarray | None,
+        skin_joints: np.ndarray,
+        skin_weights: np.ndarray,
+    ) -> None:
         self.ctx = ctx
         self.vertex_count = len(positions)
         self.max_joint = int(np.max(skin_joints)) if np.size(skin_joints) else -1
-        self.mesh = upload_arrays(ctx, positions, normals, np.zeros((0, 3), np.uint32), tangents=tangents,
-                                  skin_joints=skin_joints, skin_weights=skin_weights, name="gpu_skin")
+        self.mesh = upload_arrays(
+            ctx,
+            positions,
+            normals,
+            np.zeros((0, 3), np.uint32),
+            tangents=tangents,
+            skin_joints=skin_joints,
+            skin_weights=skin_weights,
+            name="gpu_skin",
+        )
         self.program = shader_library(ctx).program(
-            "mesh.vert", defines={"SKINNED": None, "INFLUENCES": self.mesh.influences},
-            varyings=("v_world_position", "v_world_normal"))
+            "mesh.vert",
+            defines={"SKINNED": None, "INFLUENCES": self.mesh.influences},
+            varyings=("v_world_position", "v_world_normal"),
+        )
         self.palette = PaletteTexture(ctx)
         identity = np.concatenate([np.eye(4, dtype=np.float32).T.ravel(), [0.0]]).astype(np.float32)
         self.instance = ctx.buffer(identity)
         content = [(buf, fmt, *attrs) for buf, fmt, attrs in self.mesh.streams]
-        content.append((self.instance, "4f 4f 4f 4f 1f/i", "in_model0", "in_model1", "in_model2",
-                        "in_model3", "in_palette_base"))
+        content.append(
+            (self.instance, "4f 4f 4f 4f 1f/i", "in_model0", "in_model1", "in_model2", "in_model3", "in_palette_base")
+        )
         self.vao = ctx.vertex_array(self.program, content, skip_errors=True)
         self.output = ctx.buffer(reserve=max(self.vertex_count, 1) * 6 * 4)
 
@@ -74,9 +93,15 @@ class GpuSkinner:
         self.mesh.release()
 
 
-def gpu_skin(ctx: moderngl.Context, positions: np.ndarray, normals: np.ndarray,
-             tangents: np.ndarray | None, skin_joints: np.ndarray, skin_weights: np.ndarray,
-             palette: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def gpu_skin(
+    ctx: moderngl.Context,
+    positions: np.ndarray,
+    normals: np.ndarray,
+    tangents: np.ndarray | None,
+    skin_joints: np.ndarray,
+    skin_weights: np.ndarray,
+    palette: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
     """Skinned (V, 3) positions and unit normals for palette (J, 4, 4) = model @ inverse_bind."""
     palette = np.asarray(palette, np.float32)
     if palette.ndim != 3 or palette.shape[1:] != (4, 4):

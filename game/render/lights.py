@@ -1,4 +1,5 @@
 """Lights and the std140 ``Lights`` uniform block (mirrors shaders/common/lights.glsl)."""
+
 from __future__ import annotations
 
 import math
@@ -15,18 +16,19 @@ UBO_FLOATS = 4 + 4 + MAX_LIGHTS * 16 + MAX_SHADOWS * 16 + MAX_SHADOWS * 4 + MAX_
 @dataclass
 class DirectionalLight:
     """Sun-like light; direction is the way the light travels. shadow=True: the key light."""
+
     direction: tuple[float, float, float] = (-0.4, -1.0, -0.3)
-    colour: tuple[float, float, float] = (1.0, 1.0, 1.0)   # linear RGB
-    intensity: float = 1.0                                  # 1: a white surface facing it shows its albedo
+    colour: tuple[float, float, float] = (1.0, 1.0, 1.0)  # linear RGB
+    intensity: float = 1.0  # 1: a white surface facing it shows its albedo
     shadow: bool = False
-    shadow_distance: float = 30.0                           # metres of the view the shadow covers
+    shadow_distance: float = 30.0  # metres of the view the shadow covers
 
 
 @dataclass
 class PointLight:
     position: tuple[float, float, float] = (0.0, 2.0, 0.0)
     colour: tuple[float, float, float] = (1.0, 1.0, 1.0)
-    intensity: float = 5.0                                  # radiance * m^2 (inverse square)
+    intensity: float = 5.0  # radiance * m^2 (inverse square)
     range: float = 10.0
 
 
@@ -37,8 +39,8 @@ class SpotLight:
     colour: tuple[float, float, float] = (1.0, 1.0, 1.0)
     intensity: float = 10.0
     range: float = 15.0
-    inner_angle: float = 20.0                               # degrees from the axis, full brightness
-    outer_angle: float = 30.0                               # degrees, zero beyond
+    inner_angle: float = 20.0  # degrees from the axis, full brightness
+    outer_angle: float = 30.0  # degrees, zero beyond
     shadow: bool = False
 
 
@@ -49,9 +51,12 @@ def light_type(light: Light) -> str:
     return {DirectionalLight: "directional", PointLight: "point", SpotLight: "spot"}[type(light)]
 
 
-def pack_lights(lights: list[Light], ambient: tuple[float, float, float],
-                shadow_slot_of: dict[int, int], shadow_data: list[tuple[np.ndarray, np.ndarray, np.ndarray]]
-                ) -> bytes:
+def pack_lights(
+    lights: list[Light],
+    ambient: tuple[float, float, float],
+    shadow_slot_of: dict[int, int],
+    shadow_data: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
+) -> bytes:
     """The Lights block as bytes: shadow_slot_of maps light index -> slot; shadow_data per slot
     is (atlas matrix 4x4, rect (4,), params (4,))."""
     if len(lights) > MAX_LIGHTS:
@@ -61,7 +66,7 @@ def pack_lights(lights: list[Light], ambient: tuple[float, float, float],
     data[4:8].view(np.int32)[0] = len(lights)
     base = 8
     for i, light in enumerate(lights):
-        rec = data[base + i * 16: base + (i + 1) * 16]
+        rec = data[base + i * 16 : base + (i + 1) * 16]
         kind = light_type(light)
         rec[3] = _TYPES[kind]
         rec[8:11] = np.asarray(light.colour, np.float32) * light.intensity
@@ -77,7 +82,7 @@ def pack_lights(lights: list[Light], ambient: tuple[float, float, float],
             rec[13] = math.cos(math.radians(max(light.outer_angle, light.inner_angle + 1e-3)))
     base += MAX_LIGHTS * 16
     for slot, (matrix, rect, params) in enumerate(shadow_data[:MAX_SHADOWS]):
-        data[base + slot * 16: base + (slot + 1) * 16] = np.asarray(matrix, np.float32).T.ravel()
-        data[base + MAX_SHADOWS * 16 + slot * 4: base + MAX_SHADOWS * 16 + slot * 4 + 4] = rect
-        data[base + MAX_SHADOWS * 20 + slot * 4: base + MAX_SHADOWS * 20 + slot * 4 + 4] = params
+        data[base + slot * 16 : base + (slot + 1) * 16] = np.asarray(matrix, np.float32).T.ravel()
+        data[base + MAX_SHADOWS * 16 + slot * 4 : base + MAX_SHADOWS * 16 + slot * 4 + 4] = rect
+        data[base + MAX_SHADOWS * 20 + slot * 4 : base + MAX_SHADOWS * 20 + slot * 4 + 4] = params
     return data.tobytes()

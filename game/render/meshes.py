@@ -4,6 +4,7 @@ Each vertex stream gets its own buffer (positions 3f, normals 3f, tangents 4f, u
 and for skinned meshes joints 4u2 / 4u2 4u2 and weights 4f / 4f 4f), so a pack's
 contiguous arrays upload with one copy into GL and nothing is interleaved in Python.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -16,13 +17,14 @@ import numpy as np
 @dataclass(eq=False)
 class GpuMesh:
     """Vertex and index buffers of one mesh, plus what the renderer needs to draw it."""
+
     name: str
     vertex_count: int
     triangle_count: int
-    influences: int                      # 0 for static meshes, else 4 or 8
+    influences: int  # 0 for static meshes, else 4 or 8
     streams: list[tuple[moderngl.Buffer, str, tuple[str, ...]]]
     index_buffer: moderngl.Buffer
-    bounds: np.ndarray                   # (2, 3) bind-pose AABB
+    bounds: np.ndarray  # (2, 3) bind-pose AABB
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -47,10 +49,17 @@ def _buffer(ctx: moderngl.Context, data: np.ndarray) -> moderngl.Buffer:
     return ctx.buffer(data) if data.nbytes else ctx.buffer(reserve=16)
 
 
-def upload_arrays(ctx: moderngl.Context, positions: np.ndarray, normals: np.ndarray,
-                  triangles: np.ndarray, tangents: np.ndarray | None = None,
-                  uvs: np.ndarray | None = None, skin_joints: np.ndarray | None = None,
-                  skin_weights: np.ndarray | None = None, name: str = "mesh") -> GpuMesh:
+def upload_arrays(
+    ctx: moderngl.Context,
+    positions: np.ndarray,
+    normals: np.ndarray,
+    triangles: np.ndarray,
+    tangents: np.ndarray | None = None,
+    uvs: np.ndarray | None = None,
+    skin_joints: np.ndarray | None = None,
+    skin_weights: np.ndarray | None = None,
+    name: str = "mesh",
+) -> GpuMesh:
     """Upload one mesh; skinned when skin_joints and skin_weights are given (K <= 8)."""
     positions = np.asarray(positions)
     if positions.ndim != 2 or positions.shape[1] != 3:
@@ -66,17 +75,20 @@ def upload_arrays(ctx: moderngl.Context, positions: np.ndarray, normals: np.ndar
     tri = np.ascontiguousarray(tri, dtype=np.uint32)
     if tri.size and int(tri.max()) >= v:
         raise ValueError(f"mesh {name}: triangle index {int(tri.max())} out of range for {v} vertices")
-    streams = [(_buffer(ctx, pos), "3f", ("in_position",)),
-               (_buffer(ctx, nrm), "3f", ("in_normal",)),
-               (_buffer(ctx, tan), "4f", ("in_tangent",)),
-               (_buffer(ctx, uv), "2f", ("in_uv",))]
+    streams = [
+        (_buffer(ctx, pos), "3f", ("in_position",)),
+        (_buffer(ctx, nrm), "3f", ("in_normal",)),
+        (_buffer(ctx, tan), "4f", ("in_tangent",)),
+        (_buffer(ctx, uv), "2f", ("in_uv",)),
+    ]
     influences = 0
     if skin_joints is not None and skin_weights is not None:
         joints = np.asarray(skin_joints)
         weights = np.asarray(skin_weights)
         if joints.shape != weights.shape or joints.ndim != 2 or joints.shape[0] != v:
-            raise ValueError(f"mesh {name}: skin_joints {joints.shape} and skin_weights "
-                             f"{weights.shape} must both be (V, K)")
+            raise ValueError(
+                f"mesh {name}: skin_joints {joints.shape} and skin_weights {weights.shape} must both be (V, K)"
+            )
         k = joints.shape[1]
         if not 1 <= k <= 8:
             raise ValueError(f"mesh {name}: {k} influences per vertex; 1 to 8 supported")
@@ -100,7 +112,13 @@ def upload_arrays(ctx: moderngl.Context, positions: np.ndarray, normals: np.ndar
 def upload_mesh(ctx: moderngl.Context, mesh: Any) -> GpuMesh:
     """Upload a MeshData-like object (.positions .normals .tangents .uvs .triangles, skin arrays)."""
     return upload_arrays(
-        ctx, mesh.positions, mesh.normals, mesh.triangles,
-        tangents=getattr(mesh, "tangents", None), uvs=getattr(mesh, "uvs", None),
-        skin_joints=getattr(mesh, "skin_joints", None), skin_weights=getattr(mesh, "skin_weights", None),
-        name=getattr(mesh, "name", "mesh"))
+        ctx,
+        mesh.positions,
+        mesh.normals,
+        mesh.triangles,
+        tangents=getattr(mesh, "tangents", None),
+        uvs=getattr(mesh, "uvs", None),
+        skin_joints=getattr(mesh, "skin_joints", None),
+        skin_weights=getattr(mesh, "skin_weights", None),
+        name=getattr(mesh, "name", "mesh"),
+    )

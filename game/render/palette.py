@@ -3,6 +3,7 @@
 Any number of characters share one texture per frame; each draw names its first row
 through the per-instance palette base (see shaders/common/skinning.glsl).
 """
+
 from __future__ import annotations
 
 import moderngl

@@ -51,6 +51,7 @@ softer at half resolution. The composite is scissored to the sprites' rectangle.
 
 ``particle_scale=1.0`` (the default) draws straight into the frame, as before.
 """
+
 from __future__ import annotations
 
 import time
@@ -115,10 +116,11 @@ class ParticleBatch:
         if self.blend not in BLEND_MODES:
             raise ValueError(f"particle blend {self.blend!r}: expected one of {', '.join(BLEND_MODES)}")
         n = len(self.positions)
-        if np.shape(self.positions) != (n, 3) or np.shape(self.sizes) != (n,) \
-                or np.shape(self.colours) != (n, 4):
-            raise ValueError(f"particle arrays must be positions (N,3), sizes (N,), colours (N,4); got "
-                             f"{np.shape(self.positions)}, {np.shape(self.sizes)}, {np.shape(self.colours)}")
+        if np.shape(self.positions) != (n, 3) or np.shape(self.sizes) != (n,) or np.shape(self.colours) != (n, 4):
+            raise ValueError(
+                f"particle arrays must be positions (N,3), sizes (N,), colours (N,4); got "
+                f"{np.shape(self.positions)}, {np.shape(self.sizes)}, {np.shape(self.colours)}"
+            )
 
     def __len__(self) -> int:
         return len(self.positions)
@@ -138,12 +140,11 @@ def pack_instances(batch: ParticleBatch, view: np.ndarray) -> np.ndarray:
         lo, hi = float(depth.min()), float(depth.max())
         # 16-bit depth keys: numpy radix-sorts them (stable, linear time), far first
         keys = ((depth - lo) * (65535.0 / max(hi - lo, 1e-12))).astype(np.uint16)
-        data = np.take(data, np.argsort(keys, kind="stable"), axis=0)   # take: 4x faster than data[order]
+        data = np.take(data, np.argsort(keys, kind="stable"), axis=0)  # take: 4x faster than data[order]
     return data
 
 
-def point_sprite_rows(data: np.ndarray, view_proj: np.ndarray, projection: np.ndarray,
-                      height: int) -> np.ndarray:
+def point_sprite_rows(data: np.ndarray, view_proj: np.ndarray, projection: np.ndarray, height: int) -> np.ndarray:
     """Which particles (rows of :func:`pack_instances`) may be drawn as point sprites:
     those whose centre is inside the view volume (GL drops a point whose centre leaves
     it, even when its square still overlaps the view) and whose rotated square is at
@@ -153,17 +154,18 @@ def point_sprite_rows(data: np.ndarray, view_proj: np.ndarray, projection: np.nd
     p = data[:, 0:3]
     w = p @ m[3, :3] + m[3, 3]
     inside = w > 0
-    for axis in range(3):                     # one clip coordinate at a time: few temporaries
+    for axis in range(3):  # one clip coordinate at a time: few temporaries
         inside &= np.abs(p @ m[axis, :3] + m[axis, 3]) <= w
     pixels = data[:, 3] * (float(projection[1, 1]) * 0.5 * height) / np.maximum(w, 1e-6)
     rotation = data[:, 4]
-    if rotation.any():                        # the rotated square's bound
+    if rotation.any():  # the rotated square's bound
         pixels *= np.abs(np.cos(rotation)) + np.abs(np.sin(rotation))
     return inside & (pixels <= MAX_POINT_PIXELS)
 
 
-def screen_rect(batches: list[ParticleBatch], camera: Camera, size: tuple[int, int],
-                margin: int = 4) -> tuple[int, int, int, int] | None:
+def screen_rect(
+    batches: list[ParticleBatch], camera: Camera, size: tuple[int, int], margin: int = 4
+) -> tuple[int, int, int, int] | None:
     """(x, y, width, height) in pixels, GL's bottom-left origin, holding every sprite of
     the batches plus ``margin`` pixels; None when a particle is at or behind the camera
     plane (the whole frame, then); (0, 0, 0, 0) when none is in view. The composite pass
@@ -178,7 +180,7 @@ def screen_rect(batches: list[ParticleBatch], camera: Camera, size: tuple[int, i
         w = clip[:, 3]
         if np.any(w <= 1e-6):
             return None
-        half = np.asarray(batch.sizes, np.float64) * (0.5 * 2 ** 0.5) / w   # rotated sprite's bound
+        half = np.asarray(batch.sizes, np.float64) * (0.5 * 2**0.5) / w  # rotated sprite's bound
         ndc = clip[:, :2] / w[:, None]
         lo = np.minimum(lo, (ndc - half[:, None] * (sx, sy)).min(axis=0))
         hi = np.maximum(hi, (ndc + half[:, None] * (sx, sy)).max(axis=0))
@@ -200,10 +202,9 @@ class ParticleRenderer:
         self.buffer = ctx.buffer(reserve=_FLOATS * 4 * 1024, dynamic=True)
         self._vaos: dict[tuple, moderngl.VertexArray] = {}
         self._low: LowResTarget | None = None
-        self._pending: tuple | None = None   # (target, camera) of a low-res pass not yet composited
+        self._pending: tuple | None = None  # (target, camera) of a low-res pass not yet composited
 
-    def _program(self, batch: ParticleBatch, points: bool = False,
-                 linear_depth: bool = False) -> moderngl.Program:
+    def _program(self, batch: ParticleBatch, points: bool = False, linear_depth: bool = False) -> moderngl.Program:
         """The particle program specialized for this batch's texture, softness and blend,
         as quads or point sprites (compile-time switches: llvmpipe would run every side
         of a uniform branch)."""
@@ -223,13 +224,25 @@ class ParticleRenderer:
         key = (prog.glo, self.buffer.glo, getattr(self.library, "reloads", 0), points)
         vao = self._vaos.get(key)
         if vao is None:
-            if len(self._vaos) > 16:       # stale ones (old buffers, reloaded shaders)
+            if len(self._vaos) > 16:  # stale ones (old buffers, reloaded shaders)
                 for old in self._vaos.values():
                     old.release()
                 self._vaos.clear()
             vao = self._vaos[key] = self.ctx.vertex_array(
-                prog, [(self.buffer, "3f 1f 1f 4f 1f" if points else "3f 1f 1f 4f 1f/i", "in_center",
-                        "in_size", "in_rotation", "in_colour", "in_frame")], skip_errors=True)
+                prog,
+                [
+                    (
+                        self.buffer,
+                        "3f 1f 1f 4f 1f" if points else "3f 1f 1f 4f 1f/i",
+                        "in_center",
+                        "in_size",
+                        "in_rotation",
+                        "in_colour",
+                        "in_frame",
+                    )
+                ],
+                skip_errors=True,
+            )
         return vao
 
     def _low_target(self, size: tuple[int, int]) -> LowResTarget:
@@ -239,8 +252,9 @@ class ParticleRenderer:
             self._low = LowResTarget(self.ctx, size)
         return self._low
 
-    def draw(self, target, camera: Camera, batches: list[ParticleBatch], scale: float = 1.0,
-             composite: bool = True) -> tuple[int, int, float]:
+    def draw(
+        self, target, camera: Camera, batches: list[ParticleBatch], scale: float = 1.0, composite: bool = True
+    ) -> tuple[int, int, float]:
         """Draw all batches (at ``scale`` of the target's resolution, then composited);
         returns (draw calls, particles, seconds spent inside draw calls).
 
@@ -254,8 +268,9 @@ class ParticleRenderer:
         size = low_res_size(target.size, scale)
         prepared = self._prepare(batches, camera, size)
         if size == tuple(target.size):
-            return self._draw_batches(target.colour_only_fbo, target.depth, target.size, camera, prepared,
-                                      linear_depth=False)
+            return self._draw_batches(
+                target.colour_only_fbo, target.depth, target.size, camera, prepared, linear_depth=False
+            )
         rect = screen_rect(batches, camera, target.size)
         low = self._low_target(size)
         td = time.thread_time()
@@ -263,8 +278,9 @@ class ParticleRenderer:
         low.colour_fbo.use()
         low.colour_fbo.clear(0.0, 0.0, 0.0, 0.0)
         driver = time.thread_time() - td
-        calls, total, pass_driver = self._draw_batches(low.colour_fbo, low.depth, size, camera, prepared,
-                                                       linear_depth=True)
+        calls, total, pass_driver = self._draw_batches(
+            low.colour_fbo, low.depth, size, camera, prepared, linear_depth=True
+        )
         driver += pass_driver
         if not composite:
             self._pending = (target, camera, rect)
@@ -274,12 +290,13 @@ class ParticleRenderer:
         driver += time.thread_time() - td
         return calls + 2, total, driver
 
-    def _composite(self, target, low: LowResTarget, camera: Camera,
-                   rect: tuple[int, int, int, int] | None = None) -> None:
+    def _composite(
+        self, target, low: LowResTarget, camera: Camera, rect: tuple[int, int, int, int] | None = None
+    ) -> None:
         """Lay the low-res particles over the target's colour: a blended full-screen pass,
         scissored to ``rect`` (see :func:`screen_rect`) when given."""
         if rect is not None and (rect[2] == 0 or rect[3] == 0):
-            return                                   # no particle in view
+            return  # no particle in view
         prog = self.library.program("fullscreen.vert", "particles_composite.frag")
         target.colour_only_fbo.use()
         self.ctx.enable(moderngl.BLEND)
@@ -317,6 +334,7 @@ class ParticleRenderer:
 
     def _reduce_depth(self, target, low: LowResTarget, camera: Camera) -> None:
         from game.render.fullscreen import draw_fullscreen
+
         prog = self.library.program("fullscreen.vert", "particles_depth_down.frag")
         low.depth_fbo.use()
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
@@ -329,6 +347,7 @@ class ParticleRenderer:
     def _upsample(self, prog: moderngl.Program, target, low: LowResTarget, camera: Camera) -> None:
         """One full-screen pass of ``prog`` (a shader including particles_upsample.glsl)."""
         from game.render.fullscreen import draw_fullscreen
+
         self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         low.colour.use(5)
         low.depth.use(6)
@@ -340,8 +359,9 @@ class ParticleRenderer:
         prog["u_depth_tolerance"].value = DEPTH_TOLERANCE
         draw_fullscreen(self.ctx, prog)
 
-    def _prepare(self, batches: list[ParticleBatch], camera: Camera,
-                 size: tuple[int, int]) -> list[tuple[ParticleBatch, list[tuple[np.ndarray, bool]]]]:
+    def _prepare(
+        self, batches: list[ParticleBatch], camera: Camera, size: tuple[int, int]
+    ) -> list[tuple[ParticleBatch, list[tuple[np.ndarray, bool]]]]:
         """The numpy half of the particle pass, done before anything waits on the GPU (so
         llvmpipe rasterizes the scene meanwhile): batches in drawing order, each with its
         packed rows split into (rows, as points) draws."""
@@ -356,17 +376,22 @@ class ParticleRenderer:
         for batch in order:
             data = pack_instances(batch, view)
             rows = point_sprite_rows(data, view_proj, projection, size[1])
-            if batch.blend == "additive":      # order-free: points where they may, quads elsewhere
+            if batch.blend == "additive":  # order-free: points where they may, quads elsewhere
                 parts = [(data[~rows], False), (data[rows], True)] if rows.any() else [(data, False)]
-            else:                              # sorted: one kind, or the order would break
+            else:  # sorted: one kind, or the order would break
                 parts = [(data, bool(rows.all()))]
-            prepared.append((batch, [(np.ascontiguousarray(part), points) for part, points in parts
-                                     if len(part)]))
+            prepared.append((batch, [(np.ascontiguousarray(part), points) for part, points in parts if len(part)]))
         return prepared
 
-    def _draw_batches(self, fbo: moderngl.Framebuffer, scene_depth: moderngl.Texture,
-                      size: tuple[int, int], camera: Camera, prepared: list,
-                      linear_depth: bool) -> tuple[int, int, float]:
+    def _draw_batches(
+        self,
+        fbo: moderngl.Framebuffer,
+        scene_depth: moderngl.Texture,
+        size: tuple[int, int],
+        camera: Camera,
+        prepared: list,
+        linear_depth: bool,
+    ) -> tuple[int, int, float]:
         """The particle pass proper, into ``fbo`` (colour only), tested against ``scene_depth``
         (window depth in r; linear_depth: the reduced low-res depth, view depth in g)."""
         ctx = self.ctx
@@ -399,11 +424,14 @@ class ParticleRenderer:
                     if "u_viewport_height" in prog:
                         prog["u_viewport_height"].value = float(size[1])
                 vao = self._vertex_array(prog, points)
-                ctx.blend_func = (moderngl.ONE, moderngl.ONE) if batch.blend == "additive" \
+                ctx.blend_func = (
+                    (moderngl.ONE, moderngl.ONE)
+                    if batch.blend == "additive"
                     else (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
+                )
                 if "u_soft_distance" in prog:
                     prog["u_soft_distance"].value = float(batch.soft_distance)
-                if "u_flipbook" in prog:       # untextured programs have no uv
+                if "u_flipbook" in prog:  # untextured programs have no uv
                     prog["u_flipbook"].value = (int(batch.flipbook[0]), int(batch.flipbook[1]))
                 if batch.texture is not None:
                     batch.texture.use(6)

@@ -3,12 +3,14 @@
 ``render_model_preview`` is the one-shot form (``sweetwater-assets preview``); editors
 keep a :class:`ModelPreview` so meshes upload once and each frame only sends palettes.
 """
+
 from __future__ import annotations
 
 import colorsys
 import math
 import zlib
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import moderngl
 import numpy as np
@@ -38,20 +40,24 @@ def _floor_textures(ctx: moderngl.Context):
     yy, xx = (np.mgrid[0:n, 0:n] + 0.5) / n * tiles
     fx, fy = xx % 1.0, yy % 1.0
     edge = np.minimum(np.minimum(fx, 1 - fx), np.minimum(fy, 1 - fy))
-    height = np.clip(edge / 0.06, 0.0, 1.0) ** 0.5   # bevelled tiles with grooves
+    height = np.clip(edge / 0.06, 0.0, 1.0) ** 0.5  # bevelled tiles with grooves
     checker = ((np.floor(xx) + np.floor(yy)) % 2)[..., None]
     rgb = np.where(checker > 0, [150, 150, 155], [120, 122, 128]) * (0.55 + 0.45 * height[..., None])
     colour = np.concatenate([rgb.astype(np.uint8), np.full((n, n, 1), 255, np.uint8)], axis=2)
-    return (texture_from_image(ctx, colour),
-            texture_from_image(ctx, normal_map_from_height(height, 6.0), srgb=False))
+    return (texture_from_image(ctx, colour), texture_from_image(ctx, normal_map_from_height(height, 6.0), srgb=False))
 
 
 class ModelPreview:
     """A model's meshes on the GPU plus a floor, lights and a camera that frames the model."""
 
-    def __init__(self, model: Any, ctx: moderngl.Context | None = None,
-                 materials: Mapping[str, Material] | None = None, shadow_resolution: int = 1024,
-                 shadow_filter: str = "pcf3x3") -> None:
+    def __init__(
+        self,
+        model: Any,
+        ctx: moderngl.Context | None = None,
+        materials: Mapping[str, Material] | None = None,
+        shadow_resolution: int = 1024,
+        shadow_filter: str = "pcf3x3",
+    ) -> None:
         self.ctx = ctx or create_headless_context()
         self.model = model
         self.renderer = Renderer(self.ctx, shadow_resolution=shadow_resolution, shadow_filter=shadow_filter)
@@ -62,23 +68,37 @@ class ModelPreview:
             given = (materials or {}).get(mesh.name) or (materials or {}).get(getattr(mesh, "shader", ""))
             self.materials.append(given or self._material_from_mesh(mesh))
         floor = primitives.plane(1.0, uv_repeat=4.0)  # scaled to 8 radii: tiles of half a radius
-        self.floor_mesh = upload_arrays(self.ctx, floor["positions"], floor["normals"], floor["triangles"],
-                                        tangents=floor["tangents"], uvs=floor["uvs"], name="floor")
+        self.floor_mesh = upload_arrays(
+            self.ctx,
+            floor["positions"],
+            floor["normals"],
+            floor["triangles"],
+            tangents=floor["tangents"],
+            uvs=floor["uvs"],
+            name="floor",
+        )
         base, normal = _floor_textures(self.ctx)
-        self.floor_material = Material(base_colour=(1, 1, 1, 1), base_texture=base, normal_texture=normal,
-                                       specular=0.15, shininess=40)
+        self.floor_material = Material(
+            base_colour=(1, 1, 1, 1), base_texture=base, normal_texture=normal, specular=0.15, shininess=40
+        )
         self._target: RenderTarget | None = None
 
     def _material_from_mesh(self, mesh: Any) -> Material:
         tex = getattr(mesh, "textures", None) or {}
         colour = tex.get("color")
         normal = tex.get("normal")
-        cutout = colour is not None and np.asarray(colour).shape[-1] == 4 and int(np.asarray(colour)[..., 3].min()) < 128
+        cutout = (
+            colour is not None and np.asarray(colour).shape[-1] == 4 and int(np.asarray(colour)[..., 3].min()) < 128
+        )
         return Material(
             base_colour=(1, 1, 1, 1) if colour is not None else _clay(mesh.name),
             base_texture=texture_from_image(self.ctx, np.asarray(colour)) if colour is not None else None,
             normal_texture=texture_from_image(self.ctx, np.asarray(normal), srgb=False) if normal is not None else None,
-            specular=0.3, shininess=32, alpha_cutoff=0.5 if cutout else 0.0, double_sided=cutout)
+            specular=0.3,
+            shininess=32,
+            alpha_cutoff=0.5 if cutout else 0.0,
+            double_sided=cutout,
+        )
 
     def palettes(self, spec: PaletteSpec) -> list[np.ndarray | None]:
         """One palette per visible mesh from: None (bind pose), one (J,4,4), a list, or {name: (J,4,4)}."""
@@ -109,8 +129,9 @@ class ModelPreview:
             if palette is None:
                 pos = np.asarray(mesh.positions)
             else:
-                pos, _ = gpu_skin(self.ctx, mesh.positions, mesh.normals, None,
-                                  mesh.skin_joints, mesh.skin_weights, palette)
+                pos, _ = gpu_skin(
+                    self.ctx, mesh.positions, mesh.normals, None, mesh.skin_joints, mesh.skin_weights, palette
+                )
             lo, hi = np.minimum(lo, pos.min(axis=0)), np.maximum(hi, pos.max(axis=0))
         if not np.all(np.isfinite(lo)):
             return np.asarray(self.model.bounds, np.float64)
@@ -127,11 +148,13 @@ class ModelPreview:
         direction = np.array([0.75, 0.35, 0.56])
         direction /= np.linalg.norm(direction)
         eye = centre + direction * fit * 1.05
-        return Camera(position=tuple(eye), target=tuple(centre), fov_y=fov,
-                      near=max(fit * 0.02, 1e-3), far=fit * 6, aspect=aspect)
+        return Camera(
+            position=tuple(eye), target=tuple(centre), fov_y=fov, near=max(fit * 0.02, 1e-3), far=fit * 6, aspect=aspect
+        )
 
-    def render(self, palettes: PaletteSpec = None, size: tuple[int, int] = (512, 512),
-               bounds: np.ndarray | None = None) -> tuple[np.ndarray, FrameStats]:
+    def render(
+        self, palettes: PaletteSpec = None, size: tuple[int, int] = (512, 512), bounds: np.ndarray | None = None
+    ) -> tuple[np.ndarray, FrameStats]:
         """(H, W, 4) uint8 RGBA image and frame stats; bounds default to the posed model's."""
         pals = self.palettes(palettes)
         if bounds is None:
@@ -151,20 +174,37 @@ class ModelPreview:
         for mesh, material, palette in zip(self.gpu_meshes, self.materials, pals):
             items.append(DrawItem(mesh, material, palette=palette))
         lights = [
-            DirectionalLight(direction=(-0.45, -1.0, -0.6), colour=(1.0, 0.96, 0.9), intensity=1.6,
-                             shadow=True, shadow_distance=radius * 6),
+            DirectionalLight(
+                direction=(-0.45, -1.0, -0.6),
+                colour=(1.0, 0.96, 0.9),
+                intensity=1.6,
+                shadow=True,
+                shadow_distance=radius * 6,
+            ),
             DirectionalLight(direction=(0.6, -0.3, 0.7), colour=(0.55, 0.65, 0.9), intensity=0.35),
         ]
-        scene = np.array([[lo[0] - radius * 2, floor_y, lo[2] - radius * 2],
-                          [hi[0] + radius * 2, hi[1], hi[2] + radius * 2]])
-        stats = self.renderer.render(self._target, camera, items, lights, ambient=(0.09, 0.09, 0.11),
-                                     scene_bounds=scene, clear_colour=(0.11, 0.12, 0.14, 1.0))
+        scene = np.array(
+            [[lo[0] - radius * 2, floor_y, lo[2] - radius * 2], [hi[0] + radius * 2, hi[1], hi[2] + radius * 2]]
+        )
+        stats = self.renderer.render(
+            self._target,
+            camera,
+            items,
+            lights,
+            ambient=(0.09, 0.09, 0.11),
+            scene_bounds=scene,
+            clear_colour=(0.11, 0.12, 0.14, 1.0),
+        )
         return self._target.read(), stats
 
 
-def render_model_preview(model: Any, palette_per_mesh_or_pose: PaletteSpec = None,
-                         size: tuple[int, int] = (512, 512), ctx: moderngl.Context | None = None,
-                         materials: Mapping[str, Material] | None = None) -> np.ndarray:
+def render_model_preview(
+    model: Any,
+    palette_per_mesh_or_pose: PaletteSpec = None,
+    size: tuple[int, int] = (512, 512),
+    ctx: moderngl.Context | None = None,
+    materials: Mapping[str, Material] | None = None,
+) -> np.ndarray:
     """The model posed by the palette(s), lit, shadowed, on a floor: (H, W, 4) uint8 RGBA."""
     w, h = int(size[0]), int(size[1])
     if w <= 0 or h <= 0 or w > 8192 or h > 8192:

@@ -1,5 +1,6 @@
 """Procedural meshes with normals, MikkTSpace-style tangents and UVs: floors, boxes, spheres,
 and a skinned tube (a test and benchmark character). Arrays only; upload with meshes.py."""
+
 from __future__ import annotations
 
 import math
@@ -8,9 +9,13 @@ import numpy as np
 
 
 def _mesh(positions, normals, tangents, uvs, triangles, **extra) -> dict[str, np.ndarray]:
-    out = {"positions": np.asarray(positions, np.float32), "normals": np.asarray(normals, np.float32),
-           "tangents": np.asarray(tangents, np.float32), "uvs": np.asarray(uvs, np.float32),
-           "triangles": np.asarray(triangles, np.uint32)}
+    out = {
+        "positions": np.asarray(positions, np.float32),
+        "normals": np.asarray(normals, np.float32),
+        "tangents": np.asarray(tangents, np.float32),
+        "uvs": np.asarray(uvs, np.float32),
+        "triangles": np.asarray(triangles, np.uint32),
+    }
     out.update(extra)
     return out
 
@@ -34,11 +39,14 @@ def quad_facing_z(size: float = 2.0) -> dict[str, np.ndarray]:
 
 def box(size=(1.0, 1.0, 1.0), centre=(0.0, 0.0, 0.0)) -> dict[str, np.ndarray]:
     """An axis-aligned box, 4 vertices per face (flat normals), CCW outward."""
-    sx, sy, sz = (np.asarray(size, np.float64) / 2)
+    sx, sy, sz = np.asarray(size, np.float64) / 2
     faces = [  # normal, tangent (u axis), bitangent-down (v axis)
-        ((1, 0, 0), (0, 0, -1), (0, -1, 0)), ((-1, 0, 0), (0, 0, 1), (0, -1, 0)),
-        ((0, 1, 0), (1, 0, 0), (0, 0, 1)), ((0, -1, 0), (1, 0, 0), (0, 0, -1)),
-        ((0, 0, 1), (1, 0, 0), (0, -1, 0)), ((0, 0, -1), (-1, 0, 0), (0, -1, 0)),
+        ((1, 0, 0), (0, 0, -1), (0, -1, 0)),
+        ((-1, 0, 0), (0, 0, 1), (0, -1, 0)),
+        ((0, 1, 0), (1, 0, 0), (0, 0, 1)),
+        ((0, -1, 0), (1, 0, 0), (0, 0, -1)),
+        ((0, 0, 1), (1, 0, 0), (0, -1, 0)),
+        ((0, 0, -1), (-1, 0, 0), (0, -1, 0)),
     ]
     pos, nrm, tan, uvs, tris = [], [], [], [], []
     half = np.array([sx, sy, sz])
@@ -48,7 +56,9 @@ def box(size=(1.0, 1.0, 1.0), centre=(0.0, 0.0, 0.0)) -> dict[str, np.ndarray]:
         base = len(pos)
         for u, v in ((0, 0), (1, 0), (1, 1), (0, 1)):
             pos.append(np.asarray(centre) + half * (n + t * (2 * u - 1) + b * (2 * v - 1)))
-            nrm.append(n); tan.append([*t, w]); uvs.append([u, v])
+            nrm.append(n)
+            tan.append([*t, w])
+            uvs.append([u, v])
         quad = [[base, base + 3, base + 2], [base, base + 2, base + 1]]
         p0, p1, p2 = (pos[i] for i in quad[0])
         if np.dot(np.cross(p1 - p0, p2 - p0), n) < 0:
@@ -57,7 +67,9 @@ def box(size=(1.0, 1.0, 1.0), centre=(0.0, 0.0, 0.0)) -> dict[str, np.ndarray]:
     return _mesh(pos, nrm, tan, uvs, tris)
 
 
-def uv_sphere(radius: float = 1.0, rings: int = 16, segments: int = 32, centre=(0.0, 0.0, 0.0)) -> dict[str, np.ndarray]:
+def uv_sphere(
+    radius: float = 1.0, rings: int = 16, segments: int = 32, centre=(0.0, 0.0, 0.0)
+) -> dict[str, np.ndarray]:
     phi = np.linspace(0, math.pi, rings + 1)
     theta = np.linspace(0, 2 * math.pi, segments + 1)
     th, ph = np.meshgrid(theta, phi)
@@ -74,8 +86,9 @@ def uv_sphere(radius: float = 1.0, rings: int = 16, segments: int = 32, centre=(
     return _mesh(n * radius + np.asarray(centre), n, np.hstack([t, w[:, None]]), uv, tris)
 
 
-def skinned_tube(joints: int = 4, length: float = 2.0, radius: float = 0.25, rings: int = 24,
-                 segments: int = 16, influences: int = 4) -> dict[str, np.ndarray]:
+def skinned_tube(
+    joints: int = 4, length: float = 2.0, radius: float = 0.25, rings: int = 24, segments: int = 16, influences: int = 4
+) -> dict[str, np.ndarray]:
     """A vertical tube with a chain of joints up +Y, smoothly weighted (2..influences per vertex).
 
     Returns the mesh arrays plus parents (J,), bind (J,4,4) model-space bind matrices and
@@ -101,10 +114,18 @@ def skinned_tube(joints: int = 4, length: float = 2.0, radius: float = 0.25, rin
     wts /= wts.sum(axis=1, keepdims=True)
     bind = np.tile(np.eye(4, dtype=np.float32), (joints, 1, 1))
     bind[:, 1, 3] = joint_y
-    return _mesh(pos, n, np.hstack([tan, w[:, None]]), uv, tris,
-                 skin_joints=order.astype(np.uint16), skin_weights=wts.astype(np.float32),
-                 parents=np.arange(-1, joints - 1, dtype=np.int32), bind=bind,
-                 inverse_bind=np.linalg.inv(bind).astype(np.float32))
+    return _mesh(
+        pos,
+        n,
+        np.hstack([tan, w[:, None]]),
+        uv,
+        tris,
+        skin_joints=order.astype(np.uint16),
+        skin_weights=wts.astype(np.float32),
+        parents=np.arange(-1, joints - 1, dtype=np.int32),
+        bind=bind,
+        inverse_bind=np.linalg.inv(bind).astype(np.float32),
+    )
 
 
 def bend_pose(bind: np.ndarray, parents: np.ndarray, angle_deg: float, axis: str = "z") -> np.ndarray:

@@ -11,6 +11,7 @@ sorted by shader variant, then material, so state changes stay few. Shadow-casti
 lights (directional ``shadow=True``, spot ``shadow=True``; four at most) are rendered
 first into a depth atlas. ``FrameStats`` says what the frame cost.
 """
+
 from __future__ import annotations
 
 import time
@@ -39,10 +40,11 @@ _IDENTITY = np.eye(4, dtype=np.float32)
 @dataclass(eq=False)
 class DrawItem:
     """One thing to draw: a mesh, its material, a model transform, a palette when skinned."""
+
     mesh: GpuMesh
     material: Material
     transform: np.ndarray = field(default_factory=lambda: _IDENTITY)
-    palette: np.ndarray | None = None   # (J, 4, 4) model @ inverse_bind, for skinned meshes
+    palette: np.ndarray | None = None  # (J, 4, 4) model @ inverse_bind, for skinned meshes
     cast_shadow: bool = True
 
 
@@ -55,6 +57,7 @@ class FrameStats:
     calling thread over the same span (immune to other threads taking the cores);
     driver_ms: the thread's CPU time inside GL calls that do work (draws, clears,
     uploads); python_ms = thread_ms - driver_ms, the submission cost in Python itself."""
+
     draw_calls: int = 0
     shadow_draw_calls: int = 0
     triangles: int = 0
@@ -79,9 +82,14 @@ class _Group:
 class Renderer:
     """Owns the GPU state shared across frames: programs, palette, shadow atlas, caches."""
 
-    def __init__(self, ctx: moderngl.Context, library: ShaderLibrary | None = None,
-                 shadow_resolution: int = 1024, particle_scale: float = 1.0,
-                 shadow_filter: str = "pcf3x3") -> None:
+    def __init__(
+        self,
+        ctx: moderngl.Context,
+        library: ShaderLibrary | None = None,
+        shadow_resolution: int = 1024,
+        particle_scale: float = 1.0,
+        shadow_filter: str = "pcf3x3",
+    ) -> None:
         """particle_scale < 1 draws particles off-screen at that fraction of the frame's
         resolution and composites them (game/render/particles.py); 1.0 draws them directly.
         shadow_filter: "pcf3x3" (9 bilinear-compare taps, the default) or "pcf2x2" (one
@@ -89,7 +97,7 @@ class Renderer:
         if shadow_filter not in SHADOW_FILTERS:
             raise ValueError(f"shadow_filter must be one of {sorted(SHADOW_FILTERS)}, not {shadow_filter!r}")
         self.shadow_defines = SHADOW_FILTERS[shadow_filter]
-        self._shadowed = True        # this frame has a shadowed light (picks lit programs)
+        self._shadowed = True  # this frame has a shadowed light (picks lit programs)
         self.ctx = ctx
         self._particle_scale = check_scale(particle_scale)
         self.library = library if library is not None else shader_library(ctx)
@@ -141,19 +149,24 @@ class Renderer:
             prog = self._programs[key] = self._load_program(material, mesh, depth_only, shadowed)
         return prog
 
-    def _load_program(self, material: Material, mesh: GpuMesh, depth_only: bool,
-                      shadowed: bool = True) -> moderngl.Program:
+    def _load_program(
+        self, material: Material, mesh: GpuMesh, depth_only: bool, shadowed: bool = True
+    ) -> moderngl.Program:
         defines = {"SKINNED": None, "INFLUENCES": mesh.influences} if mesh.skinned else {}
         defines.update(self.shadow_defines)
         if not shadowed:
-            defines["NO_SHADOWS"] = None     # no shadowed light this frame: no lookups compiled in
+            defines["NO_SHADOWS"] = None  # no shadowed light this frame: no lookups compiled in
         if material.matte and not depth_only:
             defines["MATTE"] = None
         frag = "depth.frag" if depth_only else f"{material.shader}.frag"
         prog = self.library.program(f"{material.shader}.vert", frag, defines=defines)
         # texture units and the light block binding never change: set them once
-        for name, unit in (("u_base_texture", UNIT_BASE), ("u_normal_texture", UNIT_NORMAL),
-                           ("u_palette", UNIT_PALETTE), ("u_shadow_atlas", UNIT_SHADOW)):
+        for name, unit in (
+            ("u_base_texture", UNIT_BASE),
+            ("u_normal_texture", UNIT_NORMAL),
+            ("u_palette", UNIT_PALETTE),
+            ("u_shadow_atlas", UNIT_SHADOW),
+        ):
             _set(prog, name, unit)
         if "Lights" in prog:
             prog["Lights"].binding = 0
@@ -168,10 +181,10 @@ class Renderer:
         if entry is not None:  # an id reused by a new mesh: the old VAO is stale
             entry[1].release()
         content = [(buf, fmt, *attrs) for buf, fmt, attrs in mesh.streams]
-        content.append((instances, "4f 4f 4f 4f 1f/i", "in_model0", "in_model1", "in_model2",
-                        "in_model3", "in_palette_base"))
-        vao = self.ctx.vertex_array(prog, content, mesh.index_buffer, index_element_size=4,
-                                    skip_errors=True)
+        content.append(
+            (instances, "4f 4f 4f 4f 1f/i", "in_model0", "in_model1", "in_model2", "in_model3", "in_palette_base")
+        )
+        vao = self.ctx.vertex_array(prog, content, mesh.index_buffer, index_element_size=4, skip_errors=True)
         self._vaos[key] = [mesh, vao, self._frame]
         return vao
 
@@ -206,13 +219,22 @@ class Renderer:
         return buf
 
     # -- the frame -----------------------------------------------------------------
-    def render(self, target, camera: Camera, items: list[DrawItem], lights: list[Light],
-               ambient: tuple[float, float, float] = (0.04, 0.04, 0.05),
-               scene_bounds: np.ndarray | None = None,
-               particles: list[ParticleBatch] = (), debug: DebugLines | None = None,
-               clear_colour: tuple[float, float, float, float] = (0.02, 0.02, 0.03, 1.0),
-               exposure: float = 1.0, wireframe: bool = False, resolve: bool = True,
-               defer_particles: bool = False) -> FrameStats:
+    def render(
+        self,
+        target,
+        camera: Camera,
+        items: list[DrawItem],
+        lights: list[Light],
+        ambient: tuple[float, float, float] = (0.04, 0.04, 0.05),
+        scene_bounds: np.ndarray | None = None,
+        particles: list[ParticleBatch] = (),
+        debug: DebugLines | None = None,
+        clear_colour: tuple[float, float, float, float] = (0.02, 0.02, 0.03, 1.0),
+        exposure: float = 1.0,
+        wireframe: bool = False,
+        resolve: bool = True,
+        defer_particles: bool = False,
+    ) -> FrameStats:
         """Draw one frame into target (a RenderTarget) and resolve it to sRGB.
 
         defer_particles (sRGB targets): leave a low-res particle pass uncomposited, so
@@ -260,7 +282,7 @@ class Renderer:
         # work on this thread: counted as driver time
         hdr = getattr(target, "hdr", True)
         if not hdr:
-            target.begin()          # an sRGB target: every write below is encoded
+            target.begin()  # an sRGB target: every write below is encoded
         target.scene_fbo.use()
         target.scene_fbo.clear(*clear_colour, depth=1.0)
         ctx.enable(moderngl.DEPTH_TEST)
@@ -311,9 +333,13 @@ class Renderer:
             stats.draw_calls += self.debug.draw(target, camera, debug)
             driver += time.thread_time() - td  # mostly numpy + one draw: counted as driver
         if particles:
-            calls, count, particle_driver = self.particles.draw(target, camera, list(particles),
-                                                                scale=self.particle_scale,
-                                                                composite=not (resolve and hdr) and not defer_particles)
+            calls, count, particle_driver = self.particles.draw(
+                target,
+                camera,
+                list(particles),
+                scale=self.particle_scale,
+                composite=not (resolve and hdr) and not defer_particles,
+            )
             driver += particle_driver
             stats.draw_calls += calls
             stats.particles = count
@@ -322,7 +348,7 @@ class Renderer:
         elif resolve:
             td = time.thread_time()
             if not (particles and self.particles.resolve_pending(target, exposure)):
-                target.resolve(self.library, exposure)   # low-res particles composite inside theirs
+                target.resolve(self.library, exposure)  # low-res particles composite inside theirs
             driver += time.thread_time() - td
             stats.draw_calls += 1
         stats.cpu_ms = (time.perf_counter() - t0) * 1000.0

@@ -9,6 +9,7 @@ came from, so a driver message such as ``0:57(12): error: ...`` is reported as
 recompiles programs whose files changed on disk (by mtime) and keeps the old program
 when the new source does not compile, so a typo never kills a running game.
 """
+
 from __future__ import annotations
 
 import os
@@ -34,6 +35,7 @@ class ShaderError(Exception):
 @dataclass
 class ExpandedSource:
     """GLSL text after includes, with the (file, line) each output line came from."""
+
     text: str
     origins: list[tuple[str, int]]
     files: set[Path] = field(default_factory=set)
@@ -74,7 +76,7 @@ def expand(path: Path, root: Path, defines: dict[str, object] | None = None) -> 
         for number, line in enumerate(text.splitlines(), start=1):
             match = _INCLUDE.match(line)
             if match:
-                target = (file.parent / match.group(1))
+                target = file.parent / match.group(1)
                 if not target.exists():
                     target = root / match.group(1)
                 visit(target, stack + (file,), (name, number))
@@ -102,7 +104,7 @@ def map_driver_log(log: str, source: ExpandedSource) -> list[str]:
         match = _DRIVER_LINE.search(raw)
         if match:
             file, line = source.origin(int(match.group(1)))
-            message = raw[match.end():].lstrip(" :")
+            message = raw[match.end() :].lstrip(" :")
             result.append(f"{file}:{line}: {message}")
         else:
             result.append(raw)
@@ -128,9 +130,15 @@ class ShaderLibrary:
         self._entries: dict[tuple, _Entry] = {}
         self.reloads = 0  # bumped whenever any program is replaced (VAO caches key on it)
 
-    def program(self, vertex: str, fragment: str | None = None, *, geometry: str | None = None,
-                defines: dict[str, object] | None = None,
-                varyings: tuple[str, ...] | list[str] = ()) -> moderngl.Program:
+    def program(
+        self,
+        vertex: str,
+        fragment: str | None = None,
+        *,
+        geometry: str | None = None,
+        defines: dict[str, object] | None = None,
+        varyings: tuple[str, ...] | list[str] = (),
+    ) -> moderngl.Program:
         """The program for these stage files (names relative to the shader root), cached."""
         defines = dict(defines or {})
         stages = {"vertex": vertex}
@@ -152,8 +160,9 @@ class ShaderLibrary:
                 return entry.generation
         return 0
 
-    def _build(self, stages: dict[str, str], defines: dict[str, object],
-               varyings: tuple[str, ...]) -> tuple[moderngl.Program, dict[Path, float]]:
+    def _build(
+        self, stages: dict[str, str], defines: dict[str, object], varyings: tuple[str, ...]
+    ) -> tuple[moderngl.Program, dict[Path, float]]:
         sources = {stage: expand(self.root / name, self.root, defines) for stage, name in stages.items()}
         # Compile each stage alone first so an error is attributed to the right file.
         for stage, src in sources.items():
@@ -167,8 +176,9 @@ class ShaderLibrary:
             )
         except moderngl.Error as exc:
             names = " + ".join(_display(self.root / n) for n in stages.values())
-            detail = "; ".join(line.strip() for line in str(exc).splitlines() if line.strip()
-                               and not set(line.strip()) <= {"="})
+            detail = "; ".join(
+                line.strip() for line in str(exc).splitlines() if line.strip() and not set(line.strip()) <= {"="}
+            )
             raise ShaderError(f"{names}: link failed: {detail}") from None
         mtimes = {}
         for src in sources.values():
@@ -177,17 +187,22 @@ class ShaderLibrary:
         return prog, mtimes
 
     def _check_stage(self, stage: str, src: ExpandedSource) -> None:
-        kwargs = {"vertex": {"vertex_shader": src.text},
-                  "fragment": {"vertex_shader": _TRIVIAL_VERT, "fragment_shader": src.text},
-                  "geometry": None}[stage]
+        kwargs = {
+            "vertex": {"vertex_shader": src.text},
+            "fragment": {"vertex_shader": _TRIVIAL_VERT, "fragment_shader": src.text},
+            "geometry": None,
+        }[stage]
         if kwargs is None:
             return
         try:
             self.ctx.program(**kwargs).release()
         except moderngl.Error as exc:
             message = str(exc)
-            if stage == "fragment" and "vertex_shader" in message.split("fragment_shader")[0] \
-                    and "fragment_shader" not in message:
+            if (
+                stage == "fragment"
+                and "vertex_shader" in message.split("fragment_shader")[0]
+                and "fragment_shader" not in message
+            ):
                 raise ShaderError(f"internal: trivial vertex shader failed: {message}") from None
             if "link" in message.lower() and "compiler failed" not in message.lower():
                 return  # linking against the trivial stage may fail; the real link reports it

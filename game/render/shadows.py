@@ -7,6 +7,7 @@ snapped to whole texels (no shimmering as the camera moves). Spot lights get a
 perspective frustum of their outer cone. Casters are drawn with slope-scaled polygon
 offset; receivers use normal offset (shaders/common/shadows.glsl).
 """
+
 from __future__ import annotations
 
 import math
@@ -57,8 +58,9 @@ def _box_corners(bounds: np.ndarray) -> np.ndarray:
     return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
 
 
-def fit_directional(direction, camera: Camera | None, scene_bounds: np.ndarray | None,
-                    shadow_distance: float, resolution: int) -> tuple[np.ndarray, float]:
+def fit_directional(
+    direction, camera: Camera | None, scene_bounds: np.ndarray | None, shadow_distance: float, resolution: int
+) -> tuple[np.ndarray, float]:
     """(view_proj, texel size in metres) of a directional light's shadow frustum."""
     d = np.asarray(direction, np.float64)
     d = d / max(np.linalg.norm(d), 1e-12)
@@ -94,13 +96,15 @@ def fit_directional(direction, camera: Camera | None, scene_bounds: np.ndarray |
     cx = math.floor((lo[0] + hi[0]) * 0.5 / texel) * texel
     cy = math.floor((lo[1] + hi[1]) * 0.5 / texel) * texel
     margin = 0.05 * max(hi[2] - lo[2], 1e-3) + 0.05
-    proj = orthographic(cx - size / 2, cx + size / 2, cy - size / 2, cy + size / 2,
-                        -(hi[2] + margin), -(lo[2] - margin))
+    proj = orthographic(
+        cx - size / 2, cx + size / 2, cy - size / 2, cy + size / 2, -(hi[2] + margin), -(lo[2] - margin)
+    )
     return proj @ view, texel
 
 
-def spot_frustum(position, direction, outer_angle_deg: float, range_m: float,
-                 resolution: int) -> tuple[np.ndarray, float]:
+def spot_frustum(
+    position, direction, outer_angle_deg: float, range_m: float, resolution: int
+) -> tuple[np.ndarray, float]:
     """(view_proj, texel size per metre of distance) for a spot light's cone."""
     p = np.asarray(position, np.float64)
     d = np.asarray(direction, np.float64)

@@ -3,6 +3,7 @@
 Images are (H, W, 3|4) uint8 with the top row first, uploaded as they are: pack UVs
 have their origin at the image's top-left, which is GL's first uploaded row.
 """
+
 from __future__ import annotations
 
 import moderngl
@@ -13,9 +14,14 @@ from game.render.gl_cache import context_cache
 GL_SRGB8_ALPHA8 = 0x8C43
 
 
-def texture_from_image(ctx: moderngl.Context, image: np.ndarray, srgb: bool = True,
-                       mipmaps: bool = True, repeat: bool = True,
-                       anisotropy: float = 8.0) -> moderngl.Texture:
+def texture_from_image(
+    ctx: moderngl.Context,
+    image: np.ndarray,
+    srgb: bool = True,
+    mipmaps: bool = True,
+    repeat: bool = True,
+    anisotropy: float = 8.0,
+) -> moderngl.Texture:
     """Upload an (H, W, 3|4) uint8 image; srgb for colour maps, False for normal maps.
     anisotropy: for surfaces seen at grazing angles; camera-facing sprites want 1 (on
     llvmpipe every extra tap is paid per fragment)."""
@@ -45,8 +51,9 @@ def default_textures(ctx: moderngl.Context) -> dict[str, moderngl.Texture]:
     if cached is None:
         cached = {
             "white": texture_from_image(ctx, np.full((1, 1, 4), 255, np.uint8), mipmaps=False),
-            "flat_normal": texture_from_image(ctx, np.array([[[128, 128, 255, 255]]], np.uint8),
-                                              srgb=False, mipmaps=False),
+            "flat_normal": texture_from_image(
+                ctx, np.array([[[128, 128, 255, 255]]], np.uint8), srgb=False, mipmaps=False
+            ),
         }
         cache["default_textures"] = cached
     return cached

@@ -4,12 +4,13 @@ Read with the compiler's own MD5 reader, so these are also the files the pipelin
 Poses are composed here independently of the generator: model_q = parent_q * local_q,
 model_p = parent_p + rotate(parent_q, local_p).
 """
+
 from __future__ import annotations
 
 import subprocess
 import sys
 import tomllib
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -21,9 +22,30 @@ ROOT = Path(__file__).resolve().parents[2]
 MODELS = ROOT / "assets_src" / "models"
 GENERATOR = ROOT / "assets_src" / "generate_characters.py"
 
-REQUIRED_JOINTS = ["hips", "spine_1", "spine_2", "neck", "head", "l_shoulder", "l_upper_arm", "l_lower_arm",
-                   "l_hand", "r_shoulder", "r_upper_arm", "r_lower_arm", "r_hand", "l_thigh", "l_shin",
-                   "l_foot", "l_toe", "r_thigh", "r_shin", "r_foot", "r_toe", "weapon"]
+REQUIRED_JOINTS = [
+    "hips",
+    "spine_1",
+    "spine_2",
+    "neck",
+    "head",
+    "l_shoulder",
+    "l_upper_arm",
+    "l_lower_arm",
+    "l_hand",
+    "r_shoulder",
+    "r_upper_arm",
+    "r_lower_arm",
+    "r_hand",
+    "l_thigh",
+    "l_shin",
+    "l_foot",
+    "l_toe",
+    "r_thigh",
+    "r_shin",
+    "r_foot",
+    "r_toe",
+    "weapon",
+]
 ANIMATIONS = {
     "soldier": ["idle", "walk", "run", "walk_backward", "jump", "fall", "land", "fire", "reload", "hit", "die"],
     "guard": ["idle", "patrol", "aim", "fire", "hit", "die"],
@@ -38,8 +60,15 @@ CHARACTERS = list(ANIMATIONS)
 def qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     ax, ay, az, aw = np.moveaxis(a, -1, 0)
     bx, by, bz, bw = np.moveaxis(b, -1, 0)
-    return np.stack([aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz], -1)
+    return np.stack(
+        [
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz,
+        ],
+        -1,
+    )
 
 
 def qrot(q: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -70,17 +99,17 @@ def skin(model: Md5Model, P: np.ndarray, Q: np.ndarray) -> np.ndarray:
     return np.concatenate(out)
 
 
-@lru_cache(maxsize=None)
+@cache
 def model(name: str) -> Md5Model:
     return parse_md5mesh(MODELS / name / f"{name}.md5mesh")
 
 
-@lru_cache(maxsize=None)
+@cache
 def anim(name: str, clip: str) -> Md5Anim:
     return parse_md5anim(MODELS / name / f"{clip}.md5anim")
 
 
-@lru_cache(maxsize=None)
+@cache
 def settings(name: str) -> dict:
     return tomllib.loads((MODELS / name / f"{name}.anim.toml").read_text())
 
@@ -102,8 +131,9 @@ def subtree(m: Md5Model, root: str) -> set[int]:
 
 # -- the generator ----------------------------------------------------------------------------
 def test_generator_reproduces_the_committed_files(tmp_path: Path) -> None:
-    result = subprocess.run([sys.executable, str(GENERATOR), "--out", str(tmp_path)],
-                            capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [sys.executable, str(GENERATOR), "--out", str(tmp_path)], capture_output=True, text=True, timeout=120
+    )
     assert result.returncode == 0, result.stderr
     for name in CHARACTERS:
         made = sorted(p.name for p in (tmp_path / name).iterdir())
@@ -134,7 +164,7 @@ def test_bind_pose_stands_on_the_floor_facing_x(name: str) -> None:
     assert abs(v[:, 2].min()) < 0.05
     assert 66.0 * SCALE[name] < height < 74.0 * SCALE[name]
     index = m.joint_names.index
-    assert m.joint_pos[index("l_toe")][0] > m.joint_pos[index("l_foot")][0]   # toes point +X
+    assert m.joint_pos[index("l_toe")][0] > m.joint_pos[index("l_foot")][0]  # toes point +X
     assert m.joint_pos[index("l_hand")][1] > 0 > m.joint_pos[index("r_hand")][1]  # left is +Y
 
 
@@ -145,12 +175,12 @@ def test_meshes_are_skinned_and_separable(name: str) -> None:
     assert [mesh.shader for mesh in m.meshes] == [f"{name}_body", f"{name}_head", f"{name}_weapon"]
     for mesh in m.meshes:
         assert (MODELS / name / f"{mesh.shader}.png").is_file() and (MODELS / name / f"{mesh.shader}_n.png").is_file()
-        assert 1 <= mesh.weight_count.min() and mesh.weight_count.max() <= 4
+        assert mesh.weight_count.min() >= 1 and mesh.weight_count.max() <= 4
         sums = np.add.reduceat(mesh.weight_bias, mesh.weight_start)
         assert np.allclose(sums, 1.0, atol=2e-6)
         assert mesh.uvs.min() >= 0.0 and mesh.uvs.max() <= 1.0
     body = m.meshes[0]
-    assert (body.weight_count > 1).mean() > 0.25          # smooth blends at the joints
+    assert (body.weight_count > 1).mean() > 0.25  # smooth blends at the joints
     weapon_joint = m.joint_names.index("weapon")
     assert set(m.meshes[2].weight_joint) == {weapon_joint}
     total = sum(mesh.num_verts for mesh in m.meshes)
@@ -185,7 +215,7 @@ def test_triangles_wind_like_id_exporter(name: str) -> None:
     offset = 0
     v = skin(m, m.joint_pos, m.joint_quat)
     for mesh in m.meshes:
-        mv = v[offset:offset + mesh.num_verts]
+        mv = v[offset : offset + mesh.num_verts]
         offset += mesh.num_verts
         parts = closed_parts(mv, mesh.triangles)
         assert len(parts) >= 2, mesh.name
@@ -201,7 +231,7 @@ def test_bob_the_reference_winds_inward() -> None:
     if not bob.is_file():
         pytest.skip("reference asset not present")
     m = parse_md5mesh(bob)
-    v = skin(m, m.joint_pos, m.joint_quat)[:m.meshes[0].num_verts]
+    v = skin(m, m.joint_pos, m.joint_quat)[: m.meshes[0].num_verts]
     tris = m.meshes[0].triangles
     a, b, c = (v[tris[:, i]] for i in range(3))
     outward = (a + b + c) / 3 - v.mean(axis=0)
@@ -242,7 +272,7 @@ def test_baseframe_is_the_bind_pose(name: str) -> None:
     for clip in ANIMATIONS[name]:
         a = anim(name, clip)
         base_pos = a.base_pos[None]
-        base_q = np.concatenate([a.base_xyz, -np.sqrt(np.maximum(0, 1 - (a.base_xyz ** 2).sum(1)))[:, None]], 1)[None]
+        base_q = np.concatenate([a.base_xyz, -np.sqrt(np.maximum(0, 1 - (a.base_xyz**2).sum(1)))[:, None]], 1)[None]
         P, Q = model_space(a.parents, base_pos, base_q)
         assert np.allclose(P[0], m.joint_pos, atol=1e-5)
         assert np.allclose(np.abs(np.einsum("ij,ij->i", Q[0], m.joint_quat)), 1.0, atol=1e-6)
@@ -270,7 +300,7 @@ def test_upper_body_actions_touch_only_upper_body(name: str, clip: str) -> None:
     assert np.array_equal(pos[:, lower], np.broadcast_to(a.base_pos[lower], pos[:, lower].shape))
     assert np.allclose(quat[:, lower, :3], a.base_xyz[lower])
     posed = np.abs(quat[:, sorted(upper), :3] - a.base_xyz[sorted(upper)]).max()
-    assert posed > 0.1                                       # the upper body is posed, not bind
+    assert posed > 0.1  # the upper body is posed, not bind
 
 
 @pytest.mark.parametrize("name,clip", [(n, c) for n in CHARACTERS for c in LOCOMOTION[n]])
@@ -295,14 +325,14 @@ def test_feet_plant_during_locomotion(name: str, clip: str) -> None:
         assert contact.mean() > (0.15 if clip == "run" else 0.35), side
         flat = np.nonzero(contact)[0]
         steps = flat[1:][np.diff(flat) == 1]
-        speeds.extend(toe[steps, 0] - toe[steps - 1, 0])     # ball of the foot, per frame
-    if clip != "run":                                        # walking: always a foot down
+        speeds.extend(toe[steps, 0] - toe[steps - 1, 0])  # ball of the foot, per frame
+    if clip != "run":  # walking: always a foot down
         assert contact_any.all()
     speeds = np.array(speeds)
     assert np.all(np.sign(speeds) == np.sign(np.median(speeds)))
     assert speeds.std() < 0.15 * abs(np.median(speeds))
     hips = P[:, index("hips"), 2]
-    assert hips.max() - hips.min() > 0.4                     # the hips bob
+    assert hips.max() - hips.min() > 0.4  # the hips bob
 
 
 def test_walk_moves_forward_and_backward_walks_back() -> None:
@@ -313,7 +343,7 @@ def test_walk_moves_forward_and_backward_walks_back() -> None:
         down = np.nonzero(toe_z < toe_z.min() + 0.1)[0]
         steps = down[1:][np.diff(down) == 1]
         dx = P[steps, index("l_toe"), 0] - P[steps - 1, index("l_toe"), 0]
-        assert np.sign(np.median(dx)) == sign, clip         # a planted foot slides against the motion
+        assert np.sign(np.median(dx)) == sign, clip  # a planted foot slides against the motion
 
 
 @pytest.mark.parametrize("name", CHARACTERS)
@@ -338,6 +368,7 @@ def test_bounds_cover_the_skinned_body(name: str) -> None:
 @pytest.mark.parametrize("name", CHARACTERS)
 def test_textures_are_square_and_normal_maps_point_up_the_image(name: str) -> None:
     from PIL import Image
+
     for part in ("body", "head", "weapon"):
         colour = Image.open(MODELS / name / f"{name}_{part}.png")
         normal = Image.open(MODELS / name / f"{name}_{part}_n.png")

@@ -6,13 +6,15 @@ callbacks into edits and transport changes, and runs the frame loop that draws t
 preview (``viewport.py``). Callbacks run on the main thread
 (``manual_callback_management``) because the preview's GL work must stay there.
 """
+
 from __future__ import annotations
 
 import argparse
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import dearpygui.dearpygui as dpg
 
@@ -267,6 +269,7 @@ class AnimBlender(EditorLoop):
         """Open a model folder now; a bad one shows its error and keeps the current model."""
         from game.assets.model import load_model
         from game.assets.pack import PackError, encode_pack, load_pack_bytes
+
         try:
             doc = AnimDocument.open(folder)
             model = load_model(load_pack_bytes(encode_pack(doc.meta, doc.arrays), name=str(doc.folder)))
@@ -277,8 +280,7 @@ class AnimBlender(EditorLoop):
             self.set_status(f"{folder}: {exc}", error=True)
             return False
         except Exception as exc:  # a compiler bug must not close the editor: report it
-            self.set_status(f"{folder}: cannot open: internal error: {type(exc).__name__}: {exc}",
-                            error=True)
+            self.set_status(f"{folder}: cannot open: internal error: {type(exc).__name__}: {exc}", error=True)
             return False
         self.doc = doc
         self.mix = Mix(model, doc.settings)
@@ -290,8 +292,7 @@ class AnimBlender(EditorLoop):
         first = "idle" if "idle" in names else names[0]
         self.set_in_mix(first, True)
         warn = f" ({len(doc.warnings)} warnings: {doc.warnings[0]})" if doc.warnings else ""
-        self.set_status(f"opened {doc.folder}: {len(doc.joint_names)} joints, "
-                        f"{len(names)} animations{warn}")
+        self.set_status(f"opened {doc.folder}: {len(doc.joint_names)} joints, {len(names)} animations{warn}")
         return True
 
     def save(self) -> bool:
@@ -323,7 +324,7 @@ class AnimBlender(EditorLoop):
                 self._applied_revision = self.doc.revision
                 self.mix.apply_settings(self.doc.settings)
             self.mix.advance(dt)
-            self.viewport.render(self.mix)   # straight into the widget's texture
+            self.viewport.render(self.mix)  # straight into the widget's texture
             self._update_tracks()
         dpg.render_dearpygui_frame()
         self._frames += 1
@@ -346,18 +347,24 @@ class AnimBlender(EditorLoop):
             pack = self.out_root / "models" / f"{self.doc.name}.swpak"
             lines = [f"sweetwater-assets preview {pack}"] + [f"  --anim {spec}" for spec in mix.cli_specs()]
             dpg.set_value("cli_command", " \\\n".join(lines + [f"  -o {self.doc.name}.png"]))
-        dpg.set_value("stats", f"{self.fps:.0f} fps   preview {self.viewport.render_ms:.1f} ms   "
-                               f"{len(mix.animator.instances)} playing")
+        dpg.set_value(
+            "stats",
+            f"{self.fps:.0f} fps   preview {self.viewport.render_ms:.1f} ms   {len(mix.animator.instances)} playing",
+        )
 
 
 def main(argv: list[str] | None = None) -> int:
     """``sweetwater-anim [MODEL_DIR] [--out BUILD_ASSETS]``."""
-    parser = argparse.ArgumentParser(prog="sweetwater-anim",
-                                     description="Edit a model's animation priorities, prioritized "
-                                                 "joints and fades, with a live preview.")
+    parser = argparse.ArgumentParser(
+        prog="sweetwater-anim",
+        description="Edit a model's animation priorities, prioritized joints and fades, with a live preview.",
+    )
     parser.add_argument("model_dir", nargs="?", help="a model source folder, e.g. assets_src/models/soldier")
-    parser.add_argument("--out", default=DEFAULT_OUT,
-                        help=f"where saving rebuilds the pack: OUT/models/NAME.swpak (default {DEFAULT_OUT})")
+    parser.add_argument(
+        "--out",
+        default=DEFAULT_OUT,
+        help=f"where saving rebuilds the pack: OUT/models/NAME.swpak (default {DEFAULT_OUT})",
+    )
     parser.add_argument("--preview-size", type=int, default=512, help="preview pixels a side (default 512)")
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     if not 64 <= args.preview_size <= 2048:
@@ -365,7 +372,7 @@ def main(argv: list[str] | None = None) -> int:
     editor = AnimBlender(args.out, (args.preview_size, args.preview_size))
     editor.build()
     if args.model_dir:
-        editor.load(args.model_dir)       # a bad folder shows its error in the window
+        editor.load(args.model_dir)  # a bad folder shows its error in the window
     else:
         editor.set_status("open a model folder (File > Open, or O)")
     editor.run()

@@ -2,6 +2,7 @@
 
 Framed from the model's bind bounds when a model opens; plain maths, no GL.
 """
+
 from __future__ import annotations
 
 import math
@@ -16,14 +17,14 @@ FOV = 35.0
 
 @dataclass
 class OrbitCamera:
-    yaw: float = 55.0          # degrees about +Y: 0 puts the eye on +Z, 90 on +X (the front)
-    pitch: float = 15.0        # degrees above the horizon
+    yaw: float = 55.0  # degrees about +Y: 0 puts the eye on +Z, 90 on +X (the front)
+    pitch: float = 15.0  # degrees above the horizon
     distance: float = 4.0
     target: tuple[float, float, float] = (0.0, 1.0, 0.0)
     home: tuple | None = None
 
     @classmethod
-    def framing(cls, bounds: np.ndarray) -> "OrbitCamera":
+    def framing(cls, bounds: np.ndarray) -> OrbitCamera:
         """A three-quarter view from the model's front (+X) that fits its bounds."""
         lo, hi = np.asarray(bounds, np.float64)
         centre = (lo + hi) / 2
@@ -39,6 +40,7 @@ class OrbitCamera:
 
     def eye(self) -> tuple[float, float, float]:
         from game.render.camera import orbit_eye
+
         return orbit_eye(self.target, self.yaw, self.pitch, self.distance)
 
     def orbit(self, dx_pixels: float, dy_pixels: float) -> None:
@@ -56,8 +58,14 @@ class OrbitCamera:
         self.target = tuple(float(a + b) for a, b in zip(self.target, move))
 
     def zoom(self, steps: float) -> None:
-        self.distance = max(0.05, min(500.0, self.distance * (0.9 ** steps)))
+        self.distance = max(0.05, min(500.0, self.distance * (0.9**steps)))
 
     def camera(self, aspect: float) -> Camera:
-        return Camera(position=self.eye(), target=self.target, fov_y=FOV,
-                      near=max(self.distance * 0.02, 1e-3), far=self.distance * 20, aspect=aspect)
+        return Camera(
+            position=self.eye(),
+            target=self.target,
+            fov_y=FOV,
+            near=max(self.distance * 0.02, 1e-3),
+            far=self.distance * 20,
+            aspect=aspect,
+        )

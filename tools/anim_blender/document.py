@@ -9,6 +9,7 @@ keys that changed through tomlkit (comments and layout kept), atomically, checks
 result with the compiler's parser, and rebuilds the model's pack with the compiler.
 No GUI here: the Dear PyGui view in ``app.py`` calls these methods.
 """
+
 from __future__ import annotations
 
 import os
@@ -18,13 +19,15 @@ from typing import Any
 
 import tomlkit
 
-from tools.asset_compiler.model.anim_toml import parse_anim_toml
 from tools.asset_compiler.errors import BuildWarnings, SourceError
+from tools.asset_compiler.model.anim_toml import parse_anim_toml
 
 MAX_UNDO = 500
 MAX_FADE = 10.0
-HEADER = ("# {name}: how each animation is played and blended (docs/anim-toml.md).\n"
-          "# Written by the animation blender (sweetwater-anim).\n")
+HEADER = (
+    "# {name}: how each animation is played and blended (docs/anim-toml.md).\n"
+    "# Written by the animation blender (sweetwater-anim).\n"
+)
 
 
 class DocumentError(Exception):
@@ -39,7 +42,7 @@ class ClipSettings:
     loop: bool
     fade: float
     prioritized: frozenset[int]
-    explicit: bool          # prioritized written in the file (else: the anim's flagged joints)
+    explicit: bool  # prioritized written in the file (else: the anim's flagged joints)
 
 
 @dataclass(frozen=True)
@@ -58,8 +61,9 @@ Snapshot = dict[str, ClipSettings]
 class AnimDocument:
     """One model folder being edited."""
 
-    def __init__(self, folder: Path, meta: dict[str, Any], arrays: dict[str, Any],
-                 toml_text: str | None, warnings: list[str]) -> None:
+    def __init__(
+        self, folder: Path, meta: dict[str, Any], arrays: dict[str, Any], toml_text: str | None, warnings: list[str]
+    ) -> None:
         self.folder = folder
         self.name = folder.name
         self.toml_path = folder / f"{folder.name}.anim.toml"
@@ -80,24 +84,27 @@ class AnimDocument:
         written = _written_tables(toml_text)
         for info in meta["animations"]:
             name = info["name"]
-            self.clips[name] = ClipInfo(name, int(info["frames"]), float(info["frame_rate"]),
-                                        float(info["duration"]))
+            self.clips[name] = ClipInfo(name, int(info["frames"]), float(info["frame_rate"]), float(info["duration"]))
             settings[name] = ClipSettings(
-                priority=int(info["priority"]), loop=bool(info["loop"]), fade=float(info["fade"]),
+                priority=int(info["priority"]),
+                loop=bool(info["loop"]),
+                fade=float(info["fade"]),
                 prioritized=frozenset(int(j) for j in info["prioritized"]),
-                explicit="prioritized" in written.get(name, ()))
+                explicit="prioritized" in written.get(name, ()),
+            )
         self.settings: Snapshot = settings
         self.saved: Snapshot = dict(settings)
         self.toml_text = toml_text
         self.undo_stack: list[tuple[str, Snapshot]] = []
         self.redo_stack: list[tuple[str, Snapshot]] = []
-        self.revision = 0            # bumps on every change: the preview re-applies settings
+        self.revision = 0  # bumps on every change: the preview re-applies settings
 
     # ------------------------------------------------------------------ opening
     @classmethod
-    def open(cls, folder: str | os.PathLike[str]) -> "AnimDocument":
+    def open(cls, folder: str | os.PathLike[str]) -> AnimDocument:
         """Bake a model folder with the compiler (raises DocumentError with its one line)."""
         from tools.asset_compiler.model.bake import bake_folder
+
         folder = Path(folder).resolve()
         if not folder.is_dir():
             raise DocumentError(f"{folder}: not a folder (open a model's source folder)")
@@ -158,7 +165,7 @@ class AnimDocument:
         if new == current:
             return False
         if merge and self.undo_stack and self.undo_stack[-1][0] == label:
-            pass                      # one drag is one undo step
+            pass  # one drag is one undo step
         else:
             self.undo_stack.append((label, self.settings))
             del self.undo_stack[:-MAX_UNDO]
@@ -188,8 +195,7 @@ class AnimDocument:
             raise DocumentError(f"no joint {bad[0]} in {self.name}")
         chosen = set(self.settings[name].prioritized)
         chosen = chosen | set(joints) if on else chosen - set(joints)
-        return self._edit(f"prioritized joints of {name}", name,
-                          prioritized=frozenset(chosen), explicit=True)
+        return self._edit(f"prioritized joints of {name}", name, prioritized=frozenset(chosen), explicit=True)
 
     def set_joint(self, name: str, joint: int, on: bool) -> bool:
         return self.set_joints(name, [joint], on)
@@ -220,8 +226,11 @@ class AnimDocument:
     def render_toml(self) -> str:
         """anim.toml text for the current settings: the file as it is, with only the
         changed keys rewritten (tomlkit keeps comments, order and layout)."""
-        doc = tomlkit.parse(self.toml_text) if self.toml_text is not None else \
-            tomlkit.parse(HEADER.format(name=self.name))
+        doc = (
+            tomlkit.parse(self.toml_text)
+            if self.toml_text is not None
+            else tomlkit.parse(HEADER.format(name=self.name))
+        )
         for name in self.clips:
             now, before = self.settings[name], self.saved[name]
             if now == before:
@@ -233,9 +242,11 @@ class AnimDocument:
             if created:
                 animations[name] = tomlkit.table()
             table = animations[name]
-            for key, value, old in (("priority", now.priority, before.priority),
-                                    ("loop", now.loop, before.loop),
-                                    ("fade", now.fade, before.fade)):
+            for key, value, old in (
+                ("priority", now.priority, before.priority),
+                ("loop", now.loop, before.loop),
+                ("fade", now.fade, before.fade),
+            ):
                 if value != old or created:
                     table[key] = value
             if now.explicit and (now.prioritized != before.prioritized or not before.explicit):
@@ -272,8 +283,14 @@ class AnimDocument:
         """Bake this model into ``out_root/models/<name>.swpak`` as the compiler's build does."""
         from tools.asset_compiler.build import run_job
         from tools.asset_compiler.jobs import BuildJob
-        job = BuildJob(kind="model", name=self.name, output=f"models/{self.name}.swpak",
-                       inputs=(), settings={"folder": str(self.folder)})
+
+        job = BuildJob(
+            kind="model",
+            name=self.name,
+            output=f"models/{self.name}.swpak",
+            inputs=(),
+            settings={"folder": str(self.folder)},
+        )
         result = run_job(job, str(out_root))
         if result.status != "built":
             raise DocumentError(f"anim.toml saved but the pack was not rebuilt: {result.error}")
@@ -285,6 +302,7 @@ def _written_tables(text: str | None) -> dict[str, set[str]]:
     if text is None:
         return {}
     import tomllib
+
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError:

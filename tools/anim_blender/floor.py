@@ -7,13 +7,14 @@ with a ``receive_shadows=False`` copy of the material (llvmpipe runs shadow look
 every pixel of a receiver, in light or not). Both draws share the vertices, so the seam
 is watertight, and the checker's uvs come from world position, so it runs on unbroken.
 """
+
 from __future__ import annotations
 
 from dataclasses import replace
 
 import numpy as np
 
-CHECKER_REPEATS = 4.0      # texture repeats across the floor (the texture has 4x4 squares)
+CHECKER_REPEATS = 4.0  # texture repeats across the floor (the texture has 4x4 squares)
 
 
 def grid_triangles(cells: list[tuple[int, int]]) -> np.ndarray:
@@ -40,32 +41,36 @@ def grid_lines(lo: float, hi: float, box_lo: float, box_hi: float) -> np.ndarray
 class SplitFloor:
     def __init__(self, ctx, material) -> None:
         from game.render.meshes import upload_arrays
+
         self.material = material
         self.unshadowed = replace(material, receive_shadows=False)
         zeros = np.zeros((16, 3), np.float32)
         normals = np.tile(np.float32([0, 1, 0]), (16, 1))
         tangents = np.tile(np.float32([1, 0, 0, 1]), (16, 1))
-        self.inner = upload_arrays(ctx, zeros, normals, INNER, tangents=tangents,
-                                   uvs=np.zeros((16, 2), np.float32), name="floor_inner")
-        self.outer = upload_arrays(ctx, zeros, normals, OUTER, tangents=tangents,
-                                   uvs=np.zeros((16, 2), np.float32), name="floor_outer")
+        self.inner = upload_arrays(
+            ctx, zeros, normals, INNER, tangents=tangents, uvs=np.zeros((16, 2), np.float32), name="floor_inner"
+        )
+        self.outer = upload_arrays(
+            ctx, zeros, normals, OUTER, tangents=tangents, uvs=np.zeros((16, 2), np.float32), name="floor_outer"
+        )
         for buffer, _, _ in self.outer.streams:
             buffer.release()
-        self.outer.streams = self.inner.streams   # one vertex set: the seam is shared exactly
+        self.outer.streams = self.inner.streams  # one vertex set: the seam is shared exactly
 
     def items(self, centre_xz, half_width: float, floor_y: float, shadow_box: np.ndarray | None):
         """DrawItems of the floor (a square of ``2 * half_width`` around ``centre_xz`` at
         height ``floor_y``), the cell under ``shadow_box`` ((2, 3), or None: no shadow)
         receiving shadows."""
         from game.render.renderer import DrawItem
+
         cx, cz = float(centre_xz[0]), float(centre_xz[1])
         x0, x1, z0, z1 = cx - half_width, cx + half_width, cz - half_width, cz + half_width
         if shadow_box is None:
-            xs, zs = grid_lines(x0, x1, x0, x0), grid_lines(z0, z1, z0, z0)   # empty centre
+            xs, zs = grid_lines(x0, x1, x0, x0), grid_lines(z0, z1, z0, z0)  # empty centre
         else:
             xs = grid_lines(x0, x1, float(shadow_box[0][0]), float(shadow_box[1][0]))
             zs = grid_lines(z0, z1, float(shadow_box[0][2]), float(shadow_box[1][2]))
-        gx, gz = np.meshgrid(xs, zs)            # row-major: index = row * 4 + column
+        gx, gz = np.meshgrid(xs, zs)  # row-major: index = row * 4 + column
         positions = np.column_stack([gx.ravel(), np.full(16, floor_y), gz.ravel()]).astype(np.float32)
         period = 2 * half_width / CHECKER_REPEATS
         uvs = np.column_stack([(gx.ravel() - x0) / period, (gz.ravel() - z0) / period]).astype(np.float32)

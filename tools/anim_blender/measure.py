@@ -6,6 +6,7 @@ run + fire and reports frames per second of the whole editor loop with the previ
 redrawn every frame, then with the mix paused (the preview is not redrawn), which is the
 Dear PyGui window's own cost: the baseline measured in the same process.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -42,6 +43,7 @@ def main(argv: list[str] | None = None) -> int:
     import dearpygui.dearpygui as dpg
 
     from tools.anim_blender.app import AnimBlender
+
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp) / Path(args.model_dir).name
         shutil.copytree(args.model_dir, folder)
@@ -61,8 +63,10 @@ def main(argv: list[str] | None = None) -> int:
             idle_fps, _, _ = measure(editor, min(args.seconds, 2.0))
         finally:
             dpg.destroy_context()
-    print(f"playing {args.mix}: {fps:.1f} frames/s, preview {args.size}x{args.size} redrawn "
-          f"{renders:.1f}/s ({ms:.1f} ms each); paused (window only): {idle_fps:.1f} frames/s")
+    print(
+        f"playing {args.mix}: {fps:.1f} frames/s, preview {args.size}x{args.size} redrawn "
+        f"{renders:.1f}/s ({ms:.1f} ms each); paused (window only): {idle_fps:.1f} frames/s"
+    )
     return 0
 
 

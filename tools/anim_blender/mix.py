@@ -8,21 +8,30 @@ A one-shot that ends while it is still in the mix starts again, so its fade-in a
 fade-out keep showing. Taking an animation out of the mix stops it over its fade.
 No GUI and no GL here.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
 import numpy as np
 
-from game.anim.animator import AnimInstance, Animator
+from game.anim.animator import Animator, AnimInstance
 from game.anim.blend import ClipBank
 from game.anim.clip import Clip
 from tools.anim_blender.document import ClipSettings
 
 # overlay colours by which animation drives a joint (linear RGB: saturated, since the
 # preview encodes to sRGB); joints no one drives: grey
-DRIVER_COLOURS = [(1.0, 0.03, 0.02), (0.0, 0.35, 1.0), (1.0, 0.75, 0.0), (0.05, 1.0, 0.05),
-                  (1.0, 0.0, 0.75), (0.0, 0.85, 0.9), (1.0, 0.25, 0.0), (0.45, 0.1, 1.0)]
+DRIVER_COLOURS = [
+    (1.0, 0.03, 0.02),
+    (0.0, 0.35, 1.0),
+    (1.0, 0.75, 0.0),
+    (0.05, 1.0, 0.05),
+    (1.0, 0.0, 0.75),
+    (0.0, 0.85, 0.9),
+    (1.0, 0.25, 0.0),
+    (0.45, 0.1, 1.0),
+]
 UNDRIVEN = (0.3, 0.3, 0.3)
 
 
@@ -33,7 +42,7 @@ class Track:
     active: bool = False
     paused: bool = False
     speed: float = 1.0
-    colour: int = -1           # index into DRIVER_COLOURS, given when it joins the mix
+    colour: int = -1  # index into DRIVER_COLOURS, given when it joins the mix
 
 
 class Mix:
@@ -56,8 +65,9 @@ class Mix:
             s = settings[name]
             mask = np.zeros(joints, dtype=bool)
             mask[sorted(s.prioritized)] = True
-            clips.append(replace(self.base_clips[name], priority=s.priority, loop=s.loop,
-                                 fade=s.fade, prioritized=mask))
+            clips.append(
+                replace(self.base_clips[name], priority=s.priority, loop=s.loop, fade=s.fade, prioritized=mask)
+            )
         self.settings_version += 1
         animator = self.animator
         animator.clips = {c.name: c for c in clips}
@@ -76,8 +86,9 @@ class Mix:
     def _give_colour(self, name: str) -> None:
         """The first overlay colour no other animation in the mix has."""
         taken = {t.colour for n, t in self.tracks.items() if t.active and n != name}
-        self.tracks[name].colour = next((i for i in range(len(DRIVER_COLOURS)) if i not in taken),
-                                        len(taken) % len(DRIVER_COLOURS))
+        self.tracks[name].colour = next(
+            (i for i in range(len(DRIVER_COLOURS)) if i not in taken), len(taken) % len(DRIVER_COLOURS)
+        )
 
     # ------------------------------------------------------------------ transport
     def instance(self, name: str) -> AnimInstance | None:
@@ -123,7 +134,7 @@ class Mix:
                 self._give_colour(name)
             self.tracks[name].active = True
             inst = self._start(name, time)
-            inst.age = clip.fade           # scrubbing shows the pose, not the fade-in
+            inst.age = clip.fade  # scrubbing shows the pose, not the fade-in
         inst.time = time
 
     def restart(self) -> None:
@@ -139,7 +150,7 @@ class Mix:
         self.animator.advance(dt)
         for name in self.names:
             if self.tracks[name].active and self.instance(name) is None:
-                self._start(name)          # a one-shot ended: play it again
+                self._start(name)  # a one-shot ended: play it again
 
     # ------------------------------------------------------------------ pose
     def weight(self, name: str) -> float:
@@ -152,19 +163,24 @@ class Mix:
 
     def time(self, name: str) -> float:
         inst = self.instance(name)
-        return 0.0 if inst is None else min(inst.time, inst.clip.duration) if not inst.loop \
+        return (
+            0.0
+            if inst is None
+            else min(inst.time, inst.clip.duration)
+            if not inst.loop
             else inst.time % max(inst.clip.duration, 1e-9)
+        )
 
     def pose_key(self) -> tuple:
         """Changes whenever the pose may have: the preview redraws only then."""
         return (self.settings_version,) + tuple(
-            (inst.name, inst.time, inst.weight()) for inst in self.animator.layers())
+            (inst.name, inst.time, inst.weight()) for inst in self.animator.layers()
+        )
 
     def cli_specs(self) -> list[str]:
         """The mix as ``sweetwater-assets preview/export --anim NAME@SECONDS`` arguments,
         in start order (the same pose when each was started that long ago at speed 1)."""
-        running = sorted((i for i in self.animator.instances if i.stopping is None),
-                         key=lambda i: i.order)
+        running = sorted((i for i in self.animator.instances if i.stopping is None), key=lambda i: i.order)
         return [f"{i.name}@{i.time:.3f}" for i in running]
 
     def drivers(self) -> list[str | None]:

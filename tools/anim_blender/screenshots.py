@@ -4,6 +4,7 @@
 needed: ``Xvfb :99 &``). Works on a temporary copy of the soldier, so the sources and
 the build folder are untouched.
 """
+
 from __future__ import annotations
 
 import shutil
@@ -27,7 +28,7 @@ def _step(editor, seconds: float) -> np.ndarray:
     editor.mix.playing = True
     editor.mix.advance(seconds)
     editor.mix.playing = False
-    _settle(editor, 3)                 # drawn, resolved, read back: one frame each
+    _settle(editor, 3)  # drawn, resolved, read back: one frame each
     return editor.viewport.image()
 
 
@@ -37,6 +38,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from game.render.context import save_png
     from tools.anim_blender.app import AnimBlender
+
     args = sys.argv[1:] if argv is None else argv
     out = Path(args[0]) if args else ROOT / "docs" / "anim_blender"
     out.mkdir(parents=True, exist_ok=True)
@@ -59,7 +61,7 @@ def main(argv: list[str] | None = None) -> int:
             _step(editor, 0.0)
             _step(editor, 0.2)
             t0 = time.perf_counter()
-            while time.perf_counter() - t0 < 0.7:     # a settled frame-rate read-out
+            while time.perf_counter() - t0 < 0.7:  # a settled frame-rate read-out
                 editor.frame()
             dpg.output_frame_buffer(file=str(out / "editor.png"))
             _settle(editor)
@@ -100,7 +102,7 @@ def main(argv: list[str] | None = None) -> int:
             _settle(editor)
         finally:
             dpg.destroy_context()
-    for name in ("editor.png", "unsaved_prompt.png", "error.png"):   # the frame buffer's PNG, recompressed
+    for name in ("editor.png", "unsaved_prompt.png", "error.png"):  # the frame buffer's PNG, recompressed
         path = out / name
         if path.exists():
             save_png(np.asarray(Image.open(path).convert("RGB")), path)

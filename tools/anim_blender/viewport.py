@@ -8,6 +8,7 @@ the window's frame. The scene is the game's model preview (meshes, textures, a c
 floor, a shadowed key light) seen through the orbit camera, plus a skeleton overlay
 coloured by the driving animation.
 """
+
 from __future__ import annotations
 
 import time
@@ -20,9 +21,9 @@ from tools.anim_blender.mix import Mix
 
 CLEAR = (0.11, 0.12, 0.14, 1.0)
 AMBIENT = (0.2, 0.21, 0.25)
-FLOOR_RADII = 3.0        # floor width in model radii: room for the shadow, few pixels to shade
+FLOOR_RADII = 3.0  # floor width in model radii: room for the shadow, few pixels to shade
 KEY_LIGHT_DIRECTION = (-0.45, -1.0, -0.6)
-CASTER_PAD = 0.12        # of the model's height: mesh beyond the joints (head, boots, rifle)
+CASTER_PAD = 0.12  # of the model's height: mesh beyond the joints (head, boots, rifle)
 SHADOW_RESOLUTION = 256  # fitted to the model and its shadow: texels as fine as 512 on the floor
 
 
@@ -31,16 +32,16 @@ class Viewport:
         self.size = (int(size[0]), int(size[1]))
         self.ctx = None
         self.error: str | None = None
-        self.output = None            # tools.preview_texture.PreviewTexture shown by the window
-        self.preview = None           # game.render.preview.ModelPreview of the open model
-        self.target = None            # the sRGB RenderTarget frames are drawn into
+        self.output = None  # tools.preview_texture.PreviewTexture shown by the window
+        self.preview = None  # game.render.preview.ModelPreview of the open model
+        self.target = None  # the sRGB RenderTarget frames are drawn into
         self.camera = OrbitCamera()
         self.show_skeleton = True
         self.show_shadows = True
         self.render_ms = 0.0
-        self.renders = 0              # frames actually drawn (the preview redraws on change)
+        self.renders = 0  # frames actually drawn (the preview redraws on change)
         self._drawn_key: tuple | None = None
-        self._floor = None            # tools.anim_blender.floor.SplitFloor
+        self._floor = None  # tools.anim_blender.floor.SplitFloor
         self._model = None
         self._bounds = None
 
@@ -49,6 +50,7 @@ class Viewport:
         if self.ctx is not None or self.error is not None:
             return
         from tools.preview_texture import attach_to_window
+
         self.ctx, self.error = attach_to_window(self.output)
 
     def set_model(self, model) -> None:
@@ -62,23 +64,36 @@ class Viewport:
     def _upload(self) -> None:
         from game.render.context import RenderTarget
         from game.render.preview import ModelPreview
-        self.preview = ModelPreview(self._model, self.ctx, shadow_resolution=SHADOW_RESOLUTION,
-                                    shadow_filter="pcf2x2")   # one hardware-PCF tap: cheap on llvmpipe
-        for material in self.preview.materials:   # 8x anisotropic sampling costs llvmpipe dearly
+
+        self.preview = ModelPreview(
+            self._model, self.ctx, shadow_resolution=SHADOW_RESOLUTION, shadow_filter="pcf2x2"
+        )  # one hardware-PCF tap: cheap on llvmpipe
+        for material in self.preview.materials:  # 8x anisotropic sampling costs llvmpipe dearly
             for texture in (material.base_texture, material.normal_texture):
                 if texture is not None:
                     texture.anisotropy = 1.0
-        if self.target is None:       # the widget's own texture when there is one
-            self.target = (self.output.target if self.output is not None and self.output.target
-                           else RenderTarget(self.ctx, self.size, hdr=False))
+        if self.target is None:  # the widget's own texture when there is one
+            self.target = (
+                self.output.target
+                if self.output is not None and self.output.target
+                else RenderTarget(self.ctx, self.size, hdr=False)
+            )
         if self._floor is None:
             self._floor = SplitFloor(self.ctx, _checker_floor(self.ctx))
         self._drawn_key = None
 
     def key(self, mix: Mix) -> tuple:
         c = self.camera
-        return (id(self.preview), mix.pose_key(), c.yaw, c.pitch, c.distance, c.target,
-                self.show_skeleton, self.show_shadows)
+        return (
+            id(self.preview),
+            mix.pose_key(),
+            c.yaw,
+            c.pitch,
+            c.distance,
+            c.target,
+            self.show_skeleton,
+            self.show_shadows,
+        )
 
     def render(self, mix: Mix) -> bool | None:
         """Draw the mix's current pose into the output when it changed: True when drawn,
@@ -95,13 +110,14 @@ class Viewport:
         from game.render.debug import DebugLines
         from game.render.lights import DirectionalLight
         from game.render.renderer import DrawItem
+
         t0 = time.perf_counter()
         if self.preview is None:
             self._upload()
         preview = self.preview
         key = self.key(mix)
         if key == self._drawn_key:
-            return None                 # the texture already shows it
+            return None  # the texture already shows it
         self._drawn_key = key
         lo, hi = self._bounds
         radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-3)
@@ -110,22 +126,28 @@ class Viewport:
         joints = mix.model_matrices()
         scene = shadow_bounds(self._bounds, joints[:, :3, 3], KEY_LIGHT_DIRECTION, floor_y)
         centre = ((lo[0] + hi[0]) / 2, (lo[2] + hi[2]) / 2)
-        items = self._floor.items(centre, radius * FLOOR_RADII / 2, floor_y,
-                                  scene if self.show_shadows else None)
-        items += [DrawItem(mesh, material, palette=palette)
-                  for mesh, material in zip(preview.gpu_meshes, preview.materials)]
+        items = self._floor.items(centre, radius * FLOOR_RADII / 2, floor_y, scene if self.show_shadows else None)
+        items += [
+            DrawItem(mesh, material, palette=palette) for mesh, material in zip(preview.gpu_meshes, preview.materials)
+        ]
         lights = [
-            DirectionalLight(direction=KEY_LIGHT_DIRECTION, colour=(1.0, 0.96, 0.9), intensity=1.6,
-                             shadow=self.show_shadows, shadow_distance=radius * 6)]
+            DirectionalLight(
+                direction=KEY_LIGHT_DIRECTION,
+                colour=(1.0, 0.96, 0.9),
+                intensity=1.6,
+                shadow=self.show_shadows,
+                shadow_distance=radius * 6,
+            )
+        ]
         debug = None
         if self.show_skeleton:
             debug = DebugLines()
             debug.depth_test = False
-            debug.skeleton(joints, self._model.skeleton.parents,
-                           colour=mix.joint_colours(), axes=False)
+            debug.skeleton(joints, self._model.skeleton.parents, colour=mix.joint_colours(), axes=False)
         camera = self.camera.camera(self.size[0] / self.size[1])
-        preview.renderer.render(self.target, camera, items, lights, ambient=AMBIENT,
-                                scene_bounds=scene, debug=debug, clear_colour=CLEAR)
+        preview.renderer.render(
+            self.target, camera, items, lights, ambient=AMBIENT, scene_bounds=scene, debug=debug, clear_colour=CLEAR
+        )
         if self.output is not None:
             self.output.present()
         elif self.ctx.screen is not None:
@@ -141,8 +163,7 @@ class Viewport:
         return self.target.read()
 
 
-def shadow_bounds(bounds: np.ndarray, joint_positions: np.ndarray,
-                  light_direction, floor_y: float) -> np.ndarray:
+def shadow_bounds(bounds: np.ndarray, joint_positions: np.ndarray, light_direction, floor_y: float) -> np.ndarray:
     """(2, 3) box the key light's shadow map is fitted to: the posed model and the floor
     its shadow falls on, rather than the whole floor: the map's texels land where the
     shadow is, so a 256 map is as sharp as a 512 one fitted to the floor. (The floor
@@ -150,16 +171,15 @@ def shadow_bounds(bounds: np.ndarray, joint_positions: np.ndarray,
     lo, hi = np.asarray(bounds, np.float64)
     joints = np.asarray(joint_positions, np.float64).reshape(-1, 3)
     pad = CASTER_PAD * max(float(hi[1] - lo[1]), 1e-3)
-    if len(joints):     # the pose may leave the bind-pose box (a lunge, root motion)
+    if len(joints):  # the pose may leave the bind-pose box (a lunge, root motion)
         lo = np.minimum(lo, joints.min(axis=0) - pad)
         hi = np.maximum(hi, joints.max(axis=0) + pad)
     d = np.asarray(light_direction, np.float64)
-    drop = max(float(hi[1] - floor_y), 0.0) / max(-d[1], 1e-3)   # top corner to floor
-    tip = d[[0, 2]] * drop                   # xz shift of the highest point's shadow
+    drop = max(float(hi[1] - floor_y), 0.0) / max(-d[1], 1e-3)  # top corner to floor
+    tip = d[[0, 2]] * drop  # xz shift of the highest point's shadow
     xz_lo = np.minimum(lo[[0, 2]], lo[[0, 2]] + tip)
     xz_hi = np.maximum(hi[[0, 2]], hi[[0, 2]] + tip)
-    return np.array([[xz_lo[0], min(floor_y, lo[1]), xz_lo[1]],
-                     [xz_hi[0], hi[1], xz_hi[1]]])
+    return np.array([[xz_lo[0], min(floor_y, lo[1]), xz_lo[1]], [xz_hi[0], hi[1], xz_hi[1]]])
 
 
 def _checker_floor(ctx):
@@ -169,7 +189,8 @@ def _checker_floor(ctx):
 
     from game.render.materials import Material
     from game.render.textures import texture_from_image
-    n, squares = 64, 4       # x 4 uv repeats: 16 squares across the floor
+
+    n, squares = 64, 4  # x 4 uv repeats: 16 squares across the floor
     yy, xx = np.mgrid[0:n, 0:n] * squares // n
     checker = ((xx + yy) % 2)[..., None] > 0
     rgba = np.where(checker, [150, 152, 158, 255], [108, 111, 118, 255]).astype(np.uint8)

@@ -6,6 +6,7 @@ names and contents of its inputs. File contents are hashed once and remembered b
 Outputs are written atomically by the worker that bakes them; the manifest
 (``OUT/manifest.json``) lists every output with its hash, deterministically.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -13,10 +14,11 @@ import json
 import os
 import time
 import traceback
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from tools.asset_compiler import COMPILER_VERSION
 from tools.asset_compiler.errors import BuildWarnings, SourceError
@@ -29,7 +31,7 @@ MANIFEST_NAME = "manifest.json"
 @dataclass
 class JobResult:
     job: BuildJob
-    status: str                      # "built", "up-to-date", "failed", "would-build"
+    status: str  # "built", "up-to-date", "failed", "would-build"
     sha256: str = ""
     size: int = 0
     error: str = ""
@@ -83,8 +85,7 @@ def job_key(job: BuildJob, src_root: Path, hashes: FileHashes) -> str:
     """The hash that decides whether a job's output is up to date."""
     digest = hashlib.sha256()
     settings = {k: _relative(v, src_root) for k, v in job.settings.items()}
-    digest.update(json.dumps([COMPILER_VERSION, job.kind, job.name, job.output, settings],
-                             sort_keys=True).encode())
+    digest.update(json.dumps([COMPILER_VERSION, job.kind, job.name, job.output, settings], sort_keys=True).encode())
     for path in job.inputs:
         digest.update(_relative(str(path), src_root).encode() + b"\0")
         digest.update(hashes.digest(Path(path)).encode())
@@ -104,22 +105,34 @@ def run_job(job: BuildJob, out_root: str) -> JobResult:
     """Bake one job and write its pack (runs in a worker process)."""
     started = time.perf_counter()
     from game.assets.pack import encode_pack
+
     warnings = BuildWarnings()
     try:
         meta, arrays = importer(job.kind).bake(job, warnings)
         data = encode_pack(meta, arrays)
         from game.assets.pack import atomic_write_bytes
+
         atomic_write_bytes(Path(out_root) / job.output, data)
     except SourceError as exc:
-        return JobResult(job, "failed", error=str(exc), warnings=warnings.lines,
-                         seconds=time.perf_counter() - started)
+        return JobResult(job, "failed", error=str(exc), warnings=warnings.lines, seconds=time.perf_counter() - started)
     except Exception as exc:  # an importer bug: report it, with a traceback under --debug
         detail = traceback.format_exc() if os.environ.get("SWEETWATER_DEBUG") else ""
-        return JobResult(job, "failed", error=f"{job.inputs[0] if job.inputs else job.name}: "
-                                              f"internal error: {type(exc).__name__}: {exc}\n{detail}".rstrip(),
-                         warnings=warnings.lines, seconds=time.perf_counter() - started)
-    return JobResult(job, "built", sha256=hashlib.sha256(data).hexdigest(), size=len(data),
-                     warnings=warnings.lines, seconds=time.perf_counter() - started)
+        return JobResult(
+            job,
+            "failed",
+            error=f"{job.inputs[0] if job.inputs else job.name}: "
+            f"internal error: {type(exc).__name__}: {exc}\n{detail}".rstrip(),
+            warnings=warnings.lines,
+            seconds=time.perf_counter() - started,
+        )
+    return JobResult(
+        job,
+        "built",
+        sha256=hashlib.sha256(data).hexdigest(),
+        size=len(data),
+        warnings=warnings.lines,
+        seconds=time.perf_counter() - started,
+    )
 
 
 def _load_json(path: Path) -> dict:
@@ -130,9 +143,14 @@ def _load_json(path: Path) -> dict:
         return {}
 
 
-def build(src_root: str | os.PathLike[str], out_root: str | os.PathLike[str], jobs: int = 1,
-          force: bool = False, dry_run: bool = False,
-          progress: Callable[[JobResult], None] | None = None) -> BuildReport:
+def build(
+    src_root: str | os.PathLike[str],
+    out_root: str | os.PathLike[str],
+    jobs: int = 1,
+    force: bool = False,
+    dry_run: bool = False,
+    progress: Callable[[JobResult], None] | None = None,
+) -> BuildReport:
     """Build everything under ``src_root`` into ``out_root``; see the module docstring."""
     started = time.perf_counter()
     src_root, out_root = Path(src_root), Path(out_root)
@@ -150,8 +168,13 @@ def build(src_root: str | os.PathLike[str], out_root: str | os.PathLike[str], jo
         key = job_key(job, src_root, hashes)
         before = previous.get(job.output)
         target = out_root / job.output
-        fresh = (not force and before is not None and before.get("key") == key
-                 and target.is_file() and target.stat().st_size == before.get("size"))
+        fresh = (
+            not force
+            and before is not None
+            and before.get("key") == key
+            and target.is_file()
+            and target.stat().st_size == before.get("size")
+        )
         if fresh:
             outputs[job.output] = before
             results.append(JobResult(job, "up-to-date", sha256=before["sha256"], size=before["size"]))
@@ -165,8 +188,12 @@ def build(src_root: str | os.PathLike[str], out_root: str | os.PathLike[str], jo
         results.append(result)
         if result.status == "built":
             job = result.job
-            outputs[job.output] = {"key": keys[job.output], "sha256": result.sha256,
-                                   "size": result.size, "kind": job.kind}
+            outputs[job.output] = {
+                "key": keys[job.output],
+                "sha256": result.sha256,
+                "size": result.size,
+                "kind": job.kind,
+            }
     removed = []
     if not dry_run:
         live = {job.output for job in all_jobs}
@@ -184,8 +211,9 @@ def build(src_root: str | os.PathLike[str], out_root: str | os.PathLike[str], jo
     return BuildReport(results, time.perf_counter() - started, removed)
 
 
-def _bake_all(todo: list[BuildJob], out_root: Path, jobs: int,
-              progress: Callable[[JobResult], None] | None) -> list[JobResult]:
+def _bake_all(
+    todo: list[BuildJob], out_root: Path, jobs: int, progress: Callable[[JobResult], None] | None
+) -> list[JobResult]:
     if not todo:
         return []
     out = []
@@ -206,15 +234,23 @@ def _bake_all(todo: list[BuildJob], out_root: Path, jobs: int,
     return out
 
 
-def _write_state(out_root: Path, outputs: dict[str, dict], hashes: FileHashes,
-                 all_jobs: list[BuildJob], src_root: Path) -> None:
+def _write_state(
+    out_root: Path, outputs: dict[str, dict], hashes: FileHashes, all_jobs: list[BuildJob], src_root: Path
+) -> None:
     out_root.mkdir(parents=True, exist_ok=True)
     by_output = {job.output: job for job in all_jobs}
     manifest = {
         "compiler": COMPILER_VERSION,
-        "outputs": {name: {"sha256": info["sha256"], "size": info["size"], "kind": info["kind"],
-                           "inputs": [_relative(str(p), src_root) for p in by_output[name].inputs]}
-                    for name, info in sorted(outputs.items()) if name in by_output},
+        "outputs": {
+            name: {
+                "sha256": info["sha256"],
+                "size": info["size"],
+                "kind": info["kind"],
+                "inputs": [_relative(str(p), src_root) for p in by_output[name].inputs],
+            }
+            for name, info in sorted(outputs.items())
+            if name in by_output
+        },
     }
     _write_json_if_changed(out_root / MANIFEST_NAME, manifest)
     _write_json_if_changed(out_root / CACHE_NAME, {"outputs": outputs, "files": hashes.seen})
@@ -229,6 +265,7 @@ def _write_json_if_changed(path: Path, data: dict) -> None:
     except OSError:
         pass
     from game.assets.pack import atomic_write_bytes
+
     atomic_write_bytes(path, text.encode("utf-8"))
 
 
@@ -236,6 +273,7 @@ def check_determinism(src_root: str | os.PathLike[str], jobs: int = 1) -> list[s
     """Build twice from scratch (the second with the other parallelism) and compare
     every output byte for byte; returns one line per difference (empty: deterministic)."""
     import tempfile
+
     differences = []
     with tempfile.TemporaryDirectory() as first, tempfile.TemporaryDirectory() as second:
         reports = [build(src_root, first, jobs=jobs), build(src_root, second, jobs=1 if jobs > 1 else 2)]
@@ -243,9 +281,14 @@ def check_determinism(src_root: str | os.PathLike[str], jobs: int = 1) -> list[s
             differences += [r.error for r in report.results if r.status == "failed"]
         if differences:
             return differences
-        names = sorted({p.relative_to(root).as_posix()
-                        for root in (Path(first), Path(second)) for p in root.rglob("*")
-                        if p.is_file() and p.name != CACHE_NAME})
+        names = sorted(
+            {
+                p.relative_to(root).as_posix()
+                for root in (Path(first), Path(second))
+                for p in root.rglob("*")
+                if p.is_file() and p.name != CACHE_NAME
+            }
+        )
         for name in names:
             a, b = Path(first) / name, Path(second) / name
             if not a.exists() or not b.exists():

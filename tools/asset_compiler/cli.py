@@ -3,6 +3,7 @@
 Exit codes: 0 ok, 1 bad input (one ``path:line: message`` line each), 2 usage.
 ``--debug`` shows tracebacks instead of one-line errors.
 """
+
 from __future__ import annotations
 
 import json
@@ -34,22 +35,38 @@ def cli(ctx: click.Context, debug: bool) -> None:
 
 @cli.command()
 @click.argument("src", type=click.Path(file_okay=False, path_type=Path))
-@click.option("-o", "--out", "out", required=True, type=click.Path(file_okay=False, path_type=Path),
-              help="Output folder for the packs.")
-@click.option("-j", "--jobs", default=1, show_default=True, type=click.IntRange(1, 64),
-              help="Parallel bake processes.")
+@click.option(
+    "-o",
+    "--out",
+    "out",
+    required=True,
+    type=click.Path(file_okay=False, path_type=Path),
+    help="Output folder for the packs.",
+)
+@click.option("-j", "--jobs", default=1, show_default=True, type=click.IntRange(1, 64), help="Parallel bake processes.")
 @click.option("--force", is_flag=True, help="Rebuild everything, even what is up to date.")
 @click.option("--dry-run", is_flag=True, help="Say what would be built; write nothing.")
 @click.option("-v", "--verbose", is_flag=True, help="A line per job, with timings.")
 @click.option("-q", "--quiet", is_flag=True, help="Only errors and warnings.")
 @click.option("--watch", is_flag=True, help="Keep running: rebuild whenever a source changes.")
-@click.option("--check-determinism", is_flag=True,
-              help="Build twice from scratch into temporary folders and compare every byte.")
-def build(src: Path, out: Path, jobs: int, force: bool, dry_run: bool, verbose: bool,
-          quiet: bool, watch: bool, check_determinism: bool) -> None:
+@click.option(
+    "--check-determinism", is_flag=True, help="Build twice from scratch into temporary folders and compare every byte."
+)
+def build(
+    src: Path,
+    out: Path,
+    jobs: int,
+    force: bool,
+    dry_run: bool,
+    verbose: bool,
+    quiet: bool,
+    watch: bool,
+    check_determinism: bool,
+) -> None:
     """Bake every asset under SRC into OUT (incremental: unchanged sources are skipped)."""
     if check_determinism:
         from tools.asset_compiler.build import check_determinism as run_check
+
         differences = run_check(src, jobs=jobs)
         if differences:
             for line in differences:
@@ -60,13 +77,14 @@ def build(src: Path, out: Path, jobs: int, force: bool, dry_run: bool, verbose: 
     _build_once(src, out, jobs, force, dry_run, verbose, quiet, exit_on_error=not watch)
     if watch:
         from tools.asset_compiler.watch import watch_sources
+
         click.echo(f"watching {src} (Ctrl+C to stop)", err=True)
-        watch_sources(src, lambda: _build_once(src, out, jobs, False, False, verbose, quiet,
-                                               exit_on_error=False))
+        watch_sources(src, lambda: _build_once(src, out, jobs, False, False, verbose, quiet, exit_on_error=False))
 
 
-def _build_once(src: Path, out: Path, jobs: int, force: bool, dry_run: bool, verbose: bool,
-                quiet: bool, exit_on_error: bool = True) -> bool:
+def _build_once(
+    src: Path, out: Path, jobs: int, force: bool, dry_run: bool, verbose: bool, quiet: bool, exit_on_error: bool = True
+) -> bool:
     from tools.asset_compiler.build import build as run_build
     from tools.asset_compiler.jobs import discover_all
 
@@ -109,20 +127,22 @@ def _build_once(src: Path, out: Path, jobs: int, force: bool, dry_run: bool, ver
 def inspect(pack: Path, as_json: bool) -> None:
     """Show a pack's sections, skeleton, meshes and animations."""
     from game.assets.pack import open_pack
+
     with open_pack(pack) as opened:
-        sections = [{"name": s.name, "dtype": str(s.dtype), "shape": list(s.shape),
-                     "offset": s.offset, "bytes": s.nbytes}
-                    for s in sorted(opened.sections.values(), key=lambda s: s.offset)]
-        info = {"path": str(pack), "size": opened.file_size, "meta": opened.meta,
-                "sections": sections}
+        sections = [
+            {"name": s.name, "dtype": str(s.dtype), "shape": list(s.shape), "offset": s.offset, "bytes": s.nbytes}
+            for s in sorted(opened.sections.values(), key=lambda s: s.offset)
+        ]
+        info = {"path": str(pack), "size": opened.file_size, "meta": opened.meta, "sections": sections}
         if opened.kind == "model":
             info["parents"] = opened["skeleton.parents"].tolist()
     if as_json:
         click.echo(json.dumps(info, indent=2, sort_keys=True))
         return
     meta = info["meta"]
-    click.echo(f"{pack}: {meta.get('kind', '?')} pack '{meta.get('name', '')}', "
-               f"{info['size']} bytes, {len(sections)} sections")
+    click.echo(
+        f"{pack}: {meta.get('kind', '?')} pack '{meta.get('name', '')}', {info['size']} bytes, {len(sections)} sections"
+    )
     if meta.get("kind") == "model":
         joints, parents = meta["joints"], info["parents"]
         click.echo(f"skeleton: {len(joints)} joints")
@@ -135,29 +155,35 @@ def inspect(pack: Path, as_json: bool) -> None:
         for m in meta["meshes"]:
             vis = "" if m["visible"] else " (hidden)"
             tex = ", ".join(f"{k}={v}" for k, v in sorted(m.get("textures", {}).items()))
-            click.echo(f"  {m['name']}{vis}: {m['vertices']} vertices, {m['triangles']} triangles, "
-                       f"{m['weights']} weights, {m['influences']} influences, shader "
-                       f"'{m['shader']}'" + (f", {tex}" if tex else ""))
+            click.echo(
+                f"  {m['name']}{vis}: {m['vertices']} vertices, {m['triangles']} triangles, "
+                f"{m['weights']} weights, {m['influences']} influences, shader "
+                f"'{m['shader']}'" + (f", {tex}" if tex else "")
+            )
         click.echo(f"animations: {len(meta['animations'])}")
         for a in meta["animations"]:
             pj = a["prioritized"]
             names = ", ".join(joints[j] for j in pj[:6]) + (", ..." if len(pj) > 6 else "")
-            click.echo(f"  {a['name']}: {a['frames']} frames @ {a['frame_rate']:g} fps "
-                       f"({a['duration']:.3f} s), priority {a['priority']}, "
-                       f"{'loop' if a['loop'] else 'one-shot'}, fade {a['fade']:g} s, "
-                       f"{len(pj)} prioritized joints [{names}]")
+            click.echo(
+                f"  {a['name']}: {a['frames']} frames @ {a['frame_rate']:g} fps "
+                f"({a['duration']:.3f} s), priority {a['priority']}, "
+                f"{'loop' if a['loop'] else 'one-shot'}, fade {a['fade']:g} s, "
+                f"{len(pj)} prioritized joints [{names}]"
+            )
     click.echo("sections:")
     for s in sections:
-        click.echo(f"  {s['name']:<28} {s['dtype']:<8} {str(tuple(s['shape'])):<18} "
-                   f"{s['bytes']:>10} bytes @ {s['offset']}")
+        click.echo(
+            f"  {s['name']:<28} {s['dtype']:<8} {str(tuple(s['shape'])):<18} {s['bytes']:>10} bytes @ {s['offset']}"
+        )
 
 
 @cli.command()
 @click.argument("packs", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
 def validate(packs: tuple[Path, ...]) -> None:
     """Check packs' structure and every checksum; exit 1 where any pack is bad."""
-    from game.assets.pack import open_pack
     from game.assets.model import load_model
+    from game.assets.pack import open_pack
+
     bad = 0
     for path in packs:
         try:
@@ -175,20 +201,34 @@ def validate(packs: tuple[Path, ...]) -> None:
 
 @cli.command()
 @click.argument("pack", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("-o", "--out", "out", required=True, type=click.Path(dir_okay=False, path_type=Path),
-              help="The OBJ file to write.")
-@click.option("--anim", "anims", multiple=True, metavar="NAME@SECONDS",
-              help="Play an animation at a time; repeat to blend several by priority.")
-@click.option("--space", type=click.Choice(["source", "game"]), default="source", show_default=True,
-              help="source: the MD5 file's own frame and units; game: Y up, metres.")
-@click.option("--gpu", is_flag=True,
-              help="Skin with the game's own vertex shader (transform feedback) instead of the CPU.")
+@click.option(
+    "-o", "--out", "out", required=True, type=click.Path(dir_okay=False, path_type=Path), help="The OBJ file to write."
+)
+@click.option(
+    "--anim",
+    "anims",
+    multiple=True,
+    metavar="NAME@SECONDS",
+    help="Play an animation at a time; repeat to blend several by priority.",
+)
+@click.option(
+    "--space",
+    type=click.Choice(["source", "game"]),
+    default="source",
+    show_default=True,
+    help="source: the MD5 file's own frame and units; game: Y up, metres.",
+)
+@click.option(
+    "--gpu", is_flag=True, help="Skin with the game's own vertex shader (transform feedback) instead of the CPU."
+)
 def export(pack: Path, out: Path, anims: tuple[str, ...], space: str, gpu: bool) -> None:
     """Write the skinned mesh (bind pose, or posed by --anim) as Wavefront OBJ."""
     from tools.asset_compiler.export import gpu_skinned_meshes, skinned_meshes, write_obj
+
     model, animator = _posed_model(pack, anims)
     if gpu:
         from game.render.context import RenderUnavailable
+
         try:
             meshes = gpu_skinned_meshes(model, animator)
         except RenderUnavailable as exc:
@@ -203,6 +243,7 @@ def _posed_model(pack: Path, anims: tuple[str, ...]):
     """Load a model pack and pose it by NAME@SECONDS specs (usage errors exit 2)."""
     from game.assets.model import load_model
     from tools.asset_compiler.export import parse_anim_spec, pose_animator
+
     try:
         specs = [parse_anim_spec(a) for a in anims]
     except ValueError as exc:
@@ -226,15 +267,22 @@ def _size(text: str) -> tuple[int, int]:
 
 @cli.command()
 @click.argument("pack", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("-o", "--out", "out", required=True, type=click.Path(dir_okay=False, path_type=Path),
-              help="The PNG to write.")
-@click.option("--anim", "anims", multiple=True, metavar="NAME@SECONDS",
-              help="Play an animation at a time; repeat to blend several by priority.")
+@click.option(
+    "-o", "--out", "out", required=True, type=click.Path(dir_okay=False, path_type=Path), help="The PNG to write."
+)
+@click.option(
+    "--anim",
+    "anims",
+    multiple=True,
+    metavar="NAME@SECONDS",
+    help="Play an animation at a time; repeat to blend several by priority.",
+)
 @click.option("--size", default="800x600", show_default=True, help="Image size WxH.")
 def preview(pack: Path, out: Path, anims: tuple[str, ...], size: str) -> None:
     """Render the model lit, shadowed and normal-mapped on a floor, framed automatically."""
     from game.render.context import RenderUnavailable, save_png
     from game.render.preview import render_model_preview
+
     w, h = _size(size)
     model, animator = _posed_model(pack, anims)
     try:

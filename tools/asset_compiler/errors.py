@@ -1,4 +1,5 @@
 """Errors for bad source input: one line, ``path:line: message``, never a traceback."""
+
 from __future__ import annotations
 
 import os

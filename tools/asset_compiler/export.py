@@ -1,4 +1,5 @@
 """Export a model pack, posed, as Wavefront OBJ (for checking bakes in other tools)."""
+
 from __future__ import annotations
 
 import re
@@ -54,32 +55,33 @@ def skinned_meshes(model: ModelAsset, animator: Animator) -> list[tuple[str, np.
     for index, mesh in enumerate(model.meshes):
         if not mesh.visible or mesh.num_vertices == 0:
             continue
-        skin = CpuSkin.from_pack_mesh({**mesh.weights, "triangles": mesh.triangles},
-                                      model.skeleton.num_joints)
+        skin = CpuSkin.from_pack_mesh({**mesh.weights, "triangles": mesh.triangles}, model.skeleton.num_joints)
         pos = skin.positions(mats)
         out.append((mesh.name, pos, skin.normals(pos), index))
     return out
 
 
-def gpu_skinned_meshes(model: ModelAsset, animator: Animator
-                       ) -> list[tuple[str, np.ndarray, np.ndarray, int]]:
+def gpu_skinned_meshes(model: ModelAsset, animator: Animator) -> list[tuple[str, np.ndarray, np.ndarray, int]]:
     """The same as :func:`skinned_meshes`, skinned by the game's vertex shader on the GPU."""
     from game.render.context import create_headless_context
     from game.render.gpu_skinning import gpu_skin
+
     ctx = create_headless_context()
     palette = animator.skin_palette()
     out = []
     for index, mesh in enumerate(model.meshes):
         if not mesh.visible or mesh.num_vertices == 0:
             continue
-        pos, nrm = gpu_skin(ctx, mesh.positions, mesh.normals, mesh.tangents, mesh.skin_joints,
-                            mesh.skin_weights, palette)
+        pos, nrm = gpu_skin(
+            ctx, mesh.positions, mesh.normals, mesh.tangents, mesh.skin_joints, mesh.skin_weights, palette
+        )
         out.append((mesh.name, np.asarray(pos, np.float64), np.asarray(nrm, np.float64), index))
     return out
 
 
-def write_obj(path: str | Path, model: ModelAsset,
-              meshes: list[tuple[str, np.ndarray, np.ndarray, int]], space: str = "source") -> None:
+def write_obj(
+    path: str | Path, model: ModelAsset, meshes: list[tuple[str, np.ndarray, np.ndarray, int]], space: str = "source"
+) -> None:
     """Write OBJ: an ``o`` line per mesh, then v, vt, vn and f v/vt/vn lines.
 
     ``space`` "source" writes the MD5 file's own frame and units; "game" Y-up metres.

@@ -13,12 +13,14 @@ runs on every build, and a no-op build must stay fast. Import heavy things in ba
 The builder hashes each job's inputs (file contents), settings and the compiler
 version; an unchanged hash means the output is up to date and is not rewritten.
 """
+
 from __future__ import annotations
 
 import importlib
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from tools.asset_compiler.errors import BuildWarnings
 
@@ -27,14 +29,14 @@ from tools.asset_compiler.errors import BuildWarnings
 class BuildJob:
     """One output pack and everything that determines its bytes."""
 
-    kind: str                      # importer name in IMPORTERS
-    name: str                      # asset name, e.g. "soldier"
-    output: str                    # POSIX path relative to the output root
-    inputs: tuple[Path, ...]       # source files whose contents the output depends on
+    kind: str  # importer name in IMPORTERS
+    name: str  # asset name, e.g. "soldier"
+    output: str  # POSIX path relative to the output root
+    inputs: tuple[Path, ...]  # source files whose contents the output depends on
     settings: dict[str, Any] = field(default_factory=dict, hash=False, compare=False)
 
 
-BakeResult = tuple[dict[str, Any], dict[str, Any]]   # (meta, {section name: ndarray})
+BakeResult = tuple[dict[str, Any], dict[str, Any]]  # (meta, {section name: ndarray})
 
 # kind -> module path; each module has discover() and bake()
 IMPORTERS: dict[str, str] = {

@@ -4,6 +4,7 @@ Tangents: each triangle's UV-space derivative directions, weighted by the triang
 angle at the vertex (as MikkTSpace does), summed per vertex, Gram-Schmidt
 orthogonalized against the normal; w = +1/-1 is the bitangent's handedness.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -15,6 +16,7 @@ def _corner_angles(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
         nv = np.linalg.norm(v, axis=1)
         cos = np.einsum("ij,ij->i", u, v) / np.maximum(nu * nv, 1e-30)
         return np.arccos(np.clip(cos, -1.0, 1.0))
+
     return np.stack([angle(b - a, c - a), angle(c - b, a - b), angle(a - c, b - c)], axis=1)
 
 
@@ -33,8 +35,7 @@ def vertex_normals(positions: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     return np.where(length > 1e-20, out / np.where(length > 0, length, 1), fallback)
 
 
-def vertex_tangents(positions: np.ndarray, normals: np.ndarray, uvs: np.ndarray,
-                    triangles: np.ndarray) -> np.ndarray:
+def vertex_tangents(positions: np.ndarray, normals: np.ndarray, uvs: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """(V, 4) tangents: xyz unit and orthogonal to the normal, w the handedness (+-1)."""
     pos = np.asarray(positions, dtype=np.float64)
     nrm = np.asarray(normals, dtype=np.float64)
@@ -59,8 +60,8 @@ def vertex_tangents(positions: np.ndarray, normals: np.ndarray, uvs: np.ndarray,
         fbit[~ok] = 0.0
         angles = _corner_angles(p0, p1, p2)
         for k in range(3):
-            np.add.at(tan, tri[:, k], ftan * angles[:, k:k + 1])
-            np.add.at(bit, tri[:, k], fbit * angles[:, k:k + 1])
+            np.add.at(tan, tri[:, k], ftan * angles[:, k : k + 1])
+            np.add.at(bit, tri[:, k], fbit * angles[:, k : k + 1])
     # Gram-Schmidt against the normal
     tan -= nrm * np.einsum("ij,ij->i", tan, nrm)[:, None]
     length = np.linalg.norm(tan, axis=1)

@@ -3,18 +3,20 @@
 Changes arriving close together (an editor saving several files, a generator rewriting
 a folder) are gathered for a short quiet period and built once.
 """
+
 from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 QUIET_SECONDS = 0.3
 
 
-def watch_sources(src: Path, rebuild: Callable[[], object], stop: threading.Event | None = None,
-                  quiet: float = QUIET_SECONDS) -> None:
+def watch_sources(
+    src: Path, rebuild: Callable[[], object], stop: threading.Event | None = None, quiet: float = QUIET_SECONDS
+) -> None:
     """Call ``rebuild`` after each burst of changes under ``src`` until ``stop`` is set
     (or Ctrl+C)."""
     from watchdog.events import FileSystemEventHandler
@@ -37,7 +39,7 @@ def watch_sources(src: Path, rebuild: Callable[[], object], stop: threading.Even
     try:
         while not stop.is_set():
             if changed.wait(0.1):
-                while changed.is_set():          # wait for the burst to end
+                while changed.is_set():  # wait for the burst to end
                     changed.clear()
                     time.sleep(quiet)
                 rebuild()

@@ -4,20 +4,22 @@ editors, a live preview with transport and timeline, files, undo/redo, autosave.
 Everything an edit does goes through :class:`EffectDocument` (validated, undoable); the
 window only turns widget values into document edits and back.
 """
+
 from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import dearpygui.dearpygui as dpg
 
 from game.particles.errors import EffectError
+from tools.editor_loop import EditorLoop
 from tools.particle_editor.document import PRESETS, EditError, EffectDocument
 from tools.particle_editor.preview import BACKGROUNDS, LivePreview
 from tools.particle_editor.schema import SECTIONS
-from tools.editor_loop import EditorLoop
 from tools.preview_texture import UV_MAX, UV_MIN, PreviewTexture
 from tools.window_theme import bind_flat_backgrounds
 
@@ -55,27 +57,46 @@ class ParticleEditor(EditorLoop):
     def build(self) -> None:
         dpg.create_context()
         dpg.configure_app(manual_callback_management=True)
-        dpg.create_viewport(title="Sweet Water particles", width=VIEWPORT_SIZE[0], height=VIEWPORT_SIZE[1],
-                            disable_close=True)
-        bind_flat_backgrounds(dpg)   # panels without fills: half the window's cost on llvmpipe
+        dpg.create_viewport(
+            title="Sweet Water particles", width=VIEWPORT_SIZE[0], height=VIEWPORT_SIZE[1], disable_close=True
+        )
+        bind_flat_backgrounds(dpg)  # panels without fills: half the window's cost on llvmpipe
         w, h = self.preview.size
         with dpg.texture_registry() as registry:
-            self.preview.output = PreviewTexture(dpg, "preview_tex", (w, h), registry,
-                                                 shown_by=("preview_image",))
-        with dpg.file_dialog(show=False, callback=self._on_file_dialog, tag="file_dialog", width=600, height=400,
-                             directory_selector=False):
+            self.preview.output = PreviewTexture(dpg, "preview_tex", (w, h), registry, shown_by=("preview_image",))
+        with dpg.file_dialog(
+            show=False,
+            callback=self._on_file_dialog,
+            tag="file_dialog",
+            width=600,
+            height=400,
+            directory_selector=False,
+        ):
             dpg.add_file_extension(".json", color=(150, 255, 150, 255))
         # not a primary window (that always fills its background): a plain one sized to
         # the viewport, without a background, following it when the viewport is resized
-        with dpg.window(tag="main", pos=(0, 0), width=VIEWPORT_SIZE[0], height=VIEWPORT_SIZE[1],
-                        no_title_bar=True, no_move=True, no_resize=True, no_collapse=True,
-                        no_background=True, no_bring_to_front_on_focus=True):
+        with dpg.window(
+            tag="main",
+            pos=(0, 0),
+            width=VIEWPORT_SIZE[0],
+            height=VIEWPORT_SIZE[1],
+            no_title_bar=True,
+            no_move=True,
+            no_resize=True,
+            no_collapse=True,
+            no_background=True,
+            no_bring_to_front_on_focus=True,
+        ):
             with dpg.menu_bar():
                 with dpg.menu(label="File"):
                     with dpg.menu(label="New from preset"):
                         for name in PRESETS:
-                            dpg.add_menu_item(label=name, tag=f"new_{name}", user_data=name,
-                                              callback=lambda s, a, u: self.guard(lambda: self.new_from_preset(u)))
+                            dpg.add_menu_item(
+                                label=name,
+                                tag=f"new_{name}",
+                                user_data=name,
+                                callback=lambda s, a, u: self.guard(lambda: self.new_from_preset(u)),
+                            )
                     dpg.add_menu_item(label="Open...", tag="menu_open", callback=lambda: self.guard(self._ask_open))
                     dpg.add_menu_item(label="Save", tag="menu_save", callback=lambda: self.save())
                     dpg.add_menu_item(label="Save as...", tag="menu_save_as", callback=lambda: self._ask_save())
@@ -85,8 +106,12 @@ class ParticleEditor(EditorLoop):
                     dpg.add_menu_item(label="Redo", tag="menu_redo", callback=lambda: self.redo())
             with dpg.group(horizontal=True):
                 with dpg.child_window(width=270, tag="tree_panel"):
-                    dpg.add_input_text(label="effect", tag="effect_name", on_enter=True,
-                                       callback=lambda s, a: self.edit(lambda: self.doc.set_effect_name(a)))
+                    dpg.add_input_text(
+                        label="effect",
+                        tag="effect_name",
+                        on_enter=True,
+                        callback=lambda s, a: self.edit(lambda: self.doc.set_effect_name(a)),
+                    )
                     dpg.add_listbox([], tag="tree", num_items=14, width=-1, callback=self._on_tree)
                     with dpg.group(horizontal=True):
                         dpg.add_button(label="add", tag="tree_add", callback=lambda: self._tree_op("add"))
@@ -96,47 +121,113 @@ class ParticleEditor(EditorLoop):
                         dpg.add_button(label="remove", tag="tree_remove", callback=lambda: self._tree_op("remove"))
                         dpg.add_button(label="up", tag="tree_up", callback=lambda: self._tree_op("up"))
                         dpg.add_button(label="down", tag="tree_down", callback=lambda: self._tree_op("down"))
-                    dpg.add_combo(["birth", "death", "collision"], default_value="death", label="child trigger",
-                                  tag="child_trigger", width=110)
-                    dpg.add_input_text(label="rename", tag="rename", on_enter=True,
-                                       callback=lambda s, a: self.edit(lambda: self.doc.rename_emitter(self.selected, a)))
+                    dpg.add_combo(
+                        ["birth", "death", "collision"],
+                        default_value="death",
+                        label="child trigger",
+                        tag="child_trigger",
+                        width=110,
+                    )
+                    dpg.add_input_text(
+                        label="rename",
+                        tag="rename",
+                        on_enter=True,
+                        callback=lambda s, a: self.edit(lambda: self.doc.rename_emitter(self.selected, a)),
+                    )
                 with dpg.child_window(width=540, tag="preview_panel"):
                     dpg.add_image("preview_tex", tag="preview_image", uv_min=UV_MIN, uv_max=UV_MAX)
                     with dpg.group(horizontal=True):
                         dpg.add_button(label="pause", tag="play", callback=self._toggle_play)
                         dpg.add_button(label="restart", tag="restart", callback=lambda: self.preview.restart())
-                        dpg.add_slider_float(label="speed", tag="speed", default_value=1.0, min_value=0.05,
-                                             max_value=3.0, width=150,
-                                             callback=lambda s, a: setattr(self.preview, "speed", a))
-                    dpg.add_slider_float(label="time", tag="timeline", min_value=0.0, max_value=TIMELINE_SECONDS,
-                                         width=420, callback=self._on_timeline)
+                        dpg.add_slider_float(
+                            label="speed",
+                            tag="speed",
+                            default_value=1.0,
+                            min_value=0.05,
+                            max_value=3.0,
+                            width=150,
+                            callback=lambda s, a: setattr(self.preview, "speed", a),
+                        )
+                    dpg.add_slider_float(
+                        label="time",
+                        tag="timeline",
+                        min_value=0.0,
+                        max_value=TIMELINE_SECONDS,
+                        width=420,
+                        callback=self._on_timeline,
+                    )
                     with dpg.group(horizontal=True):
-                        dpg.add_slider_float(label="yaw", tag="yaw", default_value=0.0, min_value=-180, max_value=180,
-                                             width=110, callback=lambda s, a: setattr(self.preview, "yaw", a))
-                        dpg.add_slider_float(label="pitch", tag="pitch", default_value=12.0, min_value=-10,
-                                             max_value=80, width=90, callback=lambda s, a: setattr(self.preview, "pitch", a))
-                        dpg.add_slider_float(label="dist", tag="distance", default_value=3.6, min_value=0.5,
-                                             max_value=20, width=90,
-                                             callback=lambda s, a: setattr(self.preview, "distance", a))
+                        dpg.add_slider_float(
+                            label="yaw",
+                            tag="yaw",
+                            default_value=0.0,
+                            min_value=-180,
+                            max_value=180,
+                            width=110,
+                            callback=lambda s, a: setattr(self.preview, "yaw", a),
+                        )
+                        dpg.add_slider_float(
+                            label="pitch",
+                            tag="pitch",
+                            default_value=12.0,
+                            min_value=-10,
+                            max_value=80,
+                            width=90,
+                            callback=lambda s, a: setattr(self.preview, "pitch", a),
+                        )
+                        dpg.add_slider_float(
+                            label="dist",
+                            tag="distance",
+                            default_value=3.6,
+                            min_value=0.5,
+                            max_value=20,
+                            width=90,
+                            callback=lambda s, a: setattr(self.preview, "distance", a),
+                        )
                     with dpg.group(horizontal=True):
-                        dpg.add_combo(list(BACKGROUNDS), default_value="night", label="background", width=90,
-                                      tag="background", callback=lambda s, a: setattr(
-                                          self.preview.scene, "background", BACKGROUNDS[a]))
-                        dpg.add_checkbox(label="floor", default_value=True, tag="floor",
-                                         callback=lambda s, a: setattr(self.preview.scene, "floor", a))
+                        dpg.add_combo(
+                            list(BACKGROUNDS),
+                            default_value="night",
+                            label="background",
+                            width=90,
+                            tag="background",
+                            callback=lambda s, a: setattr(self.preview.scene, "background", BACKGROUNDS[a]),
+                        )
+                        dpg.add_checkbox(
+                            label="floor",
+                            default_value=True,
+                            tag="floor",
+                            callback=lambda s, a: setattr(self.preview.scene, "floor", a),
+                        )
                     dpg.add_text("", tag="stats")
                     dpg.add_text("", tag="status", color=(255, 120, 100), wrap=520)
                 with dpg.child_window(tag="inspector", width=-1):
                     pass
-        with dpg.window(label="Unsaved changes", modal=True, show=False, tag="discard_prompt", no_close=True,
-                        width=360, height=110, pos=(480, 300)):
+        with dpg.window(
+            label="Unsaved changes",
+            modal=True,
+            show=False,
+            tag="discard_prompt",
+            no_close=True,
+            width=360,
+            height=110,
+            pos=(480, 300),
+        ):
             dpg.add_text("This effect has unsaved changes.")
             with dpg.group(horizontal=True):
                 dpg.add_button(label="Save", tag="prompt_save", callback=lambda: self._resolve_prompt("save"))
                 dpg.add_button(label="Discard", tag="prompt_discard", callback=lambda: self._resolve_prompt("discard"))
                 dpg.add_button(label="Cancel", tag="prompt_cancel", callback=lambda: self._resolve_prompt("cancel"))
-        with dpg.window(label="Recover", modal=True, show=False, tag="recover_prompt", no_close=True,
-                        width=380, height=110, pos=(480, 300)):
+        with dpg.window(
+            label="Recover",
+            modal=True,
+            show=False,
+            tag="recover_prompt",
+            no_close=True,
+            width=380,
+            height=110,
+            pos=(480, 300),
+        ):
             dpg.add_text("An autosave newer than this file exists.")
             with dpg.group(horizontal=True):
                 dpg.add_button(label="Restore it", tag="recover_yes", callback=lambda: self._recover(True))
@@ -202,6 +293,7 @@ class ParticleEditor(EditorLoop):
 
     def _tree_op(self, op: str) -> None:
         path = self.selected
+
         def act() -> None:
             if op == "add":
                 self.selected = self.doc.add_emitter()
@@ -216,6 +308,7 @@ class ParticleEditor(EditorLoop):
                 self.selected = "emitters[0]"
             elif op in ("up", "down"):
                 self.selected = self.doc.move_emitter(path, -1 if op == "up" else 1)
+
         self.edit(act, rebuild=True)
 
     def undo(self) -> None:
@@ -241,53 +334,117 @@ class ParticleEditor(EditorLoop):
         return f"f:{field}{suffix}"
 
     def _w_float(self, field, label, opts, value) -> None:
-        dpg.add_drag_float(label=label, tag=self._tag(field), default_value=float(value), speed=0.01,
-                           min_value=opts.get("min", -1e6), max_value=opts.get("max", 1e6), clamped=True, width=160,
-                           callback=lambda s, a: self.set_field(field, float(a), merge=field))
+        dpg.add_drag_float(
+            label=label,
+            tag=self._tag(field),
+            default_value=float(value),
+            speed=0.01,
+            min_value=opts.get("min", -1e6),
+            max_value=opts.get("max", 1e6),
+            clamped=True,
+            width=160,
+            callback=lambda s, a: self.set_field(field, float(a), merge=field),
+        )
 
     def _w_int(self, field, label, opts, value) -> None:
-        dpg.add_input_int(label=label, tag=self._tag(field), default_value=int(value), width=160,
-                          min_value=opts.get("min", 0), max_value=opts.get("max", 1 << 30), min_clamped=True,
-                          max_clamped=True, on_enter=True, callback=lambda s, a: self.set_field(field, int(a)))
+        dpg.add_input_int(
+            label=label,
+            tag=self._tag(field),
+            default_value=int(value),
+            width=160,
+            min_value=opts.get("min", 0),
+            max_value=opts.get("max", 1 << 30),
+            min_clamped=True,
+            max_clamped=True,
+            on_enter=True,
+            callback=lambda s, a: self.set_field(field, int(a)),
+        )
 
     def _w_bool(self, field, label, opts, value) -> None:
-        dpg.add_checkbox(label=label, tag=self._tag(field), default_value=bool(value),
-                         callback=lambda s, a: self.set_field(field, bool(a)))
+        dpg.add_checkbox(
+            label=label,
+            tag=self._tag(field),
+            default_value=bool(value),
+            callback=lambda s, a: self.set_field(field, bool(a)),
+        )
 
     def _w_choice(self, field, label, opts, value) -> None:
-        dpg.add_combo(list(opts["items"]), label=label, tag=self._tag(field), default_value=value, width=160,
-                      callback=lambda s, a: self.set_field(field, a))
+        dpg.add_combo(
+            list(opts["items"]),
+            label=label,
+            tag=self._tag(field),
+            default_value=value,
+            width=160,
+            callback=lambda s, a: self.set_field(field, a),
+        )
 
     def _w_text(self, field, label, opts, value) -> None:
-        dpg.add_input_text(label=label, tag=self._tag(field), default_value=value or "", width=200, on_enter=True,
-                           callback=lambda s, a: self.set_field(field, a or None))
+        dpg.add_input_text(
+            label=label,
+            tag=self._tag(field),
+            default_value=value or "",
+            width=200,
+            on_enter=True,
+            callback=lambda s, a: self.set_field(field, a or None),
+        )
 
     def _w_vec3(self, field, label, opts, value) -> None:
-        dpg.add_drag_floatx(label=label, tag=self._tag(field), size=3, default_value=list(value), speed=0.01,
-                            width=200, callback=lambda s, a: self.set_field(field, [float(x) for x in a[:3]],
-                                                                           merge=field))
+        dpg.add_drag_floatx(
+            label=label,
+            tag=self._tag(field),
+            size=3,
+            default_value=list(value),
+            speed=0.01,
+            width=200,
+            callback=lambda s, a: self.set_field(field, [float(x) for x in a[:3]], merge=field),
+        )
 
     def _w_range(self, field, label, opts, value) -> None:
         lo, hi = (value, value) if not isinstance(value, dict) else (value["min"], value["max"])
+
         def changed(sender, app_data) -> None:
             a, b = (float(x) for x in app_data[:2])
             self.set_field(field, {"min": a, "max": max(a, b)}, merge=field)
-        dpg.add_drag_floatx(label=label + " min/max", tag=self._tag(field), size=2, default_value=[lo, hi],
-                            speed=0.01, min_value=opts.get("min", -1e6), width=200, callback=changed)
+
+        dpg.add_drag_floatx(
+            label=label + " min/max",
+            tag=self._tag(field),
+            size=2,
+            default_value=[lo, hi],
+            speed=0.01,
+            min_value=opts.get("min", -1e6),
+            width=200,
+            callback=changed,
+        )
 
     def _w_color_range(self, field, label, opts, value) -> None:
         lo, hi = (value, value) if not isinstance(value, dict) else (value["min"], value["max"])
+
         def changed(which: str):
             def cb(sender, app_data) -> None:
                 current = self.doc.get(self.selected, field)
                 pair = dict(current) if isinstance(current, dict) else {"min": current, "max": current}
                 pair[which] = _c01(app_data)
                 self.set_field(field, pair, merge=field + which)
+
             return cb
-        dpg.add_color_edit(_c255(lo), label=label + " min", tag=self._tag(field, ".min"), alpha_bar=True,
-                           width=200, callback=changed("min"))
-        dpg.add_color_edit(_c255(hi), label=label + " max", tag=self._tag(field, ".max"), alpha_bar=True,
-                           width=200, callback=changed("max"))
+
+        dpg.add_color_edit(
+            _c255(lo),
+            label=label + " min",
+            tag=self._tag(field, ".min"),
+            alpha_bar=True,
+            width=200,
+            callback=changed("min"),
+        )
+        dpg.add_color_edit(
+            _c255(hi),
+            label=label + " max",
+            tag=self._tag(field, ".max"),
+            alpha_bar=True,
+            width=200,
+            callback=changed("max"),
+        )
 
     def _w_curve(self, field, label, opts, keys) -> None:
         keys = [list(k) for k in keys]
@@ -300,12 +457,24 @@ class ParticleEditor(EditorLoop):
                 vs = [k[1] for k in keys] if len(keys) > 1 else [keys[0][1]] * 2
                 dpg.add_line_series(ts, vs, tag=self._tag(field, ".line"))
             for i, (t, v) in enumerate(keys):
-                dpg.add_drag_point(default_value=(t, v), tag=self._tag(field, f".k{i}"), user_data=i,
-                                   callback=lambda s, a, u: self._drag_key(field, u, s, t_max))
+                dpg.add_drag_point(
+                    default_value=(t, v),
+                    tag=self._tag(field, f".k{i}"),
+                    user_data=i,
+                    callback=lambda s, a, u: self._drag_key(field, u, s, t_max),
+                )
         with dpg.group(horizontal=True):
             dpg.add_button(label="+ key", tag=self._tag(field, ".add"), callback=lambda: self._add_key(field, t_max))
-            dpg.add_input_int(label="key", tag=self._tag(field, ".sel"), default_value=len(keys) - 1, width=90,
-                              min_value=0, max_value=max(0, len(keys) - 1), min_clamped=True, max_clamped=True)
+            dpg.add_input_int(
+                label="key",
+                tag=self._tag(field, ".sel"),
+                default_value=len(keys) - 1,
+                width=90,
+                min_value=0,
+                max_value=max(0, len(keys) - 1),
+                min_clamped=True,
+                max_clamped=True,
+            )
             dpg.add_button(label="- key", tag=self._tag(field, ".del"), callback=lambda: self._del_key(field))
 
     def _drag_key(self, field: str, index: int, sender, t_max: float) -> None:
@@ -315,8 +484,10 @@ class ParticleEditor(EditorLoop):
         hi = keys[index + 1][0] if index + 1 < len(keys) else t_max
         keys[index] = [min(max(float(x), lo), hi), float(y)]
         if self.set_field(field, keys, merge=f"{field}.k{index}"):
-            dpg.set_value(self._tag(field, ".line"), [[k[0] for k in keys], [k[1] for k in keys]]
-                          if len(keys) > 1 else [[0.0, t_max], [keys[0][1]] * 2])
+            dpg.set_value(
+                self._tag(field, ".line"),
+                [[k[0] for k in keys], [k[1] for k in keys]] if len(keys) > 1 else [[0.0, t_max], [keys[0][1]] * 2],
+            )
 
     def _add_key(self, field: str, t_max: float) -> None:
         keys = [list(k) for k in self.doc.get(self.selected, field)]
@@ -325,6 +496,7 @@ class ParticleEditor(EditorLoop):
         width, i = max(gaps)
         t = edges[i] + width / 2
         from game.particles.curves import Curve
+
         keys.insert(i, [t, float(Curve([tuple(k) for k in keys]).evaluate(t))])
         self.edit(lambda: self.doc.set(self.selected, field, keys), rebuild=True)
 
@@ -344,14 +516,31 @@ class ParticleEditor(EditorLoop):
             self._draw_gradient(field, stops, width, height)
         for i, stop in enumerate(stops):
             with dpg.group(horizontal=True):
-                dpg.add_drag_float(tag=self._tag(field, f".t{i}"), default_value=stop["t"], min_value=0.0,
-                                   max_value=1.0, clamped=True, speed=0.005, width=70,
-                                   callback=lambda s, a, u: self._edit_stop(field, u, "t", float(a)), user_data=i)
-                dpg.add_color_edit(_c255(stop["color"]), tag=self._tag(field, f".c{i}"), alpha_bar=True,
-                                   no_inputs=True, user_data=i,
-                                   callback=lambda s, a, u: self._edit_stop(field, u, "color", _c01(a)))
-                dpg.add_button(label="x", tag=self._tag(field, f".x{i}"), user_data=i,
-                               callback=lambda s, a, u: self._del_stop(field, u))
+                dpg.add_drag_float(
+                    tag=self._tag(field, f".t{i}"),
+                    default_value=stop["t"],
+                    min_value=0.0,
+                    max_value=1.0,
+                    clamped=True,
+                    speed=0.005,
+                    width=70,
+                    callback=lambda s, a, u: self._edit_stop(field, u, "t", float(a)),
+                    user_data=i,
+                )
+                dpg.add_color_edit(
+                    _c255(stop["color"]),
+                    tag=self._tag(field, f".c{i}"),
+                    alpha_bar=True,
+                    no_inputs=True,
+                    user_data=i,
+                    callback=lambda s, a, u: self._edit_stop(field, u, "color", _c01(a)),
+                )
+                dpg.add_button(
+                    label="x",
+                    tag=self._tag(field, f".x{i}"),
+                    user_data=i,
+                    callback=lambda s, a, u: self._del_stop(field, u),
+                )
         dpg.add_button(label="+ stop", tag=self._tag(field, ".add"), callback=lambda: self._add_stop(field))
 
     def _draw_gradient(self, field, stops, width, height) -> None:
@@ -362,8 +551,9 @@ class ParticleEditor(EditorLoop):
             if t1 <= t0:
                 continue
             a, b = _c255(c0), _c255(c1)
-            dpg.draw_rectangle((t0 * width, 0), (t1 * width, height), parent=tag, multicolor=True, fill=a,
-                               corner_colors=[a, b, b, a])
+            dpg.draw_rectangle(
+                (t0 * width, 0), (t1 * width, height), parent=tag, multicolor=True, fill=a, corner_colors=[a, b, b, a]
+            )
 
     def _edit_stop(self, field: str, index: int, key: str, value) -> None:
         stops = self.doc.get(self.selected, field)
@@ -399,18 +589,47 @@ class ParticleEditor(EditorLoop):
                     tag = self._tag(field, f".{i}.{name}")
                     cb = (lambda n: lambda s, a, u: self._edit_record(field, u, n, a))(name)
                     if kind == "int":
-                        dpg.add_input_int(label=name, tag=tag, default_value=int(record[name]), width=80,
-                                          on_enter=True, user_data=i, callback=cb)
+                        dpg.add_input_int(
+                            label=name,
+                            tag=tag,
+                            default_value=int(record[name]),
+                            width=80,
+                            on_enter=True,
+                            user_data=i,
+                            callback=cb,
+                        )
                     elif kind == "vec3":
-                        dpg.add_drag_floatx(label=name, tag=tag, size=3, default_value=record[name], width=150,
-                                            speed=0.01, user_data=i, callback=cb)
+                        dpg.add_drag_floatx(
+                            label=name,
+                            tag=tag,
+                            size=3,
+                            default_value=record[name],
+                            width=150,
+                            speed=0.01,
+                            user_data=i,
+                            callback=cb,
+                        )
                     else:
-                        dpg.add_drag_float(label=name, tag=tag, default_value=float(record[name]), width=60,
-                                           speed=0.01, user_data=i, callback=cb)
-                dpg.add_button(label="x", tag=self._tag(field, f".{i}.del"), user_data=i,
-                               callback=lambda s, a, u: self._records_op(field, "del", u, opts))
-        dpg.add_button(label=f"+ {label[:-1]}", tag=self._tag(field, ".add"),
-                       callback=lambda: self._records_op(field, "add", None, opts))
+                        dpg.add_drag_float(
+                            label=name,
+                            tag=tag,
+                            default_value=float(record[name]),
+                            width=60,
+                            speed=0.01,
+                            user_data=i,
+                            callback=cb,
+                        )
+                dpg.add_button(
+                    label="x",
+                    tag=self._tag(field, f".{i}.del"),
+                    user_data=i,
+                    callback=lambda s, a, u: self._records_op(field, "del", u, opts),
+                )
+        dpg.add_button(
+            label=f"+ {label[:-1]}",
+            tag=self._tag(field, ".add"),
+            callback=lambda: self._records_op(field, "add", None, opts),
+        )
 
     def _edit_record(self, field: str, index: int, name: str, value) -> None:
         records = self.doc.get(self.selected, field)
@@ -517,8 +736,12 @@ class ParticleEditor(EditorLoop):
         dpg.show_item("file_dialog")
 
     def _ask_save(self) -> None:
-        dpg.configure_item("file_dialog", label="Save effect as", user_data="save",
-                           default_filename=f"{self.doc.doc.get('name', 'effect')}.particle")
+        dpg.configure_item(
+            "file_dialog",
+            label="Save effect as",
+            user_data="save",
+            default_filename=f"{self.doc.doc.get('name', 'effect')}.particle",
+        )
         dpg.show_item("file_dialog")
 
     def _on_file_dialog(self, sender, app_data, user_data) -> None:
@@ -567,8 +790,11 @@ class ParticleEditor(EditorLoop):
         if player is not None:
             if self.preview.playing:
                 dpg.set_value("timeline", player.time % TIMELINE_SECONDS)
-            dpg.set_value("stats", f"{player.system.count} particles   sim {self.preview.sim_ms:.2f} ms   "
-                                   f"draw {self.preview.render_ms:.1f} ms   {self.fps:.0f} fps   t={player.time:.2f}s")
+            dpg.set_value(
+                "stats",
+                f"{player.system.count} particles   sim {self.preview.sim_ms:.2f} ms   "
+                f"draw {self.preview.render_ms:.1f} ms   {self.fps:.0f} fps   t={player.time:.2f}s",
+            )
         now = time.monotonic()
         if now - self._last_autosave > AUTOSAVE_SECONDS:
             self._last_autosave = now
@@ -600,7 +826,7 @@ def main(argv: list[str] | None = None) -> int:
             try:
                 document = EffectDocument.open(args[0])
             except EffectError as exc:
-                error = str(exc)        # shown in the window; start from a preset instead
+                error = str(exc)  # shown in the window; start from a preset instead
     editor = ParticleEditor(document)
     editor.build()
     if error:

@@ -6,6 +6,7 @@ the document is always a valid effect (a bad value is refused with the loader's
 one-line message). Undo and redo hold whole documents (effects are small). Autosaves
 go to a cache folder, never beside the sources, so the compiler never sees them.
 """
+
 from __future__ import annotations
 
 import copy
@@ -48,24 +49,26 @@ class EffectDocument:
         self.dirty = dirty
         self.undo_stack: list[tuple[str, dict]] = []
         self.redo_stack: list[tuple[str, dict]] = []
-        self.revision = 0     # bumps on every change: the preview rebuilds when it moves
+        self.revision = 0  # bumps on every change: the preview rebuilds when it moves
         self._textures: dict[str, Any] = {}
         self._textures_key: tuple | None = None
 
     # ------------------------------------------------------------------ files
     @classmethod
-    def open(cls, path: str | os.PathLike[str]) -> "EffectDocument":
+    def open(cls, path: str | os.PathLike[str]) -> EffectDocument:
         """Load a file (raises EffectError with the loader's one-line message)."""
         from game.particles.effect import load_effect
+
         path = Path(path)
         return cls(load_effect(path), path)
 
     @classmethod
-    def from_preset(cls, name: str) -> "EffectDocument":
+    def from_preset(cls, name: str) -> EffectDocument:
         """A new, unsaved effect starting from a shipped preset."""
         if name not in PRESETS:
             raise EditError(f"unknown preset {name!r} (one of {', '.join(PRESETS)})")
         from game.particles.effect import load_effect
+
         effect = load_effect(PRESETS_DIR / f"{name}.particle.json")
         effect.name = f"new_{name}"
         doc = cls(effect, None, dirty=True)
@@ -142,7 +145,7 @@ class EffectDocument:
             effect = effect_from_dict(new, str(self.path or "<unsaved>"))
         except EffectError as exc:
             raise EditError(str(exc)) from None
-        new = effect_to_dict(effect)       # canonical: 0.5 and [[0, 0.5]] are one document
+        new = effect_to_dict(effect)  # canonical: 0.5 and [[0, 0.5]] are one document
         if new == self.doc:
             return
         if merge is None or merge != self._merge_key or not self.undo_stack:
@@ -195,6 +198,7 @@ class EffectDocument:
 
     def set(self, path: str, field: str, value: Any, merge: str | None = None) -> None:
         """Set one emitter field, e.g. ``set("emitters[0]", "shape.radius", 0.3)``."""
+
         def change(doc: dict) -> None:
             node: Any = self._node(doc, path)
             keys = field.split(".")
@@ -202,6 +206,7 @@ class EffectDocument:
                 node = node[int(key)] if key.isdigit() else node[key]
             last = keys[-1]
             node[int(last) if last.isdigit() else last] = copy.deepcopy(value)
+
         self._apply(f"set {field}", change, merge)
 
     def set_effect_name(self, name: str) -> None:
@@ -237,8 +242,7 @@ class EffectDocument:
     def _list(self, doc: dict, parent: str, key: str) -> list:
         return (self._node(doc, parent) if parent else doc)[key]
 
-    def add_emitter(self, parent: str | None = None, trigger: str = "death",
-                    template: dict | None = None) -> str:
+    def add_emitter(self, parent: str | None = None, trigger: str = "death", template: dict | None = None) -> str:
         """Add a root emitter, or a sub-emitter of ``parent``; returns its path."""
         entry = copy.deepcopy(template) if template else emitter_to_dict(Emitter())
         entry["name"] = self._unique_name(entry.get("name", "emitter"))
@@ -247,8 +251,10 @@ class EffectDocument:
             self._apply("add emitter", lambda doc: doc["emitters"].append(entry))
             return f"emitters[{index}]"
         index = len(self.emitter_dict(parent)["children"])
-        self._apply("add sub-emitter", lambda doc: self._node(doc, parent)["children"].append(
-            {"trigger": trigger, "emitter": entry}))
+        self._apply(
+            "add sub-emitter",
+            lambda doc: self._node(doc, parent)["children"].append({"trigger": trigger, "emitter": entry}),
+        )
         return f"{parent}.children[{index}].emitter"
 
     def remove_emitter(self, path: str) -> None:
@@ -272,6 +278,7 @@ class EffectDocument:
             emitter["name"] = name
             for child in emitter.get("children", []):
                 rename(child["emitter"])
+
         rename(target)
         self._apply("duplicate emitter", lambda doc: self._list(doc, parent, key).insert(index + 1, twin))
         new = f"{parent + '.' if parent else ''}{key}[{index + 1}]"
@@ -283,9 +290,11 @@ class EffectDocument:
         siblings = self._list(self.doc, parent, key)
         new_index = max(0, min(len(siblings) - 1, index + delta))
         if new_index != index:
+
             def change(doc: dict) -> None:
                 items = self._list(doc, parent, key)
                 items.insert(new_index, items.pop(index))
+
             self._apply("move emitter", change)
         new = f"{parent + '.' if parent else ''}{key}[{new_index}]"
         return new + ".emitter" if key == "children" else new

@@ -7,6 +7,7 @@ and reports the whole editor loop's frames per second at each ``--scales`` parti
 resolution (the same process and effect, so the figures compare), plus the pause
 baseline (the preview still redrawn, the simulation stopped).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -28,8 +29,9 @@ def dense(preset: str, particles: int, size: float | None = None, collision: boo
     emission = doc.get("emitters[0]", "emission")
     lifetime = doc.get("emitters[0]", "start.lifetime")
     mean_life = (lifetime["min"] + lifetime["max"]) / 2 if isinstance(lifetime, dict) else float(lifetime)
-    emission.update(max_particles=particles, rate=1.2 * particles / max(mean_life, 1e-3), bursts=[],
-                    looping=True, prewarm=True)
+    emission.update(
+        max_particles=particles, rate=1.2 * particles / max(mean_life, 1e-3), bursts=[], looping=True, prewarm=True
+    )
     doc.set("emitters[0]", "emission", emission)
     return doc
 
@@ -65,25 +67,30 @@ def main(argv: list[str] | None = None) -> int:
     import dearpygui.dearpygui as dpg
 
     from tools.particle_editor.app import ParticleEditor
+
     editor = ParticleEditor(dense(args.preset, args.particles, args.size, not args.no_collision))
     editor.build()
     editor.show()
     lines = []
     try:
-        for _ in range(30):          # attach the preview, compile shaders, fill the pool
+        for _ in range(30):  # attach the preview, compile shaders, fill the pool
             editor.frame()
         for scale in scales:
             editor.preview.set_particle_scale(scale)
             for _ in range(5):
                 editor.frame()
             fps, count, ms, sim = measure(editor, args.seconds)
-            lines.append(f"particle_scale {scale}: {fps:.1f} frames/s, {count:.0f} particles, "
-                         f"preview {ms:.1f} ms (sim {sim:.1f} ms)")
+            lines.append(
+                f"particle_scale {scale}: {fps:.1f} frames/s, {count:.0f} particles, "
+                f"preview {ms:.1f} ms (sim {sim:.1f} ms)"
+            )
     finally:
         dpg.destroy_context()
     size = f", size {args.size} m" if args.size is not None else ""
     collision = ", no collision" if args.no_collision else ""
-    print(f"{args.preset} x {args.particles} particles{size}{collision}, preview {editor.preview.size[0]}x{editor.preview.size[1]}")
+    print(
+        f"{args.preset} x {args.particles} particles{size}{collision}, preview {editor.preview.size[0]}x{editor.preview.size[1]}"
+    )
     print("\n".join(lines))
     return 0
 

@@ -8,6 +8,7 @@ Particles are drawn at half resolution and composited (game/render/particles.py)
 llvmpipe the particle pass is fill-bound, and a dense effect would otherwise cap the
 editor well under 30 frames/s.
 """
+
 from __future__ import annotations
 
 import time
@@ -18,8 +19,12 @@ from game.particles.player import EffectPlayer
 from game.particles.preview import PreviewScene
 from game.render.particles import check_scale
 
-BACKGROUNDS = {"night": (0.008, 0.01, 0.016, 1.0), "grey": (0.18, 0.18, 0.2, 1.0),
-               "sky": (0.35, 0.5, 0.75, 1.0), "black": (0.0, 0.0, 0.0, 1.0)}
+BACKGROUNDS = {
+    "night": (0.008, 0.01, 0.016, 1.0),
+    "grey": (0.18, 0.18, 0.2, 1.0),
+    "sky": (0.35, 0.5, 0.75, 1.0),
+    "black": (0.0, 0.0, 0.0, 1.0),
+}
 MAX_STEPS_PER_FRAME = 8
 PARTICLE_SCALE = 0.5
 
@@ -57,9 +62,9 @@ class LivePreview:
         self.sim_ms = self.render_ms = 0.0
         self._carry = 0.0
         self._last = time.perf_counter()
-        self.output = None       # tools.preview_texture.PreviewTexture shown by the window
-        self._target = None      # without an output (tests): an sRGB target of our own
-        self._drawing = None     # the target of a render() not finished yet
+        self.output = None  # tools.preview_texture.PreviewTexture shown by the window
+        self._target = None  # without an output (tests): an sRGB target of our own
+        self._drawing = None  # the target of a render() not finished yet
 
     def set_particle_scale(self, scale: float) -> None:
         """Draw particles at this fraction of the preview's resolution (0.25..1)."""
@@ -93,13 +98,14 @@ class LivePreview:
         steps = min(int(self._carry / dt), MAX_STEPS_PER_FRAME)
         self._carry -= steps * dt
         if self._carry > dt:
-            self._carry = 0.0    # falling behind: drop time rather than spiral
+            self._carry = 0.0  # falling behind: drop time rather than spiral
         t0 = time.perf_counter()
         self.player.step(steps)
         self.sim_ms = (time.perf_counter() - t0) * 1e3
 
     def eye(self) -> tuple[float, float, float]:
         from game.render.camera import orbit_eye
+
         return orbit_eye(self.target, self.yaw, self.pitch, self.distance)
 
     def attach(self) -> None:
@@ -107,6 +113,7 @@ class LivePreview:
         if self.ctx is not None or self.error is not None:
             return
         from tools.preview_texture import attach_to_window
+
         self.ctx, self.error = attach_to_window(self.output)
 
     def render(self, finish: bool = True) -> bool:
@@ -116,6 +123,7 @@ class LivePreview:
         if self.ctx is None or self.player is None:
             return False
         from game.render.context import RenderTarget
+
         self.scene.eye = self.eye()
         self.scene.target = self.target
         t0 = time.perf_counter()

@@ -8,6 +8,7 @@ smoke_sheet.png 128x128  2x2 flipbook of lumpy smoke puffs (random start frame)
 flame_sheet.png 256x256  4x4 flipbook of a flame tongue flickering over its life
 White RGB with the shape in alpha: the effect's colours tint them.
 """
+
 from __future__ import annotations
 
 import sys
@@ -34,7 +35,7 @@ def _value_noise(n: int, cells: int, rng: np.random.Generator) -> np.ndarray:
 def _fbm(n: int, rng: np.random.Generator, octaves: int = 4) -> np.ndarray:
     total, amp, norm = np.zeros((n, n)), 1.0, 0.0
     for o in range(octaves):
-        total += amp * _value_noise(n, 3 * 2 ** o, rng)
+        total += amp * _value_noise(n, 3 * 2**o, rng)
         norm += amp
         amp *= 0.5
     return total / norm
@@ -56,7 +57,7 @@ def puff(n: int = 64) -> np.ndarray:
 def glow(n: int = 32) -> np.ndarray:
     x, y = _grid(n)
     r = np.sqrt(x * x + y * y)
-    core = np.exp(-(r / 0.22) ** 2)
+    core = np.exp(-((r / 0.22) ** 2))
     halo = np.clip(1.0 - r, 0.0, 1.0) ** 2 * 0.45
     return _rgba(core + halo)
 
@@ -71,22 +72,22 @@ def smoke_sheet(cell: int = 64, rng: np.random.Generator | None = None) -> np.nd
         body = np.clip(1.0 - r * (0.85 + 0.5 * noise), 0.0, 1.0) ** 1.3
         alpha = body * (0.55 + 0.45 * noise)
         row, col = divmod(k, 2)
-        sheet[row * cell:(row + 1) * cell, col * cell:(col + 1) * cell] = _rgba(alpha)
+        sheet[row * cell : (row + 1) * cell, col * cell : (col + 1) * cell] = _rgba(alpha)
     return sheet
 
 
 def flame_sheet(cell: int = 64, rng: np.random.Generator | None = None) -> np.ndarray:
     """A tongue of flame, wide at the bottom, licking upwards and thinning out over 16 frames."""
     rng = rng or np.random.default_rng(7)
-    x, y = _grid(cell)          # y = -1 top, +1 bottom
+    x, y = _grid(cell)  # y = -1 top, +1 bottom
     noise_big = _fbm(cell * 2, rng, 5)
     sheet = np.zeros((4 * cell, 4 * cell, 4), np.uint8)
     for k in range(16):
         phase = k / 16.0
         off = int(phase * cell)  # scroll the noise upwards: the flame flickers and rises
-        noise = noise_big[off:off + cell, (k * 7) % cell:(k * 7) % cell + cell]
-        height = 1.0 - 0.35 * phase          # the tongue shrinks as the particle ages
-        v = (1.0 - y) * 0.5                  # 0 bottom .. 1 top
+        noise = noise_big[off : off + cell, (k * 7) % cell : (k * 7) % cell + cell]
+        height = 1.0 - 0.35 * phase  # the tongue shrinks as the particle ages
+        v = (1.0 - y) * 0.5  # 0 bottom .. 1 top
         width = 0.7 * (1.0 - v / height).clip(0, 1) ** 0.7 * np.clip(v / 0.25, 0.35, 1.0) ** 0.5 + 1e-3
         wobble = (noise - 0.5) * 0.6 * v
         shape = 1.0 - np.abs(x + wobble) / width
@@ -94,14 +95,18 @@ def flame_sheet(cell: int = 64, rng: np.random.Generator | None = None) -> np.nd
         alpha *= 0.6 + 0.8 * noise
         alpha *= (1.0 - phase * 0.5) * np.clip(v / 0.12, 0, 1)
         row, col = divmod(k, 4)
-        sheet[row * cell:(row + 1) * cell, col * cell:(col + 1) * cell] = _rgba(alpha)
+        sheet[row * cell : (row + 1) * cell, col * cell : (col + 1) * cell] = _rgba(alpha)
     return sheet
 
 
 def main(out_dir: Path = HERE) -> list[Path]:
     written = []
-    for name, image in (("puff", puff()), ("glow", glow()), ("smoke_sheet", smoke_sheet()),
-                        ("flame_sheet", flame_sheet())):
+    for name, image in (
+        ("puff", puff()),
+        ("glow", glow()),
+        ("smoke_sheet", smoke_sheet()),
+        ("flame_sheet", flame_sheet()),
+    ):
         path = out_dir / f"{name}.png"
         Image.fromarray(image, "RGBA").save(path, optimize=False)
         written.append(path)

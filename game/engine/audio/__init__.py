@@ -14,26 +14,44 @@ shots in one step from stacking, and the mapping from world events to sounds
 :func:`open_backend` tries OpenAL and falls back to silence with one log line; it never
 raises because a machine has no sound card.
 """
+
 from game.engine.audio.backends import (
-                                        LISTENER_Z,
-                                        MAX_DISTANCE,
-                                        MIN_DISTANCE,
-                                        AudioUnavailable,
-                                        Backend,
-                                        OpenALBackend,
-                                        PlayRecord,
-                                        SilentBackend,
-                                        open_backend,
+    LISTENER_Z,
+    MAX_DISTANCE,
+    MIN_DISTANCE,
+    AudioUnavailable,
+    Backend,
+    OpenALBackend,
+    PlayRecord,
+    SilentBackend,
+    open_backend,
 )
 from game.engine.audio.mixer import (
-                                        MAX_VOICES,
-                                        REPEAT_GAP,
-                                        AudioSystem,
-                                        create_audio,
-                                        create_audio_system,
+    MAX_VOICES,
+    REPEAT_GAP,
+    AudioSystem,
+    create_audio,
+    create_audio_system,
 )
 from game.engine.audio.sounds import Sound, SoundError, load_sound, load_sound_dir
 
-__all__ = ["LISTENER_Z", "MAX_DISTANCE", "MAX_VOICES", "MIN_DISTANCE", "REPEAT_GAP", "AudioSystem",
-           "AudioUnavailable", "Backend", "OpenALBackend", "PlayRecord", "SilentBackend", "Sound", "SoundError",
-           "create_audio", "create_audio_system", "load_sound", "load_sound_dir", "open_backend"]
+__all__ = [
+    "LISTENER_Z",
+    "MAX_DISTANCE",
+    "MAX_VOICES",
+    "MIN_DISTANCE",
+    "REPEAT_GAP",
+    "AudioSystem",
+    "AudioUnavailable",
+    "Backend",
+    "OpenALBackend",
+    "PlayRecord",
+    "SilentBackend",
+    "Sound",
+    "SoundError",
+    "create_audio",
+    "create_audio_system",
+    "load_sound",
+    "load_sound_dir",
+    "open_backend",
+]

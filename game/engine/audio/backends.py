@@ -5,6 +5,7 @@ sit at their event's (x, y) in the plane (z = 0), so OpenAL pans and attenuates 
 :func:`open_backend` tries OpenAL and falls back to silence with one log line; it never
 raises because a machine has no sound card.
 """
+
 from __future__ import annotations
 
 import logging
@@ -22,9 +23,9 @@ log = logging.getLogger(__name__)
 
 from game.engine.audio.sounds import Sound
 
-LISTENER_Z = 8.0          # metres from the play plane: the camera's distance
-MIN_DISTANCE = 6.0        # full volume inside this (OpenAL inverse-distance clamped)
-MAX_DISTANCE = 45.0       # effects further than this from the listener are not started
+LISTENER_Z = 8.0  # metres from the play plane: the camera's distance
+MIN_DISTANCE = 6.0  # full volume inside this (OpenAL inverse-distance clamped)
+MAX_DISTANCE = 45.0  # effects further than this from the listener are not started
 ROLLOFF = 1.0
 
 
@@ -34,7 +35,7 @@ class PlayRecord:
 
     voice: int
     name: str
-    position: tuple[float, float] | None      # None: not positional (music, UI)
+    position: tuple[float, float] | None  # None: not positional (music, UI)
     gain: float
     pitch: float = 1.0
     loop: bool = False
@@ -46,8 +47,9 @@ class Backend(Protocol):
     name: str
 
     def load(self, sound: Sound) -> None: ...
-    def start(self, voice: int, sound: Sound, position: tuple[float, float] | None, gain: float,
-              pitch: float, loop: bool) -> None: ...
+    def start(
+        self, voice: int, sound: Sound, position: tuple[float, float] | None, gain: float, pitch: float, loop: bool
+    ) -> None: ...
     def stop(self, voice: int) -> None: ...
     def set_gain(self, voice: int, gain: float) -> None: ...
     def set_position(self, voice: int, position: tuple[float, float]) -> None: ...
@@ -75,8 +77,9 @@ class SilentBackend:
     def load(self, sound: Sound) -> None:
         self.loaded.add(sound.name)
 
-    def start(self, voice: int, sound: Sound, position: tuple[float, float] | None, gain: float,
-              pitch: float, loop: bool) -> None:
+    def start(
+        self, voice: int, sound: Sound, position: tuple[float, float] | None, gain: float, pitch: float, loop: bool
+    ) -> None:
         record = PlayRecord(voice, sound.name, position, gain, pitch, loop, time=self.time)
         self.plays.append(record)
         self.voices[voice] = record
@@ -129,7 +132,7 @@ class OpenALBackend:
         self._sources: dict[str, Any] = {}
         self._players: dict[int, Any] = {}
         self._ends: dict[int, float] = {}
-        self._on_listener: set[int] = set()          # music and UI voices follow the listener
+        self._on_listener: set[int] = set()  # music and UI voices follow the listener
         self._time = 0.0
         self._listener = (0.0, 0.0)
         listener = driver.get_listener()
@@ -138,13 +141,13 @@ class OpenALBackend:
         self.set_listener(0.0, 0.0)
 
     @classmethod
-    def create(cls) -> "OpenALBackend":
+    def create(cls) -> OpenALBackend:
         """Open pyglet's OpenAL driver or raise AudioUnavailable (never another error)."""
         try:
             media, driver = _open_pyglet_openal()
         except AudioUnavailable:
             raise
-        except Exception as exc:      # a driver failing to load is a missing device, not a crash
+        except Exception as exc:  # a driver failing to load is a missing device, not a crash
             raise AudioUnavailable(f"pyglet OpenAL failed: {exc}") from None
         return cls(media, driver)
 
@@ -155,13 +158,14 @@ class OpenALBackend:
         if sound.loop is not None and sound.loop != (0, sound.frames):
             if sound.loop[0] > 0:
                 warn_bad_data(f"sound {sound.name}: OpenAL plays only the loop region {sound.loop}", log)
-            pcm = pcm[sound.loop[0]:sound.loop[1]]
+            pcm = pcm[sound.loop[0] : sound.loop[1]]
         data = np.ascontiguousarray(pcm, dtype="<i2").tobytes()
         fmt = AudioFormat(channels=sound.channels, sample_size=16, sample_rate=sound.sample_rate)
         self._sources[sound.name] = _pcm_source(data, fmt)
 
-    def start(self, voice: int, sound: Sound, position: tuple[float, float] | None, gain: float,
-              pitch: float, loop: bool) -> None:
+    def start(
+        self, voice: int, sound: Sound, position: tuple[float, float] | None, gain: float, pitch: float, loop: bool
+    ) -> None:
         player = self._media.Player()
         player.queue(self._sources[sound.name])
         player.volume = gain
@@ -215,7 +219,7 @@ def _pcm_source(data: bytes, audio_format: Any) -> Any:
     from pyglet.media.codecs.base import StaticSource
 
     class PCMSource(StaticSource):
-        def __init__(self) -> None:      # skips StaticSource's decoding: the data is ready
+        def __init__(self) -> None:  # skips StaticSource's decoding: the data is ready
             self.audio_format = audio_format
             self._data = data
             self._duration = len(data) / audio_format.bytes_per_second
@@ -233,8 +237,12 @@ def _open_pyglet_openal() -> tuple[Any, Any]:
         pyglet.options["audio"] = ("openal", "silent")
         # pyglet.media imports pyglet.gl, which opens a shadow window: without a display
         # that needs pyglet's headless (EGL) mode, or the import fails
-        if ("pyglet.window" not in sys.modules and not os.environ.get("DISPLAY")
-                and not os.environ.get("WAYLAND_DISPLAY") and sys.platform.startswith("linux")):
+        if (
+            "pyglet.window" not in sys.modules
+            and not os.environ.get("DISPLAY")
+            and not os.environ.get("WAYLAND_DISPLAY")
+            and sys.platform.startswith("linux")
+        ):
             pyglet.options["headless"] = True
     os.environ.setdefault("ALSOFT_LOGLEVEL", "0")
     try:
@@ -260,7 +268,7 @@ def _open_pyglet_openal() -> tuple[Any, Any]:
 class _captured_stderr:
     """Redirect file descriptor 2 (C libraries write there) into a temp file for a moment."""
 
-    def __enter__(self) -> "_captured_stderr":
+    def __enter__(self) -> _captured_stderr:
         self.text = ""
         self._file = tempfile.TemporaryFile()
         try:

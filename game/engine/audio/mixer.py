@@ -2,15 +2,17 @@
 
 The game talks to :class:`AudioSystem` only; it decides what plays, and a backend plays it.
 """
+
 from __future__ import annotations
 
 import logging
 import math
 import os
 import random
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from game.engine.log import warn_bad_data
 
@@ -20,7 +22,8 @@ from game.engine.audio.backends import LISTENER_Z, MAX_DISTANCE, Backend, open_b
 from game.engine.audio.sounds import Sound, load_sound_dir
 
 MAX_VOICES = 32
-REPEAT_GAP = 0.03         # seconds: the same sound again sooner than this is dropped
+REPEAT_GAP = 0.03  # seconds: the same sound again sooner than this is dropped
+
 
 @dataclass
 class _Voice:
@@ -29,7 +32,7 @@ class _Voice:
     music: bool
     started: float
     end: float
-    follow: Any = None          # an entity whose position the voice tracks
+    follow: Any = None  # an entity whose position the voice tracks
 
 
 # event kind -> (sound or variant group, volume, pitch); "shot" is chosen by who fired
@@ -53,9 +56,16 @@ EVENT_SOUNDS: dict[str, tuple[str, float, float]] = {
     "explosion": ("explosion", 1.0, 1.0),
 }
 SHOT_SOUNDS = {"pistol": "pistol_shot", "rifle": "rifle_shot"}
-MIN_GAPS = {"alarm": 3.0, "footstep": 0.12}     # per sound or group, beyond REPEAT_GAP
-PITCH_JITTER = {"pistol_shot": 0.03, "rifle_shot": 0.03, "guard_shot": 0.04, "impact_metal": 0.08,
-                "hit_flesh": 0.06, "footstep": 0.05, "land": 0.04}
+MIN_GAPS = {"alarm": 3.0, "footstep": 0.12}  # per sound or group, beyond REPEAT_GAP
+PITCH_JITTER = {
+    "pistol_shot": 0.03,
+    "rifle_shot": 0.03,
+    "guard_shot": 0.04,
+    "impact_metal": 0.08,
+    "hit_flesh": 0.06,
+    "footstep": 0.05,
+    "land": 0.04,
+}
 
 
 def _clamp01(value: float) -> float:
@@ -65,8 +75,16 @@ def _clamp01(value: float) -> float:
 class AudioSystem:
     """What the game calls: effects, music, the listener and the volumes."""
 
-    def __init__(self, backend: Backend, sounds: Mapping[str, Sound], master: float = 0.8,
-                 music: float = 0.6, effects: float = 1.0, max_voices: int = MAX_VOICES, seed: int = 0) -> None:
+    def __init__(
+        self,
+        backend: Backend,
+        sounds: Mapping[str, Sound],
+        master: float = 0.8,
+        music: float = 0.6,
+        effects: float = 1.0,
+        max_voices: int = MAX_VOICES,
+        seed: int = 0,
+    ) -> None:
         self.backend = backend
         self.sounds = dict(sounds)
         self.max_voices = max_voices
@@ -80,14 +98,21 @@ class AudioSystem:
         self._last_start: dict[str, float] = {}
         self._variants = _variant_groups(self.sounds)
         self._variant_turn: dict[str, int] = {}
-        self._loops_by_source: dict[int, int] = {}     # id(entity) -> voice
+        self._loops_by_source: dict[int, int] = {}  # id(entity) -> voice
         self._rng = random.Random(seed)
         for sound in self.sounds.values():
             backend.load(sound)
 
     # -- effects
-    def play(self, name: str, position: tuple[float, float] | None = None, volume: float = 1.0,
-             pitch: float = 1.0, loop: bool = False, follow: Any = None) -> int | None:
+    def play(
+        self,
+        name: str,
+        position: tuple[float, float] | None = None,
+        volume: float = 1.0,
+        pitch: float = 1.0,
+        loop: bool = False,
+        follow: Any = None,
+    ) -> int | None:
         """Start an effect (a variant group such as ``"footstep"`` picks its next variant).
 
         ``position`` is in the play plane; None plays it at the listener (UI). Returns the
@@ -145,8 +170,9 @@ class AudioSystem:
         self.stop(self._music_voice)
 
     # -- the mix and the listener
-    def set_volumes(self, master: float | None = None, music: float | None = None,
-                    effects: float | None = None) -> None:
+    def set_volumes(
+        self, master: float | None = None, music: float | None = None, effects: float | None = None
+    ) -> None:
         """New volumes (0..1) apply to what is playing now, too."""
         if master is not None:
             self.master = _clamp01(master)
@@ -259,8 +285,9 @@ def _variant_groups(sounds: Mapping[str, Sound]) -> dict[str, list[str]]:
     return groups
 
 
-def create_audio_system(sound_dir: str | os.PathLike[str] | None, audio_settings: Any = None,
-                        backend: str = "auto") -> AudioSystem:
+def create_audio_system(
+    sound_dir: str | os.PathLike[str] | None, audio_settings: Any = None, backend: str = "auto"
+) -> AudioSystem:
     """The game's audio: sounds from ``sound_dir`` (baked packs), volumes from settings."""
     sounds = load_sound_dir(sound_dir) if sound_dir is not None else {}
     system = AudioSystem(open_backend(backend), sounds)
@@ -270,9 +297,9 @@ def create_audio_system(sound_dir: str | os.PathLike[str] | None, audio_settings
     return system
 
 
-
-def create_audio(audio_settings: Any = None, asset_root: str | os.PathLike[str] | None = None,
-                 backend: str = "auto") -> AudioSystem:
+def create_audio(
+    audio_settings: Any = None, asset_root: str | os.PathLike[str] | None = None, backend: str = "auto"
+) -> AudioSystem:
     """The game's audio from a built asset tree: sounds from ``<asset_root>/sounds``."""
     sound_dir = Path(asset_root) / "sounds" if asset_root is not None else None
     return create_audio_system(sound_dir, audio_settings, backend)

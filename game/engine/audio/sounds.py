@@ -1,4 +1,5 @@
 """Baked sounds: a sound pack read into int16 PCM, and a folder of them for the mixer."""
+
 from __future__ import annotations
 
 import logging
@@ -13,11 +14,10 @@ from game.engine.log import warn_bad_data
 log = logging.getLogger(__name__)
 
 
-
 @dataclass
 class Sound:
     name: str
-    pcm: np.ndarray                      # int16 (frames, channels)
+    pcm: np.ndarray  # int16 (frames, channels)
     sample_rate: int
     loop: tuple[int, int] | None = None  # frames, end exclusive
 

@@ -1,4 +1,5 @@
 """The Entity base class: a named thing in the level, updated every fixed step."""
+
 from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
@@ -16,8 +17,9 @@ class Entity:
 
     kind = "entity"
 
-    def __init__(self, world: "GameWorld", name: str, x: float, y: float,
-                 properties: dict[str, Any] | None = None) -> None:
+    def __init__(
+        self, world: GameWorld, name: str, x: float, y: float, properties: dict[str, Any] | None = None
+    ) -> None:
         self.world = world
         self.name = name
         self.properties = dict(properties or {})
@@ -39,7 +41,7 @@ class Entity:
     def update(self, dt: float) -> None:
         """Advance one fixed step (override)."""
 
-    def damage(self, amount: float, knock_x: float, source: "Entity | None") -> None:
+    def damage(self, amount: float, knock_x: float, source: Entity | None) -> None:
         """Take a hit (override where it matters)."""
 
     def remove(self) -> None:

@@ -1,4 +1,5 @@
 """What player and guards share: a physical body, health, a weapon hand, animations."""
+
 from __future__ import annotations
 
 import math
@@ -19,9 +20,17 @@ class Character(Entity):
 
     model_name = ""
 
-    def __init__(self, world: "GameWorld", name: str, x: float, y: float, category: int,
-                 health: float, properties: dict[str, Any] | None = None,
-                 tuning: MoveTuning | None = None) -> None:
+    def __init__(
+        self,
+        world: GameWorld,
+        name: str,
+        x: float,
+        y: float,
+        category: int,
+        health: float,
+        properties: dict[str, Any] | None = None,
+        tuning: MoveTuning | None = None,
+    ) -> None:
         super().__init__(world, name, x, y, properties)
         self.body = CharacterBody(world.physics, x, y, self, category, tuning=tuning)
         self.health = health
@@ -107,6 +116,7 @@ class Character(Entity):
         """Spawn a projectile from the muzzle in the facing direction, ``angle`` radians
         above the horizontal."""
         from game.gameplay.entities.projectile import Projectile
+
         mx, my = self.muzzle()
         vx = self.facing * speed * math.cos(angle)
         vy = speed * math.sin(angle)

@@ -1,4 +1,5 @@
 """A prison guard: a small state machine (patrol, alert, attack, cover, advance, hit, dead)."""
+
 from __future__ import annotations
 
 import math
@@ -12,8 +13,8 @@ if TYPE_CHECKING:
     from game.gameplay.world import GameWorld
 
 SIGHT_RANGE = 14.0
-SIGHT_HEIGHT = 3.5          # how far above or below the guard it looks
-REACTION = 0.55             # seconds from noticing to the first shot (the aim)
+SIGHT_HEIGHT = 3.5  # how far above or below the guard it looks
+REACTION = 0.55  # seconds from noticing to the first shot (the aim)
 BURST = 3
 BURST_GAP = 0.16
 BURST_PAUSE = 1.3
@@ -30,8 +31,9 @@ class Guard(Character):
     kind = "guard"
     model_name = "guard"
 
-    def __init__(self, world: "GameWorld", name: str, x: float, y: float,
-                 properties: dict[str, Any] | None = None) -> None:
+    def __init__(
+        self, world: GameWorld, name: str, x: float, y: float, properties: dict[str, Any] | None = None
+    ) -> None:
         tuning = MoveTuning(run_speed=3.6, walk_speed=1.6)
         super().__init__(world, name, x, y, Category.GUARD, 60.0, properties, tuning)
         patrol = float(self.properties.get("patrol", 4.0))
@@ -59,7 +61,7 @@ class Guard(Character):
         if abs(dx) > SIGHT_RANGE or abs(dy) > SIGHT_HEIGHT:
             return False
         if self.state in ("patrol",) and dx * self.facing < 0:
-            return False                                  # it is behind him
+            return False  # it is behind him
         eye = (gx, gy + 0.6)
         return self.world.physics.line_of_sight(eye, (px, py + 0.3))
 
@@ -122,7 +124,7 @@ class Guard(Character):
             if self.state_time >= COVER_TIME:
                 self.set_state("attack")
                 self.burst_left = BURST
-            return -float(self.facing), tuning.run_speed      # back away from the player
+            return -float(self.facing), tuning.run_speed  # back away from the player
         if self.state == "advance":
             if abs(dx) < ADVANCE_BEYOND * 0.7 or not sees:
                 self.set_state("attack")
@@ -149,7 +151,7 @@ class Guard(Character):
         player = self.world.player
         mx, my = self.muzzle()
         px, py = player.center()
-        aim = math.atan2(py + 0.2 - my, abs(px - mx))      # at the chest
+        aim = math.atan2(py + 0.2 - my, abs(px - mx))  # at the chest
         spread = float(self.world.rng.normal(0.0, GUARD_SPREAD))
         self.fire_bullet(GUARD_DAMAGE, GUARD_BULLET_SPEED, "guards", angle=aim + spread)
         self.shots_fired += 1
@@ -158,7 +160,7 @@ class Guard(Character):
     def damage(self, amount: float, knock_x: float, source) -> None:
         super().damage(amount, knock_x, source)
         if not self.dead:
-            self.last_seen = self.world.time      # being shot reveals the shooter
+            self.last_seen = self.world.time  # being shot reveals the shooter
             if self.state == "patrol":
                 self.set_state("alert")
 

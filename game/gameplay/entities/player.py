@@ -1,4 +1,5 @@
 """The player: moves, jumps, aims left or right, fires while running, reloads, respawns."""
+
 from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
@@ -19,8 +20,15 @@ class Player(Character):
     kind = "player"
     model_name = "soldier"
 
-    def __init__(self, world: "GameWorld", name: str, x: float, y: float,
-                 properties: dict[str, Any] | None = None, inventory: Inventory | None = None) -> None:
+    def __init__(
+        self,
+        world: GameWorld,
+        name: str,
+        x: float,
+        y: float,
+        properties: dict[str, Any] | None = None,
+        inventory: Inventory | None = None,
+    ) -> None:
         super().__init__(world, name, x, y, Category.PLAYER, MAX_HEALTH, properties)
         self.inventory = inventory or Inventory.starting()
         self.checkpoint = (x, y)

@@ -1,4 +1,5 @@
 """A bullet: moves fast, checked by a segment cast every step so it never tunnels."""
+
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
@@ -15,8 +16,18 @@ LIFETIME = 1.5
 class Projectile(Entity):
     kind = "projectile"
 
-    def __init__(self, world: "GameWorld", name: str, x: float, y: float, vx: float, vy: float,
-                 damage: float, owner: Entity, team: str) -> None:
+    def __init__(
+        self,
+        world: GameWorld,
+        name: str,
+        x: float,
+        y: float,
+        vx: float,
+        vy: float,
+        damage: float,
+        owner: Entity,
+        team: str,
+    ) -> None:
         super().__init__(world, name, x, y)
         self.velocity = (vx, vy)
         self.damage_amount = damage
@@ -33,7 +44,7 @@ class Projectile(Entity):
             return
         x, y = self.position
         vx, vy = self.velocity
-        vy += self.world.physics.space.gravity.y * dt * 0.05     # bullets barely drop
+        vy += self.world.physics.space.gravity.y * dt * 0.05  # bullets barely drop
         end = (x + vx * dt, y + vy * dt)
         hit = self.world.physics.raycast((x, y), end, self.mask, ignore=self.owner)
         if hit is None:

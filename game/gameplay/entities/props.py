@@ -1,4 +1,5 @@
 """Level props: pickups, doors, elevators, crates, checkpoints and the exit."""
+
 from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
@@ -45,8 +46,9 @@ class Trigger(Entity):
 class Pickup(Trigger):
     kind = "pickup"
 
-    def __init__(self, world: "GameWorld", name: str, x: float, y: float,
-                 properties: dict[str, Any] | None = None) -> None:
+    def __init__(
+        self, world: GameWorld, name: str, x: float, y: float, properties: dict[str, Any] | None = None
+    ) -> None:
         super().__init__(world, name, x, y, properties)
         self.item = str(self.properties.get("item", "ammo"))
         self.amount = int(self.properties.get("amount", 12))
@@ -63,7 +65,7 @@ class Pickup(Trigger):
         inv = player.inventory
         if self.item == "health":
             if player.health >= player.max_health:
-                inv.health_packs += 1          # kept for later (H)
+                inv.health_packs += 1  # kept for later (H)
             else:
                 player.heal(HEALTH_PACK)
             return True
@@ -74,7 +76,7 @@ class Pickup(Trigger):
             inv.add_weapon(self.item)
             return True
         if self.item.startswith("keycard_"):
-            inv.keys.add(self.item[len("keycard_"):])
+            inv.keys.add(self.item[len("keycard_") :])
             return True
         return False
 
@@ -128,9 +130,15 @@ class Mover(BodyEntity):
     ``extent`` is the box relative to the entity's position: (x0, y0, x1, y1).
     """
 
-    def __init__(self, world: "GameWorld", name: str, x: float, y: float,
-                 extent: tuple[float, float, float, float],
-                 properties: dict[str, Any] | None = None) -> None:
+    def __init__(
+        self,
+        world: GameWorld,
+        name: str,
+        x: float,
+        y: float,
+        extent: tuple[float, float, float, float],
+        properties: dict[str, Any] | None = None,
+    ) -> None:
         super().__init__(world, name, x, y, properties)
         x0, y0, x1, y1 = extent
         self.extent = extent
@@ -161,8 +169,9 @@ class Mover(BodyEntity):
 class Door(Mover):
     kind = "door"
 
-    def __init__(self, world: "GameWorld", name: str, x: float, y: float,
-                 properties: dict[str, Any] | None = None, bounds=None) -> None:
+    def __init__(
+        self, world: GameWorld, name: str, x: float, y: float, properties: dict[str, Any] | None = None, bounds=None
+    ) -> None:
         props = properties or {}
         height = float(props.get("open_height", DOOR_HEIGHT))
         extent = _extent(bounds, (-DOOR_WIDTH / 2, 0.0, DOOR_WIDTH / 2, height))
@@ -185,8 +194,7 @@ class Door(Mover):
         self.locked_notice = max(0.0, self.locked_notice - dt)
         player = self.world.player
         if not self.opening and player is not None and not player.dead:
-            near = abs(player.position[0] - self.base[0]) < DOOR_REACH and \
-                abs(player.position[1] - self.base[1]) < 2.0
+            near = abs(player.position[0] - self.base[0]) < DOOR_REACH and abs(player.position[1] - self.base[1]) < 2.0
             if near and self.key != "none":
                 if self.key in player.inventory.keys:
                     self.open()
@@ -206,8 +214,9 @@ class Elevator(Mover):
     kind = "elevator"
     WAIT = 0.6
 
-    def __init__(self, world: "GameWorld", name: str, x: float, y: float,
-                 properties: dict[str, Any] | None = None, bounds=None) -> None:
+    def __init__(
+        self, world: GameWorld, name: str, x: float, y: float, properties: dict[str, Any] | None = None, bounds=None
+    ) -> None:
         props = properties or {}
         super().__init__(world, name, x, y, _extent(bounds, (-1.0, -0.3, 1.0, 0.0)), props)
         self.travel = float(self.properties.get("travel", 6.0))
@@ -217,7 +226,7 @@ class Elevator(Mover):
         self.moving = False
         self.occupied_time = 0.0
         self.trips = 0
-        self.rider_must_leave = False     # after a trip it waits for its rider to step off
+        self.rider_must_leave = False  # after a trip it waits for its rider to step off
 
     def _player_at(self, floor_y: float, margin: float, tolerance: float) -> bool:
         """Is the (living) player standing in the shaft's width at height ``floor_y``?"""
@@ -267,8 +276,9 @@ class Crate(BodyEntity):
 
     kind = "crate"
 
-    def __init__(self, world: "GameWorld", name: str, x: float, y: float,
-                 properties: dict[str, Any] | None = None, bounds=None) -> None:
+    def __init__(
+        self, world: GameWorld, name: str, x: float, y: float, properties: dict[str, Any] | None = None, bounds=None
+    ) -> None:
         super().__init__(world, name, x, y, properties)
         x0, y0, x1, y1 = _extent(bounds, (-0.6, -0.6, 0.6, 0.6))
         w, h = x1 - x0, y1 - y0

@@ -1,9 +1,11 @@
 """Sampling, the seed's priority blending, fades, and the batched path."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from game.anim.animator import Animator, evaluate_animators
 from game.anim.blend import ClipBank
@@ -16,9 +18,13 @@ PARENTS = np.array([-1, 0, 1, 1, 3])
 
 
 def make_skeleton() -> Skeleton:
-    return Skeleton([f"j{i}" for i in range(J)], PARENTS, np.zeros((J, 3), np.float32),
-                    np.tile(np.array([0, 0, 0, 1], np.float32), (J, 1)),
-                    np.tile(np.eye(4, dtype=np.float32), (J, 1, 1)))
+    return Skeleton(
+        [f"j{i}" for i in range(J)],
+        PARENTS,
+        np.zeros((J, 3), np.float32),
+        np.tile(np.array([0, 0, 0, 1], np.float32), (J, 1)),
+        np.tile(np.eye(4, dtype=np.float32), (J, 1, 1)),
+    )
 
 
 def make_clip(name, seed, frames=5, rate=10.0, **kw) -> Clip:
@@ -31,13 +37,14 @@ def make_clip(name, seed, frames=5, rate=10.0, **kw) -> Clip:
 def local_of(animator: Animator):
     mats = animator.model_matrices()
     from game.anim.quat import matrix_to_quat
+
     return to_local(PARENTS, mats[:, :3, 3], matrix_to_quat(mats[:, :3, :3]))
 
 
 def test_loop_wraps_like_doom():
-    clip = make_clip("walk", 1, frames=5, rate=10.0)        # cycle 0.4 s
+    clip = make_clip("walk", 1, frames=5, rate=10.0)  # cycle 0.4 s
     assert clip.duration == pytest.approx(0.4)
-    f0, _, a = clip.frame_coords(0.4)                       # last frame is the first again
+    f0, _, a = clip.frame_coords(0.4)  # last frame is the first again
     assert (f0, a) == (0, 0.0)
     f0, f1, a = clip.frame_coords(0.45)
     assert (f0, f1) == (0, 1) and a == pytest.approx(0.5)
@@ -59,8 +66,9 @@ def test_sampling_interpolates_between_neighbours(t):
     f0, f1, a = clip.frame_coords(t)
     pos, quat = clip.sample(t)
     np.testing.assert_allclose(pos, clip.pos[f0] + a * (clip.pos[f1] - clip.pos[f0]), atol=1e-5)
-    np.testing.assert_allclose(quat, slerp(clip.quat[f0].astype(np.float64),
-                                           clip.quat[f1].astype(np.float64), a), atol=1e-5)
+    np.testing.assert_allclose(
+        quat, slerp(clip.quat[f0].astype(np.float64), clip.quat[f1].astype(np.float64), a), atol=1e-5
+    )
 
 
 def test_priority_blend_lowest_sets_all_higher_only_prioritized():
@@ -70,7 +78,7 @@ def test_priority_blend_lowest_sets_all_higher_only_prioritized():
     sk = make_skeleton()
     anim = Animator(sk, [run, fire])
     anim.play("fire", time=0.1)
-    anim.play("run", time=0.2)      # started later but lower priority: stays below
+    anim.play("run", time=0.2)  # started later but lower priority: stays below
     lp, lq = local_of(anim)
     run_p, run_q = run.sample(0.2)
     fire_p, fire_q = fire.sample(0.1)
@@ -87,7 +95,7 @@ def test_ties_put_later_started_on_top():
     assert [i.name for i in anim.layers()] == ["a", "b"]
     lp, _ = local_of(anim)
     np.testing.assert_allclose(lp, b.sample(0.0)[0], atol=1e-4)
-    anim.play("a")                   # restarting puts it on top again
+    anim.play("a")  # restarting puts it on top again
     assert [i.name for i in anim.layers()] == ["b", "a"]
 
 
@@ -99,10 +107,10 @@ def test_one_shot_stops_and_leaves_running_set():
     anim.play("fire")
     anim.advance(0.3)
     assert anim.is_playing("fire")
-    anim.advance(0.2)                # past its 0.4 s
+    anim.advance(0.2)  # past its 0.4 s
     assert not anim.is_playing("fire") and anim.is_playing("run")
     anim.advance(10.0)
-    assert anim.is_playing("run")    # loops forever
+    assert anim.is_playing("run")  # loops forever
 
 
 def test_fade_in_and_out_weights():
@@ -130,8 +138,11 @@ def test_fade_in_and_out_weights():
 
 def test_batched_equals_single():
     sk = make_skeleton()
-    clips = [make_clip("a", 1), make_clip("b", 2, priority=2, prioritized=np.array([0, 1, 1, 0, 0], bool)),
-             make_clip("c", 3, priority=4, fade=0.3, prioritized=np.array([0, 0, 0, 1, 1], bool))]
+    clips = [
+        make_clip("a", 1),
+        make_clip("b", 2, priority=2, prioritized=np.array([0, 1, 1, 0, 0], bool)),
+        make_clip("c", 3, priority=4, fade=0.3, prioritized=np.array([0, 0, 0, 1, 1], bool)),
+    ]
     bank = ClipBank.from_clips(clips)
     animators = []
     for k in range(7):
@@ -143,7 +154,7 @@ def test_batched_equals_single():
             a.play("c", time=0.0)
             a.advance(0.02 * k)
         animators.append(a)
-    animators.append(Animator(sk, clips, bank))     # idle: bind pose
+    animators.append(Animator(sk, clips, bank))  # idle: bind pose
     batched = evaluate_animators(animators)
     for a, mats in zip(animators, batched):
         np.testing.assert_allclose(mats, a.model_matrices(), atol=1e-5)
@@ -153,6 +164,7 @@ def test_compose_matrices_agrees_with_quaternions():
     rng = np.random.default_rng(4)
     parents = np.array([-1, 0, 0, 2, 3, -1, 5])
     from game.anim.skeleton import depth_levels
+
     levels = depth_levels(parents)
     lp = rng.normal(size=(3, 7, 3))
     lq = qnormalize(rng.normal(size=(3, 7, 4)))
@@ -172,9 +184,12 @@ def test_unknown_animation_is_a_clear_error():
 def test_sparse_sampling_equals_sample_then_blend():
     """sample_blended (samples only what shows) == sampling every layer, then blending."""
     from game.anim.blend import blend_layers, sample_blended, sample_layers
+
     rng = np.random.default_rng(9)
-    clips = [make_clip(f"c{k}", k, frames=6 + k, priority=k,
-                       prioritized=rng.random(J) < 0.6, loop=bool(k % 2)) for k in range(4)]
+    clips = [
+        make_clip(f"c{k}", k, frames=6 + k, priority=k, prioritized=rng.random(J) < 0.6, loop=bool(k % 2))
+        for k in range(4)
+    ]
     bank = ClipBank.from_clips(clips)
     n, layers = 40, 4
     clip = np.stack([rng.permutation(4)[:layers] for _ in range(n)])

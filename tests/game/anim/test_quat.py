@@ -1,12 +1,13 @@
 """Quaternion maths: property tests against rotation matrices and the slerp rules."""
+
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from game.anim.quat import (matrix_to_quat, qconj, qmul, qnormalize, qrot, quat_to_matrix, slerp,
-                            transform_matrices)
+from game.anim.quat import matrix_to_quat, qconj, qmul, qnormalize, qrot, quat_to_matrix, slerp, transform_matrices
 
 finite = st.floats(-1.0, 1.0, allow_nan=False)
 quats = arrays(np.float64, (4,), elements=finite).filter(lambda q: np.linalg.norm(q) > 0.1).map(qnormalize)

@@ -1,4 +1,5 @@
 """The game in a real pyglet window under Xvfb: it starts, draws, takes keys, quits."""
+
 from __future__ import annotations
 
 import json
@@ -36,10 +37,16 @@ app.run()
 @pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="xvfb-run not installed")
 def test_window_plays_and_pauses(built_assets):
     env = {**os.environ, "PYTHONPATH": str(REPO), "SWEETWATER_AUDIO": "silent"}
-    result = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 640x480x24", sys.executable, "-c", SCRIPT,
-                             str(built_assets)], cwd=REPO, capture_output=True, text=True, timeout=120, env=env)
+    result = subprocess.run(
+        ["xvfb-run", "-a", "-s", "-screen 0 640x480x24", sys.executable, "-c", SCRIPT, str(built_assets)],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=env,
+    )
     assert result.returncode == 0, result.stderr[-3000:]
     report = json.loads(result.stdout.strip().splitlines()[-1])
     assert report["frames"] >= 2 and report["size"] == [320, 180]
-    assert report["moved"] > 0.2            # D ran the player right (inside the cell)
-    assert report["screen"] == "paused"     # Escape paused the game
+    assert report["moved"] > 0.2  # D ran the player right (inside the cell)
+    assert report["screen"] == "paused"  # Escape paused the game

@@ -1,4 +1,5 @@
 """The pack container: round trips, determinism, and refusal of every corruption."""
+
 from __future__ import annotations
 
 import os
@@ -6,10 +7,20 @@ import struct
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from game.assets.pack import (ALIGN, FORMAT_VERSION, HEADER_SIZE, MAGIC, PackError, encode_pack,
-                              load_pack_bytes, open_pack, write_pack)
+from game.assets.pack import (
+    ALIGN,
+    FORMAT_VERSION,
+    HEADER_SIZE,
+    MAGIC,
+    PackError,
+    encode_pack,
+    load_pack_bytes,
+    open_pack,
+    write_pack,
+)
 
 
 def sample_arrays() -> dict[str, np.ndarray]:
@@ -33,7 +44,7 @@ def test_round_trip_zero_copy(tmp_path):
             assert got.dtype == want.dtype and got.shape == want.shape
             np.testing.assert_array_equal(got, want)
         view = pack["a.f32"]
-        assert not view.flags.writeable          # a view over the read-only map
+        assert not view.flags.writeable  # a view over the read-only map
         assert not view.flags.owndata
         assert pack.sections["a.f32"].offset % ALIGN == 0
 
@@ -55,8 +66,7 @@ def test_big_endian_input_is_stored_little_endian():
 
 
 def test_every_flipped_bit_is_refused():
-    data = encode_pack({"kind": "t"}, {"v": np.arange(5, dtype=np.float32),
-                                       "w": np.arange(3, dtype=np.uint8)})
+    data = encode_pack({"kind": "t"}, {"v": np.arange(5, dtype=np.float32), "w": np.arange(3, dtype=np.uint8)})
     for index in range(len(data)):
         for bit in (0, 7):
             bad = bytearray(data)
@@ -76,6 +86,7 @@ def test_every_truncation_is_refused():
 
 def _rehash_header(buf: bytearray) -> bytes:
     import xxhash
+
     struct.pack_into("<Q", buf, 56, xxhash.xxh3_64_intdigest(bytes(buf[:56])))
     return bytes(buf)
 
@@ -96,10 +107,11 @@ def test_clear_errors_for_magic_and_version(tmp_path):
 def test_out_of_bounds_offsets_refused_even_with_valid_checksums():
     """A writer bug (bad offsets but consistent hashes) must still be caught."""
     import xxhash
+
     data = bytearray(encode_pack({}, {"v": np.zeros(4, np.float32)}))
     entry = HEADER_SIZE
-    struct.pack_into("<Q", data, entry + 48, 10_000_000)          # offset past the end
-    table = bytes(data[HEADER_SIZE:HEADER_SIZE + 96])
+    struct.pack_into("<Q", data, entry + 48, 10_000_000)  # offset past the end
+    table = bytes(data[HEADER_SIZE : HEADER_SIZE + 96])
     struct.pack_into("<Q", data, 48, xxhash.xxh3_64_intdigest(table))
     with pytest.raises(PackError, match="runs past the end"):
         load_pack_bytes(_rehash_header(data))
@@ -122,7 +134,7 @@ def test_atomic_write_keeps_old_file_on_failure(tmp_path):
     with pytest.raises(ValueError):
         write_pack(path, {"n": 2}, {"v": np.zeros(1, dtype=np.complex64)})
     assert path.read_bytes() == before
-    assert os.listdir(tmp_path) == ["p.swpak"]     # no temp files left behind
+    assert os.listdir(tmp_path) == ["p.swpak"]  # no temp files left behind
 
 
 def test_unsupported_inputs_rejected():
@@ -138,8 +150,13 @@ dtypes = st.sampled_from(["<f4", "<f8", "i1", "<i2", "<i4", "<i8", "u1", "<u2", 
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.dictionaries(st.text("abcdefgh.", min_size=1, max_size=12),
-                       st.tuples(dtypes, st.lists(st.integers(0, 5), max_size=3)), max_size=5))
+@given(
+    st.dictionaries(
+        st.text("abcdefgh.", min_size=1, max_size=12),
+        st.tuples(dtypes, st.lists(st.integers(0, 5), max_size=3)),
+        max_size=5,
+    )
+)
 def test_round_trip_property(spec):
     rng = np.random.default_rng(1)
     arrays = {name: (rng.random(shape) * 100).astype(dt) for name, (dt, shape) in spec.items()}

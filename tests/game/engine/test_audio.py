@@ -1,4 +1,5 @@
 """Audio: the silent backend sees the right plays and volumes; sound packs load; OpenAL pans."""
+
 from __future__ import annotations
 
 import logging
@@ -11,10 +12,21 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from game.engine import audio
 from game.assets.pack import write_pack
-from game.engine.audio import (LISTENER_Z, MAX_DISTANCE, REPEAT_GAP, AudioSystem, SilentBackend, Sound, SoundError,
-                        create_audio_system, load_sound, load_sound_dir, open_backend)
+from game.engine import audio
+from game.engine.audio import (
+    LISTENER_Z,
+    MAX_DISTANCE,
+    REPEAT_GAP,
+    AudioSystem,
+    SilentBackend,
+    Sound,
+    SoundError,
+    create_audio_system,
+    load_sound,
+    load_sound_dir,
+    open_backend,
+)
 from game.engine.log import reset_bad_data_warnings
 from game.engine.settings import AudioSettings
 
@@ -28,8 +40,20 @@ def tone(name: str, seconds: float = 0.5, loop: bool = False) -> Sound:
     return Sound(name, pcm, RATE, (0, len(pcm)) if loop else None)
 
 
-NAMES = ["pistol_shot", "rifle_shot", "guard_shot", "footstep_1", "footstep_2", "impact_metal", "hit_flesh",
-         "door_open", "pickup", "explosion", "dry_fire", "alarm"]
+NAMES = [
+    "pistol_shot",
+    "rifle_shot",
+    "guard_shot",
+    "footstep_1",
+    "footstep_2",
+    "impact_metal",
+    "hit_flesh",
+    "door_open",
+    "pickup",
+    "explosion",
+    "dry_fire",
+    "alarm",
+]
 
 
 @pytest.fixture
@@ -58,7 +82,7 @@ def test_volumes_apply_to_playing_voices(system):
     assert system.backend.gains[music] == pytest.approx(0.25)
     system.apply_settings(AudioSettings(master=0.0, music=1.0, effects=1.0))
     assert system.backend.gains[fx] == 0.0 and system.backend.gains[music] == 0.0
-    system.set_volumes(master=7)                    # clamped to 0..1
+    system.set_volumes(master=7)  # clamped to 0..1
     assert system.master == 1.0
 
 
@@ -67,7 +91,7 @@ def test_music_is_not_positional_and_does_not_restart(system):
     record = system.backend.plays[-1]
     assert record.position is None and record.loop and record.gain == pytest.approx(0.4 * 0.5)
     assert system.play_music("music_loop") == voice and len(system.backend.plays) == 1
-    system.update(10.0)                             # loops keep playing
+    system.update(10.0)  # loops keep playing
     assert system.backend.is_playing(voice) and system.music_name == "music_loop"
     system.stop_music()
     assert not system.backend.is_playing(voice) and system.music_name is None
@@ -93,7 +117,7 @@ def test_variant_groups_alternate(system):
 def test_same_sound_in_one_step_is_not_stacked(system):
     assert system.play("guard_shot", (1, 0)) is not None
     assert system.play("guard_shot", (2, 0)) is None
-    assert system.play("rifle_shot", (2, 0)) is not None     # another sound is fine
+    assert system.play("rifle_shot", (2, 0)) is not None  # another sound is fine
     system.update(REPEAT_GAP)
     assert system.play("guard_shot", (2, 0)) is not None
 
@@ -142,10 +166,14 @@ def test_world_events_pick_their_sounds(system):
     system.handle_event(event("shot", guard, position=(4.5, 2.5)))
     system.handle_event(event("impact", None, position=(9.0, 1.0)))
     system.handle_event(event("door", SimpleNamespace(position=(7.0, 0.0))))
-    system.handle_event(event("guard_state", guard, state="patrol"))        # makes no sound
+    system.handle_event(event("guard_state", guard, state="patrol"))  # makes no sound
     played = [(r.name, r.position) for r in system.backend.plays]
-    assert played == [("rifle_shot", (1.5, 2.5)), ("guard_shot", (4.5, 2.5)), ("impact_metal", (9.0, 1.0)),
-                      ("door_open", (7.0, 0.0))]
+    assert played == [
+        ("rifle_shot", (1.5, 2.5)),
+        ("guard_shot", (4.5, 2.5)),
+        ("impact_metal", (9.0, 1.0)),
+        ("door_open", (7.0, 0.0)),
+    ]
 
 
 def test_elevator_hum_follows_the_elevator_until_it_stops(system):
@@ -173,19 +201,28 @@ def test_open_backend_choices(monkeypatch, caplog):
 
     def no_device():
         raise audio.AudioUnavailable("no OpenAL device (test)")
+
     monkeypatch.setattr(audio.OpenALBackend, "create", staticmethod(no_device))
     with caplog.at_level(logging.INFO, logger="game.engine.audio"):
         assert isinstance(open_backend("auto"), SilentBackend)
         assert isinstance(open_backend("openal"), SilentBackend)
     levels = [(r.levelname, r.getMessage()) for r in caplog.records]
-    assert levels == [("INFO", "audio: silent backend (no OpenAL device (test))"),
-                      ("WARNING", "audio: silent backend (no OpenAL device (test))")]
+    assert levels == [
+        ("INFO", "audio: silent backend (no OpenAL device (test))"),
+        ("WARNING", "audio: silent backend (no OpenAL device (test))"),
+    ]
 
 
 def write_sound_pack(path: Path, sound: Sound, **meta) -> None:
-    base = {"kind": "sound", "sample_rate": sound.sample_rate, "channels": sound.channels,
-            "frames": sound.frames, "loop": sound.loop is not None,
-            "loop_start": sound.loop[0] if sound.loop else 0, "loop_end": sound.loop[1] if sound.loop else sound.frames}
+    base = {
+        "kind": "sound",
+        "sample_rate": sound.sample_rate,
+        "channels": sound.channels,
+        "frames": sound.frames,
+        "loop": sound.loop is not None,
+        "loop_start": sound.loop[0] if sound.loop else 0,
+        "loop_end": sound.loop[1] if sound.loop else sound.frames,
+    }
     base.update(meta)
     write_pack(path, base, {"pcm": sound.pcm})
 
@@ -193,7 +230,7 @@ def write_sound_pack(path: Path, sound: Sound, **meta) -> None:
 def test_sound_packs_load_and_bad_ones_are_skipped(tmp_path, caplog):
     reset_bad_data_warnings()
     write_sound_pack(tmp_path / "hum.swpak", tone("hum", 1.0, loop=True))
-    write_sound_pack(tmp_path / "badloop.swpak", tone("x"), loop=True, loop_start=5, loop_end=10 ** 9)
+    write_sound_pack(tmp_path / "badloop.swpak", tone("x"), loop=True, loop_start=5, loop_end=10**9)
     write_pack(tmp_path / "texture.swpak", {"kind": "texture"}, {"rgba": np.zeros((2, 2, 4), np.uint8)})
     (tmp_path / "junk.swpak").write_bytes(b"garbage")
     hum = load_sound(tmp_path / "hum.swpak")
@@ -236,8 +273,8 @@ def read_wav_frames(data: bytes) -> np.ndarray:
     """Stereo frames of openal-soft's wave output (PCM 16 or float 32, maybe extensible)."""
     pos, chunks = 12, {}
     while pos + 8 <= len(data):
-        size = int.from_bytes(data[pos + 4:pos + 8], "little")
-        chunks[data[pos:pos + 4]] = data[pos + 8:pos + 8 + size]
+        size = int.from_bytes(data[pos + 4 : pos + 8], "little")
+        chunks[data[pos : pos + 4]] = data[pos + 8 : pos + 8 + size]
         pos += 8 + size + (size & 1)
     channels = int.from_bytes(chunks[b"fmt "][2:4], "little")
     bits = int.from_bytes(chunks[b"fmt "][14:16], "little")
@@ -254,15 +291,20 @@ def test_openal_backend_pans_positional_sounds(tmp_path):
         out = tmp_path / f"out{side}.wav"
         conf = tmp_path / "alsoft.conf"
         conf.write_text(f"[general]\nchannels = stereo\n[wave]\nfile = {out}\n")
-        env = {"ALSOFT_CONF": str(conf), "ALSOFT_DRIVERS": "wave", "PATH": "/usr/bin:/bin",
-               "HOME": str(tmp_path)}
-        result = subprocess.run([sys.executable, "-c", OPENAL_SCRIPT, str(side)], cwd=REPO, env=env,
-                                capture_output=True, text=True, timeout=60)
+        env = {"ALSOFT_CONF": str(conf), "ALSOFT_DRIVERS": "wave", "PATH": "/usr/bin:/bin", "HOME": str(tmp_path)}
+        result = subprocess.run(
+            [sys.executable, "-c", OPENAL_SCRIPT, str(side)],
+            cwd=REPO,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
         assert result.returncode == 0, result.stderr[-2000:]
         if result.stdout.split()[:1] != ["openal"] or not out.exists():
             pytest.skip("no openal-soft wave device here")
         pcm = read_wav_frames(out.read_bytes())
-        levels[side] = np.sqrt((pcm ** 2).mean(axis=0))
+        levels[side] = np.sqrt((pcm**2).mean(axis=0))
     right, left = levels[6.0], levels[-6.0]
     assert right[1] > 2 * right[0] and left[0] > 2 * left[1]
     assert right.max() > 100

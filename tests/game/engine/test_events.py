@@ -1,4 +1,5 @@
 """Input mapping: edge detection across fixed steps, analog axes, rebinding and conflicts."""
+
 from __future__ import annotations
 
 import subprocess
@@ -8,8 +9,19 @@ from pathlib import Path
 
 import pytest
 
-from game.engine.events import (DEFAULT_KEYS, DEFAULT_PAD, Action, BindingConflict, BindingError, InputMapper,
-                         canonical_name, dpad_values, find_conflicts, stick_values, to_player_input)
+from game.engine.events import (
+    DEFAULT_KEYS,
+    DEFAULT_PAD,
+    Action,
+    BindingConflict,
+    BindingError,
+    InputMapper,
+    canonical_name,
+    dpad_values,
+    find_conflicts,
+    stick_values,
+    to_player_input,
+)
 
 REPO = Path(__file__).resolve().parents[3]
 
@@ -18,7 +30,7 @@ def test_tap_between_two_steps_is_seen_by_exactly_one_step():
     m = InputMapper()
     m.step()
     m.press("SPACE")
-    m.release("SPACE")                     # released before the next step runs
+    m.release("SPACE")  # released before the next step runs
     first, second = m.step(), m.step()
     assert first.was_pressed(Action.JUMP) and first.was_released(Action.JUMP)
     assert not first.is_held(Action.JUMP)
@@ -48,7 +60,7 @@ def test_two_inputs_on_one_action_do_not_make_extra_edges():
     m = InputMapper()
     m.press("A")
     m.step()
-    m.press("LEFT")                        # second key for move_left while the first is down
+    m.press("LEFT")  # second key for move_left while the first is down
     s = m.step()
     assert not s.was_pressed(Action.MOVE_LEFT) and s.is_held(Action.MOVE_LEFT)
     m.release("A")
@@ -62,7 +74,7 @@ def test_key_repeat_does_not_press_again():
     m = InputMapper()
     m.press("R")
     m.step()
-    m.press("R")                           # an auto-repeated press of a held key
+    m.press("R")  # an auto-repeated press of a held key
     assert not m.step().was_pressed(Action.RELOAD)
 
 
@@ -81,7 +93,7 @@ def test_axes_have_a_dead_zone_and_give_analog_move():
     s = m.step()
     assert s.was_pressed(Action.MOVE_RIGHT) and s.value(Action.MOVE_RIGHT) == pytest.approx(0.6)
     assert to_player_input(s).move == pytest.approx(0.6)
-    m.set_axis("PAD_LEFTX+", 0.9)          # moving further is not a new press
+    m.set_axis("PAD_LEFTX+", 0.9)  # moving further is not a new press
     assert not m.step().was_pressed(Action.MOVE_RIGHT)
 
 
@@ -90,13 +102,13 @@ def test_to_player_input_maps_every_field():
     for name in ("A", "E", "SPACE", "J", "R", "TAB", "H"):
         m.press(name)
     inp = to_player_input(m.step())
-    assert (inp.move, inp.aim) == (-1.0, 1)          # walking left while aiming right: backward
+    assert (inp.move, inp.aim) == (-1.0, 1)  # walking left while aiming right: backward
     assert inp.jump and inp.jump_held and inp.fire and inp.fire_pressed
     assert inp.reload and inp.switch_weapon and inp.use_health
     held = to_player_input(m.step())
     assert held.jump_held and not held.jump and held.fire and not held.fire_pressed and not held.reload
     m.press("D")
-    assert to_player_input(m.step()).move == 0.0     # both directions cancel
+    assert to_player_input(m.step()).move == 0.0  # both directions cancel
 
 
 def test_a_fire_tap_between_steps_still_fires():
@@ -126,15 +138,15 @@ def test_menu_and_gameplay_may_share_but_global_may_not():
     assert m.conflicts_for(Action.MENU_SELECT, "R") == []
     m.bind(Action.MENU_SELECT, "R")
     with pytest.raises(BindingConflict):
-        m.bind(Action.SCREENSHOT, "ENTER")          # global clashes with the menu's ENTER
+        m.bind(Action.SCREENSHOT, "ENTER")  # global clashes with the menu's ENTER
     with pytest.raises(BindingConflict):
-        m.bind(Action.DEBUG_VIEW, "SPACE")          # and with gameplay's SPACE
+        m.bind(Action.DEBUG_VIEW, "SPACE")  # and with gameplay's SPACE
 
 
 def test_set_bindings_with_conflicts_keeps_the_old_bindings():
     m = InputMapper()
     keys = dict(DEFAULT_KEYS)
-    keys[Action.FIRE] = ("SPACE",)                    # jump has SPACE too
+    keys[Action.FIRE] = ("SPACE",)  # jump has SPACE too
     with pytest.raises(BindingConflict):
         m.set_bindings(keys, DEFAULT_PAD)
     assert m.bindings(Action.FIRE)[0] == "LCTRL"
@@ -164,8 +176,10 @@ def test_defaults_have_no_conflicts():
     assert set(DEFAULT_KEYS) == set(Action) == set(DEFAULT_PAD)
 
 
-@pytest.mark.parametrize("name, canon", [("return", "ENTER"), ("1", "_1"), (" a ", "A"),
-                                         ("pad_leftx-", "PAD_LEFTX-"), ("mouse_left", "MOUSE_LEFT")])
+@pytest.mark.parametrize(
+    "name, canon",
+    [("return", "ENTER"), ("1", "_1"), (" a ", "A"), ("pad_leftx-", "PAD_LEFTX-"), ("mouse_left", "MOUSE_LEFT")],
+)
 def test_canonical_names(name, canon):
     assert canonical_name(name) == canon
 
@@ -177,8 +191,12 @@ def test_unknown_names_are_rejected():
 
 
 def test_stick_and_dpad_split_into_half_axes():
-    assert stick_values("leftstick", -0.5, 0.8) == {"PAD_LEFTX-": 0.5, "PAD_LEFTX+": 0.0,
-                                                   "PAD_LEFTY-": 0.0, "PAD_LEFTY+": 0.8}
+    assert stick_values("leftstick", -0.5, 0.8) == {
+        "PAD_LEFTX-": 0.5,
+        "PAD_LEFTX+": 0.0,
+        "PAD_LEFTY-": 0.0,
+        "PAD_LEFTY+": 0.8,
+    }
     assert dpad_values(1, -1) == {"PAD_DPLEFT": 0.0, "PAD_DPRIGHT": 1.0, "PAD_DPDOWN": 1.0, "PAD_DPUP": 0.0}
 
 

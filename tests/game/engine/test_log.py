@@ -1,4 +1,5 @@
 """Logging: the file is written, levels filter, rotation, and bad-data warnings once each."""
+
 from __future__ import annotations
 
 import logging

@@ -1,4 +1,5 @@
 """Settings: defaults, round trips, and every kind of bad file falling back with a backup."""
+
 from __future__ import annotations
 
 import logging
@@ -8,8 +9,16 @@ from pathlib import Path
 import pytest
 
 from game.engine.events import Action
-from game.engine.settings import (AudioSettings, Settings, load_settings, parse_settings, read_settings,
-                           save_settings, settings_path, validate)
+from game.engine.settings import (
+    AudioSettings,
+    Settings,
+    load_settings,
+    parse_settings,
+    read_settings,
+    save_settings,
+    settings_path,
+    validate,
+)
 from game.engine.userfiles import user_dir
 
 
@@ -42,7 +51,7 @@ def test_round_trip(path):
     assert save_settings(s) == path == settings_path()
     result = read_settings()
     assert result.problems == [] and result.settings == s
-    assert [p.name for p in path.parent.iterdir()] == ["settings.toml"]   # no temp file left
+    assert [p.name for p in path.parent.iterdir()] == ["settings.toml"]  # no temp file left
 
 
 def test_saved_file_is_commented_toml(path):
@@ -61,15 +70,17 @@ def test_unparsable_file_gives_defaults_keeps_backup_and_repairs(path, caplog):
     assert s == Settings()
     assert "not valid TOML" in caplog.text and "bak-1" in caplog.text
     assert [b.read_bytes() for b in backups(path)] == [bad]
-    assert read_settings().problems == []          # the repaired file loads cleanly
+    assert read_settings().problems == []  # the repaired file loads cleanly
     assert len(backups(path)) == 1
 
 
 def test_wrong_types_fall_back_per_field(path):
     path.parent.mkdir(parents=True)
-    path.write_text('[video]\nresolution = 1280\nfullscreen = "yes"\nvsync = false\n'
-                    '[audio]\nmaster = true\nmusic = 0.25\n'
-                    '[gameplay]\ndifficulty = 3\nshow_fps = true\n')
+    path.write_text(
+        '[video]\nresolution = 1280\nfullscreen = "yes"\nvsync = false\n'
+        "[audio]\nmaster = true\nmusic = 0.25\n"
+        "[gameplay]\ndifficulty = 3\nshow_fps = true\n"
+    )
     result = read_settings()
     s = result.settings
     assert s.video.resolution == (1280, 720) and s.video.fullscreen is False and s.video.vsync is False
@@ -111,18 +122,19 @@ def test_unknown_sections_keys_and_actions(path):
 
 def test_bad_key_names_are_dropped_and_others_kept(path):
     path.parent.mkdir(parents=True)
-    path.write_text('[controls.keys]\njump = ["K", "NOPE", 5, "PAD_A"]\nfire = "return"\n'
-                    '[controls.gamepad]\nreload = ["X"]\n')
+    path.write_text(
+        '[controls.keys]\njump = ["K", "NOPE", 5, "PAD_A"]\nfire = "return"\n[controls.gamepad]\nreload = ["X"]\n'
+    )
     result = read_settings()
     c = result.settings.controls
     assert c.keys["jump"] == ["K"] and c.keys["fire"] == ["ENTER"]
-    assert c.gamepad["reload"] == []                 # a keyboard name in the gamepad table
+    assert c.gamepad["reload"] == []  # a keyboard name in the gamepad table
     assert len(result.problems) == 4
 
 
 def test_conflicts_take_the_key_from_the_action_the_file_did_not_set(path):
     path.parent.mkdir(parents=True)
-    path.write_text('[controls.keys]\nreload = ["SPACE"]\n')   # jump keeps its default SPACE
+    path.write_text('[controls.keys]\nreload = ["SPACE"]\n')  # jump keeps its default SPACE
     result = read_settings()
     keys = result.settings.controls.keys
     assert keys["reload"] == ["SPACE"] and "SPACE" not in keys["jump"] and keys["jump"] == ["W", "UP"]
@@ -164,7 +176,7 @@ def test_user_dirs_follow_xdg_and_overrides(monkeypatch, tmp_path):
     for var in ("SWEETWATER_CONFIG_DIR", "SWEETWATER_STATE_DIR", "SWEETWATER_DATA_DIR"):
         monkeypatch.delenv(var, raising=False)
     monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "x"))
-    monkeypatch.setenv("XDG_STATE_HOME", "relative/ignored")   # XDG says: ignore relative paths
+    monkeypatch.setenv("XDG_STATE_HOME", "relative/ignored")  # XDG says: ignore relative paths
     monkeypatch.setenv("HOME", str(tmp_path / "home"))
     monkeypatch.delenv("XDG_DATA_HOME", raising=False)
     assert user_dir("config") == tmp_path / "x" / "sweetwater"
@@ -176,6 +188,6 @@ def test_user_dirs_follow_xdg_and_overrides(monkeypatch, tmp_path):
 
 def test_unreadable_file_is_a_warning(path, monkeypatch):
     path.parent.mkdir(parents=True)
-    path.mkdir()                                   # a folder where the file should be
+    path.mkdir()  # a folder where the file should be
     result = read_settings()
     assert result.settings == Settings() and "cannot be read" in result.problems[0]

@@ -1,4 +1,5 @@
 """Gameplay on the real levels, with scripted input: exit, guards, keys, pickups, lifts."""
+
 from __future__ import annotations
 
 import hashlib
@@ -7,9 +8,9 @@ import numpy as np
 import pytest
 
 from game.assets.model import load_model
+from game.engine.events import PlayerInput
 from game.gameplay.bot import Bot
 from game.gameplay.entities import Guard
-from game.engine.events import PlayerInput
 from game.gameplay.level import load_level
 from game.gameplay.world import GameWorld
 
@@ -20,8 +21,7 @@ def models(built_assets):
 
 
 def make_world(built_assets, models, name="cellblock", seed=1) -> GameWorld:
-    return GameWorld(load_level(built_assets / "levels" / f"{name}.swpak"), models, seed=seed,
-                     level_name=name)
+    return GameWorld(load_level(built_assets / "levels" / f"{name}.swpak"), models, seed=seed, level_name=name)
 
 
 def run(world: GameWorld, inputs, seconds: float) -> None:
@@ -75,8 +75,8 @@ def test_guard_that_sees_the_player_fires(built_assets, models):
 def test_guard_does_not_see_through_walls(built_assets, models):
     world = make_world(built_assets, models)
     guard = world.find("Guard_Corridor")
-    world.player.body.teleport(2.5, 0.02)      # inside the closed cell
-    world.intro_done = True                    # no event: the cell door stays shut
+    world.player.body.teleport(2.5, 0.02)  # inside the closed cell
+    world.intro_done = True  # no event: the cell door stays shut
     run(world, PlayerInput(), 3.0)
     assert guard.shots_fired == 0 and guard.state == "patrol"
 
@@ -154,8 +154,8 @@ def test_run_and_fire_mix_plays(built_assets, models):
     run_only = animator.model_matrices()
     legs = [models["soldier"].skeleton.index(n) for n in ("l_shin", "r_foot", "hips")]
     arms = [models["soldier"].skeleton.index(n) for n in ("r_hand", "weapon")]
-    np.testing.assert_allclose(mixed[legs], run_only[legs], atol=1e-5)   # legs keep running
-    assert np.abs(mixed[arms] - run_only[arms]).max() > 1e-3            # the arms fire
+    np.testing.assert_allclose(mixed[legs], run_only[legs], atol=1e-5)  # legs keep running
+    assert np.abs(mixed[arms] - run_only[arms]).max() > 1e-3  # the arms fire
     assert not fire.prioritized[legs].any() and fire_inst is not None
 
 

@@ -1,4 +1,5 @@
 """Runtime levels: one mmap, zero-copy batches, checked ranges, collision queries, a render."""
+
 from __future__ import annotations
 
 import time
@@ -16,9 +17,9 @@ REPO = Path(__file__).resolve().parents[3]
 @pytest.fixture(scope="module")
 def build(tmp_path_factory) -> Path:
     """The shipped levels and their textures baked into a temporary asset root."""
+    from tools.asset_compiler.errors import BuildWarnings
     from tools.asset_compiler.level import discover as level_bake
     from tools.asset_compiler.texture import discover as texture_bake
-    from tools.asset_compiler.errors import BuildWarnings
 
     out = tmp_path_factory.mktemp("assets")
     for module in (texture_bake, level_bake):
@@ -63,10 +64,10 @@ def test_collision_queries(build: Path) -> None:
     level = load_level(build / "levels" / "cellblock.swpak")
     c = level.collision
     assert c.plane_z == 0.0 and len(c.polygons) == level.meta["collision"]["polygons"]
-    assert c.solid_at(10.0, -0.25)          # inside the floor slab
-    assert not c.solid_at(10.0, 1.5)        # the corridor
-    assert c.solid_at(30.0, 3.8)            # the upper walkway
-    assert not c.solid_at(-500.0, 0.0)      # outside the grid
+    assert c.solid_at(10.0, -0.25)  # inside the floor slab
+    assert not c.solid_at(10.0, 1.5)  # the corridor
+    assert c.solid_at(30.0, 3.8)  # the upper walkway
+    assert not c.solid_at(-500.0, 0.0)  # outside the grid
     assert c.chains == ()
 
 
@@ -87,7 +88,7 @@ def test_bad_level_packs_raise_pack_error(build: Path, tmp_path: Path) -> None:
     with open_pack(build / "levels" / "cellblock.swpak") as pack:
         meta = dict(pack.meta)
         arrays = {name: np.array(pack[name]) for name in pack}
-    arrays["batches"][0, 1] = 10 ** 8
+    arrays["batches"][0, 1] = 10**8
     write_pack(tmp_path / "bad.swpak", meta, arrays)
     with pytest.raises(PackError, match="out of bounds"):
         load_level(tmp_path / "bad.swpak")
@@ -101,6 +102,7 @@ def test_headless_screenshot_of_each_level(build: Path, tmp_path: Path) -> None:
     pytest.importorskip("moderngl")
     from game.gameplay.level import screenshot
     from game.render.context import RenderUnavailable
+
     for name in ("cellblock", "hangar"):
         level = load_level(build / "levels" / f"{name}.swpak")
         try:

@@ -1,4 +1,5 @@
 """Progress saves: round trip, fresh starts, and corrupt saves kept as backups."""
+
 from __future__ import annotations
 
 import json
@@ -8,8 +9,16 @@ from pathlib import Path
 import pytest
 
 from game.gameplay.inventory import Inventory
-from game.gameplay.progress import (FORMAT_VERSION, Progress, ProgressError, clear_progress, load_progress,
-                           progress_path, read_progress, save_progress)
+from game.gameplay.progress import (
+    FORMAT_VERSION,
+    Progress,
+    ProgressError,
+    clear_progress,
+    load_progress,
+    progress_path,
+    read_progress,
+    save_progress,
+)
 
 
 @pytest.fixture
@@ -24,8 +33,9 @@ def sample() -> Progress:
     inv.keys.add("red")
     inv.health_packs = 2
     inv.weapon.loaded -= 5
-    return Progress(level="hangar", checkpoint=(12.5, 3.0), inventory=inv.to_dict(), lives=2,
-                    levels_completed=["cellblock"])
+    return Progress(
+        level="hangar", checkpoint=(12.5, 3.0), inventory=inv.to_dict(), lives=2, levels_completed=["cellblock"]
+    )
 
 
 def test_round_trip(path):
@@ -44,22 +54,45 @@ def test_no_save_is_a_fresh_start(path):
     assert result.progress.make_inventory().order == ["pistol"]
 
 
-@pytest.mark.parametrize("content, problem", [
-    (b"{not json", "not valid JSON"),
-    (b"\xff\xfe", "not valid JSON"),
-    (b"[1, 2]", "expected a JSON object"),
-    (json.dumps({"version": 99, "level": "x", "lives": 1}).encode(), "format version 99"),
-    (json.dumps({"version": FORMAT_VERSION, "level": "", "lives": 1}).encode(), "level"),
-    (json.dumps({"version": FORMAT_VERSION, "level": "hangar", "lives": -1}).encode(), "lives"),
-    (json.dumps({"version": FORMAT_VERSION, "level": "hangar", "lives": True}).encode(), "lives"),
-    (json.dumps({"version": FORMAT_VERSION, "level": "hangar", "lives": 1,
-                 "checkpoint": [1, "a"]}).encode(), "checkpoint"),
-    (json.dumps({"version": FORMAT_VERSION, "level": "hangar", "lives": 1,
-                 "inventory": {"weapons": {"bfg": [1, 1]}, "order": ["bfg"]}}).encode(), "unknown or missing weapon"),
-    (json.dumps({"version": FORMAT_VERSION, "level": "hangar", "lives": 1,
-                 "inventory": {"weapons": {"pistol": [1]}, "order": ["pistol"]}}).encode(), "ammo"),
-    (json.dumps({"version": FORMAT_VERSION, "level": "hangar", "lives": 1, "cheat": 1}).encode(), "unknown fields"),
-])
+@pytest.mark.parametrize(
+    "content, problem",
+    [
+        (b"{not json", "not valid JSON"),
+        (b"\xff\xfe", "not valid JSON"),
+        (b"[1, 2]", "expected a JSON object"),
+        (json.dumps({"version": 99, "level": "x", "lives": 1}).encode(), "format version 99"),
+        (json.dumps({"version": FORMAT_VERSION, "level": "", "lives": 1}).encode(), "level"),
+        (json.dumps({"version": FORMAT_VERSION, "level": "hangar", "lives": -1}).encode(), "lives"),
+        (json.dumps({"version": FORMAT_VERSION, "level": "hangar", "lives": True}).encode(), "lives"),
+        (
+            json.dumps({"version": FORMAT_VERSION, "level": "hangar", "lives": 1, "checkpoint": [1, "a"]}).encode(),
+            "checkpoint",
+        ),
+        (
+            json.dumps(
+                {
+                    "version": FORMAT_VERSION,
+                    "level": "hangar",
+                    "lives": 1,
+                    "inventory": {"weapons": {"bfg": [1, 1]}, "order": ["bfg"]},
+                }
+            ).encode(),
+            "unknown or missing weapon",
+        ),
+        (
+            json.dumps(
+                {
+                    "version": FORMAT_VERSION,
+                    "level": "hangar",
+                    "lives": 1,
+                    "inventory": {"weapons": {"pistol": [1]}, "order": ["pistol"]},
+                }
+            ).encode(),
+            "ammo",
+        ),
+        (json.dumps({"version": FORMAT_VERSION, "level": "hangar", "lives": 1, "cheat": 1}).encode(), "unknown fields"),
+    ],
+)
 def test_corrupt_save_starts_fresh_and_is_kept(path, caplog, content, problem):
     path.parent.mkdir(parents=True)
     path.write_bytes(content)
@@ -86,4 +119,4 @@ def test_new_save_replaces_old_and_clear_forgets(path):
     assert read_progress().progress == fresh
     clear_progress()
     assert not path.exists()
-    clear_progress()                       # nothing to clear is fine
+    clear_progress()  # nothing to clear is fine

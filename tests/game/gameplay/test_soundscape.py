@@ -1,4 +1,5 @@
 """The world's events reach the audio system as sounds (silent backend records them)."""
+
 from __future__ import annotations
 
 from game.assets.model import load_model
@@ -11,6 +12,7 @@ from game.gameplay.world import GameWorld
 
 def test_a_played_level_sounds_like_one(built_assets):
     from game.engine.audio import AudioSystem, SilentBackend, load_sound_dir
+
     backend = SilentBackend()
     audio = AudioSystem(backend, load_sound_dir(built_assets / "sounds"))
     models = {n: load_model(built_assets / "models" / f"{n}.swpak") for n in ("soldier", "guard")}

@@ -1,4 +1,5 @@
 """Small effect builders shared by the particle tests."""
+
 from __future__ import annotations
 
 from game.particles.compiled import compile_effect
@@ -7,11 +8,28 @@ from game.particles.effect import Burst, Effect, Emission, Emitter, Forces, Rang
 from game.particles.simulation import ParticleSystem
 
 
-def emitter(name: str = "e", rate: float = 0.0, bursts=(), lifetime: float = 10.0, speed: float = 0.0,
-            duration: float = 1.0, looping: bool = True, max_particles: int = 100_000, **parts) -> Emitter:
-    e = Emitter(name=name, emission=Emission(rate=Curve.constant(rate), bursts=list(bursts), duration=duration,
-                                             looping=looping, max_particles=max_particles),
-                start=Start(lifetime=Range.of(lifetime), speed=Range.of(speed)))
+def emitter(
+    name: str = "e",
+    rate: float = 0.0,
+    bursts=(),
+    lifetime: float = 10.0,
+    speed: float = 0.0,
+    duration: float = 1.0,
+    looping: bool = True,
+    max_particles: int = 100_000,
+    **parts,
+) -> Emitter:
+    e = Emitter(
+        name=name,
+        emission=Emission(
+            rate=Curve.constant(rate),
+            bursts=list(bursts),
+            duration=duration,
+            looping=looping,
+            max_particles=max_particles,
+        ),
+        start=Start(lifetime=Range.of(lifetime), speed=Range.of(speed)),
+    )
     for key, value in parts.items():
         setattr(e, key, value)
     return e

@@ -1,4 +1,5 @@
 """The .particle.json format: presets load, round trips are exact, every error is one clear line."""
+
 from __future__ import annotations
 
 import copy
@@ -7,8 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from game.particles.effect import (Effect, effect_from_dict, effect_to_dict, effect_to_json, load_effect,
-                                   save_effect)
+from game.particles.effect import Effect, effect_from_dict, effect_to_dict, effect_to_json, load_effect, save_effect
 from game.particles.errors import EffectError
 
 PRESETS = Path(__file__).resolve().parents[3] / "assets_src" / "particles"
@@ -27,7 +27,7 @@ def test_presets_load_and_round_trip(name: str, tmp_path: Path) -> None:
     save_effect(effect, out)
     assert load_effect(out) == effect
     assert out.read_text() == effect_to_json(effect)  # canonical: saving twice gives the same bytes
-    assert not list(tmp_path.glob(".*.tmp"))            # atomic write leaves no temp file
+    assert not list(tmp_path.glob(".*.tmp"))  # atomic write leaves no temp file
 
 
 def test_defaults_fill_a_minimal_effect() -> None:
@@ -42,11 +42,16 @@ def test_tree_round_trip_and_walk_order() -> None:
     doc = copy.deepcopy(MINIMAL)
     doc["emitters"][0]["children"] = [
         {"trigger": "death", "emitter": {"name": "b", "children": [{"trigger": "birth", "emitter": {"name": "c"}}]}},
-        {"trigger": "collision", "emitter": {"name": "d"}}]
+        {"trigger": "collision", "emitter": {"name": "d"}},
+    ]
     effect = effect_from_dict(doc)
     paths = [p for p, _ in effect.walk()]
-    assert paths == ["emitters[0]", "emitters[0].children[0].emitter",
-                     "emitters[0].children[0].emitter.children[0].emitter", "emitters[0].children[1].emitter"]
+    assert paths == [
+        "emitters[0]",
+        "emitters[0].children[0].emitter",
+        "emitters[0].children[0].emitter.children[0].emitter",
+        "emitters[0].children[1].emitter",
+    ]
     assert effect_from_dict(effect_to_dict(effect)) == effect
 
 
@@ -71,8 +76,10 @@ ERRORS = [
     (_with("emitters.0.seed", -1), "emitters[0].seed: must be >= 0"),
     (_with("emitters.0.seed", 1.5), "emitters[0].seed: must be an integer"),
     (_with("emitters.0.shape.radius", -1), "emitters[0].shape.radius: must be >= 0"),
-    (_with("emitters.0.shape.type", "torus"),
-     "emitters[0].shape.type: must be one of point, sphere, hemisphere, cone, box, circle, edge"),
+    (
+        _with("emitters.0.shape.type", "torus"),
+        "emitters[0].shape.type: must be one of point, sphere, hemisphere, cone, box, circle, edge",
+    ),
     (_with("emitters.0.shape.angle", 120), "emitters[0].shape.angle: must be <= 90"),
     (_with("emitters.0.shape.size", [1, 2]), "emitters[0].shape.size: must be a list of 3 numbers"),
     (_with("emitters.0.shape.emit_from", "edge"), "emitters[0].shape.emit_from: must be one of volume, surface"),
@@ -82,12 +89,13 @@ ERRORS = [
     (_with("emitters.0.emission.rate", -5), "emitters[0].emission.rate: must be >= 0"),
     (_with("emitters.0.emission.rate", [[0, 1], [0.5]]), "emitters[0].emission.rate[1]: a key must be [t, value]"),
     (_with("emitters.0.emission.rate", [[1, 1], [0.5, 2]]), "emitters[0].emission.rate[1].t: keys must be sorted by t"),
-    (_with("emitters.0.emission.rate", []),
-     "emitters[0].emission.rate: must be a number or a non-empty list of [t, value] keys"),
+    (
+        _with("emitters.0.emission.rate", []),
+        "emitters[0].emission.rate: must be a number or a non-empty list of [t, value] keys",
+    ),
     (_with("emitters.0.emission.bursts", [{"count": -1}]), "emitters[0].emission.bursts[0].count: must be >= 0"),
     (_with("emitters.0.emission.bursts", [{"repeat": 0}]), "emitters[0].emission.bursts[0].repeat: must be >= 1"),
-    (_with("emitters.0.emission.bursts", [{"interval": 0}]),
-     "emitters[0].emission.bursts[0].interval: must be > 0"),
+    (_with("emitters.0.emission.bursts", [{"interval": 0}]), "emitters[0].emission.bursts[0].interval: must be > 0"),
     (_with("emitters.0.emission.bursts", [{"when": 0}]), "emitters[0].emission.bursts[0].when: unknown field"),
     (_with("emitters.0.emission.bursts", {}), "emitters[0].emission.bursts: must be a list"),
     (_with("emitters.0.start.lifetime", 0), "emitters[0].start.lifetime: must be > 0"),
@@ -104,23 +112,32 @@ ERRORS = [
     (_with("emitters.0.forces.gravity", [0, "down", 0]), "emitters[0].forces.gravity[1]: must be a number"),
     (_with("emitters.0.forces.turbulence", {"strength": -1}), "emitters[0].forces.turbulence.strength: must be >= 0"),
     (_with("emitters.0.forces.vortex", {"axis": [0, 0, 0]}), "emitters[0].forces.vortex.axis: must not be zero"),
-    (_with("emitters.0.forces.attractors", [{"radius": -1}]),
-     "emitters[0].forces.attractors[0].radius: must be >= 0"),
-    (_with("emitters.0.over_lifetime.color", [{"t": 0.5}]),
-     "emitters[0].over_lifetime.color[0]: a stop needs t and color"),
-    (_with("emitters.0.over_lifetime.color", [{"t": 1.5, "color": [1, 1, 1, 1]}]),
-     "emitters[0].over_lifetime.color[0].t: must be <= 1"),
-    (_with("emitters.0.over_lifetime.color", [{"t": 0.5, "color": [1, 1, 1, 1]}, {"t": 0.2, "color": [1, 1, 1, 1]}]),
-     "emitters[0].over_lifetime.color[1].t: stops must be sorted by t"),
+    (_with("emitters.0.forces.attractors", [{"radius": -1}]), "emitters[0].forces.attractors[0].radius: must be >= 0"),
+    (
+        _with("emitters.0.over_lifetime.color", [{"t": 0.5}]),
+        "emitters[0].over_lifetime.color[0]: a stop needs t and color",
+    ),
+    (
+        _with("emitters.0.over_lifetime.color", [{"t": 1.5, "color": [1, 1, 1, 1]}]),
+        "emitters[0].over_lifetime.color[0].t: must be <= 1",
+    ),
+    (
+        _with("emitters.0.over_lifetime.color", [{"t": 0.5, "color": [1, 1, 1, 1]}, {"t": 0.2, "color": [1, 1, 1, 1]}]),
+        "emitters[0].over_lifetime.color[1].t: stops must be sorted by t",
+    ),
     (_with("emitters.0.over_lifetime.size", [[0, -1]]), "emitters[0].over_lifetime.size[0].value: must be >= 0"),
     (_with("emitters.0.over_lifetime.speed", [[2, 1]]), "emitters[0].over_lifetime.speed[0].t: must be <= 1"),
     (_with("emitters.0.flipbook.rows", 0), "emitters[0].flipbook.rows: must be >= 1"),
     (_with("emitters.0.flipbook.mode", "loop"), "emitters[0].flipbook.mode: must be one of fps, lifetime"),
     (_with("emitters.0.flipbook.fps", 0), "emitters[0].flipbook.fps: must be > 0"),
-    (_with("emitters.0.render.blend", "multiply"),
-     "emitters[0].render.blend: must be one of additive, alpha, premultiplied"),
-    (_with("emitters.0.render.sort", "random"),
-     "emitters[0].render.sort: must be one of none, distance, oldest_first, youngest_first"),
+    (
+        _with("emitters.0.render.blend", "multiply"),
+        "emitters[0].render.blend: must be one of additive, alpha, premultiplied",
+    ),
+    (
+        _with("emitters.0.render.sort", "random"),
+        "emitters[0].render.sort: must be one of none, distance, oldest_first, youngest_first",
+    ),
     (_with("emitters.0.render.space", "screen"), "emitters[0].render.space: must be one of world, local"),
     (_with("emitters.0.render.texture", ""), "emitters[0].render.texture: must be a non-empty string"),
     (_with("emitters.0.render.soft_fade", -1), "emitters[0].render.soft_fade: must be >= 0"),
@@ -128,13 +145,19 @@ ERRORS = [
     (_with("emitters.0.collision.friction", 1.5), "emitters[0].collision.friction: must be <= 1"),
     (_with("emitters.0.collision.enabled", 1), "emitters[0].collision.enabled: must be true or false"),
     (_with("emitters.0.shape", 5), "emitters[0].shape: must be an object"),
-    (_with("emitters.0.children", [{"emitter": {}}]),
-     "emitters[0].children[0].trigger: required (birth, death or collision)"),
-    (_with("emitters.0.children", [{"trigger": "hit", "emitter": {}}]),
-     "emitters[0].children[0].trigger: must be one of birth, death, collision"),
+    (
+        _with("emitters.0.children", [{"emitter": {}}]),
+        "emitters[0].children[0].trigger: required (birth, death or collision)",
+    ),
+    (
+        _with("emitters.0.children", [{"trigger": "hit", "emitter": {}}]),
+        "emitters[0].children[0].trigger: must be one of birth, death, collision",
+    ),
     (_with("emitters.0.children", [{"trigger": "death"}]), "emitters[0].children[0].emitter: required"),
-    (_with("emitters.0.children", [{"trigger": "death", "emitter": {"name": "a"}}]),
-     "emitters[0].children[0].emitter.name: duplicate emitter name 'a'"),
+    (
+        _with("emitters.0.children", [{"trigger": "death", "emitter": {"name": "a"}}]),
+        "emitters[0].children[0].emitter.name: duplicate emitter name 'a'",
+    ),
     (_with("emitters.0.emission.duration", float("nan")), "emitters[0].emission.duration: must be finite"),
 ]
 

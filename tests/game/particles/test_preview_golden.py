@@ -3,6 +3,7 @@
 Regenerate after an intended change (then look at the PNGs before committing):
     SWEETWATER_UPDATE_GOLDENS=1 .venv/bin/pytest tests/game/particles/test_preview_golden.py -q
 """
+
 from __future__ import annotations
 
 import os
@@ -23,8 +24,15 @@ GOLDEN = Path(__file__).parent / "golden"
 UPDATE = os.environ.get("SWEETWATER_UPDATE_GOLDENS") == "1"
 SIZE = (192, 144)
 # (time shown, close-up camera) per preset
-SHOTS = {"fire": (1.0, False), "smoke": (2.0, False), "sparks": (0.35, False), "muzzle_flash": (0.03, True),
-         "explosion": (0.25, False), "bullet_impact": (0.08, True), "steam": (1.5, False)}
+SHOTS = {
+    "fire": (1.0, False),
+    "smoke": (2.0, False),
+    "sparks": (0.35, False),
+    "muzzle_flash": (0.03, True),
+    "explosion": (0.25, False),
+    "bullet_impact": (0.08, True),
+    "steam": (1.5, False),
+}
 WIDE = PreviewScene(size=SIZE)
 CLOSE = PreviewScene(size=SIZE, eye=(0.0, 1.1, 1.2), target=(0.0, 1.0, 0.0))
 
@@ -33,6 +41,7 @@ CLOSE = PreviewScene(size=SIZE, eye=(0.0, 1.1, 1.2), target=(0.0, 1.0, 0.0))
 def ctx():
     try:
         from game.render.context import RenderUnavailable, create_headless_context
+
         return create_headless_context()
     except (ImportError, RenderUnavailable) as exc:
         pytest.skip(f"no headless OpenGL context (EGL): {exc}")
@@ -50,7 +59,7 @@ def test_preset_golden(ctx, name: str) -> None:
     image = render_preset(ctx, name)
     assert image.shape == (SIZE[1], SIZE[0], 4)
     empty = EffectPlayer(load_compiled(PRESETS / f"{name}.particle.json"))
-    blank = (CLOSE if SHOTS[name][1] else WIDE).render(ctx, empty)   # time 0: no particles yet
+    blank = (CLOSE if SHOTS[name][1] else WIDE).render(ctx, empty)  # time 0: no particles yet
     changed = np.abs(image[..., :3].astype(int) - blank[..., :3]).max(axis=2) > 24
     assert changed.sum() > 40, "the effect should be visible"
     path = GOLDEN / f"{name}.png"

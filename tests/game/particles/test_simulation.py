@@ -1,5 +1,6 @@
 """The simulation: emission counts, closed-form forces, lifetimes, curves, collisions,
 sub-emitters, determinism and seeking."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -9,8 +10,7 @@ import pytest
 
 from game.particles.compiled import compile_effect, load_compiled
 from game.particles.curves import Curve, Gradient
-from game.particles.effect import (Collision, Flipbook, OverLifetime, Render, SubEmitter, Turbulence,
-                                   effect_from_dict)
+from game.particles.effect import Collision, Flipbook, OverLifetime, Render, SubEmitter, Turbulence, effect_from_dict
 from game.particles.forces import curl_noise
 from game.particles.player import EffectPlayer
 from game.particles.simulation import DEFAULT_DT, ParticleSystem
@@ -34,24 +34,24 @@ def test_constant_rate_counts() -> None:
 
 def test_rate_curve_integral() -> None:
     ramp = emitter(looping=False)
-    ramp.emission.rate = Curve([(0.0, 0.0), (1.0, 100.0)])   # 50 particles over the second
+    ramp.emission.rate = Curve([(0.0, 0.0), (1.0, 100.0)])  # 50 particles over the second
     system = run([ramp], 30)
-    assert emitted(system) == 12                              # integral to 0.5 s = 12.5
+    assert emitted(system) == 12  # integral to 0.5 s = 12.5
     system.step(90)
     assert emitted(system) == 50
 
 
 def test_bursts_with_repeats_per_loop() -> None:
-    system = run([emitter(bursts=[Burst(0.25, 5, 3, 0.1)])], 18)   # 0.3 s
+    system = run([emitter(bursts=[Burst(0.25, 5, 3, 0.1)])], 18)  # 0.3 s
     assert emitted(system) == 5
-    system.step(12)                                                 # 0.5 s
+    system.step(12)  # 0.5 s
     assert emitted(system) == 15
-    system.step(90)                                                 # 2 s: two loops
+    system.step(90)  # 2 s: two loops
     assert emitted(system) == 30
 
 
 def test_burst_repeats_stop_at_the_loop_end() -> None:
-    system = run([emitter(bursts=[Burst(0.8, 4, 5, 0.1)])], 60)    # fires at 0.8, 0.9 only
+    system = run([emitter(bursts=[Burst(0.8, 4, 5, 0.1)])], 60)  # fires at 0.8, 0.9 only
     assert emitted(system) == 8
 
 
@@ -122,8 +122,9 @@ def test_drag_decays_exponentially() -> None:
 
 
 def test_drag_relaxes_to_the_wind_and_terminal_velocity() -> None:
-    e = emitter(bursts=[Burst(0.0, 1, 1, 0.1)], forces=Forces(gravity=(0.0, -9.81, 0.0), drag=3.0,
-                                                                wind=(2.0, 0.0, 0.0)))
+    e = emitter(
+        bursts=[Burst(0.0, 1, 1, 0.1)], forces=Forces(gravity=(0.0, -9.81, 0.0), drag=3.0, wind=(2.0, 0.0, 0.0))
+    )
     system = run([e], 300)
     np.testing.assert_allclose(system.particles["vel"][0], [2.0, -9.81 / 3.0, 0.0], atol=1e-4)
 
@@ -148,8 +149,10 @@ def test_curl_noise_is_divergence_free() -> None:
     f = np.full(200, 1.3)
     phase = rng.uniform(0, 6, (200, 6))
     h = 1e-4
-    div = sum((curl_noise(p + h * np.eye(3)[a], f, phase)[:, a] - curl_noise(p - h * np.eye(3)[a], f, phase)[:, a])
-              / (2 * h) for a in range(3))
+    div = sum(
+        (curl_noise(p + h * np.eye(3)[a], f, phase)[:, a] - curl_noise(p - h * np.eye(3)[a], f, phase)[:, a]) / (2 * h)
+        for a in range(3)
+    )
     assert np.abs(div).max() < 1e-5
     assert np.abs(curl_noise(p, f, phase)).mean() > 0.2
 
@@ -160,6 +163,7 @@ def test_turbulence_vortex_attractor_move_particles() -> None:
     turb = emitter(**base, forces=Forces(turbulence=Turbulence(2.0, 1.0, 0.5)))
     assert np.abs(run([turb], 30).particles["pos"] - still).max() > 0.01
     from game.particles.effect import Attractor, Vortex
+
     attract = emitter(**base, forces=Forces(attractors=[Attractor((0, 0, 0), 5.0, 0.0)]))
     moved = run([attract], 30).particles["pos"]
     assert (np.linalg.norm(moved, axis=1) < np.linalg.norm(still, axis=1)).all()
@@ -188,8 +192,9 @@ def test_gradient_and_size_curve_in_the_output() -> None:
     e = emitter(bursts=[Burst(0.0, 3, 1, 0.1)], lifetime=1.0)
     e.start.size = Range.of(2.0)
     e.start.color.min = e.start.color.max = (1.0, 1.0, 1.0, 0.5)
-    e.over_lifetime = OverLifetime(color=Gradient([(0.0, (1, 0, 0, 1)), (1.0, (0, 0, 1, 1))]),
-                                   size=Curve([(0.0, 1.0), (1.0, 0.0)]))
+    e.over_lifetime = OverLifetime(
+        color=Gradient([(0.0, (1, 0, 0, 1)), (1.0, (0, 0, 1, 1))]), size=Curve([(0.0, 1.0), (1.0, 0.0)])
+    )
     system = run([e], 30)
     out = system.render_arrays()
     np.testing.assert_allclose(out["colors"], [[0.5, 0.0, 0.5, 0.5]] * 3, atol=0.005)
@@ -208,14 +213,18 @@ def test_curve_and_gradient_evaluation() -> None:
 
 def test_flipbook_frames() -> None:
     by_life = emitter(bursts=[Burst(0.0, 1, 1, 0.1)], lifetime=1.0, flipbook=Flipbook(2, 2, "lifetime"))
-    assert run([by_life], 18).render_arrays()["frames"][0] == 1         # 0.3 s of 1 s, 4 frames
+    assert run([by_life], 18).render_arrays()["frames"][0] == 1  # 0.3 s of 1 s, 4 frames
     by_fps = emitter(bursts=[Burst(0.0, 1, 1, 0.1)], lifetime=10.0, flipbook=Flipbook(2, 2, "fps", 10.0))
-    assert run([by_fps], 33).render_arrays()["frames"][0] == 1          # 0.55 s at 10 fps -> 5 % 4
+    assert run([by_fps], 33).render_arrays()["frames"][0] == 1  # 0.55 s at 10 fps -> 5 % 4
 
 
 def test_render_batches_sorting_and_fields() -> None:
-    e = emitter(bursts=[Burst(0.0, 40, 1, 0.1)], speed=2.0, shape=Shape("sphere", 1.0),
-                render=Render(texture="t.png", blend="alpha", sort="distance"))
+    e = emitter(
+        bursts=[Burst(0.0, 40, 1, 0.1)],
+        speed=2.0,
+        shape=Shape("sphere", 1.0),
+        render=Render(texture="t.png", blend="alpha", sort="distance"),
+    )
     e.start.spread = 180.0
     system = run([e, emitter(name="other", bursts=[Burst(0.0, 5, 1, 0.1)])], 20)
     batches = system.render_batches(camera_position=(0.0, 0.0, 10.0))
@@ -223,7 +232,7 @@ def test_render_batches_sorting_and_fields() -> None:
     b = batches[0]
     assert b.blend == "alpha" and b.texture == "t.png" and b.positions.dtype == np.float32
     d = np.linalg.norm(b.positions - [0, 0, 10], axis=1)
-    assert (np.diff(d) <= 1e-6).all()                                    # far to near
+    assert (np.diff(d) <= 1e-6).all()  # far to near
     for name in ("sizes", "rotations", "frames"):
         assert getattr(b, name).shape == (40,) and getattr(b, name).dtype == np.float32
     assert b.colors.shape == (40, 4)
@@ -248,7 +257,7 @@ def test_sphere_and_hemisphere(surface: bool) -> None:
         np.testing.assert_allclose(r, 2.0, atol=1e-4)
     else:
         assert r.min() < 1.5
-    np.testing.assert_allclose(np.einsum("ij,ij->i", vel, pos) / r, 1.0, atol=1e-4)   # outward
+    np.testing.assert_allclose(np.einsum("ij,ij->i", vel, pos) / r, 1.0, atol=1e-4)  # outward
     pos, _ = _spawn(Shape("hemisphere", radius=1.0, emit_from=emit_from))
     assert pos[:, 1].min() >= -1e-6
 
@@ -279,8 +288,14 @@ def test_direction_and_spread() -> None:
 
 # ------------------------------------------------------------------ collisions and sub-emitters
 def test_floor_bounce_keeps_particles_above_the_floor() -> None:
-    e = emitter(bursts=[Burst(0.0, 20, 1, 0.1)], speed=3.0, shape=Shape("sphere", 0.2), looping=False,
-                forces=Forces(gravity=(0.0, -9.81, 0.0)), collision=Collision(True, False, 0.0, True, 0.0, 0.5))
+    e = emitter(
+        bursts=[Burst(0.0, 20, 1, 0.1)],
+        speed=3.0,
+        shape=Shape("sphere", 0.2),
+        looping=False,
+        forces=Forces(gravity=(0.0, -9.81, 0.0)),
+        collision=Collision(True, False, 0.0, True, 0.0, 0.5),
+    )
     e.start.spread = 60.0
     system = ParticleSystem()
     system.play(compile_effect(Effect("t", [e])), (0.0, 1.0, 0.0))
@@ -308,25 +323,34 @@ def test_play_plane_and_kill() -> None:
 
 def test_sub_emitters_fire_on_death_birth_and_collision() -> None:
     child = emitter(name="child", bursts=[Burst(0.0, 3, 1, 0.1)], looping=False, duration=0.1)
-    parent = emitter(name="parent", bursts=[Burst(0.0, 5, 1, 0.1)], lifetime=0.5, looping=False,
-                     children=[SubEmitter("death", child)])
+    parent = emitter(
+        name="parent",
+        bursts=[Burst(0.0, 5, 1, 0.1)],
+        lifetime=0.5,
+        looping=False,
+        children=[SubEmitter("death", child)],
+    )
     system = run([parent], 60)
     tm = system.particles["tmpl"]
     assert (tm == 1).sum() == 15 and (tm == 0).sum() == 0
     born = emitter(name="trail", bursts=[Burst(0.0, 1, 1, 0.1)], looping=False, duration=0.1)
-    parent = emitter(name="parent", bursts=[Burst(0.0, 4, 1, 0.1)], looping=False,
-                     children=[SubEmitter("birth", born)])
+    parent = emitter(name="parent", bursts=[Burst(0.0, 4, 1, 0.1)], looping=False, children=[SubEmitter("birth", born)])
     assert (run([parent], 3).particles["tmpl"] == 1).sum() == 4
     hit = emitter(name="hit", bursts=[Burst(0.0, 2, 1, 0.1)], looping=False, duration=0.1)
-    faller = emitter(name="faller", bursts=[Burst(0.0, 3, 1, 0.1)], looping=False,
-                     forces=Forces(gravity=(0.0, -9.81, 0.0)),
-                     collision=Collision(True, False, 0.0, True, 0.0, kill=True), children=[SubEmitter("collision", hit)])
+    faller = emitter(
+        name="faller",
+        bursts=[Burst(0.0, 3, 1, 0.1)],
+        looping=False,
+        forces=Forces(gravity=(0.0, -9.81, 0.0)),
+        collision=Collision(True, False, 0.0, True, 0.0, kill=True),
+        children=[SubEmitter("collision", hit)],
+    )
     system = ParticleSystem()
     system.play(compile_effect(Effect("t", [faller])), (0.0, 0.5, 0.0))
     system.step(60)
     tm = system.particles["tmpl"]
     assert (tm == 0).sum() == 0 and (tm == 1).sum() == 6
-    assert np.abs(system.particles["pos"][:, 1]).max() < 0.2    # children start where parents hit
+    assert np.abs(system.particles["pos"][:, 1]).max() < 0.2  # children start where parents hit
 
 
 def test_local_space_follows_the_effect() -> None:
@@ -396,8 +420,10 @@ def test_seek_equals_stepping(name: str) -> None:
 
 
 def test_effects_from_dict_compile_and_play_everything() -> None:
-    doc = {"version": 1, "emitters": [{"name": "x", "emission": {"rate": 100},
-                                        "shape": {"type": "cone"}, "start": {"spread": 30}}]}
+    doc = {
+        "version": 1,
+        "emitters": [{"name": "x", "emission": {"rate": 100}, "shape": {"type": "cone"}, "start": {"spread": 30}}],
+    }
     system = ParticleSystem()
     system.play(compile_effect(effect_from_dict(doc)))
     system.step(10)

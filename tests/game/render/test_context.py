@@ -39,7 +39,7 @@ def test_srgb_target_encodes_writes_and_needs_no_resolve(ctx):
     target.begin()
     target.clear((0.5, 0.0, 1.0, 1.0))
     target.end()
-    target.resolve(None)                   # nothing to do: the colour is the output
+    target.resolve(None)  # nothing to do: the colour is the output
     assert target.output is target.colour
     assert tuple(target.read()[0, 0]) == (188, 0, 255, 255)
     target.release()
@@ -47,6 +47,7 @@ def test_srgb_target_encodes_writes_and_needs_no_resolve(ctx):
 
 def test_srgb_target_draws_into_a_given_texture_and_leaves_it_alive(ctx):
     from game.render.context import GL_SRGB8_ALPHA8
+
     texture = ctx.texture((4, 4), 4, internal_format=GL_SRGB8_ALPHA8)
     target = RenderTarget(ctx, (4, 4), hdr=False, colour=texture)
     target.begin()

@@ -14,7 +14,7 @@ def test_line_builders_count_segments():
     box = primitives.box()
     lines = DebugLines()
     lines.wireframe(box["positions"], box["triangles"])
-    assert len(lines) == 30                      # 6 faces x (4 edges + 1 diagonal), unshared vertices
+    assert len(lines) == 30  # 6 faces x (4 edges + 1 diagonal), unshared vertices
     lines = DebugLines()
     lines.normals(box["positions"], box["normals"], 0.1)
     assert len(lines) == 24
@@ -23,7 +23,7 @@ def test_line_builders_count_segments():
     lines = DebugLines()
     mats = np.tile(np.eye(4, dtype=np.float32), (3, 1, 1))
     lines.skeleton(mats, np.array([-1, 0, 1]))
-    assert len(lines) == 2 + 3 * 3                # bones + joint axes
+    assert len(lines) == 2 + 3 * 3  # bones + joint axes
     lines = DebugLines()
     lines.grid_2d(np.array([[1, 0, 0], [0, 0, 1]]), cell=0.5)
     assert len(lines) == (4 + 3) + 2 * 2
@@ -40,8 +40,9 @@ def test_debug_lines_draw(ctx, renderer):
     lines.depth_test = False
     lines.add([[-1, 0, 0]], [[1, 0, 0]], (1, 0, 1))
     target = RenderTarget(ctx, (32, 32))
-    stats = renderer.render(target, Camera(position=(0, 0, 3), target=(0, 0, 0)), [], [], debug=lines,
-                            clear_colour=(0, 0, 0, 1))
+    stats = renderer.render(
+        target, Camera(position=(0, 0, 3), target=(0, 0, 0)), [], [], debug=lines, clear_colour=(0, 0, 0, 1)
+    )
     image = target.read()
     assert stats.draw_calls == 2
     assert image[15:17, 4:28, 0].max() == 255 and image[15:17, 4:28, 1].max() == 0

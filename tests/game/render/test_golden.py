@@ -1,4 +1,5 @@
 """Golden images (128x128, headless EGL). Regenerate: SWEETWATER_UPDATE_GOLDENS=1 (see conftest)."""
+
 import numpy as np
 import pytest
 
@@ -39,8 +40,8 @@ def test_shadowed_scene(ctx, renderer):
         light.shadow = False
     unshadowed, _ = render(ctx, renderer, items, camera, lights, scene_bounds=bounds)
     darker = (unshadowed.astype(int) - image.astype(int)).sum(axis=2)
-    assert (darker > 30).mean() > 0.03     # real shadows fall somewhere
-    assert (darker < -6).mean() < 0.001    # and shadows never brighten anything
+    assert (darker > 30).mean() > 0.03  # real shadows fall somewhere
+    assert (darker < -6).mean() < 0.001  # and shadows never brighten anything
 
 
 def test_skinned_mesh_at_pose(ctx, renderer):
@@ -56,12 +57,25 @@ def test_particles_blending(ctx, renderer):
     n = 12
     x = np.linspace(-1.5, 1.5, n)
     batches = [
-        ParticleBatch(np.stack([x, np.full(n, 1.6), np.full(n, 1.2)], 1), np.full(n, 0.6),
-                      np.tile([1.0, 0.45, 0.1, 1.0], (n, 1)), blend="additive"),
-        ParticleBatch(np.stack([x, np.full(n, 0.9), np.linspace(-1, 1.5, n)], 1), np.full(n, 0.7),
-                      np.tile([0.1, 0.8, 0.3, 0.6], (n, 1)), blend="alpha"),
-        ParticleBatch(np.stack([x, np.full(n, 0.05), np.full(n, 1.5)], 1), np.full(n, 0.8),
-                      np.tile([0.0, 0.0, 0.0, 0.85], (n, 1)), blend="premultiplied", soft_distance=0.3),
+        ParticleBatch(
+            np.stack([x, np.full(n, 1.6), np.full(n, 1.2)], 1),
+            np.full(n, 0.6),
+            np.tile([1.0, 0.45, 0.1, 1.0], (n, 1)),
+            blend="additive",
+        ),
+        ParticleBatch(
+            np.stack([x, np.full(n, 0.9), np.linspace(-1, 1.5, n)], 1),
+            np.full(n, 0.7),
+            np.tile([0.1, 0.8, 0.3, 0.6], (n, 1)),
+            blend="alpha",
+        ),
+        ParticleBatch(
+            np.stack([x, np.full(n, 0.05), np.full(n, 1.5)], 1),
+            np.full(n, 0.8),
+            np.tile([0.0, 0.0, 0.0, 0.85], (n, 1)),
+            blend="premultiplied",
+            soft_distance=0.3,
+        ),
     ]
     image, stats = render(ctx, renderer, items, camera, lights, scene_bounds=bounds, particles=batches)
     compare_golden(image, "particles_blend")
@@ -70,6 +84,7 @@ def test_particles_blending(ctx, renderer):
 
 def test_materials_that_do_not_receive_shadows_show_none(ctx, renderer):
     from dataclasses import replace
+
     items, camera, lights, bounds = scenes.shadowed(ctx)
     shadowed, _ = render(ctx, renderer, items, camera, lights, scene_bounds=bounds)
     bare = [replace(item, material=replace(item.material, receive_shadows=False)) for item in items]

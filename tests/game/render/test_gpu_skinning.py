@@ -11,10 +11,14 @@ def random_rotations(rng, n):
     q = rng.normal(size=(n, 4))
     q /= np.linalg.norm(q, axis=1, keepdims=True)
     x, y, z, w = q.T
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)], 1)
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+            np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+            np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        1,
+    )
 
 
 def cpu_reference(positions, normals, joints, weights, palette):
@@ -49,8 +53,9 @@ def test_skinned_tube_pose(ctx):
     tube = primitives.skinned_tube(joints=5, influences=4)
     pose = primitives.bend_pose(tube["bind"], tube["parents"], 15.0)
     palette = pose @ tube["inverse_bind"]
-    gp, gn = gpu_skin(ctx, tube["positions"], tube["normals"], tube["tangents"],
-                      tube["skin_joints"], tube["skin_weights"], palette)
+    gp, gn = gpu_skin(
+        ctx, tube["positions"], tube["normals"], tube["tangents"], tube["skin_joints"], tube["skin_weights"], palette
+    )
     cp, _ = cpu_reference(tube["positions"], tube["normals"], tube["skin_joints"], tube["skin_weights"], palette)
     assert np.abs(gp - cp).max() < 1e-5
     assert gp[:, 0].min() < -0.5  # the bend really moved the tip sideways
@@ -59,8 +64,7 @@ def test_skinned_tube_pose(ctx):
 def test_bind_pose_is_identity(ctx):
     tube = primitives.skinned_tube(joints=3, influences=4)
     palette = tube["bind"] @ tube["inverse_bind"]
-    gp, gn = gpu_skin(ctx, tube["positions"], tube["normals"], None, tube["skin_joints"],
-                      tube["skin_weights"], palette)
+    gp, gn = gpu_skin(ctx, tube["positions"], tube["normals"], None, tube["skin_joints"], tube["skin_weights"], palette)
     assert np.abs(gp - tube["positions"]).max() < 1e-5
     assert np.abs(gn - tube["normals"]).max() < 1e-5
 
@@ -68,8 +72,14 @@ def test_bind_pose_is_identity(ctx):
 def test_bad_palette_is_one_clear_error(ctx):
     tube = primitives.skinned_tube(joints=3)
     with pytest.raises(ValueError, match="out of range for a 2-joint palette"):
-        gpu_skin(ctx, tube["positions"], tube["normals"], None, tube["skin_joints"],
-                 tube["skin_weights"], np.tile(np.eye(4), (2, 1, 1)))
+        gpu_skin(
+            ctx,
+            tube["positions"],
+            tube["normals"],
+            None,
+            tube["skin_joints"],
+            tube["skin_weights"],
+            np.tile(np.eye(4), (2, 1, 1)),
+        )
     with pytest.raises(ValueError, match=r"palette must be \(J, 4, 4\)"):
-        gpu_skin(ctx, tube["positions"], tube["normals"], None, tube["skin_joints"],
-                 tube["skin_weights"], np.eye(4))
+        gpu_skin(ctx, tube["positions"], tube["normals"], None, tube["skin_joints"], tube["skin_weights"], np.eye(4))

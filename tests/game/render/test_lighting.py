@@ -1,4 +1,5 @@
 """Behaviour of lighting, normal maps and shadows, checked by reading pixels."""
+
 import numpy as np
 import pytest
 
@@ -48,13 +49,14 @@ def test_normal_map_tilts_towards_the_slope(ctx, renderer):
     mat = Material(base_colour=(1, 1, 1, 1), normal_texture=nm, specular=0.0)
     results = {}
     for name, d in {"from_right": (-1, 0, -0.4), "from_top": (0, -1, -0.4)}.items():
-        img = luminance(draw(ctx, renderer, [DrawItem(quad, mat)], camera, [DirectionalLight(direction=d)],
-                             ambient=(0, 0, 0)))
+        img = luminance(
+            draw(ctx, renderer, [DrawItem(quad, mat)], camera, [DirectionalLight(direction=d)], ambient=(0, 0, 0))
+        )
         results[name] = img
     img = results["from_right"]
-    assert img[48, 56] > img[48, 40] + 0.1    # the bump's right flank faces a light on the right
+    assert img[48, 56] > img[48, 40] + 0.1  # the bump's right flank faces a light on the right
     img = results["from_top"]
-    assert img[40, 48] > img[56, 48] + 0.1    # image rows run top first: the upper flank is lit
+    assert img[40, 48] > img[56, 48] + 0.1  # image rows run top first: the upper flank is lit
 
 
 def test_many_lights_add_up(ctx, renderer):
@@ -83,8 +85,15 @@ def test_no_shadow_acne_on_an_open_floor(ctx, renderer):
         without = draw(ctx, renderer, [DrawItem(floor, mat)], camera, lights)
         assert np.abs(with_shadow.astype(int) - without.astype(int)).max() <= 2, tilt
     for tilt in (0.0, 0.8):  # spot light shadows: straight down and slanted
-        spot = SpotLight(position=(0, 3, 0), direction=(tilt, -1, -0.5 * tilt), intensity=12, range=15,
-                         inner_angle=35, outer_angle=45, shadow=True)
+        spot = SpotLight(
+            position=(0, 3, 0),
+            direction=(tilt, -1, -0.5 * tilt),
+            intensity=12,
+            range=15,
+            inner_angle=35,
+            outer_angle=45,
+            shadow=True,
+        )
         with_shadow = draw(ctx, renderer, [DrawItem(floor, mat)], camera, [spot])
         spot.shadow = False
         without = draw(ctx, renderer, [DrawItem(floor, mat)], camera, [spot])
@@ -98,17 +107,28 @@ def test_no_peter_panning_shadow_touches_the_caster(ctx, renderer):
     camera = Camera(position=(0, 6, 0), target=(0, 0, 0), up=(0, 0, -1), fov_y=40)  # top-down, +X right
     light = DirectionalLight(direction=(-1.0, -1.0, 0.0), shadow=True)  # 45 degrees: shadow 1 m long to -X
     items = [DrawItem(floor, mat), DrawItem(box, mat, translate(0, 0.5, 0))]
-    image = luminance(draw(ctx, renderer, items, camera, [light], size=(128, 128), ambient=(0.05, 0.05, 0.05),
-                           scene_bounds=np.array([[-4, 0, -4], [4, 1, 4]])))
+    image = luminance(
+        draw(
+            ctx,
+            renderer,
+            items,
+            camera,
+            [light],
+            size=(128, 128),
+            ambient=(0.05, 0.05, 0.05),
+            scene_bounds=np.array([[-4, 0, -4], [4, 1, 4]]),
+        )
+    )
     px_per_m = 64 / (6 * np.tan(np.radians(20)))
 
     def at(x):
         return image[64, int(round(64 + x * px_per_m))]
+
     lit = at(-2.0)
     # from above, the box top (1 m up) hides the floor out to x = -0.6: sample just past it
-    assert at(-0.7) < 0.3 * lit    # right by the foot of the box: in shadow, no gap
-    assert at(-1.4) < 0.3 * lit    # the far end of the shadow
-    assert at(-1.7) > 0.9 * lit    # beyond it: lit again
+    assert at(-0.7) < 0.3 * lit  # right by the foot of the box: in shadow, no gap
+    assert at(-1.4) < 0.3 * lit  # the far end of the shadow
+    assert at(-1.7) > 0.9 * lit  # beyond it: lit again
 
 
 def test_directional_fit_covers_the_view():

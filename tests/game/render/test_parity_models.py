@@ -1,6 +1,7 @@
 """GPU skinning (the game's mesh.vert via transform feedback) against the exact CPU
 skinning (every MD5 weight) on every real and shipped model, at several animation times:
 within 1e-4 of the posed bounding-box diagonal (issue 3)."""
+
 import shutil
 import subprocess
 import sys
@@ -13,8 +14,12 @@ pytestmark = pytest.mark.gl
 REPO = Path(__file__).resolve().parents[3]
 SOURCE_ROOTS = [REPO.parent / "shared" / "assets_real", REPO / "assets_src" / "models"]
 MODELS = sorted(
-    d for root in SOURCE_ROOTS if root.is_dir() for d in root.iterdir()
-    if d.is_dir() and not d.name.startswith("_") and any(d.glob("*.md5mesh")))
+    d
+    for root in SOURCE_ROOTS
+    if root.is_dir()
+    for d in root.iterdir()
+    if d.is_dir() and not d.name.startswith("_") and any(d.glob("*.md5mesh"))
+)
 
 
 @pytest.fixture(scope="module")
@@ -24,8 +29,13 @@ def built(tmp_path_factory):
     for d in MODELS:
         shutil.copytree(d, src / "models" / d.name, dirs_exist_ok=True)
     out = tmp_path_factory.mktemp("parity_out")
-    result = subprocess.run([sys.executable, "-m", "tools.asset_compiler.cli", "build", str(src), "-o", str(out)],
-                            capture_output=True, text=True, timeout=300, cwd=REPO)
+    result = subprocess.run(
+        [sys.executable, "-m", "tools.asset_compiler.cli", "build", str(src), "-o", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=REPO,
+    )
     return out, result
 
 
@@ -35,14 +45,16 @@ def test_gpu_matches_exact_cpu_skinning(ctx, built, source):
     from game.anim.skinning import CpuSkin
     from game.assets.model import load_model
     from game.render.gpu_skinning import GpuSkinner
+
     out, result = built
     packs = list(out.rglob(f"{source.name}.swpak"))
     assert packs, f"{source.name} did not build: {result.stdout[-1500:]} {result.stderr[-1500:]}"
     model = load_model(packs[0])
     joints = len(model.skeleton.parents)
     animator = Animator.from_model(model)
-    skinners = [GpuSkinner(ctx, m.positions, m.normals, m.tangents, m.skin_joints, m.skin_weights)
-                for m in model.meshes]
+    skinners = [
+        GpuSkinner(ctx, m.positions, m.normals, m.tangents, m.skin_joints, m.skin_weights) for m in model.meshes
+    ]
     cpus = [CpuSkin.from_pack_mesh({**m.weights, "triangles": m.triangles}, joints) for m in model.meshes]
     poses = [("bind", 0.0)] + [(name, t) for name in list(model.clips)[:3] for t in (0.0, 0.37)]
     try:

@@ -19,8 +19,8 @@ def test_alpha_sorted_back_to_front_additive_untouched():
     pos = np.stack([np.zeros(4), np.zeros(4), z], 1)
     batch = ParticleBatch(pos, np.ones(4), np.ones((4, 4)), frames=np.arange(4.0))
     data = pack_instances(batch, camera.view())
-    assert list(data[:, 2]) == [-3.0, 0.0, 1.0, 2.0]     # farthest first
-    assert list(data[:, 9]) == [1.0, 2.0, 0.0, 3.0]      # every attribute moved with it
+    assert list(data[:, 2]) == [-3.0, 0.0, 1.0, 2.0]  # farthest first
+    assert list(data[:, 9]) == [1.0, 2.0, 0.0, 3.0]  # every attribute moved with it
     add = ParticleBatch(pos, np.ones(4), np.ones((4, 4)), blend="additive")
     assert list(pack_instances(add, camera.view())[:, 2]) == list(z)
 
@@ -37,8 +37,15 @@ def render_one(ctx, renderer, batch, wall=True):
     if wall:
         items.append(DrawItem(upload(ctx, primitives.quad_facing_z(4.0)), Material(base_colour=(0.2, 0.2, 0.2, 1))))
     target = RenderTarget(ctx, (64, 64))
-    renderer.render(target, Camera(position=(0, 0, 3), target=(0, 0, 0), fov_y=40), items, [],
-                    ambient=(1, 1, 1), particles=[batch], clear_colour=(0, 0, 0, 1))
+    renderer.render(
+        target,
+        Camera(position=(0, 0, 3), target=(0, 0, 0), fov_y=40),
+        items,
+        [],
+        ambient=(1, 1, 1),
+        particles=[batch],
+        clear_colour=(0, 0, 0, 1),
+    )
     return target.read()
 
 
@@ -49,7 +56,7 @@ def test_blend_modes_and_depth(ctx, renderer):
     alpha = render_one(ctx, renderer, ParticleBatch(front, np.array([1.0]), red, blend="alpha", soft_distance=0))
     wall = render_one(ctx, renderer, ParticleBatch(front, np.array([0.0]), red))
     c_add, c_alpha, c_wall = (im[32, 32, :3].astype(int) for im in (add, alpha, wall))
-    assert c_add[0] > c_alpha[0] > c_wall[0]          # additive brightest; alpha mixes
+    assert c_add[0] > c_alpha[0] > c_wall[0]  # additive brightest; alpha mixes
     assert c_alpha[1] < c_wall[1] and c_add[1] == c_wall[1]  # alpha covers, additive only adds
     hidden = render_one(ctx, renderer, ParticleBatch(np.array([[0.0, 0.0, -1.0]]), np.array([1.0]), red))
     assert np.array_equal(hidden[32, 32], wall[32, 32])  # behind the wall: not drawn
@@ -65,20 +72,34 @@ def test_soft_fade_near_geometry(ctx, renderer):
 
 def test_flipbook_frames_pick_cells_top_left_first(ctx, renderer):
     from game.render.textures import texture_from_image
+
     colours = [(255, 0, 0), (0, 255, 0), (0, 0, 255), (255, 255, 0)]  # frames 0..3, row-major from top-left
     sheet = np.zeros((16, 16, 4), np.uint8)
     for f, c in enumerate(colours):
         r, col = divmod(f, 2)
-        sheet[r * 8:(r + 1) * 8, col * 8:(col + 1) * 8] = (*c, 255)
+        sheet[r * 8 : (r + 1) * 8, col * 8 : (col + 1) * 8] = (*c, 255)
     tex = texture_from_image(ctx, sheet, mipmaps=False)
     tex.filter = (0x2600, 0x2600)  # GL_NEAREST
     xs = np.array([-1.5, -0.5, 0.5, 1.5])
-    batch = ParticleBatch(np.stack([xs, np.zeros(4), np.zeros(4)], 1), np.full(4, 0.8), np.ones((4, 4)),
-                          frames=np.arange(4.0) + 4.0, blend="alpha", texture=tex, flipbook=(2, 2),
-                          soft_distance=0.0)  # frames wrap: 4..7 are 0..3
+    batch = ParticleBatch(
+        np.stack([xs, np.zeros(4), np.zeros(4)], 1),
+        np.full(4, 0.8),
+        np.ones((4, 4)),
+        frames=np.arange(4.0) + 4.0,
+        blend="alpha",
+        texture=tex,
+        flipbook=(2, 2),
+        soft_distance=0.0,
+    )  # frames wrap: 4..7 are 0..3
     target = RenderTarget(ctx, (128, 64))
-    renderer.render(target, Camera(position=(0, 0, 3), target=(0, 0, 0), fov_y=40), [], [],
-                    particles=[batch], clear_colour=(0, 0, 0, 1))
+    renderer.render(
+        target,
+        Camera(position=(0, 0, 3), target=(0, 0, 0), fov_y=40),
+        [],
+        [],
+        particles=[batch],
+        clear_colour=(0, 0, 0, 1),
+    )
     image = target.read()
     px_per_m = 32 / (3 * np.tan(np.radians(20)))
     for x, c in zip(xs, colours):
@@ -87,32 +108,53 @@ def test_flipbook_frames_pick_cells_top_left_first(ctx, renderer):
 
 def test_rotation_turns_the_sprite(ctx, renderer):
     from game.render.textures import texture_from_image
+
     sheet = np.zeros((8, 8, 4), np.uint8)
     sheet[:4] = (255, 255, 255, 255)  # top half opaque white
     tex = texture_from_image(ctx, sheet, mipmaps=False)
     target = RenderTarget(ctx, (64, 64))
     shots = []
     for angle in (0.0, np.pi):
-        batch = ParticleBatch(np.zeros((1, 3)), np.array([1.5]), np.ones((1, 4)), rotations=np.array([angle]),
-                              texture=tex, soft_distance=0.0)
-        renderer.render(target, Camera(position=(0, 0, 3), target=(0, 0, 0), fov_y=40), [], [],
-                        particles=[batch], clear_colour=(0, 0, 0, 1))
+        batch = ParticleBatch(
+            np.zeros((1, 3)),
+            np.array([1.5]),
+            np.ones((1, 4)),
+            rotations=np.array([angle]),
+            texture=tex,
+            soft_distance=0.0,
+        )
+        renderer.render(
+            target,
+            Camera(position=(0, 0, 3), target=(0, 0, 0), fov_y=40),
+            [],
+            [],
+            particles=[batch],
+            clear_colour=(0, 0, 0, 1),
+        )
         shots.append(target.read()[..., 0].astype(int))
     upright, flipped = shots
-    assert upright[20, 32] > 200 and upright[44, 32] < 20   # texture top at the sprite's top
-    assert flipped[20, 32] < 20 and flipped[44, 32] > 200   # rotated half a turn
+    assert upright[20, 32] > 200 and upright[44, 32] < 20  # texture top at the sprite's top
+    assert flipped[20, 32] < 20 and flipped[44, 32] > 200  # rotated half a turn
 
 
 def _sprites(ctx, renderer, texture, rotations=None, size=(64, 48)):
     rng = np.random.default_rng(3)
     n = 40
     pos = np.column_stack([rng.uniform(-1.2, 1.2, n), rng.uniform(-0.8, 0.8, n), rng.uniform(-0.5, 0.5, n)])
-    batch = ParticleBatch(pos, rng.uniform(0.2, 0.5, n), np.tile([1.0, 0.6, 0.2, 0.8], (n, 1)),
-                          rotations=rotations if rotations is None else rotations[:n], blend="alpha",
-                          texture=texture, flipbook=(2, 2), frames=np.arange(n) % 4.0)
+    batch = ParticleBatch(
+        pos,
+        rng.uniform(0.2, 0.5, n),
+        np.tile([1.0, 0.6, 0.2, 0.8], (n, 1)),
+        rotations=rotations if rotations is None else rotations[:n],
+        blend="alpha",
+        texture=texture,
+        flipbook=(2, 2),
+        frames=np.arange(n) % 4.0,
+    )
     target = RenderTarget(ctx, size)
-    renderer.render(target, Camera(position=(0, 0, 3), target=(0, 0, 0)), [], [], particles=[batch],
-                    clear_colour=(0, 0, 0, 1))
+    renderer.render(
+        target, Camera(position=(0, 0, 3), target=(0, 0, 0)), [], [], particles=[batch], clear_colour=(0, 0, 0, 1)
+    )
     image = target.read().astype(int)
     target.release()
     return image
@@ -122,18 +164,17 @@ def test_point_sprites_draw_like_quads_rotated_and_flipbooked(ctx, renderer, mon
     """Small sprites go out as GL points; forcing quads gives the same picture."""
     from game.render import particles as particles_module
     from game.render.textures import texture_from_image
+
     yy, xx = np.mgrid[0:32, 0:32]
-    sheet = np.dstack([(xx * 8) % 256, (yy * 8) % 256, np.full((32, 32), 200),
-                       np.full((32, 32), 255)]).astype(np.uint8)
+    sheet = np.dstack([(xx * 8) % 256, (yy * 8) % 256, np.full((32, 32), 200), np.full((32, 32), 255)]).astype(np.uint8)
     tex = texture_from_image(ctx, sheet, repeat=False, anisotropy=1.0)
     rotations = np.random.default_rng(5).uniform(0, 6.3, 40)
     seen = []
     real = particles_module.point_sprite_rows
-    monkeypatch.setattr(particles_module, "point_sprite_rows",
-                        lambda *a: seen.append(real(*a)) or seen[-1])
+    monkeypatch.setattr(particles_module, "point_sprite_rows", lambda *a: seen.append(real(*a)) or seen[-1])
     as_points = _sprites(ctx, renderer, tex, rotations)
-    assert seen and seen[-1].all()                                  # every sprite was a point
+    assert seen and seen[-1].all()  # every sprite was a point
     monkeypatch.setattr(particles_module, "point_sprite_rows", lambda data, *a: np.zeros(len(data), bool))
     as_quads = _sprites(ctx, renderer, tex, rotations)
     differ = np.abs(as_points - as_quads).max(axis=2) > 24
-    assert as_points.std() > 5 and differ.mean() < 0.02             # edge pixels only
+    assert as_points.std() > 5 and differ.mean() < 0.02  # edge pixels only

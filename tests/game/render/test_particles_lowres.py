@@ -1,5 +1,6 @@
 """Low-resolution particles (Renderer(particle_scale=0.5)): close to full resolution for
 every blend mode, still hidden behind geometry, no halo at silhouettes."""
+
 import numpy as np
 import pytest
 
@@ -24,9 +25,12 @@ def renderers(ctx):
 @pytest.fixture(scope="module")
 def wall(ctx):
     """A grey wall at z=0 and a narrow bright post in front of it (x 0.3..0.7, z 0.5..0.9)."""
-    return [DrawItem(upload(ctx, primitives.quad_facing_z(6.0)), Material(base_colour=(0.2, 0.2, 0.2, 1))),
-            DrawItem(upload(ctx, primitives.box((0.4, 3.0, 0.4), (0.5, 0.0, 0.7))),
-                     Material(base_colour=(0.1, 0.6, 0.2, 1)))]
+    return [
+        DrawItem(upload(ctx, primitives.quad_facing_z(6.0)), Material(base_colour=(0.2, 0.2, 0.2, 1))),
+        DrawItem(
+            upload(ctx, primitives.box((0.4, 3.0, 0.4), (0.5, 0.0, 0.7))), Material(base_colour=(0.1, 0.6, 0.2, 1))
+        ),
+    ]
 
 
 def cloud(blend: str, z_range=(0.1, 0.45), n=60, seed=1) -> ParticleBatch:
@@ -40,8 +44,16 @@ def cloud(blend: str, z_range=(0.1, 0.45), n=60, seed=1) -> ParticleBatch:
 
 def shoot(ctx, renderer, items, batches, resolve=True):
     target = RenderTarget(ctx, SIZE)
-    renderer.render(target, Camera(position=(0, 0, 3), target=(0, 0, 0), fov_y=50), items, [],
-                    ambient=(1, 1, 1), particles=batches, clear_colour=(0, 0, 0, 1), resolve=resolve)
+    renderer.render(
+        target,
+        Camera(position=(0, 0, 3), target=(0, 0, 0), fov_y=50),
+        items,
+        [],
+        ambient=(1, 1, 1),
+        particles=batches,
+        clear_colour=(0, 0, 0, 1),
+        resolve=resolve,
+    )
     if not resolve:
         target.resolve(renderer.library)
     image = target.read()[..., :3].astype(int)
@@ -54,7 +66,7 @@ def test_half_resolution_close_to_full(ctx, renderers, wall, blend):
     batches = [cloud(blend)]
     full, half = (shoot(ctx, renderers[s], wall, batches) for s in (1.0, 0.5))
     bare = shoot(ctx, renderers[1.0], wall, [])
-    assert np.abs(full - bare).mean() > 5           # the particles do show
+    assert np.abs(full - bare).mean() > 5  # the particles do show
     diff = np.abs(full - half)
     # premultiplied: particles.frag's untextured dot keeps rgb over the whole square (only
     # alpha fades), so hard quad edges alias differently at half resolution: looser bound
@@ -69,7 +81,7 @@ def test_mixed_blend_modes_compose_like_full_resolution(ctx, renderers, wall):
 
 
 def test_particles_behind_geometry_stay_hidden(ctx, renderers, wall):
-    behind = cloud("alpha", z_range=(-1.0, -0.3))   # all behind the wall
+    behind = cloud("alpha", z_range=(-1.0, -0.3))  # all behind the wall
     bare = shoot(ctx, renderers[0.5], wall, [])
     assert np.array_equal(shoot(ctx, renderers[0.5], wall, [behind]), bare)
 
@@ -77,16 +89,17 @@ def test_particles_behind_geometry_stay_hidden(ctx, renderers, wall):
 def test_no_halo_at_silhouettes(ctx, renderers, wall):
     """Particles between the wall and the post: the post's pixels, right up to its edges,
     stay exactly as without particles, and the wall right beside it still gets them."""
-    between = ParticleBatch(np.array([[0.5, 0.0, 0.2]]), np.array([2.5]), np.array([[1.0, 0.0, 0.0, 0.9]]),
-                            blend="alpha", soft_distance=0.0)
+    between = ParticleBatch(
+        np.array([[0.5, 0.0, 0.2]]), np.array([2.5]), np.array([[1.0, 0.0, 0.0, 0.9]]), blend="alpha", soft_distance=0.0
+    )
     bare = shoot(ctx, renderers[1.0], wall, [])
     full, half = (shoot(ctx, renderers[s], wall, [between]) for s in (1.0, 0.5))
-    post = bare[..., 1] > bare[..., 0] + 20        # the post (green), edges included
+    post = bare[..., 1] > bare[..., 0] + 20  # the post (green), edges included
     assert 100 < post.sum() < 2000
     assert np.array_equal(half[post], bare[post])
     covered = (np.abs(full - bare).max(axis=2) > 30) & ~post
     assert covered.sum() > 200
-    assert (np.abs(half - bare).max(axis=2) > 30)[covered].mean() > 0.97   # no gap around the post
+    assert (np.abs(half - bare).max(axis=2) > 30)[covered].mean() > 0.97  # no gap around the post
 
 
 def test_separate_composite_matches_fused_resolve(ctx, renderers, wall):
@@ -110,22 +123,24 @@ def test_renderer_rejects_bad_scale(ctx):
 
 def test_composite_rect_holds_every_sprite_and_only_them(ctx, renderers, wall):
     from game.render.particles import screen_rect
+
     camera = Camera(position=(0, 0, 3), target=(0, 0, 0), fov_y=50)
     camera.aspect = SIZE[0] / SIZE[1]
-    corner = ParticleBatch(np.array([[-0.8, 0.5, 0.2]]), np.array([0.2]), np.array([[1.0, 1.0, 1.0, 1.0]]),
-                           blend="additive")
+    corner = ParticleBatch(
+        np.array([[-0.8, 0.5, 0.2]]), np.array([0.2]), np.array([[1.0, 1.0, 1.0, 1.0]]), blend="additive"
+    )
     x, y, w, h = screen_rect([corner], camera, SIZE)
     assert 0 < w < SIZE[0] / 3 and 0 < h < SIZE[1] / 3 and x < SIZE[0] / 3 and y > SIZE[1] / 2
     # the sprite drawn at full resolution lands inside the rectangle
-    image = shoot(ctx, renderers[1.0], [], [corner])[::-1]          # bottom row first, as GL
+    image = shoot(ctx, renderers[1.0], [], [corner])[::-1]  # bottom row first, as GL
     lit = np.argwhere(image.max(axis=2) > 0)
     assert len(lit) and lit[:, 1].min() >= x and lit[:, 1].max() < x + w
     assert lit[:, 0].min() >= y and lit[:, 0].max() < y + h
     # scissoring the composite to it changes nothing: the half-resolution frame matches
     # the full one as in the unscissored case
     low = shoot(ctx, renderers[0.5], [], [corner])[::-1]
-    assert (low.max(axis=2) > 0)[:y].sum() == 0 and (low.max(axis=2) > 0)[y + h:].sum() == 0
+    assert (low.max(axis=2) > 0)[:y].sum() == 0 and (low.max(axis=2) > 0)[y + h :].sum() == 0
     behind = ParticleBatch(np.array([[0.0, 0.0, 4.0]]), np.array([0.2]), np.array([[1.0, 1.0, 1.0, 1.0]]))
-    assert screen_rect([corner, behind], camera, SIZE) is None       # behind the camera: whole frame
+    assert screen_rect([corner, behind], camera, SIZE) is None  # behind the camera: whole frame
     away = ParticleBatch(np.array([[40.0, 0.0, 0.0]]), np.array([0.2]), np.array([[1.0, 1.0, 1.0, 1.0]]))
-    assert screen_rect([away], camera, SIZE)[2] == 0                 # nothing in view: nothing to do
+    assert screen_rect([away], camera, SIZE)[2] == 0  # nothing in view: nothing to do

@@ -13,12 +13,20 @@ REAL = Path(__file__).resolve().parents[4] / "shared" / "assets_real" / "bob"
 
 def tube_model(joints=5):
     tube = primitives.skinned_tube(joints=joints, length=1.8, radius=0.2)
-    mesh = SimpleNamespace(name="body", shader="body", visible=True, textures={},
-                           **{k: tube[k] for k in ("positions", "normals", "tangents", "uvs", "triangles",
-                                                   "skin_joints", "skin_weights")})
+    mesh = SimpleNamespace(
+        name="body",
+        shader="body",
+        visible=True,
+        textures={},
+        **{k: tube[k] for k in ("positions", "normals", "tangents", "uvs", "triangles", "skin_joints", "skin_weights")},
+    )
     skeleton = SimpleNamespace(parents=tube["parents"], inverse_bind=tube["inverse_bind"])
-    model = SimpleNamespace(name="tube", meshes=[mesh], skeleton=skeleton,
-                            bounds=np.stack([tube["positions"].min(0), tube["positions"].max(0)]))
+    model = SimpleNamespace(
+        name="tube",
+        meshes=[mesh],
+        skeleton=skeleton,
+        bounds=np.stack([tube["positions"].min(0), tube["positions"].max(0)]),
+    )
     return model, tube
 
 
@@ -56,12 +64,18 @@ def test_real_model_preview(ctx, tmp_path):
     import shutil
     import subprocess
     import sys
+
     pytest.importorskip("tools.asset_compiler.cli")
     from game.anim.animator import Animator
     from game.assets.model import load_model
+
     shutil.copytree(REAL, tmp_path / "src" / "models" / "bob")
-    result = subprocess.run([sys.executable, "-m", "tools.asset_compiler.cli", "build", str(tmp_path / "src"),
-                             "-o", str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [sys.executable, "-m", "tools.asset_compiler.cli", "build", str(tmp_path / "src"), "-o", str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert result.returncode == 0, result.stdout + result.stderr
     model = load_model(next((tmp_path / "out").rglob("*.swpak")))
     animator = Animator.from_model(model)

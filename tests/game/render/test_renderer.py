@@ -20,8 +20,9 @@ def test_repeated_meshes_are_instanced_and_counted(ctx, renderer):
     items = [DrawItem(box, a, translate(x, 0, 0)) for x in np.linspace(-2, 2, 10)]
     items += [DrawItem(box, b, translate(x, 1, 0)) for x in np.linspace(-2, 2, 5)]
     target = RenderTarget(ctx, (64, 64))
-    stats = renderer.render(target, Camera(position=(0, 0.5, 6), target=(0, 0.5, 0)), items,
-                            [DirectionalLight(shadow=True)], resolve=False)
+    stats = renderer.render(
+        target, Camera(position=(0, 0.5, 6), target=(0, 0.5, 0)), items, [DirectionalLight(shadow=True)], resolve=False
+    )
     assert stats.draw_calls == 2 and stats.instances == 15
     assert stats.triangles == 15 * 12
     assert stats.shadow_draw_calls == 2 and stats.shadow_maps == 1
@@ -42,11 +43,12 @@ def test_skinned_instances_each_use_their_own_palette(ctx, renderer):
         stats = renderer.render(target, camera, items, [DirectionalLight()])
         assert stats.draw_calls == 2  # one instanced draw + the resolve
         return target.read()
+
     both_straight = shot([straight, straight])
     right_bent = shot([straight, bent])
     diff = np.abs(both_straight.astype(int) - right_bent.astype(int)).max(axis=2)
-    assert diff[:, :40].max() == 0       # the left character did not move
-    assert diff[:, 48:].max() > 50       # the right one did
+    assert diff[:, :40].max() == 0  # the left character did not move
+    assert diff[:, 48:].max() > 50  # the right one did
 
 
 def test_missing_palette_is_a_clear_error(ctx, renderer):
@@ -57,7 +59,9 @@ def test_missing_palette_is_a_clear_error(ctx, renderer):
 
 def test_renderer_hot_reload_swaps_programs(ctx, tmp_path):
     import shutil
+
     from game.render.shaders import SHADER_ROOT
+
     root = tmp_path / "shaders"
     shutil.copytree(SHADER_ROOT, root)
     lib = ShaderLibrary(ctx, root)
@@ -71,7 +75,9 @@ def test_renderer_hot_reload_swaps_programs(ctx, tmp_path):
     frag = root / "mesh.frag"
     text = frag.read_text().replace("f_colour = vec4(shade(", "f_colour = vec4(vec3(0.0, 1.0, 0.0) + 0.0 * shade(")
     frag.write_text(text)
-    import os, time
+    import os
+    import time
+
     os.utime(frag, ns=(time.time_ns() + 10**9,) * 2)
     assert r.hot_reload() == []
     r.render(target, camera, items, [DirectionalLight(direction=(0, 0, -1))])
@@ -86,23 +92,26 @@ def test_wireframe_draws_edges_only(ctx, renderer):
     items = [DrawItem(box, Material(base_colour=(1, 1, 1, 1)))]
     renderer.render(target, camera, items, [DirectionalLight()], ambient=(1, 1, 1), clear_colour=(0, 0, 0, 1))
     solid = (target.read()[..., 0] > 100).sum()
-    renderer.render(target, camera, items, [DirectionalLight()], ambient=(1, 1, 1), clear_colour=(0, 0, 0, 1),
-                    wireframe=True)
+    renderer.render(
+        target, camera, items, [DirectionalLight()], ambient=(1, 1, 1), clear_colour=(0, 0, 0, 1), wireframe=True
+    )
     wire = (target.read()[..., 0] > 100).sum()
     assert 0 < wire < solid * 0.6
 
 
 def test_alpha_cutout_cuts_surface_and_shadow(ctx, renderer):
     from game.render.textures import texture_from_image
+
     image = np.full((8, 8, 4), 255, np.uint8)
-    image[:, :4, 3] = 0                                   # left half transparent
+    image[:, :4, 3] = 0  # left half transparent
     tex = texture_from_image(ctx, image, mipmaps=False)
     quad = upload(ctx, primitives.quad_facing_z(2.0))
     camera = Camera(position=(0, 0, 2.5), target=(0, 0, 0))
     target = RenderTarget(ctx, (64, 64))
     cut = Material(base_colour=(1, 1, 1, 1), base_texture=tex, alpha_cutoff=0.5)
-    renderer.render(target, camera, [DrawItem(quad, cut)], [DirectionalLight(direction=(0, 0, -1))],
-                    clear_colour=(0, 0, 0, 1))
+    renderer.render(
+        target, camera, [DrawItem(quad, cut)], [DirectionalLight(direction=(0, 0, -1))], clear_colour=(0, 0, 0, 1)
+    )
     shot = target.read()
     assert shot[32, 16, :3].max() == 0 and shot[32, 48, 0] > 200
     # the hole lets light through onto a floor behind: seen from the side, unobstructed
@@ -111,14 +120,21 @@ def test_alpha_cutout_cuts_surface_and_shadow(ctx, renderer):
     side = Camera(position=(-4, 0, 2), target=(0, 0, -1), aspect=1.0)
     light = DirectionalLight(direction=(0, 0, -1), shadow=True)
     bounds = np.array([[-3, -3, -1.5], [3, 3, 0.5]])
-    clip = side.view_proj() @ np.array([-0.5, 0.0, -1.0, 1.0])   # floor behind the hole
+    clip = side.view_proj() @ np.array([-0.5, 0.0, -1.0, 1.0])  # floor behind the hole
     px = ((clip[:2] / clip[3]) * 0.5 + 0.5) * 64
     col, row = int(px[0]), 63 - int(px[1])
 
     def floor_at_hole(material):
-        renderer.render(target, side, [DrawItem(floor, grey, translate(0, 0, -1.0)), DrawItem(quad, material)],
-                        [light], ambient=(0, 0, 0), scene_bounds=bounds)
+        renderer.render(
+            target,
+            side,
+            [DrawItem(floor, grey, translate(0, 0, -1.0)), DrawItem(quad, material)],
+            [light],
+            ambient=(0, 0, 0),
+            scene_bounds=bounds,
+        )
         return int(target.read()[row, col, 0])
+
     solid = Material(base_colour=(1, 1, 1, 1))
     assert floor_at_hole(cut) > 150 and floor_at_hole(solid) < 30
 
@@ -128,6 +144,7 @@ def test_single_tap_shadow_filter_matches_the_default_closely(ctx):
     from game.render.context import RenderTarget
     from game.render.renderer import Renderer
     from tests.game.render.scenes import shadowed
+
     items, camera, lights, bounds = shadowed(ctx)
     images = []
     for name in ("pcf3x3", "pcf2x2"):

@@ -31,8 +31,11 @@ def test_include_expands_once_and_maps_lines(tmp_path):
 
 def test_compile_error_names_included_file_and_line(ctx, tmp_path):
     write(tmp_path, "common/bad.glsl", "// helper\nfloat helper() {\n    return undefined_thing;\n}\n")
-    write(tmp_path, "bad.frag", '#version 330 core\n#include "common/bad.glsl"\nout vec4 c;\n'
-                                'void main() { c = vec4(helper()); }\n')
+    write(
+        tmp_path,
+        "bad.frag",
+        '#version 330 core\n#include "common/bad.glsl"\nout vec4 c;\nvoid main() { c = vec4(helper()); }\n',
+    )
     write(tmp_path, "ok.vert", VERT)
     lib = ShaderLibrary(ctx, tmp_path)
     with pytest.raises(ShaderError) as info:

@@ -1,4 +1,5 @@
 """The same drawing code in a window context (pyglet under Xvfb)."""
+
 import shutil
 import subprocess
 import sys
@@ -25,8 +26,9 @@ print(tuple(int(v) for v in target.read()[0, 0]))
 
 @pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="xvfb-run not installed")
 def test_window_context_renders_like_headless():
-    result = subprocess.run(["xvfb-run", "-a", sys.executable, "-c", SCRIPT], cwd=ROOT,
-                            capture_output=True, text=True, timeout=60)
+    result = subprocess.run(
+        ["xvfb-run", "-a", sys.executable, "-c", SCRIPT], cwd=ROOT, capture_output=True, text=True, timeout=60
+    )
     if result.returncode != 0 and "pyglet" in result.stderr and "NoSuchDisplay" in result.stderr:
         pytest.skip("no X display under xvfb-run")
     assert result.returncode == 0, result.stderr[-2000:]

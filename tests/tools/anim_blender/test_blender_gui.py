@@ -5,6 +5,7 @@ camera, and a frame-buffer screenshot that shows the soldier.
 The session runs in a child process: an EGL context made earlier in the test process
 (render tests) and Dear PyGui's GLX context do not mix in one process.
 """
+
 from __future__ import annotations
 
 import inspect
@@ -21,21 +22,40 @@ import pytest
 pytestmark = pytest.mark.gui
 ROOT = Path(__file__).resolve().parents[3]
 MODELS = ROOT / "assets_src" / "models"
-UPPER = {"spine_2", "neck", "head", "l_shoulder", "l_upper_arm", "l_lower_arm", "l_hand",
-         "r_shoulder", "r_upper_arm", "r_lower_arm", "r_hand", "weapon"}
+UPPER = {
+    "spine_2",
+    "neck",
+    "head",
+    "l_shoulder",
+    "l_upper_arm",
+    "l_lower_arm",
+    "l_hand",
+    "r_shoulder",
+    "r_upper_arm",
+    "r_lower_arm",
+    "r_hand",
+    "weapon",
+}
 
 
 def test_blender_session(display, tmp_path: Path) -> None:
     env = dict(os.environ, DISPLAY=display)
-    result = subprocess.run([sys.executable, "-m", "tests.tools.anim_blender.test_blender_gui", str(tmp_path)],
-                            cwd=ROOT, env=env, capture_output=True, text=True, timeout=150)
+    result = subprocess.run(
+        [sys.executable, "-m", "tests.tools.anim_blender.test_blender_gui", str(tmp_path)],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=150,
+    )
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
-    print(result.stdout.strip().splitlines()[-1])     # the measured frame rate
+    print(result.stdout.strip().splitlines()[-1])  # the measured frame rate
 
 
 def click(tag: str, app_data=None) -> None:
     """Call an item's callback as Dear PyGui would on a click (set_value fires none)."""
     import dearpygui.dearpygui as dpg
+
     callback = dpg.get_item_configuration(tag)["callback"]
     user_data = dpg.get_item_user_data(tag)
     count = len(inspect.signature(callback).parameters)
@@ -74,7 +94,7 @@ def session(tmp_path: Path) -> None:
         click("mix:run", True)
         click("mix:fire", True)
         assert dpg.is_item_shown("track:fire") and not dpg.is_item_shown("track:idle")
-        editor.mix.advance(0.05)             # half through fire's fade-in: the cross-fade
+        editor.mix.advance(0.05)  # half through fire's fade-in: the cross-fade
         assert 0.3 < editor.mix.weight("fire") < 0.7
         editor.mix.advance(0.1)
         driven = {names[j] for j, d in enumerate(editor.mix.drivers()) if d == "fire"}
@@ -93,7 +113,7 @@ def session(tmp_path: Path) -> None:
         click("prio:fire", 2)
         click("loop:fire", True)
         click("fade:fire", 0.2)
-        click("fade:fire", 0.3)              # one drag: one undo step
+        click("fade:fire", 0.3)  # one drag: one undo step
         assert (doc.settings["fire"].priority, doc.settings["fire"].loop, doc.settings["fire"].fade) == (2, True, 0.3)
         editor.frame()
         assert editor.mix.animator.clips["fire"].priority == 2
@@ -109,7 +129,7 @@ def session(tmp_path: Path) -> None:
         click("key_y")
         click("key_y")
         assert doc.settings["fire"].loop is True and doc.settings["fire"].fade == 0.3
-        click(f"joint:{names.index('head')}", True)   # back to the whole upper body
+        click(f"joint:{names.index('head')}", True)  # back to the whole upper body
         editor._ctrl_down = lambda: False
         assert doc.dirty and dpg.get_value(f"joint:{names.index('head')}") is True
         # a refused value shows its line and changes nothing
@@ -156,7 +176,7 @@ def session(tmp_path: Path) -> None:
         # save (Ctrl+S): comments kept, the pack rebuilt, and it plays the same mix
         toml = soldier / "soldier.anim.toml"
         comments = [line for line in toml.read_text().splitlines() if line.lstrip().startswith("#")]
-        del editor._ctrl_down                 # the real check: no Ctrl held, S does nothing
+        del editor._ctrl_down  # the real check: no Ctrl held, S does nothing
         click("key_s")
         assert doc.dirty
         editor._ctrl_down = lambda: True
@@ -166,7 +186,11 @@ def session(tmp_path: Path) -> None:
         text = toml.read_text()
         assert all(line in text for line in comments)
         assert tomllib.loads(text)["animations"]["fire"] == {
-            "priority": 2, "loop": True, "prioritized": ["spine_2/**"], "fade": 0.3}
+            "priority": 2,
+            "loop": True,
+            "prioritized": ["spine_2/**"],
+            "fade": 0.3,
+        }
         baked = load_model(out / "models" / "soldier.swpak")
         for name, s in doc.settings.items():
             clip = baked.clips[name]
@@ -210,7 +234,7 @@ def session(tmp_path: Path) -> None:
 
         # unsaved changes: opening another model asks first
         click("prio:run", 1)
-        click("menu_open")                  # O / File > Open shows the folder dialog
+        click("menu_open")  # O / File > Open shows the folder dialog
         assert dpg.is_item_shown("open_dialog")
         dpg.hide_item("open_dialog")
         editor.open_model(guard)
@@ -241,8 +265,10 @@ def session(tmp_path: Path) -> None:
         assert editor.doc.name == "guard"
         for _ in range(2):
             editor.frame()
-        print(f"editor {fps:.1f} frames/s, preview {preview_fps:.1f} renders/s at 512x512 "
-              f"(last preview {editor.viewport.render_ms:.1f} ms)")
+        print(
+            f"editor {fps:.1f} frames/s, preview {preview_fps:.1f} renders/s at 512x512 "
+            f"(last preview {editor.viewport.render_ms:.1f} ms)"
+        )
     finally:
         dpg.destroy_context()
 

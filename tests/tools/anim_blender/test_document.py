@@ -1,6 +1,7 @@
 """The blender's editing model without a window: edits, undo/redo, patterns, saving
 (comments kept, pack rebuilt and matching), bad files, and the preview's mix (fades,
 priority overrides) against the game runtime playing the baked pack."""
+
 from __future__ import annotations
 
 import shutil
@@ -17,8 +18,20 @@ from tools.anim_blender.document import AnimDocument, DocumentError
 from tools.anim_blender.mix import Mix
 
 MODELS = Path(__file__).resolve().parents[3] / "assets_src" / "models"
-UPPER = ["spine_2", "neck", "head", "l_shoulder", "l_upper_arm", "l_lower_arm", "l_hand",
-         "r_shoulder", "r_upper_arm", "r_lower_arm", "r_hand", "weapon"]
+UPPER = [
+    "spine_2",
+    "neck",
+    "head",
+    "l_shoulder",
+    "l_upper_arm",
+    "l_lower_arm",
+    "l_hand",
+    "r_shoulder",
+    "r_upper_arm",
+    "r_lower_arm",
+    "r_hand",
+    "weapon",
+]
 
 
 @pytest.fixture
@@ -45,9 +58,9 @@ def test_open_reads_the_bakes_settings(soldier: Path) -> None:
 def test_edits_undo_redo(soldier: Path) -> None:
     doc = AnimDocument.open(soldier)
     assert doc.set_priority("fire", 2) and doc.set_loop("fire", True)
-    assert not doc.set_loop("fire", True)                # no change: no undo step
+    assert not doc.set_loop("fire", True)  # no change: no undo step
     doc.set_fade("fire", 0.2, merge=True)
-    doc.set_fade("fire", 0.3, merge=True)                # one drag: one step
+    doc.set_fade("fire", 0.3, merge=True)  # one drag: one step
     doc.set_subtree("fire", doc.joint_names.index("l_thigh"), True)
     doc.set_joint("fire", doc.joint_names.index("head"), False)
     assert len(doc.undo_stack) == 5 and doc.dirty
@@ -56,7 +69,7 @@ def test_edits_undo_redo(soldier: Path) -> None:
     assert doc.undo() == "prioritized joints of fire"
     assert doc.undo() == "fade of fire" and doc.settings["fire"].fade == 0.1
     assert doc.redo() == "fade of fire" and doc.settings["fire"].fade == 0.3
-    doc.set_priority("fire", 4)                          # a new edit drops the redo stack
+    doc.set_priority("fire", 4)  # a new edit drops the redo stack
     assert doc.redo() is None
     for _ in range(10):
         doc.undo()
@@ -79,7 +92,7 @@ def test_save_keeps_comments_and_bakes_matching_pack(soldier: Path, tmp_path: Pa
     pack_path = doc.save(tmp_path / "out")
     assert not doc.dirty and pack_path == tmp_path / "out" / "models" / "soldier.swpak"
     after = toml.read_text()
-    for line in before.splitlines():                     # every comment line is still there
+    for line in before.splitlines():  # every comment line is still there
         if line.lstrip().startswith("#"):
             assert line in after
     assert "scale = 0.0254               # MD5 inches to metres" in after
@@ -106,7 +119,8 @@ def test_save_without_a_toml_writes_a_new_one(soldier: Path, tmp_path: Path) -> 
     text = (soldier / "soldier.anim.toml").read_text()
     assert text.startswith("# soldier:")
     assert tomllib.loads(text)["animations"] == {
-        "fire": {"priority": 3, "loop": True, "fade": 0.0, "prioritized": ["spine_2/**"]}}
+        "fire": {"priority": 3, "loop": True, "fade": 0.0, "prioritized": ["spine_2/**"]}
+    }
 
 
 def test_bad_files_are_one_line_errors(soldier: Path, tmp_path: Path) -> None:
@@ -132,7 +146,7 @@ def test_mix_overrides_fades_and_matches_the_runtime(soldier: Path, tmp_path: Pa
     mix, _ = _mix(doc)
     mix.set_active("run", True)
     mix.set_active("fire", True)
-    mix.advance(0.05)                                    # half of fire's 0.1 s fade-in
+    mix.advance(0.05)  # half of fire's 0.1 s fade-in
     assert abs(mix.weight("fire") - 0.5) < 1e-6 and mix.weight("run") == 1.0
     mix.advance(0.1)
     drivers = mix.drivers()
@@ -175,7 +189,7 @@ def test_mix_transport(soldier: Path) -> None:
     key = mix.pose_key()
     mix.advance(0.3)
     assert mix.pose_key() == key
-    mix.scrub("reload", 1.0)                             # scrubbing adds it to the mix
+    mix.scrub("reload", 1.0)  # scrubbing adds it to the mix
     assert mix.tracks["reload"].active and abs(mix.time("reload") - 1.0) < 1e-9
     mix.restart()
     assert mix.time("walk") == 0.0 and mix.time("reload") == 0.0
@@ -184,6 +198,7 @@ def test_mix_transport(soldier: Path) -> None:
 def test_the_cli_specs_pose_the_baked_pack_like_the_mix(soldier: Path, tmp_path: Path) -> None:
     """`sweetwater-assets preview/export --anim ...` (pose_animator) gives the editor's pose."""
     from tools.asset_compiler.export import parse_anim_spec, pose_animator
+
     doc = AnimDocument.open(soldier)
     doc.set_fade("fire", 0.3)
     doc.save(tmp_path / "out")
@@ -191,7 +206,7 @@ def test_the_cli_specs_pose_the_baked_pack_like_the_mix(soldier: Path, tmp_path:
     mix.apply_settings(doc.settings)
     mix.set_active("run", True)
     mix.set_active("fire", True)
-    mix.advance(0.125)                                   # fire still fading in
+    mix.advance(0.125)  # fire still fading in
     assert 0.0 < mix.weight("fire") < 1.0
     specs = mix.cli_specs()
     assert [s.split("@")[0] for s in specs] == ["run", "fire"]

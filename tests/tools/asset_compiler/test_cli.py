@@ -1,4 +1,5 @@
 """The sweetwater-assets CLI as a build engineer uses it: build, inspect, validate, export."""
+
 from __future__ import annotations
 
 import json
@@ -18,9 +19,13 @@ REPO = Path(__file__).resolve().parents[3]
 
 def run(*args, cwd=None):
     """Run the real console entry point in a subprocess (exit codes and streams as a user sees)."""
-    return subprocess.run([sys.executable, "-m", "tools.asset_compiler.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=cwd or REPO,
-                          env={**os.environ, "PYTHONPATH": str(REPO)})
+    return subprocess.run(
+        [sys.executable, "-m", "tools.asset_compiler.cli", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=cwd or REPO,
+        env={**os.environ, "PYTHONPATH": str(REPO)},
+    )
 
 
 @pytest.fixture()
@@ -47,7 +52,7 @@ def test_build_incremental_and_noop_writes_nothing(src, tmp_path):
     second = run("build", src, "-o", out)
     assert second.returncode == 0
     assert "0 built, 2 up to date" in second.stdout + second.stderr
-    assert snapshot(out) == before                       # a no-op rebuild writes nothing
+    assert snapshot(out) == before  # a no-op rebuild writes nothing
     # touching a file without changing it rebuilds nothing; changing it rebuilds one model
     os.utime(src / "models/alpha/wave.md5anim")
     assert "0 built, 2 up to date" in (r := run("build", src, "-o", out)).stdout + r.stderr
@@ -92,7 +97,7 @@ def test_bad_source_is_one_line_exit_1_and_keeps_old_pack(src, tmp_path):
     error_lines = [l for l in result.stderr.splitlines() if "alpha.md5mesh" in l]
     assert len(error_lines) == 1 and ":20: tri 0: vertex index out of range" in error_lines[0]
     assert "1 failed" in result.stderr
-    assert (out / "models/alpha.swpak").read_bytes() == good      # nothing lost
+    assert (out / "models/alpha.swpak").read_bytes() == good  # nothing lost
     debug = run("--debug", "build", src, "-o", out)
     assert debug.returncode == 1
 
@@ -146,6 +151,7 @@ def test_corrupt_and_truncated_packs_refused(src, tmp_path):
 def _egl_available() -> bool:
     try:
         from game.render.context import create_headless_context
+
         create_headless_context()
         return True
     except Exception:
@@ -155,14 +161,16 @@ def _egl_available() -> bool:
 @pytest.mark.skipif(not _egl_available(), reason="no OpenGL 3.3 through EGL here")
 def test_preview_and_gpu_export(real_packs, tmp_path):
     from PIL import Image
+
     from tools.asset_compiler.export import read_obj_positions
+
     pack = real_packs["bob"]
     shot = tmp_path / "bob.png"
     result = run("preview", pack, "--anim", "Bob@0.5", "--size", "320x240", "-o", shot)
     assert result.returncode == 0, result.stderr
     image = np.asarray(Image.open(shot))
     assert image.shape[:2] == (240, 320)
-    assert image[..., :3].std() > 10          # a lit model on a floor, not a flat fill
+    assert image[..., :3].std() > 10  # a lit model on a floor, not a flat fill
     cpu, gpu = tmp_path / "cpu.obj", tmp_path / "gpu.obj"
     assert run("export", pack, "--anim", "Bob@0.5", "-o", cpu).returncode == 0
     assert run("export", pack, "--anim", "Bob@0.5", "--gpu", "-o", gpu).returncode == 0
@@ -182,14 +190,20 @@ def test_check_determinism(src):
 def test_watch_rebuilds_on_change(src, tmp_path):
     import threading
     import time
+
     from tools.asset_compiler.build import build
     from tools.asset_compiler.watch import watch_sources
+
     out = tmp_path / "out"
     build(src, out)
     reports = []
     stop = threading.Event()
-    thread = threading.Thread(target=watch_sources, args=(src, lambda: reports.append(build(src, out)), stop),
-                              kwargs={"quiet": 0.05}, daemon=True)
+    thread = threading.Thread(
+        target=watch_sources,
+        args=(src, lambda: reports.append(build(src, out)), stop),
+        kwargs={"quiet": 0.05},
+        daemon=True,
+    )
     thread.start()
     time.sleep(0.3)
     (src / "models/beta/wave.md5anim").write_text(ANIM.replace("frameRate 24", "frameRate 12"))

@@ -1,4 +1,5 @@
 """The editor's document: validated edits, tree operations, undo/redo, save, autosave, recovery."""
+
 from __future__ import annotations
 
 import json
@@ -67,11 +68,11 @@ def test_autosave_and_recovery(tmp_path: Path, cache: Path) -> None:
     src = tmp_path / "steam.particle.json"
     doc = EffectDocument.from_preset("steam")
     doc.save(src)
-    assert doc.autosave() is None                 # nothing unsaved
+    assert doc.autosave() is None  # nothing unsaved
     doc.set("emitters[0]", "emission.rate", 99.0)
     saved = doc.autosave()
     assert saved is not None and saved.parent.is_relative_to(cache) and saved.exists()
-    reopened = EffectDocument.open(src)           # after a crash
+    reopened = EffectDocument.open(src)  # after a crash
     data = reopened.recovery()
     assert data is not None and data["emitters"][0]["emission"]["rate"] == [[0.0, 99.0]]
     reopened.restore(data)
@@ -84,6 +85,7 @@ def test_open_bad_file_reports_one_line(tmp_path: Path) -> None:
     bad = tmp_path / "bad.particle.json"
     bad.write_text(json.dumps({"version": 1, "emitters": [{"shape": {"type": "blob"}}]}))
     from game.particles.errors import EffectError
+
     with pytest.raises(EffectError, match=r"emitters\[0\]\.shape\.type: must be one of"):
         EffectDocument.open(bad)
     with pytest.raises(EditError, match="unknown preset"):

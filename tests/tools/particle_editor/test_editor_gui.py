@@ -4,6 +4,7 @@ and a screenshot that shows particles.
 The session runs in a child process: a headless EGL context made earlier in the test
 process (the render tests) and Dear PyGui's GLX context do not mix in one process.
 """
+
 from __future__ import annotations
 
 import os
@@ -20,24 +21,33 @@ pytestmark = pytest.mark.gui
 
 def click(tag: str, app_data=None) -> None:
     import dearpygui.dearpygui as dpg
+
     callback = dpg.get_item_configuration(tag)["callback"]
     user_data = dpg.get_item_user_data(tag)
     import inspect
-    count = len(inspect.signature(callback).parameters)   # Dear PyGui passes as many as taken
+
+    count = len(inspect.signature(callback).parameters)  # Dear PyGui passes as many as taken
     callback(*(tag, app_data, user_data)[:count])
 
 
 def test_editor_session(display, tmp_path: Path) -> None:
     env = dict(os.environ, DISPLAY=display, XDG_CACHE_HOME=str(tmp_path / "cache"))
     root = Path(__file__).resolve().parents[3]
-    result = subprocess.run([sys.executable, "-m", "tests.tools.particle_editor.test_editor_gui", str(tmp_path)],
-                            cwd=root, env=env, capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [sys.executable, "-m", "tests.tools.particle_editor.test_editor_gui", str(tmp_path)],
+        cwd=root,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
 
 
 def session(tmp_path: Path) -> None:
     """The scripted editing session (asserts as it goes)."""
     import dearpygui.dearpygui as dpg
+
     from tools.particle_editor.app import ParticleEditor
     from tools.particle_editor.document import EffectDocument
 
@@ -117,6 +127,7 @@ def session(tmp_path: Path) -> None:
         for _ in range(3):
             editor.frame()
         from PIL import Image
+
         image = np.asarray(Image.open(shot).convert("RGB")).astype(int)
         pixels = editor.preview.image()
         assert pixels.shape == (240, 320, 4)

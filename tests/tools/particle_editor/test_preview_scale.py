@@ -1,4 +1,5 @@
 """The editor's preview draws particles at half resolution; the measuring script's effect."""
+
 import pytest
 
 from tools.particle_editor.measure import dense

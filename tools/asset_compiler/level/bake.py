@@ -1,4 +1,5 @@
 """The level bake proper: a glTF level -> (meta, arrays) for its pack (see level_bake)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -6,17 +7,15 @@ from typing import Any
 
 import numpy as np
 
-from tools.asset_compiler.level import gltf as level_gltf
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BakeResult, BuildJob
+from tools.asset_compiler.level import gltf as level_gltf
 from tools.asset_compiler.level.collision import Section, occupancy_grid, section_at_plane
-from tools.asset_compiler.level.entities import entity_from_extras
-from tools.asset_compiler.level.geometry import (Batch, inherited_flag, load_primitives,
-                                                 merge_batches, owner_of, place)
 from tools.asset_compiler.level.discover import DEFAULT_SETTINGS, KIND
+from tools.asset_compiler.level.entities import entity_from_extras
+from tools.asset_compiler.level.geometry import Batch, inherited_flag, load_primitives, merge_batches, owner_of, place
 from tools.asset_compiler.level.mesh import clean_collision_mesh
 from tools.asset_compiler.texture.discover import IMAGE_SUFFIXES, output_for_image
-
 
 rounded = level_gltf.rounded
 
@@ -24,8 +23,7 @@ rounded = level_gltf.rounded
 class _Textures:
     """Image index -> texture pack name, with the error for a missing file."""
 
-    def __init__(self, path: Path, doc: dict[str, Any], src_root: Path,
-                 warnings: BuildWarnings) -> None:
+    def __init__(self, path: Path, doc: dict[str, Any], src_root: Path, warnings: BuildWarnings) -> None:
         self.path, self.doc, self.src_root, self.warnings = path, doc, src_root, warnings
         self.used: set[str] = set()
 
@@ -35,41 +33,54 @@ class _Textures:
         textures = self.doc.get("textures", [])
         index = texture_ref.get("index")
         if not isinstance(index, int) or not 0 <= index < len(textures):
-            raise SourceError(self.path, None, f"node {node}: material {material}: "
-                                               f"texture {index!r} does not exist")
+            raise SourceError(self.path, None, f"node {node}: material {material}: texture {index!r} does not exist")
         source = textures[index].get("source")
         images = self.doc.get("images", [])
         if not isinstance(source, int) or not 0 <= source < len(images):
-            raise SourceError(self.path, None, f"node {node}: material {material}: "
-                                               f"texture {index} has no image")
+            raise SourceError(self.path, None, f"node {node}: material {material}: texture {index} has no image")
         image = level_gltf.image_file(self.path, self.doc, source)
         if image is None:
-            self.warnings.warn(self.path, None, f"material {material}: image {source} is "
-                                                "embedded; put it in a file to bake it")
+            self.warnings.warn(
+                self.path, None, f"material {material}: image {source} is embedded; put it in a file to bake it"
+            )
             return None
         if not image.is_file():
-            raise SourceError(self.path, None, f"node {node}: material {material}: missing "
-                                               f"texture {images[source].get('uri')!r}")
+            raise SourceError(
+                self.path, None, f"node {node}: material {material}: missing texture {images[source].get('uri')!r}"
+            )
         if image.suffix.lower() not in IMAGE_SUFFIXES:
-            raise SourceError(self.path, None, f"node {node}: material {material}: texture "
-                                               f"{image.name} is not PNG, TGA or JPEG")
+            raise SourceError(
+                self.path, None, f"node {node}: material {material}: texture {image.name} is not PNG, TGA or JPEG"
+            )
         output = output_for_image(self.src_root, image, self.path.parent)
         if output is None:
-            raise SourceError(self.path, None, f"node {node}: material {material}: texture "
-                                               f"{image.name} is neither in textures/ nor "
-                                               "in the level's folder")
+            raise SourceError(
+                self.path,
+                None,
+                f"node {node}: material {material}: texture "
+                f"{image.name} is neither in textures/ nor "
+                "in the level's folder",
+            )
         self.used.add(output)
         return output
 
 
-def material_entry(doc: dict[str, Any], index: int | None, textures: _Textures,
-                   node: str) -> dict[str, Any]:
+def material_entry(doc: dict[str, Any], index: int | None, textures: _Textures, node: str) -> dict[str, Any]:
     """What the renderer needs of a glTF material (index None: the glTF default)."""
     if index is None:
-        return {"name": "default", "base_color": [1.0, 1.0, 1.0, 1.0], "base_color_texture": None,
-                "normal_texture": None, "normal_scale": 1.0, "metallic": 1.0,
-                "roughness": 1.0, "emissive": [0.0, 0.0, 0.0], "double_sided": False,
-                "alpha_mode": "OPAQUE", "alpha_cutoff": 0.5}
+        return {
+            "name": "default",
+            "base_color": [1.0, 1.0, 1.0, 1.0],
+            "base_color_texture": None,
+            "normal_texture": None,
+            "normal_scale": 1.0,
+            "metallic": 1.0,
+            "roughness": 1.0,
+            "emissive": [0.0, 0.0, 0.0],
+            "double_sided": False,
+            "alpha_mode": "OPAQUE",
+            "alpha_cutoff": 0.5,
+        }
     materials = doc.get("materials", [])
     if not 0 <= index < len(materials):
         raise SourceError(textures.path, None, f"node {node}: material {index} does not exist")
@@ -98,8 +109,9 @@ def bake_job(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
     return bake_file(path, warnings, name=job.name, settings=settings)
 
 
-def bake_file(path: Path, warnings: BuildWarnings, name: str | None = None,
-              settings: dict[str, Any] | None = None) -> BakeResult:
+def bake_file(
+    path: Path, warnings: BuildWarnings, name: str | None = None, settings: dict[str, Any] | None = None
+) -> BakeResult:
     """Bake one glTF file (any location: textures are named relative to its folders)."""
     settings = {**DEFAULT_SETTINGS, **(settings or {})}
     path = Path(path)
@@ -166,8 +178,11 @@ def bake_file(path: Path, warnings: BuildWarnings, name: str | None = None,
     chain_points, chain_ranges = _ranges(collision.chains)
     lights = level_gltf.lights(path, doc, placed)
     cameras = level_gltf.cameras(path, doc, placed)
-    bounds = ([rounded(geometry.positions.min(axis=0)), rounded(geometry.positions.max(axis=0))]
-              if len(geometry.positions) else None)
+    bounds = (
+        [rounded(geometry.positions.min(axis=0)), rounded(geometry.positions.max(axis=0))]
+        if len(geometry.positions)
+        else None
+    )
     meta = {
         "kind": KIND,
         "name": name or path.parent.name,
@@ -189,9 +204,11 @@ def bake_file(path: Path, warnings: BuildWarnings, name: str | None = None,
             "open_chains": len(collision.chains),
             "weld": weld,
         },
-        "stats": {"vertices": int(len(geometry.positions)),
-                  "triangles": int(len(geometry.indices) // 3),
-                  "batches": int(len(geometry.batches))},
+        "stats": {
+            "vertices": int(len(geometry.positions)),
+            "triangles": int(len(geometry.indices) // 3),
+            "batches": int(len(geometry.batches)),
+        },
     }
     arrays = {
         "vertex.position": geometry.positions,
@@ -216,8 +233,7 @@ def _ranges(loops: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         return np.zeros((0, 2), "<f4"), np.zeros((0, 2), "<i4")
     counts = np.array([len(l) for l in loops])
     starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    return (np.concatenate(loops).astype("<f4"),
-            np.column_stack([starts, counts]).astype("<i4"))
+    return (np.concatenate(loops).astype("<f4"), np.column_stack([starts, counts]).astype("<i4"))
 
 
 def _grow_bounds(entity: dict[str, Any], positions: np.ndarray) -> None:

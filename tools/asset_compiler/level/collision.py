@@ -5,6 +5,7 @@ the cut's segments are chained into closed polygons (solid cross-sections, turne
 counter-clockwise) and open chains (single-sided geometry). A uniform occupancy grid
 over the plane marks the cells that any polygon covers or any chain crosses.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -12,15 +13,15 @@ from dataclasses import dataclass, field
 import numpy as np
 import trimesh
 
-KEY_SCALE = 1e4   # endpoints closer than 0.1 mm are the same point
+KEY_SCALE = 1e4  # endpoints closer than 0.1 mm are the same point
 
 
 @dataclass
 class Section:
-    polygons: list[np.ndarray] = field(default_factory=list)   # (k, 2) closed, CCW
-    chains: list[np.ndarray] = field(default_factory=list)     # (k, 2) open polylines
+    polygons: list[np.ndarray] = field(default_factory=list)  # (k, 2) closed, CCW
+    chains: list[np.ndarray] = field(default_factory=list)  # (k, 2) open polylines
 
-    def extend(self, other: "Section") -> None:
+    def extend(self, other: Section) -> None:
         self.polygons.extend(other.polygons)
         self.chains.extend(other.chains)
 
@@ -36,8 +37,7 @@ def section_at_plane(positions: np.ndarray, faces: np.ndarray, z: float = 0.0) -
     if len(faces) == 0:
         return Section()
     mesh = trimesh.Trimesh(vertices=positions, faces=faces, process=False)
-    lines = trimesh.intersections.mesh_plane(mesh, plane_normal=[0.0, 0.0, 1.0],
-                                             plane_origin=[0.0, 0.0, z])
+    lines = trimesh.intersections.mesh_plane(mesh, plane_normal=[0.0, 0.0, 1.0], plane_origin=[0.0, 0.0, z])
     if len(lines) == 0:
         return Section()
     return chain_segments(np.asarray(lines)[:, :, :2])
@@ -52,7 +52,7 @@ def chain_segments(segments: np.ndarray) -> Section:
     edges = edges[edges[:, 0] != edges[:, 1]]
     if len(edges) == 0:
         return Section()
-    edges = np.unique(np.sort(edges, axis=1), axis=0)       # one copy of each edge
+    edges = np.unique(np.sort(edges, axis=1), axis=0)  # one copy of each edge
     neighbours: dict[int, list[int]] = {}
     for a, b in edges.tolist():
         neighbours.setdefault(a, []).append(b)
@@ -64,8 +64,7 @@ def chain_segments(segments: np.ndarray) -> Section:
         used.add((min(start, first), max(start, first)))
         while True:
             here, before = path[-1], path[-2]
-            nxt = [n for n in neighbours[here]
-                   if n != before and (min(here, n), max(here, n)) not in used]
+            nxt = [n for n in neighbours[here] if n != before and (min(here, n), max(here, n)) not in used]
             if not nxt:
                 return path
             step = min(nxt)
@@ -116,11 +115,10 @@ def points_in_polygon(points: np.ndarray, loop: np.ndarray) -> np.ndarray:
 class Grid:
     origin: tuple[float, float]
     cell: float
-    occupancy: np.ndarray    # (rows, cols) u1; row 0 is the bottom (lowest y)
+    occupancy: np.ndarray  # (rows, cols) u1; row 0 is the bottom (lowest y)
 
 
-def occupancy_grid(section: Section, cell: float, margin: float = 1.0,
-                   samples: int = 3) -> Grid:
+def occupancy_grid(section: Section, cell: float, margin: float = 1.0, samples: int = 3) -> Grid:
     """Mark cells that a polygon covers (at any of samples^2 points) or a chain crosses."""
     segments = section.segments()
     if len(segments) == 0:
@@ -132,7 +130,7 @@ def occupancy_grid(section: Section, cell: float, margin: float = 1.0,
     offsets = (np.arange(samples) + 0.5) / samples
     cx = low[0] + (np.arange(cols)[:, None] + offsets[None, :]).reshape(-1) * cell
     cy = low[1] + (np.arange(rows)[:, None] + offsets[None, :]).reshape(-1) * cell
-    gx, gy = np.meshgrid(cx, cy)                       # (rows*s, cols*s)
+    gx, gy = np.meshgrid(cx, cy)  # (rows*s, cols*s)
     pts = np.column_stack([gx.ravel(), gy.ravel()])
     inside = np.zeros(len(pts), bool)
     for loop in section.polygons:

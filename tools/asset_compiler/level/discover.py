@@ -9,17 +9,18 @@ change is applied. docs/levels.md describes the authoring rules and the pack.
 Discovery stays import-light (no trimesh or pymeshlab) so that a no-op build is quick;
 the bake itself lives in :mod:`tools.asset_compiler.level.bake`.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
 
-from tools.asset_compiler.level import gltf as level_gltf
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BakeResult, BuildJob
+from tools.asset_compiler.level import gltf as level_gltf
 
 KIND = "level"
 LEVEL_SUFFIXES = (".gltf", ".glb")
-WELD_DISTANCE = 1e-4   # metres; vertices closer than this are the same point
+WELD_DISTANCE = 1e-4  # metres; vertices closer than this are the same point
 DEFAULT_SETTINGS = {"weld": WELD_DISTANCE, "cell": 0.5, "plane_z": 0.0}
 
 
@@ -28,8 +29,7 @@ def level_file(folder: Path) -> Path:
     files = sorted(p for p in folder.iterdir() if p.suffix.lower() in LEVEL_SUFFIXES)
     if len(files) != 1:
         found = ", ".join(p.name for p in files) or "none"
-        raise SourceError(folder, None, f"a level folder needs exactly one .gltf or .glb "
-                                        f"(found {found})")
+        raise SourceError(folder, None, f"a level folder needs exactly one .gltf or .glb (found {found})")
     return files[0]
 
 
@@ -45,7 +45,7 @@ def discover(src_root: Path) -> list[BuildJob]:
         try:
             doc = level_gltf.read_gltf(gltf)
         except SourceError:
-            doc = None      # bake() reports it with the real message
+            doc = None  # bake() reports it with the real message
         if doc is not None:
             inputs += [p for p in level_gltf.buffer_files(gltf, doc) if p.is_file()]
             for index in sorted(level_gltf.image_usages(doc)):
@@ -53,20 +53,18 @@ def discover(src_root: Path) -> list[BuildJob]:
                 if image is not None and image.is_file():
                     inputs.append(image)
         unique = sorted(set(inputs), key=lambda p: (p != gltf, str(p)))
-        jobs.append(BuildJob(KIND, folder.name, f"levels/{folder.name}.swpak",
-                             tuple(unique), dict(DEFAULT_SETTINGS)))
+        jobs.append(BuildJob(KIND, folder.name, f"levels/{folder.name}.swpak", tuple(unique), dict(DEFAULT_SETTINGS)))
     return jobs
-
-
 
 
 def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
     from tools.asset_compiler.level.bake import bake_job
+
     return bake_job(job, warnings)
 
 
-def bake_file(path: Path, warnings: BuildWarnings, name: str | None = None,
-              settings: dict | None = None) -> BakeResult:
+def bake_file(path: Path, warnings: BuildWarnings, name: str | None = None, settings: dict | None = None) -> BakeResult:
     """Bake one glTF level file, anywhere (see level_pack.bake_file)."""
     from tools.asset_compiler.level import bake as level_pack
+
     return level_pack.bake_file(path, warnings, name, settings)

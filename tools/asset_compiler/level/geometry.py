@@ -5,6 +5,7 @@ above it (a door's panel, an elevator's platform): static geometry is put in wor
 space and merged by material into one batch per material; entity geometry stays in
 its entity's frame, one batch per (entity, material), so the game can move it.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -16,16 +17,15 @@ import trimesh
 
 from tools.asset_compiler.errors import SourceError
 from tools.asset_compiler.level.gltf import SceneNode
-from tools.asset_compiler.level.mesh import (RenderMesh, clean_render_mesh, compute_tangents,
-                                            transform_mesh)
+from tools.asset_compiler.level.mesh import RenderMesh, clean_render_mesh, compute_tangents, transform_mesh
 
-TRIANGLE_MODES = (4, 5)          # what trimesh turns into Trimesh geometry
-TRIMESH_MODES = (0, 1, 4, 5)     # every mode trimesh keeps, in its order
+TRIANGLE_MODES = (4, 5)  # what trimesh turns into Trimesh geometry
+TRIMESH_MODES = (0, 1, 4, 5)  # every mode trimesh keeps, in its order
 
 
 @dataclass
 class SourcePrimitive:
-    mesh: RenderMesh             # in the mesh's own frame
+    mesh: RenderMesh  # in the mesh's own frame
     material: int | None
 
 
@@ -37,19 +37,20 @@ def load_primitives(path: Path, doc: dict[str, Any]) -> dict[int, list[SourcePri
                 kwargs = trimesh.exchange.gltf.load_glb(handle, merge_primitives=False)
             else:
                 resolver = trimesh.resolvers.FilePathResolver(str(path))
-                kwargs = trimesh.exchange.gltf.load_gltf(handle, resolver=resolver,
-                                                         merge_primitives=False)
+                kwargs = trimesh.exchange.gltf.load_gltf(handle, resolver=resolver, merge_primitives=False)
     except SourceError:
         raise
     except Exception as exc:  # trimesh raises many kinds on bad buffers
         raise SourceError(path, None, f"cannot decode glTF geometry: {exc}") from None
     decoded = list(kwargs.get("geometry", {}).values())
-    expected = [(mi, pi, prim) for mi, mesh in enumerate(doc.get("meshes", []))
-                for pi, prim in enumerate(mesh.get("primitives", []))
-                if prim.get("mode", 4) in TRIMESH_MODES]
+    expected = [
+        (mi, pi, prim)
+        for mi, mesh in enumerate(doc.get("meshes", []))
+        for pi, prim in enumerate(mesh.get("primitives", []))
+        if prim.get("mode", 4) in TRIMESH_MODES
+    ]
     if len(decoded) != len(expected):
-        raise SourceError(path, None, f"trimesh decoded {len(decoded)} primitives, "
-                                      f"the file lists {len(expected)}")
+        raise SourceError(path, None, f"trimesh decoded {len(decoded)} primitives, the file lists {len(expected)}")
     out: dict[int, list[SourcePrimitive]] = {}
     for (mesh_index, _, prim), geometry in zip(expected, decoded):
         if prim.get("mode", 4) not in TRIANGLE_MODES or "faces" not in geometry:
@@ -62,12 +63,10 @@ def load_primitives(path: Path, doc: dict[str, Any]) -> dict[int, list[SourcePri
         uvs = None
         if uv is not None and len(uv) == len(positions):
             uvs = np.asarray(uv, dtype=np.float64).copy()
-            uvs[:, 1] = 1.0 - uvs[:, 1]        # trimesh flips V; keep glTF's top-left origin
-        mesh = clean_render_mesh(positions, faces,
-                                 None if normals is None else np.asarray(normals, np.float64), uvs)
+            uvs[:, 1] = 1.0 - uvs[:, 1]  # trimesh flips V; keep glTF's top-left origin
+        mesh = clean_render_mesh(positions, faces, None if normals is None else np.asarray(normals, np.float64), uvs)
         material = prim.get("material")
-        out.setdefault(mesh_index, []).append(
-            SourcePrimitive(mesh, material if isinstance(material, int) else None))
+        out.setdefault(mesh_index, []).append(SourcePrimitive(mesh, material if isinstance(material, int) else None))
     return out
 
 
@@ -76,19 +75,19 @@ class Batch:
     """Merged geometry of one material (and one entity, or the static level)."""
 
     material: int
-    entity: int                 # -1: static level geometry
+    entity: int  # -1: static level geometry
     parts: list[RenderMesh] = field(default_factory=list)
 
 
 @dataclass
 class Geometry:
-    positions: np.ndarray       # (n, 3) f4
-    normals: np.ndarray         # (n, 3) f4
-    tangents: np.ndarray        # (n, 4) f4, w: bitangent = cross(N, T) * w along +v
-    uvs: np.ndarray             # (n, 2) f4
-    indices: np.ndarray         # (m * 3,) u4, each batch's relative to its first vertex
-    batches: np.ndarray         # (b, 6) i4: first_index, index_count, first_vertex,
-                                #            vertex_count, material, entity
+    positions: np.ndarray  # (n, 3) f4
+    normals: np.ndarray  # (n, 3) f4
+    tangents: np.ndarray  # (n, 4) f4, w: bitangent = cross(N, T) * w along +v
+    uvs: np.ndarray  # (n, 2) f4
+    indices: np.ndarray  # (m * 3,) u4, each batch's relative to its first vertex
+    batches: np.ndarray  # (b, 6) i4: first_index, index_count, first_vertex,
+    #            vertex_count, material, entity
 
 
 def merge_batches(batches: list[Batch]) -> Geometry:
@@ -109,7 +108,7 @@ def merge_batches(batches: list[Batch]) -> Geometry:
             tangent[:, 3] = -tangent[:, 3]
             tangents.append(tangent)
             uvs.append(part.uvs)
-            indices.append(part.faces.reshape(-1) + count_v)   # relative to the batch
+            indices.append(part.faces.reshape(-1) + count_v)  # relative to the batch
             count_v += len(part.positions)
             count_i += part.faces.size
         if count_i == 0:
@@ -123,10 +122,14 @@ def merge_batches(batches: list[Batch]) -> Geometry:
             return np.zeros((0, width), dtype)
         return np.concatenate(parts).astype(dtype)
 
-    return Geometry(cat(positions, 3, "<f4"), cat(normals, 3, "<f4"), cat(tangents, 4, "<f4"),
-                    cat(uvs, 2, "<f4"),
-                    np.concatenate(indices).astype("<u4") if indices else np.zeros(0, "<u4"),
-                    np.asarray(table, dtype="<i4").reshape(-1, 6))
+    return Geometry(
+        cat(positions, 3, "<f4"),
+        cat(normals, 3, "<f4"),
+        cat(tangents, 4, "<f4"),
+        cat(uvs, 2, "<f4"),
+        np.concatenate(indices).astype("<u4") if indices else np.zeros(0, "<u4"),
+        np.asarray(table, dtype="<i4").reshape(-1, 6),
+    )
 
 
 def place(primitive: SourcePrimitive, matrix: np.ndarray) -> RenderMesh:
@@ -142,8 +145,7 @@ def owner_of(node: SceneNode, entity_nodes: dict[tuple[int, ...], int]) -> tuple
     return -1, ()
 
 
-def inherited_flag(node: SceneNode, nodes_by_path: dict[tuple[int, ...], SceneNode],
-                   key: str, default: bool) -> bool:
+def inherited_flag(node: SceneNode, nodes_by_path: dict[tuple[int, ...], SceneNode], key: str, default: bool) -> bool:
     """A boolean extras flag from the node or its nearest ancestor that sets it."""
     for depth in range(len(node.path), 0, -1):
         extras = nodes_by_path[node.path[:depth]].data.get("extras")

@@ -4,6 +4,7 @@ trimesh decodes the geometry but drops KHR_lights_punctual, all cameras but one 
 camera nodes' children, so everything that is not triangles is read here from the
 JSON (a .gltf file, or the JSON chunk of a .glb).
 """
+
 from __future__ import annotations
 
 import json
@@ -34,7 +35,7 @@ def read_gltf(path: Path) -> dict[str, Any]:
         length, chunk_type = struct.unpack_from("<I4s", raw, 12)
         if chunk_type != b"JSON" or 20 + length > len(raw):
             raise SourceError(path, None, "GLB has no JSON chunk first")
-        raw = raw[20:20 + length]
+        raw = raw[20 : 20 + length]
     try:
         doc = json.loads(raw.decode("utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
@@ -58,7 +59,7 @@ def buffer_files(path: Path, doc: dict[str, Any]) -> list[Path]:
     for buffer in doc.get("buffers", []):
         uri = external_uri(buffer.get("uri"))
         if uri:
-            out.append((path.parent / uri))
+            out.append(path.parent / uri)
     return out
 
 
@@ -68,8 +69,7 @@ def image_usages(doc: dict[str, Any]) -> dict[int, str]:
     usage: dict[int, str] = {}
 
     def mark(ref: Any, kind: str) -> None:
-        if isinstance(ref, dict) and isinstance(ref.get("index"), int) \
-                and 0 <= ref["index"] < len(textures):
+        if isinstance(ref, dict) and isinstance(ref.get("index"), int) and 0 <= ref["index"] < len(textures):
             source = textures[ref["index"]].get("source")
             if isinstance(source, int):
                 usage.setdefault(source, kind)
@@ -95,13 +95,14 @@ def image_file(path: Path, doc: dict[str, Any], index: int) -> Path | None:
 
 # ---------------------------------------------------------------- transforms
 
+
 def node_matrix(node: dict[str, Any]) -> np.ndarray:
     """A node's local 4x4 (column vectors): ``matrix`` or T * R * S."""
     if "matrix" in node:
         m = np.asarray(node["matrix"], dtype=np.float64)
         if m.shape != (16,):
             raise ValueError("matrix must have 16 numbers")
-        return m.reshape(4, 4).T   # glTF stores column-major
+        return m.reshape(4, 4).T  # glTF stores column-major
     t = np.asarray(node.get("translation", [0, 0, 0]), dtype=np.float64)
     q = np.asarray(node.get("rotation", [0, 0, 0, 1]), dtype=np.float64)
     s = np.asarray(node.get("scale", [1, 1, 1]), dtype=np.float64)
@@ -116,11 +117,13 @@ def node_matrix(node: dict[str, Any]) -> np.ndarray:
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:
     """Unit quaternion (x, y, z, w) to a 3x3 rotation."""
     x, y, z, w = np.asarray(q, dtype=np.float64) / max(np.linalg.norm(q), 1e-12)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def matrix_to_quat(r: np.ndarray) -> np.ndarray:
@@ -161,8 +164,8 @@ class SceneNode:
 
     index: int
     name: str
-    world: np.ndarray          # 4x4
-    path: tuple[int, ...]      # indices from the root, this node last
+    world: np.ndarray  # 4x4
+    path: tuple[int, ...]  # indices from the root, this node last
     data: dict[str, Any]
 
 
@@ -201,6 +204,7 @@ def scene_nodes(path: Path, doc: dict[str, Any]) -> list[SceneNode]:
 
 # ---------------------------------------------------------------- lights and cameras
 
+
 def rounded(values: Any, digits: int = 6) -> Any:
     """Round floats for stable, readable metadata."""
     if isinstance(values, (list, tuple, np.ndarray)):
@@ -223,8 +227,7 @@ def lights(path: Path, doc: dict[str, Any], placed: list[SceneNode]) -> list[dic
         light = table[index]
         kind = light.get("type")
         if kind not in ("directional", "point", "spot"):
-            raise SourceError(path, None, f"node {node.name}: light type {kind!r} is not "
-                                          "directional, point or spot")
+            raise SourceError(path, None, f"node {node.name}: light type {kind!r} is not directional, point or spot")
         direction = -node.world[:3, 2]
         direction = direction / max(np.linalg.norm(direction), 1e-12)
         entry: dict[str, Any] = {
@@ -236,7 +239,8 @@ def lights(path: Path, doc: dict[str, Any], placed: list[SceneNode]) -> list[dic
             "direction": rounded(direction),
             "range": rounded(light["range"]) if "range" in light else None,
             "shadow": bool(node.data.get("extras", {}).get("shadow", kind == "directional"))
-            if isinstance(node.data.get("extras", {}), dict) else kind == "directional",
+            if isinstance(node.data.get("extras", {}), dict)
+            else kind == "directional",
         }
         if kind == "spot":
             spot = light.get("spot", {})
@@ -259,19 +263,24 @@ def cameras(path: Path, doc: dict[str, Any], placed: list[SceneNode]) -> list[di
         camera = table[index]
         kind = camera.get("type")
         t, q, _ = decompose(node.world)
-        entry: dict[str, Any] = {"name": node.name, "type": kind,
-                                 "position": rounded(t), "rotation": rounded(q)}
+        entry: dict[str, Any] = {"name": node.name, "type": kind, "position": rounded(t), "rotation": rounded(q)}
         if kind == "perspective":
             p = camera.get("perspective", {})
-            entry.update(yfov=rounded(p.get("yfov", 0.8)), znear=rounded(p.get("znear", 0.1)),
-                         zfar=rounded(p["zfar"]) if "zfar" in p else None,
-                         aspect=rounded(p["aspectRatio"]) if "aspectRatio" in p else None)
+            entry.update(
+                yfov=rounded(p.get("yfov", 0.8)),
+                znear=rounded(p.get("znear", 0.1)),
+                zfar=rounded(p["zfar"]) if "zfar" in p else None,
+                aspect=rounded(p["aspectRatio"]) if "aspectRatio" in p else None,
+            )
         elif kind == "orthographic":
             o = camera.get("orthographic", {})
-            entry.update(xmag=rounded(o.get("xmag", 1.0)), ymag=rounded(o.get("ymag", 1.0)),
-                         znear=rounded(o.get("znear", 0.0)), zfar=rounded(o.get("zfar", 100.0)))
+            entry.update(
+                xmag=rounded(o.get("xmag", 1.0)),
+                ymag=rounded(o.get("ymag", 1.0)),
+                znear=rounded(o.get("znear", 0.0)),
+                zfar=rounded(o.get("zfar", 100.0)),
+            )
         else:
-            raise SourceError(path, None, f"node {node.name}: camera type {kind!r} is not "
-                                          "perspective or orthographic")
+            raise SourceError(path, None, f"node {node.name}: camera type {kind!r} is not perspective or orthographic")
         out.append(entry)
     return out

@@ -7,6 +7,7 @@ the source had none. Collision meshes are positions only, so pymeshlab merges cl
 vertices there with the same explicit threshold (its default, 1% of the bounding
 box, would swallow thin geometry) and the plane sections come out closed.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -19,18 +20,19 @@ from tools.asset_compiler.level.discover import WELD_DISTANCE
 
 @dataclass
 class RenderMesh:
-    positions: np.ndarray   # (n, 3) f8
-    normals: np.ndarray     # (n, 3) f8, unit
-    uvs: np.ndarray         # (n, 2) f8, glTF convention (origin top-left, v down)
-    faces: np.ndarray       # (m, 3) i8
+    positions: np.ndarray  # (n, 3) f8
+    normals: np.ndarray  # (n, 3) f8, unit
+    uvs: np.ndarray  # (n, 2) f8, glTF convention (origin top-left, v down)
+    faces: np.ndarray  # (m, 3) i8
 
     @property
     def empty(self) -> bool:
         return len(self.faces) == 0
 
 
-def weld_attributes(positions: np.ndarray, normals: np.ndarray | None, uvs: np.ndarray,
-                    faces: np.ndarray, weld: float) -> tuple[np.ndarray, ...]:
+def weld_attributes(
+    positions: np.ndarray, normals: np.ndarray | None, uvs: np.ndarray, faces: np.ndarray, weld: float
+) -> tuple[np.ndarray, ...]:
     """Merge vertices that agree in position (to ``weld``), normal and UV."""
     key_parts = [np.rint(positions / weld)]
     if normals is not None:
@@ -38,7 +40,7 @@ def weld_attributes(positions: np.ndarray, normals: np.ndarray | None, uvs: np.n
     key_parts.append(np.rint(uvs * 1e5))
     keys = np.concatenate(key_parts, axis=1).astype(np.int64)
     _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-    order = np.argsort(first)                 # keep the source's vertex order
+    order = np.argsort(first)  # keep the source's vertex order
     remap = np.empty_like(order)
     remap[order] = np.arange(len(order))
     keep = first[order]
@@ -47,8 +49,13 @@ def weld_attributes(positions: np.ndarray, normals: np.ndarray | None, uvs: np.n
     return positions[keep], out_normals, uvs[keep], new_faces
 
 
-def clean_render_mesh(positions: np.ndarray, faces: np.ndarray, normals: np.ndarray | None,
-                      uvs: np.ndarray | None, weld: float = WELD_DISTANCE) -> RenderMesh:
+def clean_render_mesh(
+    positions: np.ndarray,
+    faces: np.ndarray,
+    normals: np.ndarray | None,
+    uvs: np.ndarray | None,
+    weld: float = WELD_DISTANCE,
+) -> RenderMesh:
     """Weld, drop duplicate/degenerate faces and unused vertices, fill in missing normals."""
     positions = np.asarray(positions, dtype=np.float64)
     faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
@@ -56,11 +63,14 @@ def clean_render_mesh(positions: np.ndarray, faces: np.ndarray, normals: np.ndar
         uvs = np.zeros((len(positions), 2))
     has_normals = normals is not None and len(normals) == len(positions)
     positions, normals, uvs, faces = weld_attributes(
-        positions, np.asarray(normals, np.float64) if has_normals else None,
-        np.asarray(uvs, np.float64), faces, weld)
-    mesh = pymeshlab.Mesh(vertex_matrix=positions, face_matrix=faces.astype(np.int32),
-                          v_normals_matrix=normals if has_normals else np.zeros((0, 3)),
-                          v_tex_coords_matrix=uvs)
+        positions, np.asarray(normals, np.float64) if has_normals else None, np.asarray(uvs, np.float64), faces, weld
+    )
+    mesh = pymeshlab.Mesh(
+        vertex_matrix=positions,
+        face_matrix=faces.astype(np.int32),
+        v_normals_matrix=normals if has_normals else np.zeros((0, 3)),
+        v_tex_coords_matrix=uvs,
+    )
     ms = pymeshlab.MeshSet()
     ms.add_mesh(mesh)
     ms.meshing_remove_duplicate_faces()
@@ -72,16 +82,21 @@ def clean_render_mesh(positions: np.ndarray, faces: np.ndarray, normals: np.ndar
     n = out.vertex_normal_matrix()
     length = np.linalg.norm(n, axis=1, keepdims=True)
     n = np.where(length > 1e-12, n / np.maximum(length, 1e-12), [0.0, 1.0, 0.0])
-    return RenderMesh(out.vertex_matrix().copy(), n, out.vertex_tex_coord_matrix().copy(),
-                      out.face_matrix().astype(np.int64))
+    return RenderMesh(
+        out.vertex_matrix().copy(), n, out.vertex_tex_coord_matrix().copy(), out.face_matrix().astype(np.int64)
+    )
 
 
-def clean_collision_mesh(positions: np.ndarray, faces: np.ndarray,
-                         weld: float = WELD_DISTANCE) -> tuple[np.ndarray, np.ndarray]:
+def clean_collision_mesh(
+    positions: np.ndarray, faces: np.ndarray, weld: float = WELD_DISTANCE
+) -> tuple[np.ndarray, np.ndarray]:
     """Positions only: merge close vertices (explicit threshold), drop bad faces."""
     ms = pymeshlab.MeshSet()
-    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=np.asarray(positions, np.float64),
-                               face_matrix=np.asarray(faces, np.int32).reshape(-1, 3)))
+    ms.add_mesh(
+        pymeshlab.Mesh(
+            vertex_matrix=np.asarray(positions, np.float64), face_matrix=np.asarray(faces, np.int32).reshape(-1, 3)
+        )
+    )
     ms.meshing_merge_close_vertices(threshold=pymeshlab.PureValue(weld))
     ms.meshing_remove_duplicate_faces()
     ms.meshing_remove_null_faces()
@@ -90,8 +105,7 @@ def clean_collision_mesh(positions: np.ndarray, faces: np.ndarray,
     return out.vertex_matrix().copy(), out.face_matrix().astype(np.int64)
 
 
-def compute_tangents(positions: np.ndarray, normals: np.ndarray, uvs: np.ndarray,
-                     faces: np.ndarray) -> np.ndarray:
+def compute_tangents(positions: np.ndarray, normals: np.ndarray, uvs: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Per-vertex tangents (x, y, z, w) in the MikkTSpace manner, as glTF defines them.
 
     Each corner adds its triangle's UV-derived tangent and bitangent weighted by the
@@ -104,8 +118,8 @@ def compute_tangents(positions: np.ndarray, normals: np.ndarray, uvs: np.ndarray
     bitangent_sum = np.zeros((n_vertices, 3))
     if len(faces):
         uv_up = np.column_stack([uvs[:, 0], 1.0 - uvs[:, 1]])
-        p = positions[faces]                       # (m, 3, 3)
-        t = uv_up[faces]                           # (m, 3, 2)
+        p = positions[faces]  # (m, 3, 3)
+        t = uv_up[faces]  # (m, 3, 2)
         for corner in range(3):
             a, b, c = corner, (corner + 1) % 3, (corner + 2) % 3
             e1 = p[:, b] - p[:, a]

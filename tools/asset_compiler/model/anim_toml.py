@@ -14,6 +14,7 @@ Format (docs/anim-toml.md)::
 
 Every mistake is a SourceError with the line it is on.
 """
+
 from __future__ import annotations
 
 import re
@@ -33,9 +34,9 @@ MODEL_KEYS = {"scale", "hidden"}
 class AnimSettings:
     priority: int = 0
     loop: bool = True
-    prioritized: list[str] | None = None   # None: the joints the anim's flags animate
+    prioritized: list[str] | None = None  # None: the joints the anim's flags animate
     fade: float = 0.0
-    line: int | None = None                # where the [animations.X] table starts
+    line: int | None = None  # where the [animations.X] table starts
 
 
 @dataclass
@@ -57,9 +58,11 @@ def find_line(text: str, table: str, key: str | None = None) -> int | None:
     also be dotted from the parent (``fire.priority = 3`` under ``[animations]``).
     """
     parts = table.split(".")
-    header = re.compile(r"^\s*\[\s*" + r"\s*\.\s*".join(
-        r'(?:"%s"|\'%s\'|%s)' % (re.escape(p), re.escape(p), re.escape(p)) for p in parts)
-        + r"\s*\]\s*(#.*)?$")
+    header = re.compile(
+        r"^\s*\[\s*"
+        + r"\s*\.\s*".join(r'(?:"%s"|\'%s\'|%s)' % (re.escape(p), re.escape(p), re.escape(p)) for p in parts)
+        + r"\s*\]\s*(#.*)?$"
+    )
     lines = text.splitlines()
     start = None
     for number, line in enumerate(lines, 1):
@@ -99,8 +102,11 @@ def parse_anim_toml(path: str | Path) -> ModelSettings:
     settings = ModelSettings(path=path, text=text)
     for top in data:
         if top not in ("model", "animations"):
-            raise SourceError(path, find_line(text, top) or _key_line(text, top),
-                              f"unknown table '{top}' (expected [model] or [animations.NAME])")
+            raise SourceError(
+                path,
+                find_line(text, top) or _key_line(text, top),
+                f"unknown table '{top}' (expected [model] or [animations.NAME])",
+            )
     model = data.get("model", {})
     _check_table(path, text, "model", model)
     for key, value in model.items():
@@ -122,8 +128,7 @@ def parse_anim_toml(path: str | Path) -> ModelSettings:
         for key, value in table.items():
             line = find_line(text, where, key)
             if key not in ANIM_KEYS:
-                raise SourceError(path, line, f"unknown key '{where}.{key}' "
-                                              f"(known: {', '.join(sorted(ANIM_KEYS))})")
+                raise SourceError(path, line, f"unknown key '{where}.{key}' (known: {', '.join(sorted(ANIM_KEYS))})")
             if key == "priority":
                 if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 4:
                     raise SourceError(path, line, f"{where}.priority must be an integer 0..4, not {value!r}")
@@ -160,8 +165,9 @@ def _string_list(path: str, line: int | None, where: str, value: Any) -> list[st
     return list(value)
 
 
-def resolve_joints(patterns: list[str], names: list[str], parents: list[int] | Any,
-                   path: str, line: int | None) -> list[int]:
+def resolve_joints(
+    patterns: list[str], names: list[str], parents: list[int] | Any, path: str, line: int | None
+) -> list[int]:
     """Joint indices named by patterns: ``name`` or ``name/**`` (name and all below)."""
     selected = [False] * len(names)
     for pattern in patterns:

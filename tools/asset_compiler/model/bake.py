@@ -5,6 +5,7 @@ metres. MD5 is Z up in its own units; C = scale * R with R: (x, y, z) -> (x, z, 
 converts every position and conjugates every rotation, so local and model-space
 transforms both convert the same way and skinning commutes with the conversion.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -16,21 +17,33 @@ from game.anim.quat import qconj, qmul, transform_matrices
 from game.anim.skeleton import compose, depth_levels
 from game.anim.skinning import CpuSkin
 from tools.asset_compiler import COMPILER_VERSION
-from tools.asset_compiler.model.anim_toml import ModelSettings, parse_anim_toml, resolve_joints
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BakeResult
+from tools.asset_compiler.model.anim_toml import ModelSettings, parse_anim_toml, resolve_joints
 from tools.asset_compiler.model.md5 import Md5Anim, Md5Model, parse_md5anim, parse_md5mesh
 from tools.asset_compiler.tangents import vertex_normals, vertex_tangents
 
 MAX_INFLUENCES = 8
 # every mesh's arrays concatenated into one section each (few sections: fast to open)
-MESH_SECTIONS = {key: (key, dtype, width) for key, dtype, width in (
-    ("positions", np.float32, 3), ("normals", np.float32, 3), ("tangents", np.float32, 4),
-    ("uvs", np.float32, 2), ("triangles", np.uint32, 3), ("skin_joints", np.uint16, "K"),
-    ("skin_weights", np.float32, "K"), ("weight_start", np.uint32, None),
-    ("weight_count", np.uint32, None), ("weight_joint", np.uint32, None),
-    ("weight_bias", np.float32, None), ("weight_pos", np.float32, 3))}
+MESH_SECTIONS = {
+    key: (key, dtype, width)
+    for key, dtype, width in (
+        ("positions", np.float32, 3),
+        ("normals", np.float32, 3),
+        ("tangents", np.float32, 4),
+        ("uvs", np.float32, 2),
+        ("triangles", np.uint32, 3),
+        ("skin_joints", np.uint16, "K"),
+        ("skin_weights", np.float32, "K"),
+        ("weight_start", np.uint32, None),
+        ("weight_count", np.uint32, None),
+        ("weight_joint", np.uint32, None),
+        ("weight_bias", np.float32, None),
+        ("weight_pos", np.float32, 3),
+    )
+}
 from tools.asset_compiler.model.discover import TEXTURE_EXTS  # noqa: E402  (one list of extensions)
+
 MAX_TEXTURE = 2048
 # R as a quaternion: a -90 degree turn about X takes Z up to Y up
 SOURCE_TO_GAME_QUAT = np.array([-np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5)])
@@ -49,12 +62,10 @@ def bake_folder(folder: Path, warnings: BuildWarnings | None = None) -> BakeResu
         raise SourceError(others[0], None, f"anim.toml must be named {toml_path.name}")
     settings = parse_anim_toml(toml_path) if toml_path.exists() else ModelSettings()
     model = parse_md5mesh(meshes[0], warn=warnings.warn)
-    anims = {p.name[: -len(".md5anim")]: parse_md5anim(p, warn=warnings.warn)
-             for p in sorted(folder.glob("*.md5anim"))}
+    anims = {p.name[: -len(".md5anim")]: parse_md5anim(p, warn=warnings.warn) for p in sorted(folder.glob("*.md5anim"))}
     for name, anim in settings.animations.items():
         if name not in anims:
-            raise SourceError(settings.path, anim.line,
-                              f"animation '{name}' has no {name}.md5anim in {folder}")
+            raise SourceError(settings.path, anim.line, f"animation '{name}' has no {name}.md5anim in {folder}")
     return build_model_pack(folder.name, model, anims, settings, folder, warnings)
 
 
@@ -72,9 +83,14 @@ def to_game_quats(q: np.ndarray) -> np.ndarray:
     return qmul(qmul(np.broadcast_to(r, q.shape), q), np.broadcast_to(qconj(r), q.shape))
 
 
-def build_model_pack(name: str, model: Md5Model, anims: dict[str, Md5Anim],
-                     settings: ModelSettings, folder: Path | None,
-                     warnings: BuildWarnings) -> BakeResult:
+def build_model_pack(
+    name: str,
+    model: Md5Model,
+    anims: dict[str, Md5Anim],
+    settings: ModelSettings,
+    folder: Path | None,
+    warnings: BuildWarnings,
+) -> BakeResult:
     scale = settings.scale
     num_joints = model.num_joints
     parents = model.parents
@@ -101,46 +117,72 @@ def build_model_pack(name: str, model: Md5Model, anims: dict[str, Md5Anim],
         names_seen.setdefault(mesh_name, 1)
         triangles = mesh.triangles[:, [0, 2, 1]]  # MD5 winds clockwise; store CCW
         weight_pos = to_game_positions(mesh.weight_pos, scale)
-        skin = CpuSkin(mesh.weight_start, mesh.weight_count, mesh.weight_joint,
-                       mesh.weight_bias, weight_pos, triangles, num_joints)
+        skin = CpuSkin(
+            mesh.weight_start, mesh.weight_count, mesh.weight_joint, mesh.weight_bias, weight_pos, triangles, num_joints
+        )
         positions = skin.positions(bind_mats)
         normals = vertex_normals(positions, triangles)
         tangents = vertex_tangents(positions, normals, mesh.uvs, triangles)
-        joints, weights, clipped = gpu_influences(mesh.weight_start, mesh.weight_count,
-                                                  mesh.weight_joint, mesh.weight_bias)
+        joints, weights, clipped = gpu_influences(
+            mesh.weight_start, mesh.weight_count, mesh.weight_joint, mesh.weight_bias
+        )
         if clipped:
-            warnings.warn(model.path, None, f"mesh {i} ({mesh_name}): {clipped} vertices have "
-                                            f"more than {MAX_INFLUENCES} weights; kept the largest "
-                                            f"{MAX_INFLUENCES} for the GPU skin")
+            warnings.warn(
+                model.path,
+                None,
+                f"mesh {i} ({mesh_name}): {clipped} vertices have "
+                f"more than {MAX_INFLUENCES} weights; kept the largest "
+                f"{MAX_INFLUENCES} for the GPU skin",
+            )
         k_max = max(k_max, joints.shape[1])
-        for key, value in (("positions", positions), ("normals", normals), ("tangents", tangents),
-                           ("uvs", mesh.uvs), ("triangles", triangles), ("skin_joints", joints),
-                           ("skin_weights", weights), ("weight_start", mesh.weight_start),
-                           ("weight_count", mesh.weight_count), ("weight_joint", mesh.weight_joint),
-                           ("weight_bias", mesh.weight_bias), ("weight_pos", weight_pos)):
+        for key, value in (
+            ("positions", positions),
+            ("normals", normals),
+            ("tangents", tangents),
+            ("uvs", mesh.uvs),
+            ("triangles", triangles),
+            ("skin_joints", joints),
+            ("skin_weights", weights),
+            ("weight_start", mesh.weight_start),
+            ("weight_count", mesh.weight_count),
+            ("weight_joint", mesh.weight_joint),
+            ("weight_bias", mesh.weight_bias),
+            ("weight_pos", weight_pos),
+        ):
             parts[key].append(value)
         textures = _mesh_textures(folder, mesh.shader, arrays, i) if folder else {}
-        mesh_meta.append({
-            "name": mesh_name, "shader": mesh.shader, "visible": mesh_name not in settings.hidden,
-            "vertices": mesh.num_verts, "triangles": len(triangles), "weights": len(mesh.weight_joint),
-            "first_vertex": first_vertex, "first_triangle": first_triangle,
-            "first_weight": first_weight, "influences": int(joints.shape[1]), "textures": textures,
-        })
+        mesh_meta.append(
+            {
+                "name": mesh_name,
+                "shader": mesh.shader,
+                "visible": mesh_name not in settings.hidden,
+                "vertices": mesh.num_verts,
+                "triangles": len(triangles),
+                "weights": len(mesh.weight_joint),
+                "first_vertex": first_vertex,
+                "first_triangle": first_triangle,
+                "first_weight": first_weight,
+                "influences": int(joints.shape[1]),
+                "textures": textures,
+            }
+        )
         first_vertex += mesh.num_verts
         first_triangle += len(triangles)
         first_weight += len(mesh.weight_joint)
         skins.append((skin, positions))
     for key, dtype, width in MESH_SECTIONS.values():
         pieces = parts[key]
-        if key in ("skin_joints", "skin_weights"):   # pad every mesh to the widest K
+        if key in ("skin_joints", "skin_weights"):  # pad every mesh to the widest K
             pieces = [np.pad(p, ((0, 0), (0, k_max - p.shape[1]))) for p in pieces]
         shape = (0,) if width is None else (0, k_max if width == "K" else width)
         arrays[f"mesh.{key}"] = (np.concatenate(pieces) if pieces else np.zeros(shape)).astype(dtype)
     unknown_hidden = [h for h in settings.hidden if h not in [m["name"] for m in mesh_meta]]
     if unknown_hidden:
-        raise SourceError(settings.path, settings.line_of("model", "hidden"),
-                          f"unknown mesh '{unknown_hidden[0]}' in model.hidden "
-                          f"(meshes: {', '.join(m['name'] for m in mesh_meta)})")
+        raise SourceError(
+            settings.path,
+            settings.line_of("model", "hidden"),
+            f"unknown mesh '{unknown_hidden[0]}' in model.hidden (meshes: {', '.join(m['name'] for m in mesh_meta)})",
+        )
 
     all_pos = [p for _, p in skins if len(p)]
     bounds = _bounds(np.concatenate(all_pos)) if all_pos else np.zeros((2, 3))
@@ -170,19 +212,30 @@ def build_model_pack(name: str, model: Md5Model, anims: dict[str, Md5Anim],
             frame_bounds = np.zeros((anim.num_frames, 2, 3))
         cfg = settings.animations.get(anim_name)
         if cfg is not None and cfg.prioritized is not None:
-            prioritized = resolve_joints(cfg.prioritized, model.joint_names, parents,
-                                         settings.path or "",
-                                         settings.line_of(f"animations.{anim_name}", "prioritized"))
+            prioritized = resolve_joints(
+                cfg.prioritized,
+                model.joint_names,
+                parents,
+                settings.path or "",
+                settings.line_of(f"animations.{anim_name}", "prioritized"),
+            )
         else:
             prioritized = [int(j) for j in np.flatnonzero(anim.flags != 0)]
         frames = anim.num_frames
-        anim_meta.append({
-            "name": anim_name, "frames": frames, "frame_rate": anim.frame_rate,
-            "first_frame": first_frame, "loop": cfg.loop if cfg else True,
-            "priority": cfg.priority if cfg else 0, "prioritized": prioritized,
-            "fade": cfg.fade if cfg else 0.0, "duration": (frames - 1) / anim.frame_rate,
-            "source": Path(anim.path).name,
-        })
+        anim_meta.append(
+            {
+                "name": anim_name,
+                "frames": frames,
+                "frame_rate": anim.frame_rate,
+                "first_frame": first_frame,
+                "loop": cfg.loop if cfg else True,
+                "priority": cfg.priority if cfg else 0,
+                "prioritized": prioritized,
+                "fade": cfg.fade if cfg else 0.0,
+                "duration": (frames - 1) / anim.frame_rate,
+                "source": Path(anim.path).name,
+            }
+        )
         first_frame += frames
         tracks["pos"].append(local_pos)
         tracks["quat"].append(local_quat)
@@ -192,11 +245,19 @@ def build_model_pack(name: str, model: Md5Model, anims: dict[str, Md5Anim],
     arrays["anim.bounds"] = _stack(tracks["bounds"], (0, 2, 3))
 
     meta: dict[str, Any] = {
-        "kind": "model", "name": name, "compiler": COMPILER_VERSION,
-        "joints": list(model.joint_names), "meshes": mesh_meta, "animations": anim_meta,
+        "kind": "model",
+        "name": name,
+        "compiler": COMPILER_VERSION,
+        "joints": list(model.joint_names),
+        "meshes": mesh_meta,
+        "animations": anim_meta,
         "bounds": bounds.tolist(),
-        "source": {"mesh": Path(model.path).name, "scale": scale, "frame": "md5 z-up",
-                   "to_game": "p_game = scale * (x, z, -y)"},
+        "source": {
+            "mesh": Path(model.path).name,
+            "scale": scale,
+            "frame": "md5 z-up",
+            "to_game": "p_game = scale * (x, z, -y)",
+        },
     }
     return meta, arrays
 
@@ -212,6 +273,7 @@ def _bounds(points: np.ndarray) -> np.ndarray:
 def _line_of(path: str, pattern: str, offset: int = 0) -> int | None:
     """Line of the first match of ``pattern`` in a text file (for error messages only)."""
     import re
+
     text = Path(path).read_text(encoding="utf-8", errors="replace")
     match = re.search(pattern, text, re.MULTILINE)
     return text.count("\n", 0, match.start()) + 1 + offset if match else None
@@ -219,24 +281,36 @@ def _line_of(path: str, pattern: str, offset: int = 0) -> int | None:
 
 def _check_anim_matches(anim: Md5Anim, model: Md5Model, warnings: BuildWarnings) -> None:
     if anim.num_joints != model.num_joints:
-        raise SourceError(anim.path, _line_of(anim.path, r"^\s*numJoints\b"), f"numJoints {anim.num_joints} does not match the mesh's "
-                                           f"{model.num_joints} ({Path(model.path).name})")
+        raise SourceError(
+            anim.path,
+            _line_of(anim.path, r"^\s*numJoints\b"),
+            f"numJoints {anim.num_joints} does not match the mesh's {model.num_joints} ({Path(model.path).name})",
+        )
     differ = np.flatnonzero(anim.parents != model.parents)
     if differ.size:
         j = int(differ[0])
-        raise SourceError(anim.path, _line_of(anim.path, r"^\s*hierarchy\s*\{", 1 + j), f"joint {j} ('{anim.joint_names[j]}') has parent "
-                                           f"{int(anim.parents[j])} but {int(model.parents[j])} "
-                                           f"in the mesh")
+        raise SourceError(
+            anim.path,
+            _line_of(anim.path, r"^\s*hierarchy\s*\{", 1 + j),
+            f"joint {j} ('{anim.joint_names[j]}') has parent "
+            f"{int(anim.parents[j])} but {int(model.parents[j])} "
+            f"in the mesh",
+        )
     renamed = [j for j in range(model.num_joints) if anim.joint_names[j] != model.joint_names[j]]
     if renamed:
         j = renamed[0]
-        warnings.warn(anim.path, _line_of(anim.path, r"^\s*hierarchy\s*\{", 1 + j), f"{len(renamed)} joint names differ from the mesh "
-                                       f"(e.g. joint {j}: '{anim.joint_names[j]}' vs "
-                                       f"'{model.joint_names[j]}'); paired by index")
+        warnings.warn(
+            anim.path,
+            _line_of(anim.path, r"^\s*hierarchy\s*\{", 1 + j),
+            f"{len(renamed)} joint names differ from the mesh "
+            f"(e.g. joint {j}: '{anim.joint_names[j]}' vs "
+            f"'{model.joint_names[j]}'); paired by index",
+        )
 
 
-def gpu_influences(start: np.ndarray, count: np.ndarray, joint: np.ndarray, bias: np.ndarray
-                   ) -> tuple[np.ndarray, np.ndarray, int]:
+def gpu_influences(
+    start: np.ndarray, count: np.ndarray, joint: np.ndarray, bias: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, int]:
     """Per-vertex joint indices and weights (V, K), largest first, K = 4 or 8.
 
     A joint named by several weights of one vertex is one influence (biases added).
@@ -273,8 +347,7 @@ def gpu_influences(start: np.ndarray, count: np.ndarray, joint: np.ndarray, bias
     return joints, weights.astype(np.float32), clipped
 
 
-def _mesh_textures(folder: Path, shader: str, arrays: dict[str, np.ndarray], index: int
-                   ) -> dict[str, str]:
+def _mesh_textures(folder: Path, shader: str, arrays: dict[str, np.ndarray], index: int) -> dict[str, str]:
     """Embed the colour map the shader names (and its ``_n`` normal map) when present."""
     stem = shader.replace("\\", "/").rsplit("/", 1)[-1]
     for ext in TEXTURE_EXTS:
@@ -285,8 +358,10 @@ def _mesh_textures(folder: Path, shader: str, arrays: dict[str, np.ndarray], ind
     found: dict[str, str] = {}
     for slot, suffixes in (("color", ("", "_d")), ("normal", ("_n", "_local"))):
         for suffix in suffixes:
-            path = next((folder / f"{stem}{suffix}{ext}" for ext in TEXTURE_EXTS
-                         if (folder / f"{stem}{suffix}{ext}").exists()), None)
+            path = next(
+                (folder / f"{stem}{suffix}{ext}" for ext in TEXTURE_EXTS if (folder / f"{stem}{suffix}{ext}").exists()),
+                None,
+            )
             if path is not None:
                 arrays[f"tex.{index}.{slot}"] = load_rgba(path)
                 found[slot] = path.name
@@ -297,6 +372,7 @@ def _mesh_textures(folder: Path, shader: str, arrays: dict[str, np.ndarray], ind
 def load_rgba(path: Path) -> np.ndarray:
     """An image as (H, W, 4) uint8, top row first, at most MAX_TEXTURE on a side."""
     from PIL import Image, UnidentifiedImageError
+
     try:
         with Image.open(path) as image:
             image = image.convert("RGBA")

@@ -3,6 +3,7 @@
 Discovery stays import-light (no numpy) so that a no-op build is quick; the bake
 itself lives in :mod:`tools.asset_compiler.model.bake`.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -25,11 +26,19 @@ def discover(src_root: Path) -> list[BuildJob]:
             continue
         inputs = meshes + sorted(folder.glob("*.md5anim")) + sorted(folder.glob("*.anim.toml"))
         inputs += sorted(p for p in folder.iterdir() if p.suffix.lower() in TEXTURE_EXTS)
-        jobs.append(BuildJob(kind="model", name=folder.name, output=f"models/{folder.name}.swpak",
-                             inputs=tuple(inputs), settings={"folder": str(folder)}))
+        jobs.append(
+            BuildJob(
+                kind="model",
+                name=folder.name,
+                output=f"models/{folder.name}.swpak",
+                inputs=tuple(inputs),
+                settings={"folder": str(folder)},
+            )
+        )
     return jobs
 
 
 def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
     from tools.asset_compiler.model.bake import bake_folder
+
     return bake_folder(Path(job.settings["folder"]), warnings)

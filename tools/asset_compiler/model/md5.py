@@ -10,13 +10,14 @@ Conventions (ARCHITECTURE.md, "MD5 rules"): mesh joints are absolute (model spac
 anim joints parent-relative; quaternions are stored (x, y, z, w) with
 w = -sqrt(max(0, 1 - x^2 - y^2 - z^2)) in Hamilton maths.
 """
+
 from __future__ import annotations
 
 import os
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -120,8 +121,9 @@ class _Tokens:
             raise self.error(index, f"{what} {value} is negative")
         left = len(self.toks) - self.pos
         if value * per_item_tokens > left:
-            raise self.error(index, f"{what} {value} cannot be true: the file holds at most "
-                                    f"{left // max(per_item_tokens, 1)} more")
+            raise self.error(
+                index, f"{what} {value} cannot be true: the file holds at most {left // max(per_item_tokens, 1)} more"
+            )
         return value
 
     def number(self, what: str) -> float:
@@ -167,8 +169,10 @@ class _Tokens:
                 bad = np.flatnonzero(column != what)
                 expected = f"'{what}'"
             elif kind == "s":
-                bad = np.array([r for r, tok in enumerate(column)
-                                if len(tok) < 2 or tok[0] != '"' or tok[-1] != '"'], dtype=np.int64)
+                bad = np.array(
+                    [r for r, tok in enumerate(column) if len(tok) < 2 or tok[0] != '"' or tok[-1] != '"'],
+                    dtype=np.int64,
+                )
                 expected = "a quoted string"
             else:
                 continue
@@ -179,8 +183,13 @@ class _Tokens:
         self._block_start = start
         return block
 
-    def numbers(self, block: np.ndarray, template: str, what: str, integer: bool = False,
-                ) -> np.ndarray:
+    def numbers(
+        self,
+        block: np.ndarray,
+        template: str,
+        what: str,
+        integer: bool = False,
+    ) -> np.ndarray:
         """Convert the ``i`` (``integer``) or ``f`` columns of a record block at once."""
         kind = "i" if integer else "f"
         cols = [c for c, k in enumerate(template) if k == kind]
@@ -197,8 +206,9 @@ class _Tokens:
                 return values.astype(np.int64) if integer else values
             row, col = np.argwhere(~ok)[0]
         else:
-            row, col = next((r, c) for r in range(sub.shape[0]) for c in range(sub.shape[1])
-                            if not _is_number(sub[r, c]))
+            row, col = next(
+                (r, c) for r in range(sub.shape[0]) for c in range(sub.shape[1]) if not _is_number(sub[r, c])
+            )
         width = len(template)
         index = self._block_start + int(row) * width + cols[int(col)]
         expected = "an integer" if integer else "a finite number"
@@ -221,13 +231,13 @@ class Md5Mesh:
 
     name: str
     shader: str
-    uvs: np.ndarray            # (V, 2) float64
-    weight_start: np.ndarray   # (V,) int64
-    weight_count: np.ndarray   # (V,) int64
-    triangles: np.ndarray      # (T, 3) int64, as written
-    weight_joint: np.ndarray   # (W,) int64
-    weight_bias: np.ndarray    # (W,) float64 (renormalized per vertex where needed)
-    weight_pos: np.ndarray     # (W, 3) float64, in the joint's frame
+    uvs: np.ndarray  # (V, 2) float64
+    weight_start: np.ndarray  # (V,) int64
+    weight_count: np.ndarray  # (V,) int64
+    triangles: np.ndarray  # (T, 3) int64, as written
+    weight_joint: np.ndarray  # (W,) int64
+    weight_bias: np.ndarray  # (W,) float64 (renormalized per vertex where needed)
+    weight_pos: np.ndarray  # (W, 3) float64, in the joint's frame
 
     @property
     def num_verts(self) -> int:
@@ -241,9 +251,9 @@ class Md5Model:
     path: str
     commandline: str
     joint_names: list[str]
-    parents: np.ndarray        # (J,) int64, -1 for roots
-    joint_pos: np.ndarray      # (J, 3) float64
-    joint_quat: np.ndarray     # (J, 4) float64 (x, y, z, w)
+    parents: np.ndarray  # (J,) int64, -1 for roots
+    joint_pos: np.ndarray  # (J, 3) float64
+    joint_quat: np.ndarray  # (J, 4) float64 (x, y, z, w)
     meshes: list[Md5Mesh] = field(default_factory=list)
 
     @property
@@ -258,13 +268,13 @@ class Md5Anim:
     path: str
     frame_rate: float
     joint_names: list[str]
-    parents: np.ndarray        # (J,)
-    flags: np.ndarray          # (J,) int64, bits Tx Ty Tz Qx Qy Qz
-    start_index: np.ndarray    # (J,)
-    bounds: np.ndarray         # (F, 2, 3)
-    base_pos: np.ndarray       # (J, 3)
-    base_xyz: np.ndarray       # (J, 3) quaternion x, y, z
-    frames: np.ndarray         # (F, numAnimatedComponents)
+    parents: np.ndarray  # (J,)
+    flags: np.ndarray  # (J,) int64, bits Tx Ty Tz Qx Qy Qz
+    start_index: np.ndarray  # (J,)
+    bounds: np.ndarray  # (F, 2, 3)
+    base_pos: np.ndarray  # (J, 3)
+    base_xyz: np.ndarray  # (J, 3) quaternion x, y, z
+    frames: np.ndarray  # (F, numAnimatedComponents)
 
     @property
     def num_frames(self) -> int:
@@ -322,12 +332,12 @@ def _check_parents(tokens: _Tokens, parents: np.ndarray, first_index: int, width
     bad = np.flatnonzero((parents < -1) | (parents >= np.arange(len(parents))))
     if bad.size:
         j = int(bad[0])
-        raise tokens.error(first_index + j * width + 1,
-                           f"joint {j}: parent {int(parents[j])} must be -1 or an earlier joint")
+        raise tokens.error(
+            first_index + j * width + 1, f"joint {j}: parent {int(parents[j])} must be -1 or an earlier joint"
+        )
 
 
-def parse_md5mesh(path: str | os.PathLike[str], text: str | None = None,
-                  warn: WarnFn = _no_warn) -> Md5Model:
+def parse_md5mesh(path: str | os.PathLike[str], text: str | None = None, warn: WarnFn = _no_warn) -> Md5Model:
     """Parse and validate an ``.md5mesh`` file; raises SourceError (path:line)."""
     path = str(path)
     tokens = _Tokens(path, _read_text(path) if text is None else text)
@@ -389,12 +399,17 @@ def _joints_block(tokens: _Tokens, count: int, path: str, commandline: str) -> M
         raise tokens.error(close, what)
     _check_parents(tokens, parents, first, len(template))
     names = [str(t)[1:-1] for t in block[:, 0]]
-    return Md5Model(path=path, commandline=commandline, joint_names=names, parents=parents,
-                    joint_pos=values[:, :3], joint_quat=w_from_xyz(values[:, 3:6]))
+    return Md5Model(
+        path=path,
+        commandline=commandline,
+        joint_names=names,
+        parents=parents,
+        joint_pos=values[:, :3],
+        joint_quat=w_from_xyz(values[:, 3:6]),
+    )
 
 
-def _mesh_block(tokens: _Tokens, mesh_index: int, ordinal: int, num_joints: int,
-                warn: WarnFn) -> Md5Mesh:
+def _mesh_block(tokens: _Tokens, mesh_index: int, ordinal: int, num_joints: int, warn: WarnFn) -> Md5Mesh:
     tokens.expect("{")
     shader = ""
     name = ""
@@ -443,13 +458,14 @@ def _mesh_block(tokens: _Tokens, mesh_index: int, ordinal: int, num_joints: int,
             bad = np.flatnonzero((wj < 0) | (wj >= num_joints))
             if bad.size:
                 w = int(bad[0])
-                raise tokens.error(weight_first + w * len(template) + 2,
-                                   f"weight {w}: joint {int(wj[w])} out of range (numJoints {num_joints})")
+                raise tokens.error(
+                    weight_first + w * len(template) + 2,
+                    f"weight {w}: joint {int(wj[w])} out of range (numJoints {num_joints})",
+                )
             bad = np.flatnonzero(wb < 0)
             if bad.size:
                 w = int(bad[0])
-                raise tokens.error(weight_first + w * len(template) + 3,
-                                   f"weight {w}: negative bias {wb[w]}")
+                raise tokens.error(weight_first + w * len(template) + 3, f"weight {w}: negative bias {wb[w]}")
             _check_no_more(tokens, "weight", "numweights", n)
         else:
             raise tokens.error(index, f"unknown keyword '{key}' in mesh block")
@@ -464,33 +480,46 @@ def _mesh_block(tokens: _Tokens, mesh_index: int, ordinal: int, num_joints: int,
         bad = np.flatnonzero((tris < 0).any(axis=1) | (tris >= num_verts).any(axis=1))
         if bad.size:
             t = int(bad[0])
-            raise tokens.error(tri_first + t * 5 + 2,
-                               f"tri {t}: vertex index out of range (numverts {num_verts})")
+            raise tokens.error(tri_first + t * 5 + 2, f"tri {t}: vertex index out of range (numverts {num_verts})")
     if num_verts:
-        bad = np.flatnonzero((weight_count < 1) | (weight_start < 0)
-                             | (weight_start + weight_count > num_weights))
+        bad = np.flatnonzero((weight_count < 1) | (weight_start < 0) | (weight_start + weight_count > num_weights))
         if bad.size:
             v = int(bad[0])
-            raise SourceError(tokens.path, tokens.line_of(num_verts_index) + 1 + v,
-                              f"vert {v}: weights {int(weight_start[v])}..+{int(weight_count[v])} "
-                              f"out of range (numweights {num_weights})")
+            raise SourceError(
+                tokens.path,
+                tokens.line_of(num_verts_index) + 1 + v,
+                f"vert {v}: weights {int(weight_start[v])}..+{int(weight_count[v])} "
+                f"out of range (numweights {num_weights})",
+            )
         sums = _range_sums(wb, weight_start, weight_count)
         zero = np.flatnonzero(sums <= 0)
         if zero.size:
             v = int(zero[0])
-            raise SourceError(tokens.path, tokens.line_of(num_verts_index) + 1 + v,
-                              f"vert {v}: its weights' biases sum to 0")
+            raise SourceError(
+                tokens.path, tokens.line_of(num_verts_index) + 1 + v, f"vert {v}: its weights' biases sum to 0"
+            )
         off = np.flatnonzero(np.abs(sums - 1.0) > BIAS_TOLERANCE)
         if off.size:
-            warn(tokens.path, tokens.line_of(num_weights_index),
-                 f"mesh {ordinal}: {off.size} vertices have biases that do not sum to 1 "
-                 f"(e.g. vert {int(off[0])}: {sums[off[0]]:.6f}); renormalized")
+            warn(
+                tokens.path,
+                tokens.line_of(num_weights_index),
+                f"mesh {ordinal}: {off.size} vertices have biases that do not sum to 1 "
+                f"(e.g. vert {int(off[0])}: {sums[off[0]]:.6f}); renormalized",
+            )
             vertex_of_weight = _vertex_of_weight(weight_start, weight_count, num_weights)
             covered = vertex_of_weight >= 0
             wb[covered] = wb[covered] / sums[vertex_of_weight[covered]]
-    return Md5Mesh(name=name or _mesh_name(shader, ordinal), shader=shader, uvs=uvs,
-                   weight_start=weight_start, weight_count=weight_count, triangles=tris,
-                   weight_joint=wj, weight_bias=wb, weight_pos=wp)
+    return Md5Mesh(
+        name=name or _mesh_name(shader, ordinal),
+        shader=shader,
+        uvs=uvs,
+        weight_start=weight_start,
+        weight_count=weight_count,
+        triangles=tris,
+        weight_joint=wj,
+        weight_bias=wb,
+        weight_pos=wp,
+    )
 
 
 def _mesh_name(shader: str, ordinal: int) -> str:
@@ -509,7 +538,7 @@ def _range_sums(values: np.ndarray, start: np.ndarray, count: np.ndarray) -> np.
 def _vertex_of_weight(start: np.ndarray, count: np.ndarray, num_weights: int) -> np.ndarray:
     owner = np.full(num_weights, -1, dtype=np.int64)
     for v in np.argsort(start, kind="stable"):  # only on the rare renormalize path
-        owner[start[v]:start[v] + count[v]] = v
+        owner[start[v] : start[v] + count[v]] = v
     return owner
 
 
@@ -518,8 +547,7 @@ def _check_sequence(tokens: _Tokens, indices: np.ndarray, what: str, width: int)
     if bad.size:
         r = int(bad[0])
         first = tokens.pos - len(indices) * width
-        raise tokens.error(first + r * width + 1,
-                           f"{what} index {int(indices[r])} out of order (expected {r})")
+        raise tokens.error(first + r * width + 1, f"{what} index {int(indices[r])} out of order (expected {r})")
 
 
 def _check_no_more(tokens: _Tokens, keyword: str, count_name: str, count: int) -> None:
@@ -527,8 +555,7 @@ def _check_no_more(tokens: _Tokens, keyword: str, count_name: str, count: int) -
         raise tokens.error(tokens.pos, f"more {keyword} lines than {count_name} {count}")
 
 
-def parse_md5anim(path: str | os.PathLike[str], text: str | None = None,
-                  warn: WarnFn = _no_warn) -> Md5Anim:
+def parse_md5anim(path: str | os.PathLike[str], text: str | None = None, warn: WarnFn = _no_warn) -> Md5Anim:
     """Parse and validate an ``.md5anim`` file; raises SourceError (path:line)."""
     path = str(path)
     tokens = _Tokens(path, _read_text(path) if text is None else text)
@@ -558,8 +585,7 @@ def parse_md5anim(path: str | os.PathLike[str], text: str | None = None,
             _need(tokens, counts, index, "numJoints", "hierarchy")
             _need(tokens, counts, index, "numAnimatedComponents", "hierarchy")
             hierarchy = _hierarchy_block(tokens, counts["numJoints"])
-            _check_components(tokens, hierarchy, counts["numAnimatedComponents"],
-                              count_at["numAnimatedComponents"])
+            _check_components(tokens, hierarchy, counts["numAnimatedComponents"], count_at["numAnimatedComponents"])
         elif key == "bounds":
             _need(tokens, counts, index, "numFrames", "bounds")
             tokens.expect("{")
@@ -598,9 +624,18 @@ def parse_md5anim(path: str | os.PathLike[str], text: str | None = None,
         missing = 0 if frames is None else int(np.flatnonzero(~frame_seen)[0])
         raise tokens.error(end, f"frame {missing} is missing (numFrames {counts['numFrames']})")
     names, parents, flags, start, first = hierarchy
-    return Md5Anim(path=path, frame_rate=float(frame_rate), joint_names=names, parents=parents,
-                   flags=flags, start_index=start, bounds=bounds, base_pos=base[:, :3], base_xyz=base[:, 3:6],
-                   frames=frames)
+    return Md5Anim(
+        path=path,
+        frame_rate=float(frame_rate),
+        joint_names=names,
+        parents=parents,
+        flags=flags,
+        start_index=start,
+        bounds=bounds,
+        base_pos=base[:, :3],
+        base_xyz=base[:, 3:6],
+        frames=frames,
+    )
 
 
 def _check_components(tokens: _Tokens, hierarchy, comps: int, comps_index: int) -> None:
@@ -612,13 +647,16 @@ def _check_components(tokens: _Tokens, hierarchy, comps: int, comps_index: int) 
     over = np.flatnonzero((flags != 0) & ((start < 0) | (start + popcount > comps)))
     if over.size:
         j = int(over[0])
-        raise tokens.error(first + j * 4 + 3,
-                           f"joint {j}: startIndex {int(start[j])} + {int(popcount[j])} components "
-                           f"runs past numAnimatedComponents {comps}")
+        raise tokens.error(
+            first + j * 4 + 3,
+            f"joint {j}: startIndex {int(start[j])} + {int(popcount[j])} components "
+            f"runs past numAnimatedComponents {comps}",
+        )
     if int(popcount.sum()) != comps:
-        raise tokens.error(comps_index,
-                           f"numAnimatedComponents is {comps} but the hierarchy flags "
-                           f"animate {int(popcount.sum())} components")
+        raise tokens.error(
+            comps_index,
+            f"numAnimatedComponents is {comps} but the hierarchy flags animate {int(popcount.sum())} components",
+        )
 
 
 def _need(tokens: _Tokens, counts: dict[str, int], index: int, key: str, block: str) -> None:
@@ -657,8 +695,10 @@ def _frame_blocks(tokens: _Tokens, frames: np.ndarray, seen: np.ndarray) -> None
     end = tokens.pos + remaining * width
     if remaining and end <= len(tokens.toks):
         toks = tokens.toks
-        regular = all(toks[p] == "frame" and toks[p + 2] == "{" and toks[p + width - 1] == "}"
-                      for p in range(tokens.pos, end, width))
+        regular = all(
+            toks[p] == "frame" and toks[p + 2] == "{" and toks[p + width - 1] == "}"
+            for p in range(tokens.pos, end, width)
+        )
         if regular:
             first = tokens.pos
             block = tokens.records(remaining, template, "frame")
@@ -685,8 +725,7 @@ def _frame_blocks(tokens: _Tokens, frames: np.ndarray, seen: np.ndarray) -> None
     values = np.empty(comps)
     for c in range(comps):
         if tokens.peek() == "}":
-            raise tokens.error(tokens.pos, f"frame {index} has {c} components, "
-                                           f"numAnimatedComponents is {comps}")
+            raise tokens.error(tokens.pos, f"frame {index} has {c} components, numAnimatedComponents is {comps}")
         values[c] = tokens.number(f"frame {index} component {c}")
     if tokens.next("'}'") != "}":
         raise tokens.error(tokens.pos - 1, f"frame {index} has more than {comps} components")

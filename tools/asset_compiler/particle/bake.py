@@ -6,6 +6,7 @@ the sprite textures it names are decoded to RGBA8 arrays, so the game needs no
 JSON or PNG reading and plays exactly what was baked. Layout: game/particles/pack_io.py
 and docs/particles.md.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -21,6 +22,7 @@ SUFFIX = ".particle.json"
 def _texture_inputs(path: Path) -> list[Path]:
     """Texture files the effect names (none when the JSON is bad: bake reports that)."""
     from game.particles.textures import texture_paths
+
     try:
         effect = load_effect(path)
     except EffectError:
@@ -36,8 +38,15 @@ def discover(src_root: Path) -> list[BuildJob]:
     jobs = []
     for path in sorted(folder.glob("*" + SUFFIX)):
         name = path.name[: -len(SUFFIX)]
-        jobs.append(BuildJob(kind="particle", name=name, output=f"particles/{name}.swpak",
-                             inputs=(path, *_texture_inputs(path)), settings={"source": str(path)}))
+        jobs.append(
+            BuildJob(
+                kind="particle",
+                name=name,
+                output=f"particles/{name}.swpak",
+                inputs=(path, *_texture_inputs(path)),
+                settings={"source": str(path)},
+            )
+        )
     return jobs
 
 
@@ -49,6 +58,7 @@ def bake_file(path: Path, warnings: BuildWarnings | None = None) -> BakeResult:
     """(meta, arrays) of one effect file; bad input raises SourceError ``path: field: message``."""
     from game.particles.pack_io import pack_contents
     from game.particles.textures import load_effect_textures
+
     warnings = warnings or BuildWarnings()
     try:
         effect = load_effect(path)

@@ -5,6 +5,7 @@ so that a bad file gets one clear line, and so that the ``smpl`` chunk's loop po
 survive (Python's ``wave`` drops them). Everything becomes int16 frames x channels;
 the meta carries the rate, length and the loop (frames, end exclusive).
 """
+
 from __future__ import annotations
 
 import struct
@@ -26,9 +27,17 @@ def discover(src_root: Path) -> list[BuildJob]:
     folder = Path(src_root) / FOLDER
     if not folder.is_dir():
         return []
-    return [BuildJob(kind="sound", name=path.stem, output=f"{FOLDER}/{path.stem}.swpak",
-                     inputs=(path,), settings={"source": str(path)})
-            for path in sorted(folder.glob("*.wav")) if path.is_file()]
+    return [
+        BuildJob(
+            kind="sound",
+            name=path.stem,
+            output=f"{FOLDER}/{path.stem}.swpak",
+            inputs=(path,),
+            settings={"source": str(path)},
+        )
+        for path in sorted(folder.glob("*.wav"))
+        if path.is_file()
+    ]
 
 
 def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
@@ -41,8 +50,8 @@ def _chunks(path: Path, data: bytes, warnings: BuildWarnings) -> dict[bytes, byt
     chunks: dict[bytes, bytes] = {}
     pos = 12
     while pos + 8 <= len(data):
-        cid, size = data[pos:pos + 4], struct.unpack_from("<I", data, pos + 4)[0]
-        body = data[pos + 8: pos + 8 + size]
+        cid, size = data[pos : pos + 4], struct.unpack_from("<I", data, pos + 4)[0]
+        body = data[pos + 8 : pos + 8 + size]
         if len(body) < size:
             if cid != b"data":
                 raise SourceError(path, None, f"chunk {cid.decode('latin-1')!r} is cut short")
@@ -148,11 +157,17 @@ def bake_file(path: Path, warnings: BuildWarnings | None = None) -> BakeResult:
     elif peak < 328:
         warnings.warn(path, None, "the sound is nearly silent (peak under -40 dBFS)")
     meta = {
-        "kind": "sound", "format": FORMAT_VERSION, "source": path.name,
-        "sample_rate": rate, "channels": channels, "frames": frames,
-        "duration": frames / rate, "source_bits": bits,
+        "kind": "sound",
+        "format": FORMAT_VERSION,
+        "source": path.name,
+        "sample_rate": rate,
+        "channels": channels,
+        "frames": frames,
+        "duration": frames / rate,
+        "source_bits": bits,
         "loop": loop is not None,
-        "loop_start": loop[0] if loop else 0, "loop_end": loop[1] if loop else frames,
+        "loop_start": loop[0] if loop else 0,
+        "loop_end": loop[1] if loop else frames,
         "peak": peak,
     }
     return meta, {"pcm": pcm}

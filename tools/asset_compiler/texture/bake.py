@@ -1,4 +1,5 @@
 """The texture bake proper: an image -> every mip level, filtered and compressed."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -11,8 +12,7 @@ from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BakeResult, BuildJob
 from tools.asset_compiler.texture.discover import KIND
 from tools.asset_compiler.texture.encode import encode_level
-from tools.asset_compiler.texture.mips import (color_chain, fit_max_size, height_to_normals,
-                                               normal_chain)
+from tools.asset_compiler.texture.mips import color_chain, fit_max_size, height_to_normals, normal_chain
 
 
 def load_rgba(path: Path) -> np.ndarray:
@@ -66,13 +66,12 @@ def bake_job(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
     opaque = bool(np.all(levels[0][..., 3] == 255))
     fmt = choose_format(settings, usage, opaque)
     if fmt == "bc1" and not opaque:
-        warnings.warn(source, None, "bc1 drops alpha; use compression = \"bc3\" to keep it")
+        warnings.warn(source, None, 'bc1 drops alpha; use compression = "bc3" to keep it')
     if fmt == "bc5" and usage != "normal":
         warnings.warn(source, None, "bc5 keeps only red and green")
     height, width = levels[0].shape[:2]
     if width % 4 or height % 4:
-        warnings.warn(source, None, f"{width}x{height} is not a multiple of 4; "
-                                    "block compression pads the edges")
+        warnings.warn(source, None, f"{width}x{height} is not a multiple of 4; block compression pads the edges")
     arrays = {f"mip.{i}": encode_level(level, fmt) for i, level in enumerate(levels)}
     meta = {
         "kind": KIND,

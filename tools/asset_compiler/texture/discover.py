@@ -7,13 +7,14 @@ their kind taken from the material slot that uses them). Settings come from
 
 Discovery stays import-light (no numpy or Pillow); the bake is in texture_pack.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
 
-from tools.asset_compiler.level import gltf as level_gltf
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BakeResult, BuildJob
+from tools.asset_compiler.level import gltf as level_gltf
 from tools.asset_compiler.texture.settings import SETTINGS_FILE, read_settings_file, settings_for
 
 KIND = "texture"
@@ -53,15 +54,14 @@ def discover(src_root: Path) -> list[BuildJob]:
     if tex_root.is_dir():
         for image in sorted(p for p in tex_root.rglob("*") if p.suffix.lower() in IMAGE_SUFFIXES):
             name = image.relative_to(tex_root).with_suffix("").as_posix()
-            jobs.append(BuildJob(KIND, name, f"textures/{name}.swpak", (image,),
-                                 settings_for(name, file_settings)))
+            jobs.append(BuildJob(KIND, name, f"textures/{name}.swpak", (image,), settings_for(name, file_settings)))
     seen = {job.output for job in jobs}
     for image, usage in _level_images(src_root):
         output = output_for_image(src_root, image)
         if output is None or output in seen:
             continue
         seen.add(output)
-        name = output[len("textures/"):-len(".swpak")]
+        name = output[len("textures/") : -len(".swpak")]
         kind = "color" if usage == "color" else ("normal" if usage == "normal" else "linear")
         jobs.append(BuildJob(KIND, name, output, (image,), settings_for(name, file_settings, kind)))
     return sorted(jobs, key=lambda job: job.output)
@@ -77,7 +77,7 @@ def _level_images(src_root: Path) -> list[tuple[Path, str]]:
         try:
             doc = level_gltf.read_gltf(gltf)
         except SourceError:
-            continue   # the level job reports it
+            continue  # the level job reports it
         for index, usage in sorted(level_gltf.image_usages(doc).items()):
             image = level_gltf.image_file(gltf, doc, index)
             if image is not None and image.is_file() and image.suffix.lower() in IMAGE_SUFFIXES:
@@ -88,4 +88,5 @@ def _level_images(src_root: Path) -> list[tuple[Path, str]]:
 def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
     """Bake one image (the work, with numpy, Pillow and etcpak, is in texture_pack)."""
     from tools.asset_compiler.texture.bake import bake_job
+
     return bake_job(job, warnings)

@@ -4,6 +4,7 @@ etcpak is a maintained, fast, deterministic encoder. It wants whole 4x4 blocks, 
 level smaller than or not a multiple of 4 is padded by repeating its edge texels;
 the real width and height stay in the pack's metadata (the GPU reads only those).
 """
+
 from __future__ import annotations
 
 import numpy as np

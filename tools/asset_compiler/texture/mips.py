@@ -5,6 +5,7 @@ mip of a contrasty texture (a black/white checker averages to 128 instead of ~18
 Here every level is made from the previous level's float data, so no rounding error
 accumulates down the chain; rounding to bytes happens once per level at the end.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -19,14 +20,14 @@ def srgb_to_linear(values: np.ndarray) -> np.ndarray:
 def linear_to_srgb(values: np.ndarray) -> np.ndarray:
     """Linear light in [0, 1] to sRGB-encoded floats."""
     v = np.clip(np.asarray(values, dtype=np.float32), 0.0, 1.0)
-    return np.where(v <= 0.0031308, v * 12.92,
-                    1.055 * np.power(v, 1.0 / 2.4) - 0.055).astype(np.float32)
+    return np.where(v <= 0.0031308, v * 12.92, 1.055 * np.power(v, 1.0 / 2.4) - 0.055).astype(np.float32)
 
 
 _DECODE = srgb_to_linear(np.arange(256, dtype=np.float32) / 255.0)
 _ENCODE_STEPS = 1 << 16
-_ENCODE = np.clip(np.rint(linear_to_srgb(np.arange(_ENCODE_STEPS + 1, dtype=np.float32)
-                                         / _ENCODE_STEPS) * 255.0), 0, 255).astype(np.uint8)
+_ENCODE = np.clip(
+    np.rint(linear_to_srgb(np.arange(_ENCODE_STEPS + 1, dtype=np.float32) / _ENCODE_STEPS) * 255.0), 0, 255
+).astype(np.uint8)
 
 
 def _encode_srgb_bytes(linear: np.ndarray) -> np.ndarray:
@@ -59,8 +60,8 @@ def halve(image: np.ndarray) -> np.ndarray:
 
 def _halve_axis(image: np.ndarray, axis: int) -> np.ndarray:
     n = image.shape[axis]
-    if n % 2 == 0:   # the common case, as a reshape (no gathers)
-        shape = image.shape[:axis] + (n // 2, 2) + image.shape[axis + 1:]
+    if n % 2 == 0:  # the common case, as a reshape (no gathers)
+        shape = image.shape[:axis] + (n // 2, 2) + image.shape[axis + 1 :]
         return image.reshape(shape).mean(axis=axis + 1, dtype=np.float32)
     half = n // 2
     take = lambda start, stop, step=1: np.take(image, np.arange(start, stop, step), axis=axis)  # noqa: E731
@@ -68,8 +69,9 @@ def _halve_axis(image: np.ndarray, axis: int) -> np.ndarray:
         return (take(0, n, 2) + take(1, n, 2)) * 0.5
     # odd: a 3-tap box on the last output, 2-tap elsewhere
     out = (take(0, n - 1, 2) + take(1, n - 1, 2)) * 0.5
-    last = (np.take(image, [n - 3], axis=axis) + np.take(image, [n - 2], axis=axis)
-            + np.take(image, [n - 1], axis=axis)) / 3.0
+    last = (
+        np.take(image, [n - 3], axis=axis) + np.take(image, [n - 2], axis=axis) + np.take(image, [n - 1], axis=axis)
+    ) / 3.0
     index = [slice(None)] * image.ndim
     index[axis] = slice(half - 1, half)
     out[tuple(index)] = last
@@ -148,10 +150,13 @@ def height_to_normals(height: np.ndarray, strength: float) -> np.ndarray:
     """
     h = np.asarray(height, dtype=np.float32)
     up, down = np.roll(h, 1, axis=0), np.roll(h, -1, axis=0)
+
     def rows(a: np.ndarray) -> np.ndarray:  # vertical [1, 2, 1] smoothing
         return np.roll(a, 1, axis=0) + 2.0 * a + np.roll(a, -1, axis=0)
+
     def cols(a: np.ndarray) -> np.ndarray:  # horizontal [1, 2, 1] smoothing
         return np.roll(a, 1, axis=1) + 2.0 * a + np.roll(a, -1, axis=1)
+
     grad_col = (rows(np.roll(h, -1, axis=1)) - rows(np.roll(h, 1, axis=1))) / 8.0
     grad_row = (cols(down) - cols(up)) / 8.0
     n = np.stack([-grad_col * strength, grad_row * strength, np.ones_like(h)], axis=-1)

@@ -10,6 +10,7 @@
 
 Names ending ``_n`` are normal maps and ``_h`` height maps unless the file says otherwise.
 """
+
 from __future__ import annotations
 
 import tomllib
@@ -53,13 +54,15 @@ def read_settings_file(path: Path) -> dict[str, dict[str, Any]]:
 def validate(table: dict[str, Any], path: Path, name: str) -> None:
     unknown = set(table) - KEYS
     if unknown:
-        raise SourceError(path, None, f"[{name}] unknown setting {sorted(unknown)[0]!r}; "
-                                      f"known: {', '.join(sorted(KEYS))}")
+        raise SourceError(
+            path, None, f"[{name}] unknown setting {sorted(unknown)[0]!r}; known: {', '.join(sorted(KEYS))}"
+        )
     if "kind" in table and table["kind"] not in KINDS:
         raise SourceError(path, None, f"[{name}] kind {table['kind']!r}: use one of {', '.join(KINDS)}")
     if "compression" in table and table["compression"] not in COMPRESSIONS:
-        raise SourceError(path, None, f"[{name}] compression {table['compression']!r}: "
-                                      f"use one of {', '.join(COMPRESSIONS)}")
+        raise SourceError(
+            path, None, f"[{name}] compression {table['compression']!r}: use one of {', '.join(COMPRESSIONS)}"
+        )
     size = table.get("max_size", 1)
     if not isinstance(size, int) or isinstance(size, bool) or not 1 <= size <= 16384:
         raise SourceError(path, None, f"[{name}] max_size must be an integer 1..16384")
@@ -70,8 +73,7 @@ def validate(table: dict[str, Any], path: Path, name: str) -> None:
         raise SourceError(path, None, f"[{name}] srgb must be true or false")
 
 
-def settings_for(name: str, file_settings: dict[str, dict[str, Any]],
-                 kind: str | None = None) -> dict[str, Any]:
+def settings_for(name: str, file_settings: dict[str, dict[str, Any]], kind: str | None = None) -> dict[str, Any]:
     """Resolved settings for one texture: defaults < [defaults] < the name rule < [name]."""
     resolved = dict(DEFAULTS)
     resolved.update(file_settings.get("defaults", {}))

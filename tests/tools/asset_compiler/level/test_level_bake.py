@@ -1,4 +1,5 @@
 """Level bake: real Blender/third-party glTF files, the shipped levels, and bad input."""
+
 from __future__ import annotations
 
 import json
@@ -10,12 +11,12 @@ import numpy as np
 import pytest
 
 from game.assets.pack import encode_pack
-from tools.asset_compiler.level import discover as level_bake
-from tools.asset_compiler.texture import discover as texture_bake
 from tools.asset_compiler.errors import BuildWarnings, SourceError
+from tools.asset_compiler.level import discover as level_bake
 from tools.asset_compiler.level.collision import chain_segments, occupancy_grid, signed_area
 from tools.asset_compiler.level.entities import ENTITY_TYPES
 from tools.asset_compiler.level.mesh import compute_tangents
+from tools.asset_compiler.texture import discover as texture_bake
 
 REPO = Path(__file__).resolve().parents[4]
 REAL = Path("/work/shared/gltf_real")
@@ -39,6 +40,7 @@ def shipped() -> dict[str, tuple[dict, dict]]:
 
 # ---------------------------------------------------------------- real files
 
+
 @needs_real
 @pytest.mark.parametrize("path", REAL_FILES, ids=lambda p: str(p.relative_to(REAL)))
 def test_every_real_file_bakes(path: Path) -> None:
@@ -49,7 +51,7 @@ def test_every_real_file_bakes(path: Path) -> None:
     assert np.all(np.abs(np.linalg.norm(arrays["vertex.normal"], axis=1) - 1) < 1e-4)
     assert set(np.unique(arrays["vertex.tangent"][:, 3])) <= {-1.0, 1.0}
     for first, count, first_vertex, vertex_count, material, entity in arrays["batches"]:
-        indices = arrays["index"][first:first + count]
+        indices = arrays["index"][first : first + count]
         assert indices.max() < vertex_count and 0 <= material < len(meta["materials"])
 
 
@@ -75,8 +77,10 @@ def test_blender_level_lights_cameras_and_entities() -> None:
     assert entities["Pickup_Ammo"]["properties"]["item"] == "ammo"
     # a child of the scaled Platform_Medium: world = parent T * S * child T
     assert entities["Pickup_Ammo"]["position"] == pytest.approx([-4.5, 4.25, 0.0])
-    assert meta["textures"] == ["textures/levels/blender_level/brick_albedo.swpak",
-                                "textures/levels/blender_level/brick_normal.swpak"]
+    assert meta["textures"] == [
+        "textures/levels/blender_level/brick_albedo.swpak",
+        "textures/levels/blender_level/brick_normal.swpak",
+    ]
     brick = next(m for m in meta["materials"] if m["name"] == "Brick")
     assert brick["normal_texture"].endswith("brick_normal.swpak")
     # floor and four platforms cut the play plane: five closed sections, nothing open
@@ -90,7 +94,7 @@ def test_glb_and_gltf_of_one_scene_agree() -> None:
     assert a["entities"] == b["entities"] and a["lights"] == b["lights"]
     assert a["cameras"] == b["cameras"] and a["stats"] == b["stats"]
     assert np.array_equal(arrays_a["collision.segments"], arrays_b["collision.segments"])
-    assert any("embedded" in line for line in warnings)     # GLB images live in bufferViews
+    assert any("embedded" in line for line in warnings)  # GLB images live in bufferViews
 
 
 def _accessor(doc: dict, blob: bytes, index: int) -> np.ndarray:
@@ -136,7 +140,7 @@ def test_cameras_without_a_scene_key_and_instanced_cameras() -> None:
     ortho = next(c for c in meta["cameras"] if c["type"] == "orthographic")
     assert ortho["xmag"] > 0 and ortho["ymag"] > 0
     meta, _, _ = bake(REAL / "blenderio_21_scene_b341" / "21_scene.gltf")
-    assert len(meta["cameras"]) == 8          # one camera used by eight nodes
+    assert len(meta["cameras"]) == 8  # one camera used by eight nodes
 
 
 @needs_real
@@ -148,6 +152,7 @@ def test_extras_without_an_entity_key_are_not_entities() -> None:
 
 
 # ---------------------------------------------------------------- errors
+
 
 def _edited_level(tmp_path: Path, edit) -> Path:
     folder = tmp_path / "src" / "levels" / "edited"
@@ -165,20 +170,32 @@ def _node(doc: dict, name: str) -> dict:
 
 
 @needs_real
-@pytest.mark.parametrize("edit,message", [
-    (lambda d: _node(d, "Guard").update(extras={"entity": "dragon"}),
-     "node Guard: unknown entity type 'dragon'; known: " + ", ".join(ENTITY_TYPES)),
-    (lambda d: _node(d, "Guard").update(extras={"entity": "guard", "patrol": "far"}),
-     "node Guard: guard patrol = 'far': expected a number of metres >= 0"),
-    (lambda d: _node(d, "Guard").update(extras={"entity": "guard", "patroll": 3}),
-     "node Guard: guard has no property 'patroll' (allowed: patrol, facing, weapon)"),
-    (lambda d: _node(d, "Exit").update(extras={"entity": 7}),
-     "node Exit: extras 'entity' must be a string, got 7"),
-    (lambda d: _node(d, "Door_Red").update(extras={"entity": "elevator"}),
-     "node Door_Red: elevator needs 'travel'"),
-    (lambda d: d["images"][1].update(uri="missing_albedo.png"),
-     "node Platform_Brick: material Brick: missing texture 'missing_albedo.png'"),
-])
+@pytest.mark.parametrize(
+    "edit,message",
+    [
+        (
+            lambda d: _node(d, "Guard").update(extras={"entity": "dragon"}),
+            "node Guard: unknown entity type 'dragon'; known: " + ", ".join(ENTITY_TYPES),
+        ),
+        (
+            lambda d: _node(d, "Guard").update(extras={"entity": "guard", "patrol": "far"}),
+            "node Guard: guard patrol = 'far': expected a number of metres >= 0",
+        ),
+        (
+            lambda d: _node(d, "Guard").update(extras={"entity": "guard", "patroll": 3}),
+            "node Guard: guard has no property 'patroll' (allowed: patrol, facing, weapon)",
+        ),
+        (lambda d: _node(d, "Exit").update(extras={"entity": 7}), "node Exit: extras 'entity' must be a string, got 7"),
+        (
+            lambda d: _node(d, "Door_Red").update(extras={"entity": "elevator"}),
+            "node Door_Red: elevator needs 'travel'",
+        ),
+        (
+            lambda d: d["images"][1].update(uri="missing_albedo.png"),
+            "node Platform_Brick: material Brick: missing texture 'missing_albedo.png'",
+        ),
+    ],
+)
 def test_bad_levels_give_one_line_with_the_node(tmp_path: Path, edit, message: str) -> None:
     gltf = _edited_level(tmp_path, edit)
     with pytest.raises(SourceError) as err:
@@ -205,6 +222,7 @@ def test_a_level_folder_needs_one_gltf(tmp_path: Path) -> None:
 
 # ---------------------------------------------------------------- collision maths
 
+
 def test_sections_chain_into_closed_counter_clockwise_polygons() -> None:
     square = np.array([[[0, 0], [1, 0]], [[1, 1], [1, 0]], [[1, 1], [0, 1]], [[0, 0], [0, 1]]], float)
     section = chain_segments(square)
@@ -219,6 +237,7 @@ def test_sections_chain_into_closed_counter_clockwise_polygons() -> None:
 
 
 # ---------------------------------------------------------------- the shipped levels
+
 
 def test_shipped_levels_are_discovered_with_their_texture_inputs() -> None:
     jobs = {job.name: job for job in level_bake.discover(REPO / "assets_src")}
@@ -241,7 +260,7 @@ def test_shipped_levels_collision_is_closed(shipped) -> None:
         assert len(arrays["collision.segments"]) == int(ranges[:, 1].sum())
         points = arrays["collision.polygon_points"].astype(float)
         for start, count in ranges:
-            assert signed_area(points[start:start + count]) > 0.01
+            assert signed_area(points[start : start + count]) > 0.01
 
 
 def test_shipped_levels_entities_are_known_and_complete(shipped) -> None:
@@ -276,7 +295,7 @@ def test_shipped_levels_lights_and_batches(shipped) -> None:
         key = next(l for l in meta["lights"] if l["type"] == "directional")
         assert key["shadow"] is True
         static = arrays["batches"][arrays["batches"][:, 5] == -1]
-        assert len(static) == len(set(static[:, 4].tolist())) <= 10   # one per material
+        assert len(static) == len(set(static[:, 4].tolist())) <= 10  # one per material
         assert all(m["normal_texture"] for m in meta["materials"] if m["base_color_texture"])
         assert {"MainCamera", "Overview"} <= {c["name"] for c in meta["cameras"]}
 
@@ -290,6 +309,7 @@ def test_level_bake_is_deterministic() -> None:
 
 def test_generator_reproduces_the_committed_levels(tmp_path: Path, monkeypatch) -> None:
     import importlib.util
+
     spec = importlib.util.spec_from_file_location("generate_levels", REPO / "assets_src" / "generate_levels.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
@@ -308,8 +328,10 @@ def test_generator_reproduces_the_committed_levels(tmp_path: Path, monkeypatch) 
 @needs_real
 def test_changing_a_texture_rebuilds_the_levels_that_use_it_only(tmp_path: Path) -> None:
     from PIL import Image
+
     from tools.asset_compiler import jobs as registry
     from tools.asset_compiler.build import build
+
     src = tmp_path / "src"
     shutil.copytree(REAL / "blender_level", src / "levels" / "bricks")
     shutil.copytree(REAL / "khronos_Cameras", src / "levels" / "plain")
@@ -317,8 +339,9 @@ def test_changing_a_texture_rebuilds_the_levels_that_use_it_only(tmp_path: Path)
         path.chmod(0o755 if path.is_dir() else 0o644)
     saved = dict(registry.IMPORTERS)
     registry.IMPORTERS.clear()
-    registry.IMPORTERS.update(texture="tools.asset_compiler.texture.discover",
-                              level="tools.asset_compiler.level.discover")
+    registry.IMPORTERS.update(
+        texture="tools.asset_compiler.texture.discover", level="tools.asset_compiler.level.discover"
+    )
     try:
         build(src, tmp_path / "out", jobs=1)
         image = src / "levels" / "bricks" / "brick_albedo.png"

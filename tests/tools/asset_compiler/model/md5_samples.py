@@ -1,4 +1,5 @@
 """Small MD5 texts for tests, and a random-model generator with a known answer."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -91,7 +92,7 @@ def random_model(seed: int, joints: int = 6, verts: int = 20, frames: int = 4):
 
     def rand_quat(n):
         q = qnormalize(rng.normal(size=(n, 4)))
-        return np.where(q[:, 3:4] > 0, -q, q)          # MD5 stores w <= 0
+        return np.where(q[:, 3:4] > 0, -q, q)  # MD5 stores w <= 0
 
     local_pos = rng.normal(scale=5.0, size=(frames, joints, 3))
     local_quat = np.stack([rand_quat(joints) for _ in range(frames)])
@@ -150,8 +151,17 @@ def random_model(seed: int, joints: int = 6, verts: int = 20, frames: int = 4):
     comps = sum(bin(f).count("1") for f in flags)
     base_pos = bind_local_pos
     base_quat = bind_local_quat
-    alines = ["MD5Version 10", 'commandline ""', "", f"numFrames {frames}", f"numJoints {joints}",
-              "frameRate 24", f"numAnimatedComponents {comps}", "", "hierarchy {"]
+    alines = [
+        "MD5Version 10",
+        'commandline ""',
+        "",
+        f"numFrames {frames}",
+        f"numJoints {joints}",
+        "frameRate 24",
+        f"numAnimatedComponents {comps}",
+        "",
+        "hierarchy {",
+    ]
     start = 0
     for j in range(joints):
         alines.append(f'\t"j{j}" {parents[j]} {flags[j]} {start}')
@@ -164,7 +174,7 @@ def random_model(seed: int, joints: int = 6, verts: int = 20, frames: int = 4):
     frame_locals = []
     for f in range(frames):
         lp, lq = local_pos[f].copy(), local_quat[f].copy()
-        if joints > 1:   # unflagged components come from the baseframe
+        if joints > 1:  # unflagged components come from the baseframe
             lp[1, 1:] = base_pos[1, 1:]
             x, y = base_quat[1, 0], base_quat[1, 1]
             z = np.sign(lq[1, 2]) * 0.8 * np.sqrt(max(0.0, 1 - x * x - y * y))
@@ -197,7 +207,11 @@ def random_model(seed: int, joints: int = 6, verts: int = 20, frames: int = 4):
         return skin(*to_model(lp, lq))
 
     anim_text = "\n".join(alines) + "\n"
-    expected = {"bind": skin(bind_pos, bind_quat), "frames": np.stack(expected_frames),
-                "between": between,
-                "local_pos": local_pos, "local_quat": local_quat}
+    expected = {
+        "bind": skin(bind_pos, bind_quat),
+        "frames": np.stack(expected_frames),
+        "between": between,
+        "local_pos": local_pos,
+        "local_quat": local_quat,
+    }
     return mesh_text, anim_text, expected

@@ -1,12 +1,13 @@
 """The MD5 reader: real files, lexing quirks, and every validation error with its line."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
+from tests.tools.asset_compiler.model.md5_samples import ANIM, MESH, line_of, random_model
 from tools.asset_compiler.errors import SourceError
 from tools.asset_compiler.model.md5 import parse_md5anim, parse_md5mesh
-from tests.tools.asset_compiler.model.md5_samples import ANIM, MESH, line_of, random_model
 
 # (folder/file, joints, meshes, verts, tris, weights) from assets_real/SOURCES.md
 REAL_MESHES = [
@@ -45,9 +46,9 @@ def test_real_meshes(assets_real, name, joints, meshes, verts, tris, weights):
 
 def test_real_quirks(assets_real):
     tele = parse_md5mesh(assets_real / "unv_telenode/telenode.md5mesh")
-    assert tele.joint_names[0] == "Root bone"                  # quoted name with a space
+    assert tele.joint_names[0] == "Root bone"  # quoted name with a space
     boar = parse_md5mesh(assets_real / "boarman/BoarMan.md5mesh")
-    assert sum(1 for m in boar.meshes if m.num_verts == 0) == 13   # empty meshes
+    assert sum(1 for m in boar.meshes if m.num_verts == 0) == 13  # empty meshes
     crlf = parse_md5mesh(assets_real / "simplecube_crlf/SimpleCube.md5mesh")
     lf = parse_md5mesh(assets_real / "simplecube/SimpleCube.md5mesh")
     np.testing.assert_array_equal(crlf.meshes[0].weight_pos, lf.meshes[0].weight_pos)
@@ -72,9 +73,9 @@ def test_partial_components_mek1(assets_real):
     pos, quat = anim.local_tracks()
     for j, flags in enumerate(anim.flags):
         for bit in range(3):
-            if not flags >> bit & 1:   # unflagged: the baseframe's value in every frame
+            if not flags >> bit & 1:  # unflagged: the baseframe's value in every frame
                 np.testing.assert_array_equal(pos[:, j, bit], anim.base_pos[j, bit])
-    pelvis = anim.joint_names.index("Pelvis")   # flags 62: Ty Tz Qx Qy Qz from index 0
+    pelvis = anim.joint_names.index("Pelvis")  # flags 62: Ty Tz Qx Qy Qz from index 0
     np.testing.assert_array_equal(pos[:, pelvis, 1], anim.frames[:, 0])
     np.testing.assert_array_equal(quat[:, pelvis, 0], anim.frames[:, 2])
 
@@ -91,7 +92,7 @@ def test_lexing_quirks():
 def test_sample_anim_decodes():
     anim = parse_md5anim("a.md5anim", text=ANIM)
     pos, quat = anim.local_tracks()
-    assert pos[1, 1, 0] == 2.0 and pos[1, 1, 2] == 10.0     # Tx from the frame, Tz from base
+    assert pos[1, 1, 0] == 2.0 and pos[1, 1, 2] == 10.0  # Tx from the frame, Tz from base
     np.testing.assert_allclose(quat[1, 1], [0.3826834, 0, 0, -0.9238795], atol=1e-6)
 
 
@@ -162,7 +163,7 @@ def test_anim_errors(old, new, message, marker):
     if marker is not None:
         first = marker.split("\n")[0]
         lines = [n for n, line in enumerate(text.splitlines(), 1) if first in line]
-        if "\n" in marker:   # the second occurrence
+        if "\n" in marker:  # the second occurrence
             lines = lines[1:]
         assert err.line == lines[0], str(err)
 

@@ -1,4 +1,5 @@
 """Model bake: real files bake, and source, pack and export agree with the MD5 rules."""
+
 from __future__ import annotations
 
 import re
@@ -8,12 +9,11 @@ import pytest
 
 from game.anim.animator import Animator
 from game.assets.model import load_model
-from tools.asset_compiler.errors import BuildWarnings, SourceError
-from tools.asset_compiler.export import (AnimSpec, pose_animator, read_obj_positions, skinned_meshes,
-                                         write_obj)
-from tools.asset_compiler.model.md5 import parse_md5anim
-from tools.asset_compiler.model.bake import bake_folder, gpu_influences, to_source_positions
 from tests.tools.asset_compiler.model.md5_samples import random_model
+from tools.asset_compiler.errors import BuildWarnings, SourceError
+from tools.asset_compiler.export import AnimSpec, pose_animator, read_obj_positions, skinned_meshes, write_obj
+from tools.asset_compiler.model.bake import bake_folder, gpu_influences, to_source_positions
+from tools.asset_compiler.model.md5 import parse_md5anim
 
 REFERENCE_BIND = {  # from assets_real/_reference/numpy_reference.txt (MD5 frame)
     "simplecube": ([-32.000007, -32.000008, -32.000007], [32.000006, 32.000007, 32.000003]),
@@ -40,9 +40,10 @@ def test_bind_pose_matches_reference(real_packs, name):
     np.testing.assert_allclose(points.max(axis=0), hi, atol=1e-4 * diag)
 
 
-@pytest.mark.parametrize("name,anim,tolerance", [
-    ("unv_telenode", "spawn", 1e-4), ("unv_telenode", "idle", 1e-4),
-    ("unv_human", "blaster_delta", 1e-4)])
+@pytest.mark.parametrize(
+    "name,anim,tolerance",
+    [("unv_telenode", "spawn", 1e-4), ("unv_telenode", "idle", 1e-4), ("unv_human", "blaster_delta", 1e-4)],
+)
 def test_skinned_bounds_match_bounds_blocks(real_packs, assets_real, name, anim, tolerance):
     """These files' bounds blocks are right (SOURCES.md): a ground truth for the w sign."""
     model = load_model(real_packs[name])
@@ -121,7 +122,8 @@ def test_random_models_agree_with_independent_evaluation(tmp_path, seed):
     (folder / "act.md5anim").write_text(anim_text)
     (folder / f"rand{seed}.anim.toml").write_text("[animations.act]\nloop = false\n")
     meta, arrays = bake_folder(folder)
-    from game.assets.pack import load_pack_bytes, encode_pack
+    from game.assets.pack import encode_pack, load_pack_bytes
+
     model = load_model(load_pack_bytes(encode_pack(meta, arrays)))
     bind = _source_points(model, [])
     diag = np.linalg.norm(np.ptp(expected["bind"], axis=0))
@@ -163,13 +165,15 @@ def test_gpu_influences_keep_largest_eight_and_renormalize():
 
 def test_anim_toml_applies(tmp_path):
     from tests.tools.asset_compiler.model.md5_samples import ANIM, MESH
+
     folder = tmp_path / "m"
     folder.mkdir()
     (folder / "m.md5mesh").write_text(MESH)
     (folder / "wave.md5anim").write_text(ANIM)
     (folder / "m.anim.toml").write_text(
         '# comment\n[model]\nscale = 1.0\nhidden = ["skin"]\n\n[animations.wave]\npriority = 3\n'
-        'loop = false\nprioritized = ["tip bone/**"]\nfade = 0.2\n')
+        'loop = false\nprioritized = ["tip bone/**"]\nfade = 0.2\n'
+    )
     meta, _ = bake_folder(folder)
     anim = meta["animations"][0]
     assert (anim["priority"], anim["loop"], anim["prioritized"], anim["fade"]) == (3, False, [1], 0.2)
@@ -179,6 +183,7 @@ def test_anim_toml_applies(tmp_path):
 
 def test_default_prioritized_are_flagged_joints(tmp_path):
     from tests.tools.asset_compiler.model.md5_samples import ANIM, MESH
+
     folder = tmp_path / "m"
     folder.mkdir()
     (folder / "m.md5mesh").write_text(MESH)
@@ -191,10 +196,10 @@ TOML_ERRORS = [
     ("[animations.wave]\npriority = 5\n", 2, "priority must be an integer 0..4"),
     ("[animations.wave]\nspeed = 2\n", 2, "unknown key 'animations.wave.speed'"),
     ("[animations.walk]\npriority = 1\n", 1, "animation 'walk' has no walk.md5anim"),
-    ("\n[animations.wave]\nprioritized = [\"nose/**\"]\n", 3, "unknown joint 'nose'"),
+    ('\n[animations.wave]\nprioritized = ["nose/**"]\n', 3, "unknown joint 'nose'"),
     ("[animations.wave]\nloop = 1\n", 2, "loop must be true or false"),
     ("[model]\nscale = -1\n", 2, "model.scale must be a positive number"),
-    ("[model]\nhidden = [\"cape\"]\n", 2, "unknown mesh 'cape'"),
+    ('[model]\nhidden = ["cape"]\n', 2, "unknown mesh 'cape'"),
     ("[animations.wave\n", 1, "TOML syntax"),
     ("[sounds]\nx = 1\n", 1, "unknown table 'sounds'"),
 ]
@@ -203,6 +208,7 @@ TOML_ERRORS = [
 @pytest.mark.parametrize("text,line,message", TOML_ERRORS)
 def test_anim_toml_errors(tmp_path, text, line, message):
     from tests.tools.asset_compiler.model.md5_samples import ANIM, MESH
+
     folder = tmp_path / "m"
     folder.mkdir()
     (folder / "m.md5mesh").write_text(MESH)
@@ -217,6 +223,7 @@ def test_anim_toml_errors(tmp_path, text, line, message):
 
 def test_anim_joint_count_mismatch_is_an_error(tmp_path):
     from tests.tools.asset_compiler.model.md5_samples import ANIM, MESH
+
     folder = tmp_path / "m"
     folder.mkdir()
     (folder / "m.md5mesh").write_text(MESH)

@@ -1,5 +1,6 @@
 """Particle bake: every preset bakes, the pack plays the same particles as the JSON,
 and bad sources fail with one ``path: field: message`` line."""
+
 from __future__ import annotations
 
 import json
@@ -9,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from game.assets.pack import load_pack_bytes, encode_pack, write_pack
+from game.assets.pack import encode_pack, load_pack_bytes, write_pack
 from game.particles.compiled import load_compiled
 from game.particles.curves import LUT_SIZE
 from game.particles.errors import EffectError
@@ -57,7 +58,7 @@ def test_bake_round_trip_plays_the_same_particles(job, tmp_path: Path) -> None:
     a, b = _play(baked), _play(source)
     for name in a:
         assert a[name].tobytes() == b[name].tobytes(), name
-    assert encode_pack(meta, arrays) == encode_pack(*bake(job, BuildWarnings()))   # deterministic
+    assert encode_pack(meta, arrays) == encode_pack(*bake(job, BuildWarnings()))  # deterministic
 
 
 def _copy_fire(tmp_path: Path) -> Path:
@@ -94,8 +95,16 @@ def test_bad_sources_raise_one_line_source_errors(tmp_path: Path) -> None:
 
 def test_bake_warnings(tmp_path: Path) -> None:
     path = tmp_path / "quiet.particle.json"
-    path.write_text(json.dumps({"version": 1, "emitters": [
-        {"name": "a", "emission": {"rate": 0, "looping": False}, "flipbook": {"rows": 2, "cols": 2}}]}))
+    path.write_text(
+        json.dumps(
+            {
+                "version": 1,
+                "emitters": [
+                    {"name": "a", "emission": {"rate": 0, "looping": False}, "flipbook": {"rows": 2, "cols": 2}}
+                ],
+            }
+        )
+    )
     warnings = BuildWarnings()
     bake_file(path, warnings)
     assert any("emits no particles" in w for w in warnings.lines)

@@ -1,4 +1,5 @@
 """Sound bake: discovery, WAV decoding (PCM widths, float, stereo, loops), errors, the shipped sounds."""
+
 from __future__ import annotations
 
 import importlib.util
@@ -11,14 +12,31 @@ import numpy as np
 import pytest
 
 from game.assets.pack import open_pack, write_pack
-from tools.asset_compiler.sound import bake as sound_bake
 from tools.asset_compiler.errors import BuildWarnings, SourceError
+from tools.asset_compiler.sound import bake as sound_bake
 
 REPO = Path(__file__).resolve().parents[4]
 SOUNDS = REPO / "assets_src" / "sounds"
-EXPECTED = {"pistol_shot", "rifle_shot", "guard_shot", "impact_metal", "hit_flesh", "footstep_1", "footstep_2",
-            "jump", "land", "door_open", "elevator_hum", "pickup", "reload", "dry_fire", "death", "alarm",
-            "explosion", "music_loop"}
+EXPECTED = {
+    "pistol_shot",
+    "rifle_shot",
+    "guard_shot",
+    "impact_metal",
+    "hit_flesh",
+    "footstep_1",
+    "footstep_2",
+    "jump",
+    "land",
+    "door_open",
+    "elevator_hum",
+    "pickup",
+    "reload",
+    "dry_fire",
+    "death",
+    "alarm",
+    "explosion",
+    "music_loop",
+}
 
 
 def riff(*chunks: bytes) -> bytes:
@@ -54,8 +72,10 @@ def test_discover_finds_every_wav(tmp_path):
     for name in ("b.wav", "a.wav", "notes.txt"):
         (tmp_path / "sounds" / name).write_bytes(b"")
     jobs = sound_bake.discover(tmp_path)
-    assert [(j.kind, j.name, j.output) for j in jobs] == [("sound", "a", "sounds/a.swpak"),
-                                                          ("sound", "b", "sounds/b.swpak")]
+    assert [(j.kind, j.name, j.output) for j in jobs] == [
+        ("sound", "a", "sounds/a.swpak"),
+        ("sound", "b", "sounds/b.swpak"),
+    ]
     assert jobs[0].inputs == (tmp_path / "sounds" / "a.wav",)
     assert sound_bake.discover(tmp_path / "missing") == []
 
@@ -63,6 +83,7 @@ def test_discover_finds_every_wav(tmp_path):
 def test_module_is_import_light():
     code = "import sys, tools.asset_compiler.sound.bake; print('numpy' in sys.modules)"
     import subprocess
+
     out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
 
@@ -92,7 +113,7 @@ def test_all_shipped_sounds_bake_cleanly_with_sane_levels():
         meta, arrays = sound_bake.bake(job, warnings)
         assert warnings.lines == [], job.name
         assert meta["sample_rate"] in (22050, 44100) and meta["channels"] == 1
-        assert 3000 < meta["peak"] < 32767, job.name          # audible and not clipped
+        assert 3000 < meta["peak"] < 32767, job.name  # audible and not clipped
         loops = job.name in ("music_loop", "elevator_hum", "alarm")
         assert meta["loop"] is loops and (meta["loop_start"], meta["loop_end"]) == (0, meta["frames"])
     music = next(sound_bake.bake(j, BuildWarnings())[0] for j in jobs if j.name == "music_loop")
@@ -117,11 +138,14 @@ def test_generator_is_deterministic_and_matches_the_shipped_files(tmp_path):
         assert path.read_bytes() == (SOUNDS / path.name).read_bytes(), path.name
 
 
-@pytest.mark.parametrize("bits, tag, encode, expect", [
-    (8, 1, lambda x: (x / 256 + 128).astype(np.uint8), lambda x: (x // 256) * 256),
-    (16, 1, lambda x: x.astype("<i2"), lambda x: x),
-    (32, 3, lambda x: (x / 32767).astype("<f4"), lambda x: x),
-])
+@pytest.mark.parametrize(
+    "bits, tag, encode, expect",
+    [
+        (8, 1, lambda x: (x / 256 + 128).astype(np.uint8), lambda x: (x // 256) * 256),
+        (16, 1, lambda x: x.astype("<i2"), lambda x: x),
+        (32, 3, lambda x: (x / 32767).astype("<f4"), lambda x: x),
+    ],
+)
 def test_sample_formats_become_int16(tmp_path, bits, tag, encode, expect):
     x = np.array([0, 12800, -12800, 32512, -32768 + 256], dtype=np.int64)
     data = encode(x).tobytes()
@@ -153,21 +177,24 @@ def test_loop_points_from_smpl_chunk(tmp_path):
     assert meta["loop_end"] == 100 and len(warnings) == 2
 
 
-@pytest.mark.parametrize("data, message", [
-    (b"", "not a WAV file"),
-    (b"RIFX\0\0\0\0WAVE", "not a WAV file"),
-    (riff(chunk(b"data", b"\0\0")), "no fmt chunk"),
-    (riff(fmt()), "no data chunk"),
-    (riff(fmt(tag=2), chunk(b"data", b"\0\0")), "unsupported WAV encoding 2"),
-    (riff(fmt(bits=12, align=2), chunk(b"data", b"\0\0")), "unsupported sample size 12"),
-    (riff(fmt(channels=3), chunk(b"data", b"\0" * 6)), "3 channels"),
-    (riff(fmt(rate=1000), chunk(b"data", b"\0\0")), "sample rate 1000"),
-    (riff(fmt(align=4), chunk(b"data", b"\0\0")), "block align"),
-    (riff(fmt(), chunk(b"data", b"")), "no audio frames"),
-    (riff(fmt(), chunk(b"data", b"\0" * 20), smpl(0, 10)), "outside the 10 frames"),
-    (riff(chunk(b"fmt ", b"\1\0"), chunk(b"data", b"\0\0")), "fmt chunk is too short"),
-    (riff(fmt(), chunk(b"data", b"\0\0")) + b"LIST\x40\0\0\0abcd", "is cut short"),
-])
+@pytest.mark.parametrize(
+    "data, message",
+    [
+        (b"", "not a WAV file"),
+        (b"RIFX\0\0\0\0WAVE", "not a WAV file"),
+        (riff(chunk(b"data", b"\0\0")), "no fmt chunk"),
+        (riff(fmt()), "no data chunk"),
+        (riff(fmt(tag=2), chunk(b"data", b"\0\0")), "unsupported WAV encoding 2"),
+        (riff(fmt(bits=12, align=2), chunk(b"data", b"\0\0")), "unsupported sample size 12"),
+        (riff(fmt(channels=3), chunk(b"data", b"\0" * 6)), "3 channels"),
+        (riff(fmt(rate=1000), chunk(b"data", b"\0\0")), "sample rate 1000"),
+        (riff(fmt(align=4), chunk(b"data", b"\0\0")), "block align"),
+        (riff(fmt(), chunk(b"data", b"")), "no audio frames"),
+        (riff(fmt(), chunk(b"data", b"\0" * 20), smpl(0, 10)), "outside the 10 frames"),
+        (riff(chunk(b"fmt ", b"\1\0"), chunk(b"data", b"\0\0")), "fmt chunk is too short"),
+        (riff(fmt(), chunk(b"data", b"\0\0")) + b"LIST\x40\0\0\0abcd", "is cut short"),
+    ],
+)
 def test_bad_files_raise_one_line_source_errors(tmp_path, data, message):
     with pytest.raises(SourceError) as info:
         bake_bytes(tmp_path, data, "bad.wav")

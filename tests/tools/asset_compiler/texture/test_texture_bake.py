@@ -1,4 +1,5 @@
 """Texture bake: linear-light mips, normal renormalization, height maps, BCn round trips."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -9,12 +10,11 @@ from PIL import Image
 
 from game.assets.pack import encode_pack, load_pack_bytes
 from game.assets.texture import TextureData, TextureLevel, decode_level, load_texture
-from tools.asset_compiler.texture import discover as texture_bake
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BuildJob
+from tools.asset_compiler.texture import discover as texture_bake
 from tools.asset_compiler.texture.encode import encode_level
-from tools.asset_compiler.texture.mips import (color_chain, decode_normals, halve,
-                                               height_to_normals, normal_chain)
+from tools.asset_compiler.texture.mips import color_chain, decode_normals, halve, height_to_normals, normal_chain
 from tools.asset_compiler.texture.settings import settings_for
 
 REPO = Path(__file__).resolve().parents[4]
@@ -28,12 +28,10 @@ def checker(size: int = 64) -> np.ndarray:
     return rgba
 
 
-def bake_image(tmp_path: Path, name: str, image: np.ndarray | Image.Image,
-               **settings: object) -> tuple[dict, dict]:
+def bake_image(tmp_path: Path, name: str, image: np.ndarray | Image.Image, **settings: object) -> tuple[dict, dict]:
     path = tmp_path / f"{name}.png"
     (image if isinstance(image, Image.Image) else Image.fromarray(image)).save(path)
-    job = BuildJob("texture", name, f"textures/{name}.swpak", (path,),
-                   {**settings_for(name, {}), **settings})
+    job = BuildJob("texture", name, f"textures/{name}.swpak", (path,), {**settings_for(name, {}), **settings})
     return texture_bake.bake(job, BuildWarnings())
 
 
@@ -62,10 +60,10 @@ def test_checkerboard_survives_the_whole_bake_in_srgb(tmp_path: Path) -> None:
 
 def test_odd_sizes_follow_the_gl_mip_rule_and_keep_every_texel() -> None:
     image = np.zeros((5, 3, 1), np.float32)
-    image[4, 2, 0] = 15.0                       # only the last texel is lit
+    image[4, 2, 0] = 15.0  # only the last texel is lit
     half = halve(image)
     assert half.shape[:2] == (2, 1)
-    assert np.isclose(half.sum() * (5 * 3) / (2 * 1), 15.0, rtol=0.5)   # not dropped
+    assert np.isclose(half.sum() * (5 * 3) / (2 * 1), 15.0, rtol=0.5)  # not dropped
     assert half[1, 0, 0] > 0
     sizes = [l.shape[:2] for l in color_chain(np.zeros((5, 12, 4), np.uint8))]
     assert sizes == [(5, 12), (2, 6), (1, 3), (1, 1)]
@@ -76,8 +74,9 @@ def test_normal_mips_are_renormalized_per_level() -> None:
     v = rng.normal(size=(32, 32, 3))
     v[..., 2] = np.abs(v[..., 2]) + 0.2
     v /= np.linalg.norm(v, axis=-1, keepdims=True)
-    rgba = np.concatenate([np.rint((v * 0.5 + 0.5) * 255).astype(np.uint8),
-                           np.full((32, 32, 1), 255, np.uint8)], axis=-1)
+    rgba = np.concatenate(
+        [np.rint((v * 0.5 + 0.5) * 255).astype(np.uint8), np.full((32, 32, 1), 255, np.uint8)], axis=-1
+    )
     levels = normal_chain(rgba)
     for level in levels:
         length = np.linalg.norm(level[..., :3].astype(np.float64) / 127.5 - 1.0, axis=-1)
@@ -93,7 +92,7 @@ def test_height_map_becomes_a_green_up_normal_map() -> None:
     rising_right = height_to_normals(x, strength=16.0)
     centre = rising_right[8, 8, :3].astype(float) / 127.5 - 1.0
     assert abs(centre[0] + 0.707) < 0.02 and abs(centre[1]) < 0.01 and abs(centre[2] - 0.707) < 0.02
-    rising_up = height_to_normals(x.T[::-1], strength=16.0)     # higher towards row 0
+    rising_up = height_to_normals(x.T[::-1], strength=16.0)  # higher towards row 0
     centre = rising_up[8, 8, :3].astype(float) / 127.5 - 1.0
     assert abs(centre[1] + 0.707) < 0.02 and abs(centre[0]) < 0.01
 
@@ -106,7 +105,7 @@ def test_height_named_texture_bakes_to_a_bc5_normal_map(tmp_path: Path) -> None:
     assert arrays["mip.0"].shape == (16, 16, 16)
     rgba = texture_of(meta, arrays).rgba(0)
     n = rgba[..., :3].astype(float) / 127.5 - 1.0
-    assert np.all(np.abs(np.linalg.norm(n, axis=-1) - 1.0) < 0.05)   # z rebuilt on decode
+    assert np.all(np.abs(np.linalg.norm(n, axis=-1) - 1.0) < 0.05)  # z rebuilt on decode
 
 
 @pytest.mark.parametrize("fmt,bound", [("bc1", 6.0), ("bc3", 6.0), ("bc5", 4.0)])
@@ -131,7 +130,7 @@ def test_bc1_decoder_matches_a_hand_made_block() -> None:
     assert texels[0, 1].tolist() == [0, 0, 255, 255]
     assert texels[0, 2].tolist() == [170, 0, 85, 255]
     assert texels[0, 3].tolist() == [85, 0, 170, 255]
-    assert texels[1, 0].tolist() == [255, 0, 0, 255]          # indices 0 on row 1
+    assert texels[1, 0].tolist() == [255, 0, 0, 255]  # indices 0 on row 1
 
 
 def test_small_levels_are_padded_to_whole_blocks(tmp_path: Path) -> None:
@@ -143,7 +142,7 @@ def test_small_levels_are_padded_to_whole_blocks(tmp_path: Path) -> None:
     assert arrays["mip.0"].shape == (2, 3, 8)
     assert arrays[f"mip.{len(meta['levels']) - 1}"].shape == (1, 1, 8)
     level = texture_of(meta, arrays).rgba(0)
-    assert level.shape == (6, 10, 4) and np.all(np.abs(level[..., :3].astype(int) - 200) <= 8)   # one 565 step
+    assert level.shape == (6, 10, 4) and np.all(np.abs(level[..., :3].astype(int) - 200) <= 8)  # one 565 step
 
 
 def test_alpha_picks_bc3_and_max_size_drops_top_levels(tmp_path: Path) -> None:
@@ -192,12 +191,13 @@ def test_discover_finds_textures_and_level_images_with_their_kinds() -> None:
     assert "textures/metal_plate.swpak" in jobs and "textures/metal_plate_h.swpak" in jobs
     assert jobs["textures/metal_plate.swpak"].settings["kind"] == "color"
     assert jobs["textures/metal_plate_h.swpak"].settings["kind"] == "height"
-    assert jobs["textures/metal_plate_h.swpak"].settings["strength"] == 4.0   # textures.toml
+    assert jobs["textures/metal_plate_h.swpak"].settings["strength"] == 4.0  # textures.toml
     assert jobs["textures/metal_plate.swpak"].settings["max_size"] == 1024
 
 
 def test_level_folder_images_take_their_kind_from_the_material(tmp_path: Path) -> None:
     import shutil
+
     root = tmp_path / "src"
     shutil.copytree("/work/shared/gltf_real/blender_level", root / "levels" / "blender")
     jobs = {job.output: job for job in texture_bake.discover(root)}
@@ -207,6 +207,7 @@ def test_level_folder_images_take_their_kind_from_the_material(tmp_path: Path) -
 
 def test_texture_pack_loads_and_checks_shapes(tmp_path: Path) -> None:
     from game.assets.pack import PackError, write_pack
+
     meta, arrays = bake_image(tmp_path, "c", checker(16))
     write_pack(tmp_path / "c.swpak", meta, arrays)
     texture = load_texture(tmp_path / "c.swpak")

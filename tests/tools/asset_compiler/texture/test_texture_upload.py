@@ -1,4 +1,5 @@
 """Texture packs on the GPU: compressed levels uploaded as they are match the numpy decode."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -8,9 +9,9 @@ import pytest
 
 from game.assets.pack import write_pack
 from game.assets.texture import load_texture, supports_compressed, upload_texture
-from tools.asset_compiler.texture import discover as texture_bake
 from tools.asset_compiler.errors import BuildWarnings
 from tools.asset_compiler.jobs import BuildJob
+from tools.asset_compiler.texture import discover as texture_bake
 from tools.asset_compiler.texture.settings import settings_for
 
 REPO = Path(__file__).resolve().parents[4]
@@ -28,8 +29,7 @@ def ctx():
 
 
 def baked(tmp_path: Path, source: Path, name: str, **settings: object):
-    job = BuildJob("texture", name, f"textures/{name}.swpak", (source,),
-                   {**settings_for(name, {}), **settings})
+    job = BuildJob("texture", name, f"textures/{name}.swpak", (source,), {**settings_for(name, {}), **settings})
     meta, arrays = texture_bake.bake(job, BuildWarnings())
     write_pack(tmp_path / f"{name}.swpak", meta, arrays)
     return load_texture(tmp_path / f"{name}.swpak")
@@ -39,8 +39,7 @@ def baked(tmp_path: Path, source: Path, name: str, **settings: object):
 def test_direct_upload_equals_decoded_upload(ctx, tmp_path: Path, fmt: str) -> None:
     if not supports_compressed(ctx, fmt):
         pytest.skip(f"driver lacks {fmt}")
-    texture = baked(tmp_path, REPO / "assets_src" / "textures" / "crate.png", "crate",
-                    compression=fmt, kind="linear")
+    texture = baked(tmp_path, REPO / "assets_src" / "textures" / "crate.png", "crate", compression=fmt, kind="linear")
     direct = upload_texture(ctx, texture, compressed=True)
     decoded = upload_texture(ctx, texture, compressed=False)
     assert ctx.error == "GL_NO_ERROR"
@@ -48,8 +47,8 @@ def test_direct_upload_equals_decoded_upload(ctx, tmp_path: Path, fmt: str) -> N
     b = np.frombuffer(decoded.read(level=3), np.uint8).reshape(32, 32, 4)
     c = np.frombuffer(decoded.read(), np.uint8).reshape(256, 256, 4).astype(int)
     channels = 2 if fmt == "bc5" else 3
-    assert np.abs(a[..., :channels] - c[..., :channels]).max() <= 2   # driver vs numpy decoder
-    assert np.array_equal(b, texture.rgba(3))                          # levels are the stored ones
+    assert np.abs(a[..., :channels] - c[..., :channels]).max() <= 2  # driver vs numpy decoder
+    assert np.array_equal(b, texture.rgba(3))  # levels are the stored ones
 
 
 def test_srgb_colour_maps_get_an_srgb_format(ctx, tmp_path: Path) -> None:
