@@ -29,7 +29,7 @@ from game.engine.events import (
     is_pad_name,
 )
 from game.engine.size import parse_size
-from game.engine.userfiles import keep_backup, user_dir
+from game.engine.userfiles import PARSE_ERRORS, keep_backup, read_user_text, user_dir
 
 log = logging.getLogger(__name__)
 
@@ -264,13 +264,12 @@ def read_settings(path: Path | None = None, repair: bool = True) -> SettingsLoad
     if not path.exists():
         return SettingsLoad(Settings(), [])
     try:
-        data = tomllib.loads(path.read_bytes().decode("utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        settings, problems = Settings(), [f"not valid TOML ({exc}); using all defaults"]
+        data = tomllib.loads(read_user_text(path))
+        settings, problems = parse_settings(data)
     except OSError as exc:
         return SettingsLoad(Settings(), [f"cannot be read ({exc.strerror}); using all defaults"])
-    else:
-        settings, problems = parse_settings(data)
+    except PARSE_ERRORS as exc:  # TOMLDecodeError is a ValueError
+        settings, problems = Settings(), [f"not valid TOML ({_short(exc)}); using all defaults"]
     if not problems:
         return SettingsLoad(settings, [])
     backup = None
@@ -281,6 +280,13 @@ def read_settings(path: Path | None = None, repair: bool = True) -> SettingsLoad
     except OSError as exc:
         problems.append(f"could not keep a backup or repair the file ({exc})")
     return SettingsLoad(settings, problems, backup)
+
+
+def _short(exc: BaseException) -> str:
+    """One line for a parse failure (a RecursionError's own text is unhelpful)."""
+    if isinstance(exc, RecursionError):
+        return "nested too deeply"
+    return str(exc).splitlines()[0][:200] if str(exc) else type(exc).__name__
 
 
 def load_settings(path: Path | None = None) -> Settings:

@@ -12,6 +12,9 @@ import shutil
 from pathlib import Path
 
 APP = "sweetwater"
+MAX_USER_FILE_BYTES = 1 << 20  # settings and saves are a few KiB; anything larger is not ours
+# what a hostile or damaged file can make a parser raise (deep nesting, 5000-digit integers, inf)
+PARSE_ERRORS = (ValueError, RecursionError, OverflowError, UnicodeDecodeError)
 
 _DIRS = {  # kind -> (override env var, XDG env var, fallback under ~)
     "config": ("SWEETWATER_CONFIG_DIR", "XDG_CONFIG_HOME", ".config"),
@@ -40,3 +43,12 @@ def keep_backup(path: Path, move: bool = False) -> Path:
     else:
         shutil.copy2(path, backup)
     return backup
+
+
+def read_user_text(path: Path) -> str:
+    """A user file's text; ``ValueError`` when it is too large or not UTF-8 (OSError passes)."""
+    with open(path, "rb") as f:
+        data = f.read(MAX_USER_FILE_BYTES + 1)
+    if len(data) > MAX_USER_FILE_BYTES:
+        raise ValueError(f"larger than {MAX_USER_FILE_BYTES} bytes")
+    return data.decode("utf-8")

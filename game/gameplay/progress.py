@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from game.assets.fileio import atomic_write_bytes
-from game.engine.userfiles import keep_backup, user_dir
+from game.engine.userfiles import PARSE_ERRORS, keep_backup, read_user_text, user_dir
 
 log = logging.getLogger(__name__)
 
@@ -136,14 +136,16 @@ def read_progress(path: Path | None = None) -> ProgressLoad:
     if not path.exists():
         return ProgressLoad(Progress())
     try:
-        progress = parse_progress(json.loads(path.read_bytes().decode("utf-8")))
+        progress = parse_progress(json.loads(read_user_text(path)))
         return ProgressLoad(progress, found=True)
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        problem = f"not valid JSON ({exc})"
     except ProgressError as exc:
         problem = str(exc)
     except OSError as exc:
         return ProgressLoad(Progress(), f"cannot be read ({exc.strerror})")
+    except RecursionError:
+        problem = "not valid JSON (nested too deeply)"
+    except PARSE_ERRORS as exc:  # JSONDecodeError is a ValueError; so are 5000-digit integers
+        problem = f"not valid JSON ({str(exc).splitlines()[0][:200]})"
     try:
         backup = keep_backup(path, move=True)
     except OSError as exc:

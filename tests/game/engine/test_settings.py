@@ -191,3 +191,24 @@ def test_unreadable_file_is_a_warning(path, monkeypatch):
     path.mkdir()  # a folder where the file should be
     result = read_settings()
     assert result.settings == Settings() and "cannot be read" in result.problems[0]
+
+
+HOSTILE_SETTINGS = {
+    "deep nesting": b"a = " + b"[" * 5000 + b"]" * 5000 + b"\n",
+    "huge integer": b"[audio]\nmaster = " + b"9" * 5000 + b"\n",
+    "huge integer in a table": b"[video]\nresolution = " + b"1" * 5000 + b"\n",
+    "infinity": b"[audio]\nmaster = inf\nmusic = nan\n",
+    "oversized": b"# " + b"x" * (2 << 20) + b"\n",
+}
+
+
+@pytest.mark.parametrize("name", sorted(HOSTILE_SETTINGS))
+def test_hostile_settings_fall_back_to_defaults_and_keep_the_file(path, caplog, name):
+    path.parent.mkdir(parents=True)
+    path.write_bytes(HOSTILE_SETTINGS[name])
+    with caplog.at_level(logging.WARNING, logger="game.engine.settings"):
+        s = load_settings()  # never raises
+    assert s.audio == Settings().audio and s.video == Settings().video
+    assert "bak-1" in caplog.text
+    assert [b.read_bytes() for b in backups(path)] == [HOSTILE_SETTINGS[name]]
+    assert read_settings().problems == []  # repaired

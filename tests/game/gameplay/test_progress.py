@@ -120,3 +120,24 @@ def test_new_save_replaces_old_and_clear_forgets(path):
     clear_progress()
     assert not path.exists()
     clear_progress()  # nothing to clear is fine
+
+
+HOSTILE_SAVES = {
+    "deep nesting": b"[" * 100000 + b"]" * 100000,
+    "huge integer": b'{"version": ' + b"9" * 5000 + b"}",
+    "huge lives": b'{"version": 1, "level": "hangar", "lives": ' + b"7" * 5000 + b"}",
+    "infinity": b'{"version": 1, "level": "hangar", "checkpoint": [Infinity, NaN]}',
+    "oversized": b'{"pad": "' + b"x" * (2 << 20) + b'"}',
+}
+
+
+@pytest.mark.parametrize("name", sorted(HOSTILE_SAVES))
+def test_hostile_saves_start_fresh_and_keep_the_file(path, caplog, name):
+    path.parent.mkdir(parents=True)
+    path.write_bytes(HOSTILE_SAVES[name])
+    with caplog.at_level(logging.WARNING, logger="game.gameplay.progress"):
+        progress = load_progress()  # never raises
+    assert progress == Progress()
+    assert "starting fresh" in caplog.text and "bak-1" in caplog.text
+    assert not path.exists()
+    assert (path.parent / "progress.json.bak-1").read_bytes() == HOSTILE_SAVES[name]
