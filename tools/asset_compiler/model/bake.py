@@ -283,7 +283,7 @@ def _check_anim_matches(anim: Md5Anim, model: Md5Model, warnings: BuildWarnings)
     if anim.num_joints != model.num_joints:
         raise SourceError(
             anim.path,
-            _line_of(anim.path, r"^\s*numJoints\b"),
+            _line_of(anim.path, r"^[ \t]*numJoints\b"),
             f"numJoints {anim.num_joints} does not match the mesh's {model.num_joints} ({Path(model.path).name})",
         )
     differ = np.flatnonzero(anim.parents != model.parents)
@@ -291,7 +291,7 @@ def _check_anim_matches(anim: Md5Anim, model: Md5Model, warnings: BuildWarnings)
         j = int(differ[0])
         raise SourceError(
             anim.path,
-            _line_of(anim.path, r"^\s*hierarchy\s*\{", 1 + j),
+            _line_of(anim.path, r"^[ \t]*hierarchy[ \t]*\{", 1 + j),
             f"joint {j} ('{anim.joint_names[j]}') has parent "
             f"{int(anim.parents[j])} but {int(model.parents[j])} "
             f"in the mesh",
@@ -301,7 +301,7 @@ def _check_anim_matches(anim: Md5Anim, model: Md5Model, warnings: BuildWarnings)
         j = renamed[0]
         warnings.warn(
             anim.path,
-            _line_of(anim.path, r"^\s*hierarchy\s*\{", 1 + j),
+            _line_of(anim.path, r"^[ \t]*hierarchy[ \t]*\{", 1 + j),
             f"{len(renamed)} joint names differ from the mesh "
             f"(e.g. joint {j}: '{anim.joint_names[j]}' vs "
             f"'{model.joint_names[j]}'); paired by index",

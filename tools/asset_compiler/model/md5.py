@@ -120,7 +120,7 @@ class _Tokens:
         if value < 0:
             raise self.error(index, f"{what} {value} is negative")
         left = len(self.toks) - self.pos
-        if value * per_item_tokens > left:
+        if value > left:  # each item takes a token at least: refuse absurd counts before allocating
             raise self.error(
                 index, f"{what} {value} cannot be true: the file holds at most {left // max(per_item_tokens, 1)} more"
             )
@@ -157,9 +157,9 @@ class _Tokens:
         width = len(template)
         start = self.pos
         end = start + count * width
-        if end > len(self.toks):
-            raise self.error(min(end, len(self.toks)), f"unexpected end of file in {what} records")
-        block = np.array(self.toks[start:end], dtype=object).reshape(count, width)
+        complete = min(count, (len(self.toks) - start) // width)  # a short file: check what is there first
+        block = np.array(self.toks[start : start + complete * width], dtype=object).reshape(complete, width)
+        first_bad: tuple[int, str] | None = None  # (token index, what was expected) earliest in the file
         for col, kind in enumerate(template):
             column = block[:, col]
             if kind in "(){}":
@@ -178,10 +178,27 @@ class _Tokens:
                 continue
             if bad.size:
                 index = start + int(bad[0]) * width + col
-                raise self.error(index, f"expected {expected} in {what}, found '{self.toks[index]}'")
+                if first_bad is None or index < first_bad[0]:
+                    first_bad = (index, expected)
+        if first_bad is not None:
+            index, expected = first_bad
+            self._refuse_non_number_before(start, template, what, index)
+            raise self.error(index, f"expected {expected} in {what}, found '{self.toks[index]}'")
+        if complete < count:
+            self._refuse_non_number_before(start, template, what, len(self.toks))
+            raise self.error(len(self.toks), f"unexpected end of file in {what} records")
         self.pos = end
         self._block_start = start
         return block
+
+    def _refuse_non_number_before(self, start: int, template: str, what: str, index: int) -> None:
+        """A misplaced literal is usually a bad number earlier on: name that token first."""
+        width = len(template)
+        for at in range(start, index):
+            kind = template[(at - start) % width]
+            if kind in "if" and not _parses_as_number(self.toks[at]):
+                wanted = "an integer" if kind == "i" else "a number"
+                raise self.error(at, f"expected {wanted} in {what}, found '{self.toks[at]}', which is not a number")
 
     def numbers(
         self,
@@ -212,7 +229,21 @@ class _Tokens:
         width = len(template)
         index = self._block_start + int(row) * width + cols[int(col)]
         expected = "an integer" if integer else "a finite number"
-        raise self.error(index, f"expected {expected} in {what}, found '{self.toks[index]}'")
+        tok = self.toks[index]
+        why = (
+            ""
+            if _is_number(tok) or tok.lower().lstrip("+-") in ("inf", "nan", "infinity")
+            else ", which is not a number"
+        )
+        raise self.error(index, f"expected {expected} in {what}, found '{tok}'{why}")
+
+
+def _parses_as_number(token: str) -> bool:
+    try:
+        float(token)
+    except ValueError:
+        return False
+    return True
 
 
 def _is_number(token: str) -> bool:
