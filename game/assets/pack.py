@@ -27,6 +27,7 @@ import numpy as np
 import xxhash
 
 from game.assets.fileio import PackError, atomic_write_bytes  # noqa: F401  (re-exported)
+from game.assets.jsontext import JsonProblem, parse_json
 
 MAGIC = b"SWPAK\r\n\x1a"
 FORMAT_VERSION = 1
@@ -251,8 +252,8 @@ def parse_pack(path: Path, buf: Any, verify: bool = True) -> tuple[dict, dict[st
     if _hash(meta_bytes) != meta_hash:
         raise _fail(path, "metadata checksum mismatch")
     try:
-        meta = json.loads(bytes(meta_bytes).decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        meta = parse_json(bytes(meta_bytes).decode("utf-8"))
+    except (UnicodeDecodeError, JsonProblem) as exc:
         raise _fail(path, f"metadata is not valid JSON: {exc}") from None
     if not isinstance(meta, dict):
         raise _fail(path, "metadata is not a JSON object")

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from game.assets.jsontext import JsonProblem, parse_json
 from game.assets.pack import atomic_write_bytes
 from game.particles.curves import Curve, Gradient
 from game.particles.errors import EffectError
@@ -600,9 +601,10 @@ def load_effect(path: str | os.PathLike[str]) -> Effect:
     except UnicodeDecodeError:
         raise EffectError(str(path), "", "not UTF-8 text") from None
     try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise EffectError(str(path), "", f"line {exc.lineno}: invalid JSON: {exc.msg}") from None
+        data = parse_json(text)
+    except JsonProblem as exc:
+        where = f"line {exc.line}: " if exc.line is not None else ""
+        raise EffectError(str(path), "", f"{where}invalid JSON: {exc.message}") from None
     return effect_from_dict(data, str(path))
 
 
