@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from game.errors import SweetwaterError
 
-class EffectError(Exception):
+
+class EffectError(SweetwaterError):
     """An effect file or pack is wrong. ``str()`` is ``path: field: message``."""
 
     def __init__(self, path: str, field: str, message: str) -> None:

@@ -214,3 +214,19 @@ def test_watch_rebuilds_on_change(src, tmp_path):
     thread.join(5)
     assert reports and reports[0].count("built") == 1
     assert [r.job.name for r in reports[0].results if r.status == "built"] == ["beta"]
+
+
+def test_export_and_preview_never_overwrite_a_pack(src, tmp_path):
+    out = tmp_path / "out"
+    run("build", src, "-o", out)
+    pack, other = out / "models/alpha.swpak", out / "models/beta.swpak"
+    before = {p: p.read_bytes() for p in (pack, other)}
+    link = tmp_path / "alias.obj"
+    link.symlink_to(pack)
+    for command in ("export", "preview"):
+        for target in (pack, other, link, out / "models/new.swpak"):
+            result = run(command, pack, "-o", target)
+            assert result.returncode == 1, (command, target, result.stderr)
+            assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
+    assert {p: p.read_bytes() for p in (pack, other)} == before
+    assert run("validate", pack, other).returncode == 0
