@@ -74,12 +74,17 @@ def build(
             raise SystemExit(1)
         click.echo("deterministic: two clean builds gave identical bytes")
         return
-    _build_once(src, out, jobs, force, dry_run, verbose, quiet, exit_on_error=not watch)
-    if watch:
-        from tools.asset_compiler.watch import watch_sources
+    if not watch:
+        _build_once(src, out, jobs, force, dry_run, verbose, quiet)
+        return
+    from tools.asset_compiler.watch import report_failure, watch_sources
 
-        click.echo(f"watching {src} (Ctrl+C to stop)", err=True)
-        watch_sources(src, lambda: _build_once(src, out, jobs, False, False, verbose, quiet, exit_on_error=False))
+    try:
+        _build_once(src, out, jobs, force, dry_run, verbose, quiet, exit_on_error=False)
+    except Exception as exc:  # noqa: BLE001 - watch mode reports and goes on watching
+        report_failure(exc)
+    click.echo(f"watching {src} (Ctrl+C to stop); bad sources are reported and watching goes on", err=True)
+    watch_sources(src, lambda: _build_once(src, out, jobs, False, False, verbose, quiet, exit_on_error=False))
 
 
 def _build_once(

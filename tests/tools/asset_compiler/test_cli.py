@@ -230,3 +230,46 @@ def test_export_and_preview_never_overwrite_a_pack(src, tmp_path):
             assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
     assert {p: p.read_bytes() for p in (pack, other)} == before
     assert run("validate", pack, other).returncode == 0
+
+
+def test_watch_survives_bad_sources(src, tmp_path):
+    """A deeply nested particle file and a new empty level folder are reported; watching goes on."""
+    import time
+
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "tools.asset_compiler.cli", "build", str(src), "-o", str(out), "--watch"],
+        stderr=subprocess.PIPE,
+        stdout=subprocess.DEVNULL,
+        text=True,
+        cwd=REPO,
+        env={**os.environ, "PYTHONPATH": str(REPO)},
+    )
+    try:
+        beta = out / "models/beta.swpak"
+        deadline = time.time() + 30
+        while not beta.exists() and time.time() < deadline:
+            time.sleep(0.1)
+        assert beta.exists()
+        time.sleep(2)  # the watcher starts after the first build
+        (src / "particles").mkdir()
+        (src / "particles/deep.particle.json").write_text('{"a": ' + "[" * 100_000 + "]" * 100_000 + "}")
+        time.sleep(2)
+        (src / "levels/empty").mkdir(parents=True)
+        time.sleep(2)
+        assert proc.poll() is None, proc.stderr.read()
+        before = beta.stat().st_mtime_ns
+        (src / "models/beta/wave.md5anim").write_text(ANIM.replace("frameRate 24", "frameRate 12"))
+        deadline = time.time() + 20
+        while beta.stat().st_mtime_ns == before and time.time() < deadline:
+            time.sleep(0.1)
+        (src / "levels/empty").rmdir()
+        (src / "particles/deep.particle.json").unlink()
+        (src / "models/beta/wave.md5anim").write_text(ANIM.replace("frameRate 24", "frameRate 12"))
+        time.sleep(1)
+        assert proc.poll() is None
+    finally:
+        proc.terminate()
+        _, err = proc.communicate(timeout=10)
+    assert "Traceback" not in err
+    assert "deep.particle.json" in err and "levels/empty" in err, err
