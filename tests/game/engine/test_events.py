@@ -247,3 +247,16 @@ def test_pyglet_window_adapter_and_key_names():
     if "NoSuchDisplay" in result.stderr or "EGL" in result.stderr and result.returncode:
         pytest.skip("pyglet cannot start headless here")
     assert result.returncode == 0 and result.stdout.strip() == "ok", result.stderr[-2000:]
+
+
+def test_every_press_between_steps_is_queued_in_order():
+    """Three taps of Down and then Return before one step: all four, in order (the menu moves
+    three rows, then selects), and a key serving two groups is one press with both actions."""
+    mapper = InputMapper()
+    for name in ("DOWN", "DOWN", "DOWN", "ENTER", "ESCAPE"):
+        mapper.press(name)
+        mapper.release(name)
+    snapshot = mapper.step()
+    assert [actions[0] for actions in snapshot.presses[:4]] == [Action.MENU_DOWN] * 3 + [Action.MENU_SELECT]
+    assert set(snapshot.presses[4]) == {Action.PAUSE, Action.MENU_BACK}
+    assert mapper.step().presses == ()
