@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 
 from game.app.session import GameOptions, Session
-from game.engine.events import Action, attach_controller, attach_window, to_player_input
+from game.engine.events import Action, Group, InputSnapshot, attach_controller, attach_window, to_player_input
 from game.physics.world import STEP
 
 log = logging.getLogger(__name__)
@@ -30,6 +30,7 @@ class WindowApp:
         self.settings = load_settings()
         self._save_settings = save_settings
         size = args.size or tuple(self.settings.video.resolution)
+        self._resolution = tuple(self.settings.video.resolution)  # what Settings showed at start
         config = pyglet.gl.Config(
             major_version=3, minor_version=3, forward_compatible=True, double_buffer=True, depth_size=24
         )
@@ -51,7 +52,10 @@ class WindowApp:
         self.session.flow.on_settings_changed = self.apply_settings
         if args.level:
             self.session.flow.start_level(args.level)
-        self.mapper = self.settings.controls.mapper()
+        # the window's own handler first: pushed handlers run last-pushed first, so the
+        # mapper below sees every key (Esc included) before this one stops pyglet closing
+        self.window.push_handlers(on_draw=self.on_draw, on_close=self.on_close, on_key_press=self.on_key_press)
+        self.mapper = self.settings.controls.mapper()  # one mapper for the session: rebinding updates it
         attach_window(self.mapper, self.window)
         self._controllers = []
         try:
@@ -67,7 +71,6 @@ class WindowApp:
         self.accumulator = 0.0
         self.last = time.perf_counter()
         self.frame_times: list[float] = []
-        self.window.push_handlers(on_draw=self.on_draw, on_close=self.on_close, on_key_press=self.on_key_press)
 
     def _open_audio(self):
         try:
@@ -85,13 +88,13 @@ class WindowApp:
             a = self.settings.audio
             self.audio.set_volumes(a.master, a.music, a.effects)
         try:
-            self.mapper = self.settings.controls.mapper()
-            attach_window(self.mapper, self.window)
+            self.mapper.set_bindings(*self.settings.controls.bindings())
         except ValueError as exc:
             log.warning("key bindings not applied: %s", exc)
-        w, h = self.settings.video.resolution
-        if not self.window.fullscreen and (self.window.width, self.window.height) != (w, h):
-            self.window.set_size(w, h)
+        resolution = tuple(self.settings.video.resolution)
+        if resolution != self._resolution and not self.window.fullscreen:  # only a change the player made
+            self.window.set_size(*resolution)
+        self._resolution = resolution
         self.window.set_fullscreen(self.settings.video.fullscreen)
         self._save_settings(self.settings)
 
@@ -103,39 +106,58 @@ class WindowApp:
         if self.session.flow.awaiting_key is not None:
             self.session.flow.capture_key(key_name(symbol))
             self.mapper.release_all()
+            self.mapper.drop_presses()
             return pyglet.event.EVENT_HANDLED
         if symbol == pyglet.window.key.ESCAPE:
             return pyglet.event.EVENT_HANDLED  # handled as an action, never closes the window
         return None
 
-    def handle_actions(self, snapshot) -> None:
+    def handle_actions(self, snapshot: InputSnapshot) -> None:
+        """Global keys, then every press in the order it came (a menu never drops one)."""
         flow = self.session.flow
-        if snapshot.was_pressed(Action.DEBUG_VIEW):
+        for actions in snapshot.presses:
+            # one key may be Pause in play and Back in menus: the screen's own group first, and
+            # one action per press (Esc must not pause and then, as Back, resume at once)
+            live = Group.GAMEPLAY if flow.screen == "playing" else Group.MENU
+            for action in sorted(actions, key=lambda a: a.group not in (live, Group.GLOBAL)):
+                if self._handle_press(action):
+                    break
+            if flow.quit_requested:
+                self.window.close()
+                return
+
+    def _handle_press(self, action: Action) -> bool:
+        """Do what ``action`` means on the current screen; False when it means nothing there."""
+        flow = self.session.flow
+        if action is Action.DEBUG_VIEW:
             self.session.debug_view = not self.session.debug_view
-        if snapshot.was_pressed(Action.SCREENSHOT) and self.target is not None:
+        elif action is Action.SCREENSHOT:
+            if self.target is None:
+                return False
             from game.render.context import save_png
 
             path = Path.home() / f"sweetwater-{time.strftime('%Y%m%d-%H%M%S')}.png"
             save_png(self.target.read(), path)
             flow.messages.add(f"Screenshot saved: {path.name}", flow.world.time if flow.world else 0.0)
-        if flow.screen == "playing":
-            if snapshot.was_pressed(Action.PAUSE):
-                flow.toggle_pause()
-            return
-        if snapshot.was_pressed(Action.MENU_UP):
+        elif flow.screen == "playing":
+            if action is not Action.PAUSE:
+                return False  # gameplay actions reach the world through to_player_input
+            flow.toggle_pause()
+        elif action is Action.MENU_UP:
             flow.menu_move(-1)
-        if snapshot.was_pressed(Action.MENU_DOWN):
+        elif action is Action.MENU_DOWN:
             flow.menu_move(1)
-        if snapshot.was_pressed(Action.MENU_SELECT):
+        elif action is Action.MENU_SELECT:
             flow.menu_select()
-        if snapshot.was_pressed(Action.MOVE_LEFT):
+        elif action is Action.MOVE_LEFT:
             flow.menu_adjust(-1)
-        if snapshot.was_pressed(Action.MOVE_RIGHT):
+        elif action is Action.MOVE_RIGHT:
             flow.menu_adjust(1)
-        if snapshot.was_pressed(Action.MENU_BACK) or snapshot.was_pressed(Action.PAUSE):
+        elif action in (Action.MENU_BACK, Action.PAUSE):
             flow.menu_back()
-        if flow.quit_requested:
-            self.window.close()
+        else:
+            return False
+        return True
 
     def on_draw(self) -> None:
         now = time.perf_counter()

@@ -9,7 +9,9 @@ those names.
 Edge detection fits a fixed-step loop: events arrive between steps and are counted;
 :meth:`InputMapper.step` turns them into one :class:`InputSnapshot` and clears the
 counts. A press that happens between two steps is seen by exactly one step, even when
-the key is released again before that step runs.
+the key is released again before that step runs; menus read
+:attr:`InputSnapshot.presses`, every press in order, so three quick presses of Down move
+three rows however slow the frame rate.
 """
 
 from __future__ import annotations
@@ -242,6 +244,9 @@ class InputSnapshot:
     pressed: frozenset[Action] = frozenset()  # went down since the previous step
     released: frozenset[Action] = frozenset()  # went up since the previous step
     values: Mapping[Action, float] = field(default_factory=dict)  # 0..1 strength of held
+    # every input that went down since the previous step, in order, repeats kept: for each,
+    # the actions it pressed (one key may serve a gameplay and a menu action)
+    presses: tuple[tuple[Action, ...], ...] = ()
 
     def is_held(self, action: Action) -> bool:
         return action in self.held
@@ -299,6 +304,7 @@ class InputMapper:
         self._values: dict[str, float] = {}  # input name -> 0..1 while down
         self._pressed: set[Action] = set()
         self._released: set[Action] = set()
+        self._presses: list[tuple[Action, ...]] = []
         self._step = 0
         self.set_bindings(DEFAULT_KEYS if keys is None else keys, DEFAULT_PAD if pad is None else pad)
 
@@ -373,16 +379,25 @@ class InputMapper:
             self._values[name] = value
         else:
             self._values.pop(name, None)
+        went_down: list[Action] = []
         for action, was_down in before.items():
             now_down = self._action_value(action) > 0
             if now_down and not was_down:
                 self._pressed.add(action)
+                went_down.append(action)
             elif was_down and not now_down:
                 self._released.add(action)
+        if went_down:
+            self._presses.append(tuple(went_down))
 
     def release_all(self) -> None:
         """Forget held inputs (window lost focus, bindings changed) without fake releases."""
         self._values.clear()
+
+    def drop_presses(self) -> None:
+        """Forget presses not yet stepped (a key the settings screen captured for rebinding)."""
+        self._pressed.clear()
+        self._presses.clear()
 
     # the step
     def step(self) -> InputSnapshot:
@@ -394,7 +409,9 @@ class InputMapper:
             pressed=frozenset(self._pressed),
             released=frozenset(self._released),
             values=values,
+            presses=tuple(self._presses),
         )
+        self._presses.clear()
         self._pressed.clear()
         self._released.clear()
         self._step += 1

@@ -73,9 +73,11 @@ class ControlSettings:
 
     def mapper(self) -> InputMapper:
         """An InputMapper with these bindings (valid: parse_settings resolved conflicts)."""
-        return InputMapper(
-            {Action(a): n for a, n in self.keys.items()}, {Action(a): n for a, n in self.gamepad.items()}
-        )
+        return InputMapper(*self.bindings())
+
+    def bindings(self) -> tuple[dict[Action, list[str]], dict[Action, list[str]]]:
+        """(keys, gamepad) by action, for :meth:`InputMapper.set_bindings`."""
+        return {Action(a): n for a, n in self.keys.items()}, {Action(a): n for a, n in self.gamepad.items()}
 
 
 @dataclass

@@ -230,6 +230,7 @@ def export(pack: Path, out: Path, anims: tuple[str, ...], space: str, gpu: bool)
     """Write the skinned mesh (bind pose, or posed by --anim) as Wavefront OBJ."""
     from tools.asset_compiler.export import gpu_skinned_meshes, skinned_meshes, write_obj
 
+    _refuse_overwriting_a_pack(out, pack)
     model, animator = _posed_model(pack, anims)
     if gpu:
         from game.render.context import RenderUnavailable
@@ -242,6 +243,23 @@ def export(pack: Path, out: Path, anims: tuple[str, ...], space: str, gpu: bool)
         meshes = skinned_meshes(model, animator)
     write_obj(out, model, meshes, space=space)
     click.echo(f"wrote {out}")
+
+
+def _refuse_overwriting_a_pack(out: Path, pack: Path) -> None:
+    """``-o`` may never name the input pack, or any other pack: those belong to a build."""
+    from game.assets.pack import MAGIC
+
+    if out.resolve() == pack.resolve() or (out.exists() and pack.exists() and out.samefile(pack)):
+        raise Failure(f"{out}: is the input pack; refusing to overwrite it (choose another -o)")
+    if out.suffix == ".swpak":
+        raise Failure(f"{out}: -o may not name a .swpak file (packs are written only by a build)")
+    try:
+        with open(out, "rb") as f:
+            head = f.read(len(MAGIC))
+    except OSError:
+        return
+    if head == MAGIC:
+        raise Failure(f"{out}: is a pack; refusing to overwrite it (choose another -o)")
 
 
 def _posed_model(pack: Path, anims: tuple[str, ...]):
@@ -289,6 +307,7 @@ def preview(pack: Path, out: Path, anims: tuple[str, ...], size: str) -> None:
     from game.render.preview import render_model_preview
 
     w, h = _size(size)
+    _refuse_overwriting_a_pack(out, pack)
     model, animator = _posed_model(pack, anims)
     try:
         image = render_model_preview(model, animator.skin_palette(), size=(w, h))

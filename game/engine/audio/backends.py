@@ -17,11 +17,10 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from game.engine.audio.sounds import Sound
 from game.engine.log import warn_bad_data
 
 log = logging.getLogger(__name__)
-
-from game.engine.audio.sounds import Sound
 
 LISTENER_Z = 8.0  # metres from the play plane: the camera's distance
 MIN_DISTANCE = 6.0  # full volume inside this (OpenAL inverse-distance clamped)

@@ -14,12 +14,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from game.engine.audio.backends import LISTENER_Z, MAX_DISTANCE, Backend, open_backend
+from game.engine.audio.sounds import Sound, load_sound_dir
 from game.engine.log import warn_bad_data
 
 log = logging.getLogger(__name__)
-
-from game.engine.audio.backends import LISTENER_Z, MAX_DISTANCE, Backend, open_backend
-from game.engine.audio.sounds import Sound, load_sound_dir
 
 MAX_VOICES = 32
 REPEAT_GAP = 0.03  # seconds: the same sound again sooner than this is dropped
