@@ -14,16 +14,18 @@ from pathlib import Path
 
 import click
 
-from game.app.session import LEVELS, GameOptions, default_assets
+from game.app.session import LEVELS, GameOptions
 from game.engine.cli import (
     CONTEXT_SETTINGS,
     SizeType,
     common_options,
     display_problem,
+    help_epilog,
     log_level,
     run,
     verbosity_options,
 )
+from game.engine.userfiles import default_assets, user_dir
 from game.errors import SweetwaterError
 
 PROG = "sweetwater"
@@ -38,7 +40,16 @@ def check_assets(assets: Path) -> None:
         )
 
 
-@click.command(context_settings=CONTEXT_SETTINGS)
+def _epilog() -> str:
+    return help_epilog(
+        PROG,
+        "Relative paths are relative to the working folder. Settings are read from\n"
+        f"{user_dir('config') / 'settings.toml'}, saves kept in {user_dir('data')},\n"
+        f"the log written to {user_dir('state')} ($SWEETWATER_CONFIG_DIR, _DATA_DIR, _STATE_DIR override them).",
+    )
+
+
+@click.command(context_settings=CONTEXT_SETTINGS, epilog=_epilog())
 @click.option(
     "--assets",
     type=click.Path(file_okay=False, path_type=Path),

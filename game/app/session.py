@@ -6,19 +6,12 @@ the HUD; the window and the headless runner both drive one.
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
 from game.physics.world import STEP
 
-DEFAULT_ASSETS = Path("build") / "assets"
 LEVELS = ("cellblock", "hangar")
-
-
-def default_assets() -> Path:
-    """``$SWEETWATER_ASSETS``, else ``build/assets`` under the working folder."""
-    return Path(os.environ.get("SWEETWATER_ASSETS", DEFAULT_ASSETS))
 
 
 @dataclass

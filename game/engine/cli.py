@@ -5,7 +5,8 @@ Every program (``sweetwater``, ``sweetwater-assets``, ``sweetwater-anim``,
 outcome to an exit code once: 0 ok; 2 a usage error (click names the option); 1 an
 expected failure (a :class:`~game.errors.SweetwaterError` or an ``OSError``), said in
 one line; 1 ``internal error`` for a bug, whose traceback ``--debug`` shows.
-Shell completion is click's: ``eval "$(_SWEETWATER_COMPLETE=bash_source sweetwater)"``.
+Shell completion is click's: ``eval "$(_SWEETWATER_COMPLETE=bash_source sweetwater)"``
+(each program's ``--help`` ends with its own line: :func:`help_epilog`).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from typing import Any, TypeVar
 import click
 
 from game.engine.size import parse_size
-from game.errors import SourceError, SweetwaterError
+from game.errors import PackError, SourceError, SweetwaterError
 
 CONTEXT_SETTINGS: dict[str, Any] = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 DEBUG_ENV = "SWEETWATER_DEBUG"
@@ -60,6 +61,21 @@ def common_options(prog_name: str) -> Callable[[F], F]:
         )(f)
 
     return decorate
+
+
+def completion_var(prog_name: str) -> str:
+    """The environment variable click's shell completion reads for ``prog_name``."""
+    return "_" + prog_name.replace("-", "_").replace(".", "_").upper() + "_COMPLETE"
+
+
+def help_epilog(prog_name: str, *notes: str) -> str:
+    """A ``--help`` epilog: the program's notes (defaults, folders), one paragraph each,
+    then how to turn on shell completion; ``\\b`` keeps click from rewrapping them."""
+    shells = (
+        "Shell completion (add to ~/.bashrc; zsh: zsh_source, fish: fish_source):\n"
+        f'  eval "$({completion_var(prog_name)}=bash_source {prog_name})"'
+    )
+    return "\n\n".join(f"\b\n{text}" for text in (*notes, shells))
 
 
 def verbosity_options(f: F) -> F:
@@ -125,8 +141,8 @@ def require_display() -> None:
 
 def error_line(prog_name: str, exc: BaseException) -> str:
     """The one line a failure is shown as."""
-    if isinstance(exc, SourceError):
-        return str(exc)
+    if isinstance(exc, (SourceError, PackError)):
+        return str(exc)  # already ``path[:line]: message``, the file first like a compiler's
     if isinstance(exc, SweetwaterError):
         return f"{prog_name}: {exc}"
     if isinstance(exc, OSError):

@@ -9,22 +9,33 @@ preview (``viewport.py``). Callbacks run on the main thread
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import click
 import dearpygui.dearpygui as dpg
 
+from game.engine.cli import (
+    CONTEXT_SETTINGS,
+    common_options,
+    help_epilog,
+    log_level,
+    require_display,
+    run,
+    verbosity_options,
+)
+from game.engine.userfiles import DEFAULT_ASSETS, default_assets
 from tools.anim_blender.document import AnimDocument, DocumentError
 from tools.anim_blender.layout import build_model_panels, build_window, srgb255
 from tools.anim_blender.mix import Mix
 from tools.anim_blender.viewport import Viewport
 from tools.editor_loop import EditorLoop
+from tools.editor_prompts import UnsavedChangesPrompt
 
-DEFAULT_OUT = "build/assets"
+DEFAULT_OUT = DEFAULT_ASSETS  # under the working folder, like the game's --assets
 ERROR_COLOUR = (255, 110, 100, 255)
 OK_COLOUR = (170, 220, 170, 255)
 
@@ -40,7 +51,11 @@ class AnimBlender(EditorLoop):
         self.selected: str | None = None
         self.status = ""
         self.status_is_error = False
-        self._pending: Callable[[], None] | None = None
+        self.prompt = UnsavedChangesPrompt(
+            is_dirty=lambda: self.doc is not None and self.doc.dirty,
+            name=lambda: self.doc.name if self.doc is not None else "",
+            save=self.save,
+        )
         self._applied_revision = -1
         self._preview_error_shown = False
         self._frames = 0
@@ -235,20 +250,10 @@ class AnimBlender(EditorLoop):
     # ------------------------------------------------------------------ files
     def guard(self, action: Callable[[], None], what: str) -> None:
         """Run ``action`` now, or after asking when there are unsaved changes."""
-        if self.doc is None or not self.doc.dirty:
-            action()
-            return
-        self._pending = action
-        dpg.set_value("prompt_text", f"'{self.doc.name}' has unsaved changes. Save them before {what}?")
-        dpg.configure_item("discard_prompt", show=True)
+        self.prompt.guard(action, what)
 
     def resolve_prompt(self, choice: str) -> None:
-        dpg.configure_item("discard_prompt", show=False)
-        action, self._pending = self._pending, None
-        if choice == "save" and not self.save():
-            return
-        if choice in ("save", "discard") and action is not None:
-            action()
+        self.prompt.resolve(choice)
 
     def request_quit(self) -> None:
         self.guard(dpg.stop_dearpygui, "closing")
@@ -353,30 +358,59 @@ class AnimBlender(EditorLoop):
         )
 
 
-def main(argv: list[str] | None = None) -> int:
-    """``sweetwater-anim [MODEL_DIR] [--out BUILD_ASSETS]``."""
-    parser = argparse.ArgumentParser(
-        prog="sweetwater-anim",
-        description="Edit a model's animation priorities, prioritized joints and fades, with a live preview.",
-    )
-    parser.add_argument("model_dir", nargs="?", help="a model source folder, e.g. assets_src/models/soldier")
-    parser.add_argument(
-        "--out",
-        default=DEFAULT_OUT,
-        help=f"where saving rebuilds the pack: OUT/models/NAME.swpak (default {DEFAULT_OUT})",
-    )
-    parser.add_argument("--preview-size", type=int, default=512, help="preview pixels a side (default 512)")
-    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    if not 64 <= args.preview_size <= 2048:
-        parser.error("--preview-size must be 64..2048")
-    editor = AnimBlender(args.out, (args.preview_size, args.preview_size))
+PROG = "sweetwater-anim"
+
+
+@click.command(
+    context_settings=CONTEXT_SETTINGS,
+    epilog=help_epilog(
+        PROG,
+        "Relative paths are relative to the working folder. Saving writes MODEL_DIR's\n"
+        "NAME.anim.toml and rebuilds OUT/models/NAME.swpak, where the game reads it\n"
+        "(sweetwater --assets OUT; both default to $SWEETWATER_ASSETS or build/assets).\n"
+        "Needs a display (X11 or Wayland; Xvfb works).",
+    ),
+)
+@click.argument("model_dir", required=False, type=click.Path(file_okay=False, path_type=Path))
+@click.option(
+    "--out",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=default_assets,
+    show_default="$SWEETWATER_ASSETS or build/assets",
+    help="Where saving rebuilds the pack: OUT/models/NAME.swpak.",
+)
+@click.option(
+    "--preview-size",
+    type=click.IntRange(64, 2048),
+    default=512,
+    show_default=True,
+    help="Preview pixels a side.",
+)
+@verbosity_options
+@common_options(PROG)
+def command(model_dir: Path | None, out: Path, preview_size: int, verbose: int, quiet: bool) -> int:
+    """Edit a model's animation priorities, prioritized joints and fades, with a live preview.
+
+    MODEL_DIR is a model source folder, e.g. assets_src/models/soldier (File > Open
+    picks one later). A folder that does not open shows its error in the window.
+    """
+    from game.engine.log import setup_logging
+
+    setup_logging(console_level=log_level(verbose, quiet), log_file=False)
+    require_display()  # before any GLFW call: no display is one line, not an abort
+    editor = AnimBlender(out, (preview_size, preview_size))
     editor.build()
-    if args.model_dir:
-        editor.load(args.model_dir)  # a bad folder shows its error in the window
+    if model_dir is not None:
+        editor.load(model_dir)  # a bad folder shows its error in the window
     else:
         editor.set_status("open a model folder (File > Open, or O)")
     editor.run()
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``sweetwater-anim [MODEL_DIR] [--out BUILD_ASSETS]``: the shared conventions of :mod:`game.engine.cli`."""
+    return run(command, PROG, argv)
 
 
 if __name__ == "__main__":

@@ -121,21 +121,7 @@ def build_window(editor: AnimBlender) -> None:
                 dpg.add_separator()
                 dpg.add_text("The same mix from the baked pack:", color=(150, 150, 160, 255))
                 dpg.add_input_text(tag="cli_command", readonly=True, multiline=True, width=-1, height=90)
-    with dpg.window(
-        label="Unsaved changes",
-        modal=True,
-        show=False,
-        tag="discard_prompt",
-        no_close=True,
-        width=460,
-        height=130,
-        pos=(430, 300),
-    ):
-        dpg.add_text("This model has unsaved changes.", tag="prompt_text", wrap=440)
-        with dpg.group(horizontal=True):
-            dpg.add_button(label="Save", tag="prompt_save", callback=lambda: editor.resolve_prompt("save"))
-            dpg.add_button(label="Discard", tag="prompt_discard", callback=lambda: editor.resolve_prompt("discard"))
-            dpg.add_button(label="Cancel", tag="prompt_cancel", callback=lambda: editor.resolve_prompt("cancel"))
+    editor.prompt.build(width=460, height=130, pos=(430, 300))
     with dpg.handler_registry(tag="handlers"):
         dpg.add_mouse_drag_handler(
             button=dpg.mvMouseButton_Left, tag="drag_left", callback=lambda s, a: editor.on_drag("orbit", a)

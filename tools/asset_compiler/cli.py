@@ -1,36 +1,40 @@
 """``sweetwater-assets``: build, inspect, validate and export packs.
 
-Exit codes: 0 ok, 1 bad input (one ``path:line: message`` line each), 2 usage.
-``--debug`` shows tracebacks instead of one-line errors.
+Run through :func:`game.engine.cli.run` like every program: exit 0 ok, 1 bad input
+(one ``path:line: message`` line each), 2 usage; ``--debug`` shows tracebacks instead
+of one-line errors, ``--version`` the installed version.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import sys
-import traceback
 from pathlib import Path
 
 import click
 
 from game.assets.fileio import PackError
-from tools.asset_compiler.errors import SourceError
+from game.engine.cli import CONTEXT_SETTINGS, SizeType, common_options, help_epilog, run, verbosity_options
+from game.errors import SweetwaterError
+
+PROG = "sweetwater-assets"
 
 
-class Failure(Exception):
-    """An expected failure already phrased for the user (exit 1)."""
+class Failure(SweetwaterError):
+    """An expected failure already phrased for the user (exit 1, one line)."""
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
-@click.option("--debug", is_flag=True, help="Show tracebacks for errors.")
-@click.pass_context
-def cli(ctx: click.Context, debug: bool) -> None:
+@click.group(
+    context_settings=CONTEXT_SETTINGS,
+    epilog=help_epilog(
+        PROG,
+        "Paths are relative to the working folder; the game reads packs from build/assets\n"
+        "(or $SWEETWATER_ASSETS), so: sweetwater-assets build assets_src -o build/assets",
+    ),
+)
+@common_options(PROG)
+def cli() -> None:
     """Bake Sweet Water's sources (assets_src/) into packed .swpak assets."""
-    ctx.ensure_object(dict)
-    ctx.obj["debug"] = debug
-    if debug:
-        os.environ["SWEETWATER_DEBUG"] = "1"
 
 
 @cli.command()
@@ -46,8 +50,7 @@ def cli(ctx: click.Context, debug: bool) -> None:
 @click.option("-j", "--jobs", default=1, show_default=True, type=click.IntRange(1, 64), help="Parallel bake processes.")
 @click.option("--force", is_flag=True, help="Rebuild everything, even what is up to date.")
 @click.option("--dry-run", is_flag=True, help="Say what would be built; write nothing.")
-@click.option("-v", "--verbose", is_flag=True, help="A line per job, with timings.")
-@click.option("-q", "--quiet", is_flag=True, help="Only errors and warnings.")
+@verbosity_options
 @click.option("--watch", is_flag=True, help="Keep running: rebuild whenever a source changes.")
 @click.option(
     "--check-determinism", is_flag=True, help="Build twice from scratch into temporary folders and compare every byte."
@@ -58,7 +61,7 @@ def build(
     jobs: int,
     force: bool,
     dry_run: bool,
-    verbose: bool,
+    verbose: int,
     quiet: bool,
     watch: bool,
     check_determinism: bool,
@@ -255,16 +258,6 @@ def _posed_model(pack: Path, anims: tuple[str, ...]):
         raise click.BadParameter(str(exc.args[0]), param_hint="--anim") from None
 
 
-def _size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise click.BadParameter(f"'{text}' is not WxH (e.g. 800x600)", param_hint="--size") from None
-    if not (0 < w <= 8192 and 0 < h <= 8192):
-        raise click.BadParameter(f"{text}: each side must be 1..8192", param_hint="--size")
-    return w, h
-
-
 @cli.command()
 @click.argument("pack", type=click.Path(dir_okay=False, path_type=Path))
 @click.option(
@@ -277,45 +270,25 @@ def _size(text: str) -> tuple[int, int]:
     metavar="NAME@SECONDS",
     help="Play an animation at a time; repeat to blend several by priority.",
 )
-@click.option("--size", default="800x600", show_default=True, help="Image size WxH.")
-def preview(pack: Path, out: Path, anims: tuple[str, ...], size: str) -> None:
+@click.option("--size", type=SizeType(), default="800x600", show_default=True, help="Image size WxH.")
+def preview(pack: Path, out: Path, anims: tuple[str, ...], size: tuple[int, int]) -> None:
     """Render the model lit, shadowed and normal-mapped on a floor, framed automatically."""
     from game.render.context import RenderUnavailable, save_png
     from game.render.preview import render_model_preview
 
-    w, h = _size(size)
     model, animator = _posed_model(pack, anims)
     try:
-        image = render_model_preview(model, animator.skin_palette(), size=(w, h))
+        image = render_model_preview(model, animator.skin_palette(), size=size)
     except RenderUnavailable as exc:
         raise Failure(f"{pack}: preview needs OpenGL 3.3 (EGL): {exc}") from None
     save_png(image, out)
     click.echo(f"wrote {out}")
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Console entry point: one-line errors unless --debug."""
-    args = sys.argv[1:] if argv is None else argv
-    debug = "--debug" in args
-    try:
-        cli.main(args=args, prog_name="sweetwater-assets", standalone_mode=False)
-    except click.exceptions.Abort:
-        click.echo("aborted", err=True)
-        raise SystemExit(1)
-    except click.ClickException as exc:
-        exc.show()
-        raise SystemExit(exc.exit_code)
-    except (SourceError, PackError, Failure) as exc:
-        if debug:
-            traceback.print_exc()
-        click.echo(str(exc), err=True)
-        raise SystemExit(1)
-    except OSError as exc:
-        if debug:
-            traceback.print_exc()
-        click.echo(f"{exc.filename or ''}: {exc.strerror or exc}", err=True)
-        raise SystemExit(1)
+def main(argv: list[str] | None = None) -> int:
+    """Console entry point: the shared conventions of :mod:`game.engine.cli`."""
+    return run(cli, PROG, argv)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

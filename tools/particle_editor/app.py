@@ -13,10 +13,22 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import click
 import dearpygui.dearpygui as dpg
+from click.shell_completion import CompletionItem
 
+from game.engine.cli import (
+    CONTEXT_SETTINGS,
+    common_options,
+    help_epilog,
+    log_level,
+    require_display,
+    run,
+    verbosity_options,
+)
 from game.particles.errors import EffectError
 from tools.editor_loop import EditorLoop
+from tools.editor_prompts import UnsavedChangesPrompt
 from tools.particle_editor.document import PRESETS, EditError, EffectDocument
 from tools.particle_editor.preview import BACKGROUNDS, LivePreview
 from tools.particle_editor.schema import SECTIONS
@@ -46,7 +58,12 @@ class ParticleEditor(EditorLoop):
         self.selected = "emitters[0]"
         self.preview = LivePreview(preview_size)
         self.status = ""
-        self._pending: Callable[[], None] | None = None
+        self.prompt = UnsavedChangesPrompt(
+            is_dirty=lambda: self.doc.dirty,
+            name=lambda: self.doc.path.name if self.doc.path else str(self.doc.doc.get("name", "effect")),
+            save=self.save,
+            on_discard=lambda: self.doc.discard_autosave(),
+        )
         self._last_autosave = time.monotonic()
         self._frames = 0
         self._fps_t0, self._fps_frames, self.fps = time.perf_counter(), 0, 0.0
@@ -203,21 +220,7 @@ class ParticleEditor(EditorLoop):
                     dpg.add_text("", tag="status", color=(255, 120, 100), wrap=520)
                 with dpg.child_window(tag="inspector", width=-1):
                     pass
-        with dpg.window(
-            label="Unsaved changes",
-            modal=True,
-            show=False,
-            tag="discard_prompt",
-            no_close=True,
-            width=360,
-            height=110,
-            pos=(480, 300),
-        ):
-            dpg.add_text("This effect has unsaved changes.")
-            with dpg.group(horizontal=True):
-                dpg.add_button(label="Save", tag="prompt_save", callback=lambda: self._resolve_prompt("save"))
-                dpg.add_button(label="Discard", tag="prompt_discard", callback=lambda: self._resolve_prompt("discard"))
-                dpg.add_button(label="Cancel", tag="prompt_cancel", callback=lambda: self._resolve_prompt("cancel"))
+        self.prompt.build(width=420, height=130, pos=(470, 300))
         with dpg.window(
             label="Recover",
             modal=True,
@@ -547,7 +550,7 @@ class ParticleEditor(EditorLoop):
         tag = self._tag(field, ".bar")
         dpg.delete_item(tag, children_only=True)
         points = [(0.0, stops[0]["color"])] + [(s["t"], s["color"]) for s in stops] + [(1.0, stops[-1]["color"])]
-        for (t0, c0), (t1, c1) in zip(points, points[1:]):
+        for (t0, c0), (t1, c1) in zip(points, points[1:], strict=False):
             if t1 <= t0:
                 continue
             a, b = _c255(c0), _c255(c1)
@@ -680,23 +683,12 @@ class ParticleEditor(EditorLoop):
         self.preview.seek(float(t))
 
     # ------------------------------------------------------------------ files
-    def guard(self, action: Callable[[], None]) -> None:
+    def guard(self, action: Callable[[], None], what: str | None = None) -> None:
         """Run ``action`` now, or after asking when there are unsaved changes."""
-        if not self.doc.dirty:
-            action()
-            return
-        self._pending = action
-        dpg.configure_item("discard_prompt", show=True)
+        self.prompt.guard(action, what)
 
     def _resolve_prompt(self, choice: str) -> None:
-        dpg.configure_item("discard_prompt", show=False)
-        action, self._pending = self._pending, None
-        if choice == "save" and not self.save():
-            return
-        if choice in ("save", "discard") and action is not None:
-            if choice == "discard":
-                self.doc.discard_autosave()
-            action()
+        self.prompt.resolve(choice)
 
     def new_from_preset(self, name: str) -> None:
         self.set_document(EffectDocument.from_preset(name))
@@ -810,21 +802,47 @@ class ParticleEditor(EditorLoop):
             self.fps, self._fps_t0, self._fps_frames = self._fps_frames / elapsed, time.perf_counter(), 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    """``sweetwater-particles [EFFECT | PRESET]``: edit a file, or start from a preset."""
-    args = sys.argv[1:] if argv is None else argv
-    if len(args) > 1 or (args and args[0] in ("-h", "--help")):
-        print("usage: sweetwater-particles [EFFECT.particle.json | PRESET]", file=sys.stderr)
-        print(f"presets: {', '.join(PRESETS)}", file=sys.stderr)
-        return 2
+PROG = "sweetwater-particles"
+
+
+def _complete_effect(ctx: click.Context, param: click.Parameter, incomplete: str) -> list[CompletionItem]:
+    """Shell completion for EFFECT: the presets, then the shell's own file names."""
+    presets = [CompletionItem(name) for name in PRESETS if name.startswith(incomplete)]
+    return [*presets, CompletionItem(incomplete, type="file")]
+
+
+@click.command(
+    context_settings=CONTEXT_SETTINGS,
+    epilog=help_epilog(
+        PROG,
+        f"Presets: {', '.join(PRESETS)}.",
+        "Relative paths are relative to the working folder. Unsaved edits are autosaved\n"
+        f"every {AUTOSAVE_SECONDS:g} s under $XDG_CACHE_HOME/sweetwater/particle_editor\n"
+        "(default ~/.cache/sweetwater/particle_editor), never beside the sources.\n"
+        "Needs a display (X11 or Wayland; Xvfb works).",
+    ),
+)
+@click.argument("effect", required=False, metavar="[EFFECT.particle.json | PRESET]", shell_complete=_complete_effect)
+@verbosity_options
+@common_options(PROG)
+def command(effect: str | None, verbose: int, quiet: bool) -> int:
+    """Edit a particle effect (emitters, curves, gradients) with a live preview.
+
+    EFFECT is an effect file to open, or the name of a preset to start from (default:
+    the fire preset). A file that does not open shows its error in the window.
+    """
+    from game.engine.log import setup_logging
+
+    setup_logging(console_level=log_level(verbose, quiet), log_file=False)
+    require_display()  # before any GLFW call: no display is one line, not an abort
     document = None
     error = ""
-    if args:
-        if args[0] in PRESETS:
-            document = EffectDocument.from_preset(args[0])
+    if effect is not None:
+        if effect in PRESETS:
+            document = EffectDocument.from_preset(effect)
         else:
             try:
-                document = EffectDocument.open(args[0])
+                document = EffectDocument.open(effect)
             except EffectError as exc:
                 error = str(exc)  # shown in the window; start from a preset instead
     editor = ParticleEditor(document)
@@ -833,3 +851,12 @@ def main(argv: list[str] | None = None) -> int:
         editor.set_status(error)
     editor.run()
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``sweetwater-particles [EFFECT | PRESET]``: the shared conventions of :mod:`game.engine.cli`."""
+    return run(command, PROG, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
