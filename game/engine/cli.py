@@ -91,6 +91,13 @@ def log_level(verbose: int, quiet: bool) -> str:
     return {0: "warning", 1: "info"}.get(verbose, "debug")
 
 
+def console_logging(verbose: int, quiet: bool) -> None:
+    """Log to the console only, at the level ``-v``/``-q`` ask for (the tools keep no log file)."""
+    from game.engine.log import setup_logging
+
+    setup_logging(console_level=log_level(verbose, quiet), log_file=False)
+
+
 class SizeType(click.ParamType):
     """``WIDTHxHEIGHT`` on the command line; a bad value is a usage error naming the option."""
 

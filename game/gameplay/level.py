@@ -12,9 +12,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import click
 import numpy as np
 
 from game.assets.pack import Pack, PackError, open_pack
+from game.engine.cli import CONTEXT_SETTINGS, common_options, console_logging, run, verbosity_options
 
 LEVEL_SECTIONS = (
     "vertex.position",
@@ -356,43 +358,64 @@ def screenshot(
     return image
 
 
-def main(argv: list[str] | None = None) -> int:
-    """``python -m game.gameplay.level PACK [--screenshot OUT.png] [--assets DIR]``: summary/render."""
-    import argparse
-    import sys
+PROG = "python -m game.gameplay.level"
 
-    parser = argparse.ArgumentParser(prog="python -m game.gameplay.level", description=main.__doc__)
-    parser.add_argument("pack")
-    parser.add_argument("--screenshot")
-    parser.add_argument("--assets", help="asset root holding textures/ (default: the pack's parent's parent)")
-    parser.add_argument("--collision", action="store_true", help="draw the play-plane section")
-    parser.add_argument(
-        "--view",
-        nargs=6,
-        type=float,
-        metavar=("EX", "EY", "EZ", "TX", "TY", "TZ"),
-        help="camera eye and target (default: the whole level from the front)",
-    )
-    args = parser.parse_args(argv)
-    try:
-        level = load_level(args.pack)
-    except PackError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+
+@click.command(context_settings=CONTEXT_SETTINGS)
+@click.argument("pack", type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "--screenshot",
+    "screenshot_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Render the level to this PNG.",
+)
+@click.option(
+    "--assets",
+    type=click.Path(file_okay=False, path_type=Path),
+    help="Asset root holding textures/ (default: the pack's parent's parent).",
+)
+@click.option("--collision", is_flag=True, help="Draw the play-plane section.")
+@click.option(
+    "--view",
+    nargs=6,
+    type=float,
+    default=None,
+    metavar="EX EY EZ TX TY TZ",
+    help="Camera eye and target (default: the whole level from the front).",
+)
+@verbosity_options
+@common_options(PROG)
+def command(
+    pack: Path,
+    screenshot_path: Path | None,
+    assets: Path | None,
+    collision: bool,
+    view: tuple[float, ...] | None,
+    verbose: int,
+    quiet: bool,
+) -> int:
+    """A level pack's summary (triangles, batches, lights, entities), or a render of it."""
+    console_logging(verbose, quiet)
+    level = load_level(pack)  # a bad pack is a PackError: one line, exit 1
     stats = level.meta.get("stats", {})
-    print(
+    click.echo(
         f"{level.name}: {stats.get('triangles', 0)} triangles in {len(level.batches)} batches, "
         f"{len(level.lights)} lights, {len(level.cameras)} cameras, {len(level.entities)} "
         f"entities, {len(level.collision.polygons)} collision polygons"
     )
-    if args.screenshot:
+    if screenshot_path is not None:
         from game.render.context import save_png
 
-        root = Path(args.assets) if args.assets else Path(args.pack).resolve().parent.parent
-        eye, target = (tuple(args.view[:3]), tuple(args.view[3:])) if args.view else (None, None)
-        save_png(screenshot(level, root, eye=eye, target=target, debug_collision=args.collision), args.screenshot)
-        print(f"wrote {args.screenshot}")
+        root = assets if assets is not None else pack.resolve().parent.parent
+        eye, target = (tuple(view[:3]), tuple(view[3:])) if view else (None, None)
+        save_png(screenshot(level, root, eye=eye, target=target, debug_collision=collision), screenshot_path)
+        click.echo(f"wrote {screenshot_path}")
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m game.gameplay.level PACK [--screenshot OUT.png] [--assets DIR]``: summary/render."""
+    return run(command, PROG, argv)
 
 
 if __name__ == "__main__":

@@ -21,8 +21,8 @@ import dearpygui.dearpygui as dpg
 from game.engine.cli import (
     CONTEXT_SETTINGS,
     common_options,
+    console_logging,
     help_epilog,
-    log_level,
     require_display,
     run,
     verbosity_options,
@@ -394,9 +394,7 @@ def command(model_dir: Path | None, out: Path, preview_size: int, verbose: int, 
     MODEL_DIR is a model source folder, e.g. assets_src/models/soldier (File > Open
     picks one later). A folder that does not open shows its error in the window.
     """
-    from game.engine.log import setup_logging
-
-    setup_logging(console_level=log_level(verbose, quiet), log_file=False)
+    console_logging(verbose, quiet)
     require_display()  # before any GLFW call: no display is one line, not an abort
     editor = AnimBlender(out, (preview_size, preview_size))
     editor.build()

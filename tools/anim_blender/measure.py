@@ -9,12 +9,16 @@ Dear PyGui window's own cost: the baseline measured in the same process.
 
 from __future__ import annotations
 
-import argparse
 import shutil
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+import click
+
+from game.engine.cli import CONTEXT_SETTINGS, common_options, console_logging, require_display, run, verbosity_options
+from game.errors import SweetwaterError
 
 DEFAULT_MODEL = Path(__file__).resolve().parents[2] / "assets_src" / "models" / "soldier"
 
@@ -33,41 +37,58 @@ def measure(editor, seconds: float) -> tuple[float, float, float]:
     return (editor._frames - frames) / elapsed, (editor.viewport.renders - renders) / elapsed, mean
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m tools.anim_blender.measure")
-    parser.add_argument("model_dir", nargs="?", default=str(DEFAULT_MODEL))
-    parser.add_argument("--seconds", type=float, default=5.0)
-    parser.add_argument("--size", type=int, default=512, help="preview pixels a side")
-    parser.add_argument("--mix", default="run,fire", help="animations to play, comma-separated")
-    args = parser.parse_args(argv)
+PROG = "python -m tools.anim_blender.measure"
+
+
+@click.command(context_settings=CONTEXT_SETTINGS)
+@click.argument("model_dir", required=False, type=click.Path(exists=True, file_okay=False, path_type=Path))
+@click.option(
+    "--seconds", type=click.FloatRange(min=0, min_open=True), default=5.0, show_default=True, help="Time per figure."
+)
+@click.option("--size", type=click.IntRange(64, 2048), default=512, show_default=True, help="Preview pixels a side.")
+@click.option("--mix", default="run,fire", show_default=True, help="Animations to play, comma-separated.")
+@verbosity_options
+@common_options(PROG)
+def command(model_dir: Path | None, seconds: float, size: int, mix: str, verbose: int, quiet: bool) -> int:
+    """Frames per second of the real animation blender, playing and paused.
+
+    MODEL_DIR defaults to the checkout's assets_src/models/soldier (this is a
+    developer tool); it is copied to a temporary folder, so nothing is written beside it.
+    """
+    console_logging(verbose, quiet)
+    require_display()
     import dearpygui.dearpygui as dpg
 
     from tools.anim_blender.app import AnimBlender
 
+    source = model_dir or DEFAULT_MODEL
     with tempfile.TemporaryDirectory() as tmp:
-        folder = Path(tmp) / Path(args.model_dir).name
-        shutil.copytree(args.model_dir, folder)
-        editor = AnimBlender(Path(tmp) / "out", (args.size, args.size))
+        folder = Path(tmp) / source.name
+        shutil.copytree(source, folder)
+        editor = AnimBlender(Path(tmp) / "out", (size, size))
         editor.build()
         editor.show()
         try:
             if not editor.load(folder):
-                print(editor.status, file=sys.stderr)
-                return 1
+                raise SweetwaterError(editor.status)
             for name in editor.doc.animation_names:
-                editor.set_in_mix(name, name in args.mix.split(","))
+                editor.set_in_mix(name, name in mix.split(","))
             for _ in range(10):
                 editor.frame()
-            fps, renders, ms = measure(editor, args.seconds)
+            fps, renders, ms = measure(editor, seconds)
             editor.toggle_play()
-            idle_fps, _, _ = measure(editor, min(args.seconds, 2.0))
+            idle_fps, _, _ = measure(editor, min(seconds, 2.0))
         finally:
             dpg.destroy_context()
-    print(
-        f"playing {args.mix}: {fps:.1f} frames/s, preview {args.size}x{args.size} redrawn "
+    click.echo(
+        f"playing {mix}: {fps:.1f} frames/s, preview {size}x{size} redrawn "
         f"{renders:.1f}/s ({ms:.1f} ms each); paused (window only): {idle_fps:.1f} frames/s"
     )
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run(command, PROG, argv)
 
 
 if __name__ == "__main__":

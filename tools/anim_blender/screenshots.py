@@ -13,7 +13,10 @@ import tempfile
 import time
 from pathlib import Path
 
+import click
 import numpy as np
+
+from game.engine.cli import CONTEXT_SETTINGS, common_options, console_logging, require_display, run, verbosity_options
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -32,15 +35,28 @@ def _step(editor, seconds: float) -> np.ndarray:
     return editor.viewport.image()
 
 
-def main(argv: list[str] | None = None) -> int:
+PROG = "python -m tools.anim_blender.screenshots"
+
+
+@click.command(context_settings=CONTEXT_SETTINGS)
+@click.argument("out_dir", required=False, type=click.Path(file_okay=False, path_type=Path))
+@verbosity_options
+@common_options(PROG)
+def command(out_dir: Path | None, verbose: int, quiet: bool) -> int:
+    """Regenerate the animation blender's screenshots from the real editor.
+
+    OUT_DIR defaults to the checkout's docs/anim_blender (this is a developer tool);
+    the editor works on a temporary copy of the soldier.
+    """
+    console_logging(verbose, quiet)
+    require_display()
     import dearpygui.dearpygui as dpg
     from PIL import Image, ImageDraw
 
     from game.render.context import save_png
     from tools.anim_blender.app import AnimBlender
 
-    args = sys.argv[1:] if argv is None else argv
-    out = Path(args[0]) if args else ROOT / "docs" / "anim_blender"
+    out = out_dir or ROOT / "docs" / "anim_blender"
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp) / "soldier"
@@ -106,8 +122,12 @@ def main(argv: list[str] | None = None) -> int:
         path = out / name
         if path.exists():
             save_png(np.asarray(Image.open(path).convert("RGB")), path)
-    print(f"wrote {out}/editor.png, crossfade.png, unsaved_prompt.png, error.png")
+    click.echo(f"wrote {out}/editor.png, crossfade.png, unsaved_prompt.png, error.png")
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run(command, PROG, argv)
 
 
 if __name__ == "__main__":

@@ -20,8 +20,8 @@ from click.shell_completion import CompletionItem
 from game.engine.cli import (
     CONTEXT_SETTINGS,
     common_options,
+    console_logging,
     help_epilog,
-    log_level,
     require_display,
     run,
     verbosity_options,
@@ -831,9 +831,7 @@ def command(effect: str | None, verbose: int, quiet: bool) -> int:
     EFFECT is an effect file to open, or the name of a preset to start from (default:
     the fire preset). A file that does not open shows its error in the window.
     """
-    from game.engine.log import setup_logging
-
-    setup_logging(console_level=log_level(verbose, quiet), log_file=False)
+    console_logging(verbose, quiet)
     require_display()  # before any GLFW call: no display is one line, not an abort
     document = None
     error = ""

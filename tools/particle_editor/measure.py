@@ -10,10 +10,12 @@ baseline (the preview still redrawn, the simulation stopped).
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 
+import click
+
+from game.engine.cli import CONTEXT_SETTINGS, common_options, console_logging, require_display, run, verbosity_options
 from tools.particle_editor.document import PRESETS, EffectDocument
 
 
@@ -50,25 +52,63 @@ def measure(editor, seconds: float) -> tuple[float, float, float, float]:
     return (editor._frames - frames) / elapsed, sum(counts) / n, sum(render_ms) / n, sum(sim_ms) / n
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m tools.particle_editor.measure")
-    parser.add_argument("--preset", default="sparks", choices=PRESETS)
-    parser.add_argument("--particles", type=int, default=20000)
-    parser.add_argument("--size", type=float, default=None, help="start size in metres (default: the preset's)")
-    parser.add_argument("--no-collision", action="store_true", help="turn the emitter's collision off")
-    parser.add_argument("--seconds", type=float, default=5.0)
-    parser.add_argument("--scales", default="1.0,0.5", help="particle resolutions to compare, comma-separated")
-    args = parser.parse_args(argv)
+PROG = "python -m tools.particle_editor.measure"
+
+
+def _scales(ctx: click.Context, param: click.Parameter, value: str) -> list[float]:
+    """``--scales``: each a valid particle resolution, checked before any window opens."""
+    from game.render.particles import check_scale
+
     try:
-        scales = [float(s) for s in args.scales.split(",")]
-    except ValueError:
-        print(f"--scales: expected numbers like 1.0,0.5, got {args.scales!r}", file=sys.stderr)
-        return 2
+        return [check_scale(float(v)) for v in value.split(",")]
+    except ValueError as exc:
+        raise click.BadParameter(f"{value!r}: {exc} (e.g. 1.0,0.5)") from None
+
+
+@click.command(context_settings=CONTEXT_SETTINGS)
+@click.option(
+    "--preset", type=click.Choice(PRESETS), default="sparks", show_default=True, help="The effect to start from."
+)
+@click.option(
+    "--particles", type=click.IntRange(min=1), default=20000, show_default=True, help="Live particles to keep."
+)
+@click.option(
+    "--size",
+    type=click.FloatRange(min=0, min_open=True),
+    default=None,
+    help="Start size in metres (default: the preset's).",
+)
+@click.option("--no-collision", is_flag=True, help="Turn the emitter's collision off.")
+@click.option(
+    "--seconds", type=click.FloatRange(min=0, min_open=True), default=5.0, show_default=True, help="Time per figure."
+)
+@click.option(
+    "--scales",
+    default="1.0,0.5",
+    show_default=True,
+    callback=_scales,
+    help="Particle resolutions to compare, comma-separated.",
+)
+@verbosity_options
+@common_options(PROG)
+def command(
+    preset: str,
+    particles: int,
+    size: float | None,
+    no_collision: bool,
+    seconds: float,
+    scales: list[float],
+    verbose: int,
+    quiet: bool,
+) -> int:
+    """Frames per second of the real particle editor with a dense effect, at each particle resolution."""
+    console_logging(verbose, quiet)
+    require_display()
     import dearpygui.dearpygui as dpg
 
     from tools.particle_editor.app import ParticleEditor
 
-    editor = ParticleEditor(dense(args.preset, args.particles, args.size, not args.no_collision))
+    editor = ParticleEditor(dense(preset, particles, size, not no_collision))
     editor.build()
     editor.show()
     lines = []
@@ -79,20 +119,23 @@ def main(argv: list[str] | None = None) -> int:
             editor.preview.set_particle_scale(scale)
             for _ in range(5):
                 editor.frame()
-            fps, count, ms, sim = measure(editor, args.seconds)
+            fps, count, ms, sim = measure(editor, seconds)
             lines.append(
                 f"particle_scale {scale}: {fps:.1f} frames/s, {count:.0f} particles, "
                 f"preview {ms:.1f} ms (sim {sim:.1f} ms)"
             )
     finally:
         dpg.destroy_context()
-    size = f", size {args.size} m" if args.size is not None else ""
-    collision = ", no collision" if args.no_collision else ""
-    print(
-        f"{args.preset} x {args.particles} particles{size}{collision}, preview {editor.preview.size[0]}x{editor.preview.size[1]}"
-    )
-    print("\n".join(lines))
+    size_note = f", size {size} m" if size is not None else ""
+    collision = ", no collision" if no_collision else ""
+    width, height = editor.preview.size
+    click.echo(f"{preset} x {particles} particles{size_note}{collision}, preview {width}x{height}")
+    click.echo("\n".join(lines))
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run(command, PROG, argv)
 
 
 if __name__ == "__main__":
