@@ -12,8 +12,6 @@ import shutil
 from pathlib import Path
 
 APP = "sweetwater"
-ASSETS_ENV = "SWEETWATER_ASSETS"
-DEFAULT_ASSETS = Path("build") / "assets"
 
 _DIRS = {  # kind -> (override env var, XDG env var, fallback under ~)
     "config": ("SWEETWATER_CONFIG_DIR", "XDG_CONFIG_HOME", ".config"),
@@ -32,6 +30,16 @@ def user_dir(kind: str) -> Path:
     return root / APP
 
 
+ASSETS_ENV = "SWEETWATER_ASSETS"
+DEFAULT_ASSETS = Path("build") / "assets"
+
+
+def default_assets() -> Path:
+    """Where baked packs are read (the game) and written (the editors' saves):
+    ``$SWEETWATER_ASSETS``, else ``build/assets`` under the working folder, never the checkout."""
+    return Path(os.environ.get(ASSETS_ENV) or DEFAULT_ASSETS)
+
+
 def keep_backup(path: Path, move: bool = False) -> Path:
     """Copy (or move) a bad user file to the first free ``<name>.bak-N``; returns that path."""
     n = 1
@@ -42,9 +50,3 @@ def keep_backup(path: Path, move: bool = False) -> Path:
     else:
         shutil.copy2(path, backup)
     return backup
-
-
-def default_assets() -> Path:
-    """Where baked packs are read (the game) and written (the editors' saves):
-    ``$SWEETWATER_ASSETS``, else ``build/assets`` under the working folder, never the checkout."""
-    return Path(os.environ.get(ASSETS_ENV) or DEFAULT_ASSETS)
