@@ -17,6 +17,7 @@ import dearpygui.dearpygui as dpg
 
 from game.particles.errors import EffectError
 from tools.editor_loop import EditorLoop
+from tools.particle_editor.autosave import Recovery, resolved, summary
 from tools.particle_editor.document import PRESETS, EditError, EffectDocument
 from tools.particle_editor.preview import BACKGROUNDS, LivePreview
 from tools.particle_editor.schema import SECTIONS
@@ -52,6 +53,8 @@ class ParticleEditor(EditorLoop):
         self._fps_t0, self._fps_frames, self.fps = time.perf_counter(), 0, 0.0
         self._built_revision = -1
         self._preview_revision = -1
+        self._recovery: Recovery | None = None  # the autosave the recovery dialog offers
+        self._recoveries: list[Recovery] = []  # more to offer after it
 
     # ------------------------------------------------------------------ building
     def build(self) -> None:
@@ -219,19 +222,25 @@ class ParticleEditor(EditorLoop):
                 dpg.add_button(label="Discard", tag="prompt_discard", callback=lambda: self._resolve_prompt("discard"))
                 dpg.add_button(label="Cancel", tag="prompt_cancel", callback=lambda: self._resolve_prompt("cancel"))
         with dpg.window(
-            label="Recover",
+            label="Recover unsaved edits",
             modal=True,
             show=False,
             tag="recover_prompt",
             no_close=True,
-            width=380,
-            height=110,
-            pos=(480, 300),
+            width=640,
+            autosize=True,
+            pos=(360, 240),
         ):
-            dpg.add_text("An autosave newer than this file exists.")
+            dpg.add_text("", tag="recover_source", wrap=620)
+            dpg.add_text("", tag="recover_age")
+            dpg.add_text("", tag="recover_warning", color=(255, 200, 80), wrap=620, show=False)
+            dpg.add_text("", tag="recover_changes", wrap=620)
+            dpg.add_text(
+                "Restore: take these edits (not saved until you save). Discard: delete them.", color=(160, 160, 160)
+            )
             with dpg.group(horizontal=True):
-                dpg.add_button(label="Restore it", tag="recover_yes", callback=lambda: self._recover(True))
-                dpg.add_button(label="Ignore", tag="recover_no", callback=lambda: self._recover(False))
+                dpg.add_button(label="Restore", tag="recover_restore", callback=lambda: self._recover(True))
+                dpg.add_button(label="Discard", tag="recover_discard", callback=lambda: self._recover(False))
         with dpg.handler_registry(tag="editor_handlers"):
             dpg.add_mouse_drag_handler(button=dpg.mvMouseButton_Left, callback=self._on_drag, tag="orbit_drag")
             dpg.add_mouse_release_handler(button=dpg.mvMouseButton_Left, callback=self._end_drag)
@@ -244,6 +253,7 @@ class ParticleEditor(EditorLoop):
         dpg.set_exit_callback(lambda: self.guard(dpg.stop_dearpygui))
         self.refresh(full=True)
         self._check_recovery()
+        self._offer_untitled()
 
     # ------------------------------------------------------------------ document plumbing
     def edit(self, action: Callable[[], Any], rebuild: bool = False) -> bool:
@@ -547,7 +557,7 @@ class ParticleEditor(EditorLoop):
         tag = self._tag(field, ".bar")
         dpg.delete_item(tag, children_only=True)
         points = [(0.0, stops[0]["color"])] + [(s["t"], s["color"]) for s in stops] + [(1.0, stops[-1]["color"])]
-        for (t0, c0), (t1, c1) in zip(points, points[1:]):
+        for (t0, c0), (t1, c1) in zip(points, points[1:], strict=False):
             if t1 <= t0:
                 continue
             a, b = _c255(c0), _c255(c1)
@@ -713,6 +723,11 @@ class ParticleEditor(EditorLoop):
 
     def set_document(self, document: EffectDocument) -> None:
         self.doc = document
+        # a file's autosave is offered with that file open only
+        self._recoveries = [r for r in self._recoveries if r.source is None]
+        if self._recovery is not None and self._recovery.source is not None:
+            self._recovery = None
+            dpg.configure_item("recover_prompt", show=False)
         self.selected = "emitters[0]"
         self._preview_revision = -1
         self.set_status(f"opened {document.path}" if document.path else "new effect from a preset")
@@ -754,20 +769,70 @@ class ParticleEditor(EditorLoop):
         else:
             self.open_file(path)
 
+    # ------------------------------------------------------------------ crash recovery
     def _check_recovery(self) -> None:
-        self._recovery = self.doc.recovery() if self.doc.path is not None else None
-        if self._recovery is not None:
-            dpg.configure_item("recover_prompt", show=True)
+        """Offer the autosaves of the file just opened (never one of another file)."""
+        self._recoveries[:0] = self.doc.recoveries()
+        self._offer_next()
+
+    def _offer_untitled(self) -> None:
+        """At start: offer the never-saved documents that crashed editors left behind."""
+
+        def preset_doc(name: str) -> dict | None:
+            return EffectDocument.from_preset(name, self.doc.store).doc if name in PRESETS else None
+
+        self._recoveries += self.doc.store.untitled(base_of=preset_doc)
+        self._offer_next()
+
+    def _offer_next(self) -> None:
+        if self._recovery is not None or not self._recoveries:
+            return
+        self._recovery = recovery = self._recoveries.pop(0)
+        dpg.set_value("recover_source", recovery.title())
+        when = time.strftime("%Y-%m-%d %H:%M", time.localtime(recovery.edited_at))
+        dpg.set_value("recover_age", f"Last edited {recovery.age()} ({when})")
+        warnings = recovery.warnings()
+        dpg.set_value("recover_warning", "\n".join(warnings))
+        dpg.configure_item("recover_warning", show=bool(warnings))
+        if recovery.source is not None:
+            heading = "Changes from the file:"
+        elif recovery.preset:
+            heading = f"Changes from the preset {recovery.preset}:"
+        else:
+            heading = "Changes:"
+        lines = summary(recovery.changed) or ["(none that can be listed)"]
+        dpg.set_value("recover_changes", "\n".join([heading] + [f"  {line}" for line in lines]))
+        dpg.configure_item("recover_prompt", show=True)
 
     def _recover(self, restore: bool) -> None:
+        """Restore or discard the offered autosave; either way it is not offered again."""
         dpg.configure_item("recover_prompt", show=False)
-        if restore and self._recovery is not None:
-            self.doc.restore(self._recovery)
-            self.set_status("restored the autosave")
-        elif self._recovery is not None:
-            self.doc.discard_autosave()
-        self._recovery = None
+        recovery, self._recovery = self._recovery, None
+        if recovery is None:
+            return
+        if not restore:
+            self.doc.discard(recovery)
+            self.set_status(f"discarded the autosave of {recovery.title()}")
+        elif recovery.source is None:
+
+            def take() -> None:
+                self.set_document(EffectDocument.from_recovery(recovery, self.doc.store))
+                self.set_status(f'restored the unsaved effect "{recovery.label}"')
+                self._offer_next()
+
+            if self.doc.pristine:  # a new document nobody edited yet: nothing to ask
+                self.doc.discard_autosave()
+                take()
+            else:
+                self.guard(take)
+            return
+        elif self.doc.path is None or resolved(self.doc.path) != recovery.source:
+            self.set_status(f"not restored: the autosave belongs to {recovery.source}")  # never into another file
+        else:
+            self.doc.restore(recovery)
+            self.set_status(f"restored the autosave of {recovery.source}")
         self.refresh(full=True)
+        self._offer_next()
 
     # ------------------------------------------------------------------ frame loop
     def frame(self) -> None:

@@ -4,33 +4,34 @@ The document is kept as the canonical JSON dict of the effect. An edit changes a
 validates it with the runtime's own loader and only then replaces the document, so
 the document is always a valid effect (a bad value is refused with the loader's
 one-line message). Undo and redo hold whole documents (effects are small). Autosaves
-go to a cache folder, never beside the sources, so the compiler never sees them.
+go to a cache folder, never beside the sources, one per resolved path (autosave.py).
 """
 
 from __future__ import annotations
 
 import copy
+import itertools
 import json
 import os
 import re
+import time
 from pathlib import Path
 from typing import Any
 
-from game.assets.pack import atomic_write_bytes
+from game.assets.fileio import atomic_write_bytes
 from game.particles.compiled import CompiledEffect, compile_effect
 from game.particles.effect import Effect, Emitter, effect_from_dict, effect_to_dict, emitter_to_dict
 from game.particles.errors import EffectError
 from game.particles.textures import load_effect_textures
+from tools.particle_editor.autosave import AutosaveStore, Recovery, autosave_dir, content_hash, file_hash
+
+__all__ = ["PRESETS", "EditError", "EffectDocument", "Recovery", "autosave_dir"]
 
 PRESETS_DIR = Path(__file__).resolve().parents[2] / "assets_src" / "particles"
 PRESETS = ("fire", "smoke", "sparks", "muzzle_flash", "explosion", "bullet_impact", "steam")
 MAX_UNDO = 200
 _INDEX = re.compile(r"^(\w+)\[(\d+)\]$")
-
-
-def autosave_dir() -> Path:
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "sweetwater" / "particle_editor"
+_UNTITLED = itertools.count(1)  # numbers this session's never-saved documents
 
 
 def _canonical(doc: dict) -> str:
@@ -42,11 +43,25 @@ class EditError(Exception):
 
 
 class EffectDocument:
-    def __init__(self, effect: Effect, path: Path | None = None, dirty: bool = False) -> None:
+    def __init__(
+        self,
+        effect: Effect,
+        path: Path | None = None,
+        dirty: bool = False,
+        store: AutosaveStore | None = None,
+        source_hash: str | None = None,
+    ) -> None:
         self.doc: dict[str, Any] = effect_to_dict(effect)
         self.effect = effect
         self.path = path
         self.dirty = dirty
+        self.store = store or AutosaveStore()
+        self.source_hash = source_hash  # of the file the edits start from (opened or last saved)
+        self.untitled_id = f"{self.store.session}-{next(_UNTITLED)}"  # keys the autosave while path is None
+        self.preset: str | None = None  # the preset a new document started from
+        self.edited_at = time.time()
+        self._autosaved_revision = -1
+        self._recovered = False
         self.undo_stack: list[tuple[str, dict]] = []
         self.redo_stack: list[tuple[str, dict]] = []
         self.revision = 0  # bumps on every change: the preview rebuilds when it moves
@@ -55,15 +70,15 @@ class EffectDocument:
 
     # ------------------------------------------------------------------ files
     @classmethod
-    def open(cls, path: str | os.PathLike[str]) -> EffectDocument:
+    def open(cls, path: str | os.PathLike[str], store: AutosaveStore | None = None) -> EffectDocument:
         """Load a file (raises EffectError with the loader's one-line message)."""
         from game.particles.effect import load_effect
 
         path = Path(path)
-        return cls(load_effect(path), path)
+        return cls(load_effect(path), path, store=store, source_hash=file_hash(path))
 
     @classmethod
-    def from_preset(cls, name: str) -> EffectDocument:
+    def from_preset(cls, name: str, store: AutosaveStore | None = None) -> EffectDocument:
         """A new, unsaved effect starting from a shipped preset."""
         if name not in PRESETS:
             raise EditError(f"unknown preset {name!r} (one of {', '.join(PRESETS)})")
@@ -71,11 +86,17 @@ class EffectDocument:
 
         effect = load_effect(PRESETS_DIR / f"{name}.particle.json")
         effect.name = f"new_{name}"
-        doc = cls(effect, None, dirty=True)
+        doc = cls(effect, None, dirty=True, store=store)
         doc.texture_base = PRESETS_DIR
+        doc.preset = name
         return doc
 
     texture_base: Path | None = None
+
+    @property
+    def pristine(self) -> bool:
+        """A new document straight from a preset, not edited: replacing it loses nothing."""
+        return self.path is None and self.preset is not None and self.revision == 0 and not self._recovered
 
     @property
     def base_dir(self) -> Path:
@@ -94,44 +115,79 @@ class EffectDocument:
             raise EditError("no file name yet: use save as")
         if not target.name.endswith(".particle.json"):
             target = target.with_name(target.name.split(".")[0] + ".particle.json")
-        atomic_write_bytes(target, self.text().encode("utf-8"))
-        self.discard_autosave()
-        self.path, self.dirty = target, False
+        data = self.text().encode("utf-8")
+        atomic_write_bytes(target, data)
+        self.discard_autosave()  # the one of the old key (untitled, or the old path on save as)
+        self.path, self.dirty, self.source_hash = target, False, content_hash(data)
         return target
 
     def autosave_path(self) -> Path:
-        stem = self.path.name if self.path is not None else f"untitled_{self.doc.get('name', 'effect')}"
-        return autosave_dir() / f"{stem}.autosave.json"
+        """Where this document's autosave goes: keyed by its resolved path, or by its
+        session id while it has none."""
+        return self.store.key_path(self.path, self.untitled_id)
 
     def autosave(self) -> Path | None:
-        """Write the unsaved state to the cache folder (nothing when saved)."""
+        """Write the unsaved state to the cache folder (nothing when saved, or when
+        nothing changed since the last autosave)."""
         if not self.dirty:
             return None
         path = self.autosave_path()
-        atomic_write_bytes(path, self.text().encode("utf-8"))
+        if self._autosaved_revision == self.revision and path.exists():
+            return path
+        self.store.write(
+            self.doc,
+            self.path,
+            untitled=self.untitled_id,
+            source_hash=self.source_hash,
+            edited_at=self.edited_at,
+            preset=self.preset,
+        )
+        self._autosaved_revision = self.revision
         return path
 
     def discard_autosave(self) -> None:
-        try:
-            self.autosave_path().unlink()
-        except FileNotFoundError:
-            pass
+        self.store.remove(self.autosave_path())
+        self._autosaved_revision = -1
 
-    def recovery(self) -> dict | None:
-        """An autosave that differs from the file on disk (offer to restore it), else None."""
-        path = self.autosave_path()
-        if not path.exists():
-            return None
-        try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-            effect_from_dict(data, str(path))
-        except (OSError, ValueError, EffectError):
-            return None
-        return None if _canonical(data) == self.text() else data
+    def recoveries(self) -> list[Recovery]:
+        """This file's autosaves that hold edits the file lacks (offer to restore them),
+        newest first. Never one of another file, even one with the same name."""
+        if self.path is None:
+            return []
+        return self.store.for_file(self.path, self.doc)
 
-    def restore(self, data: dict) -> None:
-        """Take a recovered document (undoable)."""
+    def recovery(self) -> Recovery | None:
+        """The newest of :meth:`recoveries`, or None."""
+        found = self.recoveries()
+        return found[0] if found else None
+
+    def restore(self, recovery: Recovery) -> None:
+        """Take a recovered document (undoable). The recovered autosave is replaced at
+        once by this document's own (no longer stale: it now starts from the file as it
+        is), so that a second crash loses nothing."""
+        data = recovery.document
         self._apply("recover autosave", lambda doc: doc.clear() or doc.update(copy.deepcopy(data)))
+        self.edited_at = recovery.edited_at
+        self.autosave()
+        if recovery.file != self.autosave_path():
+            self.store.remove(recovery.file)
+
+    def discard(self, recovery: Recovery) -> None:
+        """Drop a recovered autosave the user turned down."""
+        self.store.remove(recovery.file)
+
+    @classmethod
+    def from_recovery(cls, recovery: Recovery, store: AutosaveStore | None = None) -> EffectDocument:
+        """A never-saved document recovered from its autosave (which it takes over:
+        the old one is removed once this one's own is written)."""
+        doc = cls(effect_from_dict(recovery.document, str(recovery.file)), None, dirty=True, store=store)
+        doc.texture_base = PRESETS_DIR
+        doc.preset = recovery.preset
+        doc.edited_at = recovery.edited_at
+        doc._recovered = True
+        doc.autosave()
+        doc.store.remove(recovery.file)
+        return doc
 
     # ------------------------------------------------------------------ edits
     _merge_key: str | None = None
@@ -160,6 +216,7 @@ class EffectDocument:
         self.effect = effect or effect_from_dict(doc)
         self.dirty = True
         self.revision += 1
+        self.edited_at = time.time()
 
     def undo(self) -> str | None:
         self._merge_key = None

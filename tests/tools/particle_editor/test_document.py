@@ -73,9 +73,9 @@ def test_autosave_and_recovery(tmp_path: Path, cache: Path) -> None:
     saved = doc.autosave()
     assert saved is not None and saved.parent.is_relative_to(cache) and saved.exists()
     reopened = EffectDocument.open(src)  # after a crash
-    data = reopened.recovery()
-    assert data is not None and data["emitters"][0]["emission"]["rate"] == [[0.0, 99.0]]
-    reopened.restore(data)
+    recovery = reopened.recovery()
+    assert recovery is not None and recovery.document["emitters"][0]["emission"]["rate"] == [[0.0, 99.0]]
+    reopened.restore(recovery)
     assert reopened.dirty and reopened.effect.emitters[0].emission.rate.keys == [(0.0, 99.0)]
     reopened.save()
     assert not saved.exists() and EffectDocument.open(src).recovery() is None
