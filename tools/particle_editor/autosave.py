@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from game.assets.fileio import atomic_write_bytes
+from game.assets.jsontext import parse_json
 from game.particles.effect import effect_from_dict
 from game.particles.errors import EffectError
 
@@ -294,8 +295,8 @@ class AutosaveStore:
     def _read(self, file: Path) -> dict | None:
         """A well-formed autosave record with a valid effect, else None (never raises)."""
         try:
-            record = json.loads(file.read_text(encoding="utf-8"))
-        except (OSError, ValueError):
+            record = parse_json(file.read_text(encoding="utf-8"))  # a cache file: untrusted input
+        except (OSError, ValueError):  # JsonProblem and UnicodeDecodeError are ValueErrors
             return None
         if not isinstance(record, dict) or record.get("format") != FORMAT or record.get("version") != VERSION:
             return None  # includes the old, path-less autosaves: never offered

@@ -249,3 +249,23 @@ def test_changes_read_as_an_artist_would() -> None:
     assert changes({"x": [[0.0, 1.0]]}, {"x": [[0.0, 1.0], [1.0, 2.0]]}) == ["x: 1 -> [[0, 1], [1, 2]]"]
     assert summary([str(i) for i in range(20)], limit=5)[-1] == "... and 16 more changes"
     assert ago(2) == "just now" and ago(40) == "40 s ago" and ago(185) == "3 min ago" and ago(7300) == "2 h ago"
+
+
+def test_broken_autosaves_are_ignored(twins) -> None:
+    a, _ = twins
+    store = AutosaveStore()
+    store.directory.mkdir(parents=True)
+    target = store.key_path(a)
+    good = json.loads(store.write(EffectDocument.open(a).doc, a).read_text())
+    for text in (
+        "{",
+        "[" * 5000 + "]" * 5000,
+        "\xff not json",
+        json.dumps(dict(good, document={"version": 1, "emitters": [{"shape": {"type": "blob"}}]})),
+        json.dumps(dict(good, version=99)),
+    ):
+        target.write_text(text, encoding="utf-8", errors="surrogateescape")
+        assert EffectDocument.open(a).recovery() is None
+        untitled = store.key_path(None, "dead-1")
+        untitled.write_text(text, encoding="utf-8", errors="surrogateescape")
+        assert AutosaveStore(session="next").untitled() == []
