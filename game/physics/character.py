@@ -67,6 +67,7 @@ class CharacterBody:
         self.landed = False  # set for one step on landing
         self.landing_speed = 0.0
         self._was_grounded = False
+        self._sent_vy = 0.0  # the vertical speed the last control step sent the body off with
 
     # -- state -----------------------------------------------------------------
     @property
@@ -127,7 +128,8 @@ class CharacterBody:
         self.sense_contacts()
         self.landed = self.grounded and not self._was_grounded
         if self.landed:
-            self.landing_speed = -self.body.velocity.y
+            # the contact has already stopped the body: the speed it came down with is the one it was sent with
+            self.landing_speed = -self._sent_vy
         self.since_ground = 0.0 if self.grounded else self.since_ground + dt
         self.jump_buffered = t.jump_buffer if jump_pressed else max(0.0, self.jump_buffered - dt)
         self.jumped = False
@@ -149,8 +151,11 @@ class CharacterBody:
             vy *= t.jump_cut ** (dt * 60.0)  # released early: a shorter hop
         if self.grounded and not self.jumped and gy != 0.0:
             vy = gy  # ride the elevator, do not bounce on it
+        elif self.grounded and not self.jumped and move == 0.0 and vy < 0.0:
+            vy = 0.0  # standing still on a slope: do not slide down it (a knock still lifts)
         vy = max(vy, -t.max_fall)
         self.body.velocity = (vx, vy)
+        self._sent_vy = vy
         self._was_grounded = self.grounded
 
     def knock(self, impulse_x: float, impulse_y: float) -> None:
