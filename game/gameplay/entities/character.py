@@ -120,5 +120,6 @@ class Character(Entity):
         mx, my = self.muzzle()
         vx = self.facing * speed * math.cos(angle)
         vy = speed * math.sin(angle)
-        self.world.add(Projectile(self.world, f"{self.name}.bullet", mx, my, vx, vy, damage, self, team))
+        cast_from = (self.position[0], my)  # from inside the shooter: see Projectile
+        self.world.add(Projectile(self.world, f"{self.name}.bullet", mx, my, vx, vy, damage, self, team, cast_from))
         self.world.emit("shot", self, position=(mx, my), facing=self.facing)

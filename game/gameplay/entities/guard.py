@@ -98,6 +98,8 @@ class Guard(Character):
                 self.set_state("alert")
                 self.world.emit("alert", self, position=self.center())
                 return 0.0, 0.0
+            if self.patrol_max <= self.patrol_min:
+                return 0.0, 0.0  # a sentry (patrol 0): stands facing its way, not turning on the spot each step
             x = self.position[0]
             if x >= self.patrol_max:
                 self.facing = -1

@@ -27,8 +27,12 @@ class Projectile(Entity):
         damage: float,
         owner: Entity,
         team: str,
+        cast_from: tuple[float, float] | None = None,
     ) -> None:
         super().__init__(world, name, x, y)
+        # The first cast starts here (inside the shooter), so a muzzle poking through a wall or
+        # door the shooter stands against does not put the bullet past it.
+        self.cast_from = cast_from
         self.velocity = (vx, vy)
         self.damage_amount = damage
         self.owner = owner
@@ -46,7 +50,8 @@ class Projectile(Entity):
         vx, vy = self.velocity
         vy += self.world.physics.space.gravity.y * dt * 0.05  # bullets barely drop
         end = (x + vx * dt, y + vy * dt)
-        hit = self.world.physics.raycast((x, y), end, self.mask, ignore=self.owner)
+        start, self.cast_from = self.cast_from or (x, y), None
+        hit = self.world.physics.raycast(start, end, self.mask, ignore=self.owner)
         if hit is None:
             self.position = end
             self.velocity = (vx, vy)

@@ -231,8 +231,8 @@ def test_coyote_time_allows_a_late_jump_off_a_ledge(airborne_step: int, jumps: b
     assert (body.velocity[1] == TUNING.jump_speed) is jumps
 
 
-def fall_onto_floor(press_before_landing: int | None) -> tuple[int, CharacterBody]:
-    """Drop from 3 m; press jump that many steps before the landing step. Returns the landing step."""
+def fall_onto_floor(press_before_landing: int | None) -> tuple[int | None, CharacterBody]:
+    """Drop from 3 m, pressing jump that many steps before the landing step; the step a jump started."""
     world = flat_world()
     body = CharacterBody(world, 0.0, 3.0, None, Category.PLAYER)
     landing = 30  # checked by the run without a press below; the run is deterministic
@@ -417,8 +417,7 @@ def test_a_dead_body_lets_others_pass_but_still_lies_on_the_floor() -> None:
         world.step()
     assert walker.position[0] > 6.0
     assert corpse.grounded and abs(corpse.position[1]) < 0.03
-    corpse.set_collides(True)
-    walker.control(STEP, 0.0, False, False)
+    corpse.set_collides(True)  # respawned
     assert corpse.shape.filter.categories == Category.PLAYER
 
 
