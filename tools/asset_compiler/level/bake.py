@@ -116,7 +116,7 @@ def bake_file(
     settings = {**DEFAULT_SETTINGS, **(settings or {})}
     path = Path(path)
     src_root = path.parent.parent.parent
-    doc = level_gltf.read_gltf(path)
+    doc, glb_bin = level_gltf.read_gltf_file(path)
     placed = level_gltf.scene_nodes(path, doc)
     by_path = {node.path: node for node in placed}
     textures = _Textures(path, doc, src_root, warnings)
@@ -132,7 +132,7 @@ def bake_file(
         entity_nodes[node.path] = len(entities)
         entities.append(entity)
 
-    primitives = load_primitives(path, doc)
+    meshes = load_primitives(path, doc, warnings, glb_bin)
     materials: list[dict[str, Any]] = []
     material_slot: dict[int | None, int] = {}
     batches: dict[tuple[int, int], Batch] = {}
@@ -150,7 +150,7 @@ def bake_file(
         visible = inherited_flag(node, by_path, "visible", True)
         solid = owner < 0 and inherited_flag(node, by_path, "collision", True)
         collide_parts = []
-        for primitive in primitives.get(mesh_index, []):
+        for primitive in meshes.for_node(node):
             placed_mesh = place(primitive, matrix)
             if placed_mesh.empty:
                 continue
@@ -167,7 +167,7 @@ def bake_file(
         if collide_parts:
             positions = np.concatenate([p.positions for p in collide_parts])
             offsets = np.cumsum([0] + [len(p.positions) for p in collide_parts[:-1]])
-            faces = np.concatenate([p.faces + o for p, o in zip(collide_parts, offsets)])
+            faces = np.concatenate([p.faces + o for p, o in zip(collide_parts, offsets, strict=True)])
             positions, faces = clean_collision_mesh(positions, faces, weld)
             collision.extend(section_at_plane(positions, faces, plane_z))
 
@@ -231,7 +231,7 @@ def _ranges(loops: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """Concatenated points and (start, count) rows."""
     if not loops:
         return np.zeros((0, 2), "<f4"), np.zeros((0, 2), "<i4")
-    counts = np.array([len(l) for l in loops])
+    counts = np.array([len(loop) for loop in loops])
     starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
     return (np.concatenate(loops).astype("<f4"), np.column_stack([starts, counts]).astype("<i4"))
 

@@ -1,4 +1,4 @@
-"""Level geometry from glTF: trimesh decodes the primitives, the JSON says where they go.
+"""Level geometry from glTF: the project's decoder reads the primitives, the JSON says where they go.
 
 Each placed mesh node belongs either to the static level or to the nearest entity
 above it (a door's panel, an elevator's platform): static geometry is put in world
@@ -13,14 +13,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import trimesh
 
-from tools.asset_compiler.errors import SourceError
-from tools.asset_compiler.level.gltf import SceneNode
+from tools.asset_compiler.errors import BuildWarnings
+from tools.asset_compiler.level.gltf import SceneNode, is_glb, read_gltf_file
+from tools.asset_compiler.level.gltf_decode import GltfData, decode_mesh, mesh_weights
 from tools.asset_compiler.level.mesh import RenderMesh, clean_render_mesh, compute_tangents, transform_mesh
-
-TRIANGLE_MODES = (4, 5)  # what trimesh turns into Trimesh geometry
-TRIMESH_MODES = (0, 1, 4, 5)  # every mode trimesh keeps, in its order
 
 
 @dataclass
@@ -29,45 +26,43 @@ class SourcePrimitive:
     material: int | None
 
 
-def load_primitives(path: Path, doc: dict[str, Any]) -> dict[int, list[SourcePrimitive]]:
-    """glTF mesh index -> its triangle primitives, decoded by trimesh and cleaned."""
-    try:
-        with open(path, "rb") as handle:
-            if path.suffix.lower() == ".glb":
-                kwargs = trimesh.exchange.gltf.load_glb(handle, merge_primitives=False)
-            else:
-                resolver = trimesh.resolvers.FilePathResolver(str(path))
-                kwargs = trimesh.exchange.gltf.load_gltf(handle, resolver=resolver, merge_primitives=False)
-    except SourceError:
-        raise
-    except Exception as exc:  # trimesh raises many kinds on bad buffers
-        raise SourceError(path, None, f"cannot decode glTF geometry: {exc}") from None
-    decoded = list(kwargs.get("geometry", {}).values())
-    expected = [
-        (mi, pi, prim)
-        for mi, mesh in enumerate(doc.get("meshes", []))
-        for pi, prim in enumerate(mesh.get("primitives", []))
-        if prim.get("mode", 4) in TRIMESH_MODES
-    ]
-    if len(decoded) != len(expected):
-        raise SourceError(path, None, f"trimesh decoded {len(decoded)} primitives, the file lists {len(expected)}")
-    out: dict[int, list[SourcePrimitive]] = {}
-    for (mesh_index, _, prim), geometry in zip(expected, decoded):
-        if prim.get("mode", 4) not in TRIANGLE_MODES or "faces" not in geometry:
-            continue
-        faces = np.asarray(geometry["faces"], dtype=np.int64)
-        positions = np.asarray(geometry["vertices"], dtype=np.float64)
-        normals = geometry.get("vertex_normals")
-        visual = geometry.get("visual")
-        uv = getattr(visual, "uv", None)
-        uvs = None
-        if uv is not None and len(uv) == len(positions):
-            uvs = np.asarray(uv, dtype=np.float64).copy()
-            uvs[:, 1] = 1.0 - uvs[:, 1]  # trimesh flips V; keep glTF's top-left origin
-        mesh = clean_render_mesh(positions, faces, None if normals is None else np.asarray(normals, np.float64), uvs)
-        material = prim.get("material")
-        out.setdefault(mesh_index, []).append(SourcePrimitive(mesh, material if isinstance(material, int) else None))
-    return out
+class MeshTable:
+    """Every glTF mesh decoded and cleaned once per set of morph weights it is placed with.
+
+    Each mesh is decoded at its default weights up front, so a bad mesh is refused even
+    where no node uses it; a node with its own ``weights`` gets its own decode.
+    """
+
+    def __init__(self, data: GltfData, warnings: BuildWarnings | None = None) -> None:
+        self.data = data
+        self.warnings = warnings
+        self._decoded: dict[tuple[int, tuple[float, ...]], list[SourcePrimitive]] = {}
+        for mesh_index in range(len(data.meshes)):
+            self._mesh(mesh_index, mesh_weights(data, mesh_index))
+
+    def _mesh(self, mesh_index: int, weights: tuple[float, ...]) -> list[SourcePrimitive]:
+        key = (mesh_index, weights)
+        if key not in self._decoded:
+            out = []
+            for primitive in decode_mesh(self.data, mesh_index, weights, self.warnings):
+                mesh = clean_render_mesh(primitive.positions, primitive.faces, primitive.normals, primitive.uvs)
+                out.append(SourcePrimitive(mesh, primitive.material))
+            self._decoded[key] = out
+        return self._decoded[key]
+
+    def for_node(self, node: SceneNode) -> list[SourcePrimitive]:
+        """The primitives of the node's mesh, morphed by the node's weights or the mesh's."""
+        mesh_index = node.data["mesh"]
+        return self._mesh(mesh_index, mesh_weights(self.data, mesh_index, node.data))
+
+
+def load_primitives(
+    path: Path, doc: dict[str, Any], warnings: BuildWarnings | None = None, glb_bin: bytes | None = None
+) -> MeshTable:
+    """Every mesh of the file decoded (checked first) and cleaned, ready to be placed."""
+    if glb_bin is None and is_glb(path):  # a caller that kept the JSON only: read the BIN chunk again
+        doc, glb_bin = read_gltf_file(path)
+    return MeshTable(GltfData(path, doc, glb_bin), warnings)
 
 
 @dataclass

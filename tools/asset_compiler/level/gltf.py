@@ -1,8 +1,9 @@
-"""The glTF 2.0 JSON itself: nodes and world transforms, lights, cameras, extras, images.
+"""The glTF 2.0 file itself: the container, nodes and world transforms, lights, cameras, extras, images.
 
-trimesh decodes the geometry but drops KHR_lights_punctual, all cameras but one and
-camera nodes' children, so everything that is not triangles is read here from the
-JSON (a .gltf file, or the JSON chunk of a .glb).
+The geometry (buffers, accessors, primitives) is decoded by
+:mod:`tools.asset_compiler.level.gltf_decode`; everything that is not triangles is read
+here from the JSON (a .gltf file, or the JSON chunk of a .glb). This module stays light
+(json and numpy), since discovery reads the JSON to find a level's inputs.
 """
 
 from __future__ import annotations
@@ -17,33 +18,84 @@ from typing import Any
 
 import numpy as np
 
+from game.anim.quat import matrix_to_quat, qnormalize, quat_to_matrix
+from game.errors import LimitError
 from tools.asset_compiler.errors import SourceError
 
 GLB_MAGIC = b"glTF"
+GLB_JSON = b"JSON"
+GLB_BIN = b"BIN\x00"
 COLOR_SLOTS = ("baseColorTexture", "emissiveTexture")
+MAX_PLACED_NODES = 100_000  # a node listed as the child of many parents is placed once per path
 
 
 def read_gltf(path: Path) -> dict[str, Any]:
     """The glTF JSON of a .gltf or .glb; malformed files are one-line SourceErrors."""
+    return read_gltf_file(path)[0]
+
+
+def is_glb(path: Path) -> bool:
+    """Whether the file is a binary glTF (by its magic, as read_gltf decides)."""
     try:
-        raw = path.read_bytes()
+        with open(path, "rb") as handle:
+            return handle.read(4) == GLB_MAGIC
+    except OSError:
+        return False
+
+
+def read_gltf_file(path: Path) -> tuple[dict[str, Any], bytes | None]:
+    """The glTF JSON and, for a .glb, its BIN chunk (None when there is none)."""
+    try:
+        raw = Path(path).read_bytes()
     except OSError as exc:
         raise SourceError(path, None, exc.strerror or str(exc)) from None
+    binary = None
     if raw[:4] == GLB_MAGIC:
-        if len(raw) < 20:
-            raise SourceError(path, None, "truncated GLB header")
-        length, chunk_type = struct.unpack_from("<I4s", raw, 12)
-        if chunk_type != b"JSON" or 20 + length > len(raw):
-            raise SourceError(path, None, "GLB has no JSON chunk first")
-        raw = raw[20 : 20 + length]
+        raw, binary = split_glb(path, raw)
     try:
         doc = json.loads(raw.decode("utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         line = getattr(exc, "lineno", None)
         raise SourceError(path, line, f"not valid glTF JSON: {exc}") from None
-    if not isinstance(doc, dict) or str(doc.get("asset", {}).get("version", "")).split(".")[0] != "2":
+    except RecursionError:
+        raise SourceError(path, None, "not valid glTF JSON: nested too deeply") from None
+    asset = doc.get("asset") if isinstance(doc, dict) else None
+    if not isinstance(asset, dict) or str(asset.get("version", "")).split(".")[0] != "2":
         raise SourceError(path, None, "not a glTF 2.0 file (asset.version must be 2.x)")
-    return doc
+    return doc, binary
+
+
+def split_glb(path: Path, raw: bytes) -> tuple[bytes, bytes | None]:
+    """A .glb's JSON chunk and BIN chunk (None when it has none), every length checked."""
+    if len(raw) < 12:
+        raise SourceError(path, None, f"truncated GLB: {len(raw)} bytes, the header alone is 12")
+    magic, version, length = struct.unpack_from("<4sII", raw, 0)
+    if magic != GLB_MAGIC:
+        raise SourceError(path, None, "not a GLB file (no 'glTF' magic)")
+    if version != 2:
+        raise SourceError(path, None, f"GLB container version {version}; only version 2 is read")
+    if length > len(raw):
+        raise SourceError(path, None, f"truncated GLB: the header says {length} bytes, the file has {len(raw)}")
+    if length < len(raw):
+        raise SourceError(path, None, f"GLB header says {length} bytes, the file has {len(raw)}")
+    chunks: list[tuple[bytes, bytes]] = []
+    offset = 12
+    while offset < length:
+        if offset + 8 > length:
+            raise SourceError(path, None, f"truncated GLB: chunk header at byte {offset} runs past the end")
+        size, kind = struct.unpack_from("<I4s", raw, offset)
+        if offset + 8 + size > length:
+            raise SourceError(
+                path, None, f"truncated GLB: chunk {len(chunks)} ({size} bytes at byte {offset + 8}) runs past the end"
+            )
+        chunks.append((kind, raw[offset + 8 : offset + 8 + size]))
+        offset += 8 + size
+    if not chunks or chunks[0][0] != GLB_JSON:
+        raise SourceError(path, None, "GLB has no JSON chunk first")
+    binary = chunks[1][1] if len(chunks) > 1 and chunks[1][0] == GLB_BIN else None
+    if any(kind == GLB_BIN for kind, _ in chunks[2:]):
+        raise SourceError(path, None, "GLB has a BIN chunk that is not the second chunk")
+    return chunks[0][1], binary
 
 
 def external_uri(uri: str | None) -> str | None:
@@ -99,63 +151,46 @@ def image_file(path: Path, doc: dict[str, Any], index: int) -> Path | None:
 def node_matrix(node: dict[str, Any]) -> np.ndarray:
     """A node's local 4x4 (column vectors): ``matrix`` or T * R * S."""
     if "matrix" in node:
-        m = np.asarray(node["matrix"], dtype=np.float64)
-        if m.shape != (16,):
-            raise ValueError("matrix must have 16 numbers")
+        m = _numbers(node["matrix"], 16, "matrix")
         return m.reshape(4, 4).T  # glTF stores column-major
-    t = np.asarray(node.get("translation", [0, 0, 0]), dtype=np.float64)
-    q = np.asarray(node.get("rotation", [0, 0, 0, 1]), dtype=np.float64)
-    s = np.asarray(node.get("scale", [1, 1, 1]), dtype=np.float64)
-    if t.shape != (3,) or q.shape != (4,) or s.shape != (3,):
-        raise ValueError("translation/rotation/scale have the wrong number of values")
+    t = _numbers(node.get("translation", [0, 0, 0]), 3, "translation")
+    q = _numbers(node.get("rotation", [0, 0, 0, 1]), 4, "rotation")
+    s = _numbers(node.get("scale", [1, 1, 1]), 3, "scale")
+    if np.linalg.norm(q) < 1e-6:
+        raise ValueError("rotation must be a unit quaternion, not zero")
     m = np.eye(4)
-    m[:3, :3] = quat_to_matrix(q) * s[None, :]
+    m[:3, :3] = quat_to_matrix(qnormalize(q)) * s[None, :]
     m[:3, 3] = t
     return m
 
 
-def quat_to_matrix(q: np.ndarray) -> np.ndarray:
-    """Unit quaternion (x, y, z, w) to a 3x3 rotation."""
-    x, y, z, w = np.asarray(q, dtype=np.float64) / max(np.linalg.norm(q), 1e-12)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
-def matrix_to_quat(r: np.ndarray) -> np.ndarray:
-    """3x3 rotation (scale removed) to a unit quaternion (x, y, z, w), w >= 0."""
-    m = r
-    trace = m[0, 0] + m[1, 1] + m[2, 2]
-    if trace > 0:
-        s = 2.0 * math.sqrt(trace + 1.0)
-        q = [(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, 0.25 * s]
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
-        q = [0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s, (m[2, 1] - m[1, 2]) / s]
-    elif m[1, 1] > m[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
-        q = [(m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s, (m[0, 2] - m[2, 0]) / s]
-    else:
-        s = 2.0 * math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
-        q = [(m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s, (m[1, 0] - m[0, 1]) / s]
-    q = np.asarray(q)
-    q /= np.linalg.norm(q)
-    return -q if q[3] < 0 else q
+def _numbers(value: Any, count: int, what: str) -> np.ndarray:
+    """``count`` finite numbers, or ValueError naming ``what``."""
+    if (
+        not isinstance(value, list)
+        or len(value) != count
+        or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+    ):
+        raise ValueError(f"{what} must be {count} numbers")
+    try:
+        array = np.asarray(value, dtype=np.float64)
+    except OverflowError:
+        raise ValueError(f"{what} must be finite numbers") from None
+    if not np.isfinite(array).all():
+        raise ValueError(f"{what} must be finite numbers")
+    return array
 
 
 def decompose(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """World matrix -> translation, rotation quaternion (x, y, z, w), scale."""
+    """World matrix -> translation, rotation quaternion (x, y, z, w) with w >= 0, scale."""
     t = m[:3, 3].copy()
     s = np.linalg.norm(m[:3, :3], axis=0)
     r = m[:3, :3] / np.maximum(s, 1e-12)[None, :]
     if np.linalg.det(r) < 0:
         s[0] = -s[0]
         r[:, 0] = -r[:, 0]
-    return t, matrix_to_quat(r), s
+    q = matrix_to_quat(r)
+    return t, (-q if q[3] < 0 else q), s
 
 
 @dataclass
@@ -171,24 +206,30 @@ class SceneNode:
 
 def scene_nodes(path: Path, doc: dict[str, Any]) -> list[SceneNode]:
     """Every node reachable from the default scene (scene 0 when ``scene`` is absent)."""
-    nodes = doc.get("nodes", [])
-    scenes = doc.get("scenes", [])
+    nodes = _list(path, doc, "nodes", "the file")
+    scenes = _list(path, doc, "scenes", "the file")
+    for index, node in enumerate(nodes):
+        if not isinstance(node, dict):
+            raise SourceError(path, None, f"node {index} must be an object")
+        _list(path, node, "children", f"node {node.get('name', index)}")
     if scenes:
         scene_index = doc.get("scene", 0)
-        if not isinstance(scene_index, int) or not 0 <= scene_index < len(scenes):
+        if not _is_index(scene_index, scenes) or not isinstance(scenes[scene_index], dict):
             raise SourceError(path, None, f"scene {scene_index!r} does not exist")
-        roots = scenes[scene_index].get("nodes", [])
+        roots = _list(path, scenes[scene_index], "nodes", f"scene {scene_index}")
     else:
-        children = {c for n in nodes for c in n.get("children", [])}
+        children = {c for n in nodes for c in n.get("children", []) if isinstance(c, int)}
         roots = [i for i in range(len(nodes)) if i not in children]
     out: list[SceneNode] = []
     stack = [(r, np.eye(4), ()) for r in reversed(roots)]
     while stack:
         index, parent, trail = stack.pop()
-        if not isinstance(index, int) or not 0 <= index < len(nodes):
+        if not _is_index(index, nodes):
             raise SourceError(path, None, f"node index {index!r} does not exist")
         if index in trail:
             raise SourceError(path, None, f"node {nodes[index].get('name', index)}: cycle in the node tree")
+        if len(out) >= MAX_PLACED_NODES:
+            raise LimitError(path, None, f"the scene places more than {MAX_PLACED_NODES} nodes")
         node = nodes[index]
         name = str(node.get("name", f"node_{index}"))
         try:
@@ -200,6 +241,17 @@ def scene_nodes(path: Path, doc: dict[str, Any]) -> list[SceneNode]:
         for child in reversed(node.get("children", [])):
             stack.append((child, world, here))
     return out
+
+
+def _is_index(value: Any, table: list[Any]) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and 0 <= value < len(table)
+
+
+def _list(path: Path, obj: dict[str, Any], key: str, where: str) -> list[Any]:
+    value = obj.get(key, [])
+    if not isinstance(value, list):
+        raise SourceError(path, None, f"{where}: '{key}' must be an array")
+    return value
 
 
 # ---------------------------------------------------------------- lights and cameras
