@@ -70,6 +70,7 @@ def clean_render_mesh(
         face_matrix=faces.astype(np.int32),
         v_normals_matrix=normals if has_normals else np.zeros((0, 3)),
         v_tex_coords_matrix=uvs,
+        v_scalar_array=np.arange(len(positions), dtype=np.float64),  # which source vertex each one is
     )
     ms = pymeshlab.MeshSet()
     ms.add_mesh(mesh)
@@ -79,7 +80,9 @@ def clean_render_mesh(
     if not has_normals:
         ms.compute_normal_per_vertex(weightmode="By Angle")
     out = ms.current_mesh()
-    n = out.vertex_normal_matrix()
+    # pymeshlab's Mesh() recomputes vertex normals from the faces: take the file's back
+    kept = np.rint(out.vertex_scalar_array()).astype(np.int64)
+    n = normals[kept] if has_normals else out.vertex_normal_matrix()
     length = np.linalg.norm(n, axis=1, keepdims=True)
     n = np.where(length > 1e-12, n / np.maximum(length, 1e-12), [0.0, 1.0, 0.0])
     return RenderMesh(

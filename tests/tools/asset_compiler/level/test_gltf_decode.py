@@ -144,6 +144,42 @@ def test_draco_box_decodes_to_the_same_box_as_the_uncompressed_one() -> None:
 
 
 @needs_real
+def test_smooth_normals_of_the_file_are_baked_not_recomputed() -> None:
+    path = REAL / "blenderio_02_suzanne" / "02_suzanne.gltf"
+    doc = json.loads(path.read_text())
+    attributes = doc["meshes"][0]["primitives"][0]["attributes"]
+    positions = raw_floats(path, doc, attributes["POSITION"])
+    normals = raw_floats(path, doc, attributes["NORMAL"])
+    uvs = raw_floats(path, doc, attributes["TEXCOORD_0"], 2)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    _, arrays, _ = bake(path)
+    baked_corners = np.column_stack([arrays["vertex.position"] - doc["nodes"][1]["translation"], arrays["vertex.uv"]])
+    file_corners = np.column_stack([positions, uvs])
+    same_corner = np.abs(baked_corners[:, None, :] - file_corners[None, :, :]).max(axis=2) < 1e-5
+    assert same_corner.any(axis=1).all()
+    # each baked normal is one of the file's normals at that corner (hard edges keep several)
+    gap = np.abs(arrays["vertex.normal"][:, None, :] - normals[None, :, :]).max(axis=2)
+    worst = np.where(same_corner, gap, np.inf).min(axis=1).max()
+    assert worst < 1e-6  # Blender's smooth normals, not ones made again from the faces
+
+
+def test_tilted_normals_of_a_flat_quad_are_kept(tmp_path: Path) -> None:
+    builder = GltfBuilder()
+    tilted = np.tile(np.array([0.6, 0.0, 0.8], np.float32), (4, 1))
+    builder.node(
+        mesh=builder.mesh(
+            [
+                builder.quad(
+                    attributes={"POSITION": builder.accessor(QUAD_POSITIONS), "NORMAL": builder.accessor(tilted)}
+                )
+            ]
+        )
+    )
+    _, arrays, _ = bake(builder.write_gltf(tmp_path / "tilted.gltf"))
+    assert np.allclose(arrays["vertex.normal"], [0.6, 0.0, 0.8], atol=1e-6)
+
+
+@needs_real
 def test_a_required_extension_the_bake_lacks_is_refused_by_name() -> None:
     path = REAL / "AnimateAllTheThings_UnityGLTF" / "24_animation_pointer.gltf"
     with pytest.raises(SourceError) as err:
@@ -227,6 +263,26 @@ def test_sparse_accessor_without_a_buffer_view_starts_from_zeros(tmp_path: Path)
     builder.node(mesh=builder.mesh([{"attributes": {"POSITION": positions}}]))
     meta, arrays, _ = bake(builder.write_gltf(tmp_path / "sparse.gltf"))
     assert rows(arrays["vertex.position"]) == rows(np.array([[0, 0, 0], [3, 0, 0], [3, 5, 0]]))
+
+
+def test_morph_normals_and_a_nodes_own_weights(tmp_path: Path) -> None:
+    builder = GltfBuilder()
+    lift = builder.accessor(np.tile(np.array([0, 0, 2], np.float32), (4, 1)))
+    tilt = builder.accessor(np.tile(np.array([1, 0, -1], np.float32), (4, 1)))  # (0, 0, 1) -> (1, 0, 0) at 1
+    shift = builder.accessor(np.tile(np.array([0.5, 0], np.float32), (4, 1)))
+    target = {"POSITION": lift, "NORMAL": tilt, "TEXCOORD_0": shift}
+    mesh = builder.mesh([builder.quad(targets=[target])], weights=[0.25])
+    builder.node(mesh=mesh, name="Default")
+    builder.node(mesh=mesh, name="Own", weights=[1.0], translation=[5.0, 0.0, 0.0])
+    meta, arrays, _ = bake(builder.write_gltf(tmp_path / "morph.gltf"))
+    positions = arrays["vertex.position"]
+    default, own = positions[:, 0] < 2.5, positions[:, 0] >= 2.5
+    assert np.allclose(positions[default, 2], 0.5) and np.allclose(positions[own, 2], 2.0)
+    normals = arrays["vertex.normal"]
+    assert np.allclose(normals[own], [1, 0, 0], atol=1e-6)
+    expected = np.array([0.25, 0, 0.75]) / np.linalg.norm([0.25, 0, 0.75])
+    assert np.allclose(normals[default], expected, atol=1e-6)
+    assert rows(arrays["vertex.uv"][own]) == rows(QUAD_UVS + [0.5, 0])
 
 
 def test_interleaved_embedded_and_binary_files_agree(tmp_path: Path) -> None:
