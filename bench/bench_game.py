@@ -31,7 +31,7 @@ def _assets() -> Path:
 
 
 def bench_load(figures: dict, assets: Path, models: dict) -> None:
-    from game.gameplay.level import load_level
+    from game.assets.level import load_level
     from game.gameplay.world import GameWorld
 
     pack_times, world_times = [], []
@@ -48,10 +48,10 @@ def bench_load(figures: dict, assets: Path, models: dict) -> None:
 
 
 def bench_frame(figures: dict, assets: Path, models: dict) -> None:
+    from game.assets.level import load_level
     from game.engine.events import PlayerInput
     from game.gameplay.entities import Guard
     from game.gameplay.hud import HudOverlay
-    from game.gameplay.level import load_level
     from game.gameplay.view import GameView
     from game.gameplay.world import GameWorld
     from game.render.context import RenderTarget, create_headless_context
@@ -106,7 +106,7 @@ def bench_frame(figures: dict, assets: Path, models: dict) -> None:
 
 
 def run() -> dict:
-    from game.assets.model import load_model
+    from game.anim.model import load_model
 
     assets = _assets()
     models = {n: load_model(assets / "models" / f"{n}.swpak") for n in ("soldier", "guard")}

@@ -19,11 +19,13 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+from game.assets.level import load_level
 from game.assets.pack import write_pack
-from game.gameplay.level import load_level
 from tools.asset_compiler.errors import BuildWarnings
-from tools.asset_compiler.level import discover as level_bake
-from tools.asset_compiler.texture import discover as texture_bake
+from tools.asset_compiler.level import bake as level_bake
+from tools.asset_compiler.level import discover as level_discover
+from tools.asset_compiler.texture import bake as texture_bake
+from tools.asset_compiler.texture import discover as texture_discover
 from tools.asset_compiler.texture.encode import encode_level
 from tools.asset_compiler.texture.mips import color_chain, height_to_normals, normal_chain
 
@@ -51,14 +53,14 @@ def run() -> dict:
     figures: dict[str, float] = {}
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
-        for job in level_bake.discover(SRC):
-            seconds = best_time(lambda: level_bake.bake(job, BuildWarnings()), repeats=2)
+        for job in level_discover.discover(SRC):
+            seconds = best_time(lambda job=job: level_bake.bake(job, BuildWarnings()), repeats=2)
             figures[f"bake level {job.name} (s)"] = round(seconds, 3)
             meta, arrays = level_bake.bake(job, BuildWarnings())
             pack = out / f"{job.name}.swpak"
             write_pack(pack, meta, arrays)
 
-            def load() -> None:
+            def load(pack: Path = pack) -> None:
                 level = load_level(pack)
                 _ = [b.positions.shape for b in level.batches]
                 level.close()
@@ -69,7 +71,9 @@ def run() -> dict:
             from tools.asset_compiler.level.geometry import load_primitives
 
             gltf = job.inputs[0]
-            parse_ms = best_time(lambda: load_primitives(gltf, level_gltf.read_gltf(gltf)), repeats=3) * 1000.0
+            parse_ms = (
+                best_time(lambda gltf=gltf: load_primitives(gltf, level_gltf.read_gltf(gltf)), repeats=3) * 1000.0
+            )
             figures[f"load level {job.name}: x faster than decoding its glTF"] = round(parse_ms / load_ms, 1)
 
     with Image.open(SRC / "textures" / "metal_plate.png") as im:
@@ -88,9 +92,9 @@ def run() -> dict:
     figures["height -> normal, Sobel (MP/s)"] = round(megapixels / t_height, 2)
     chain = color_chain(base, srgb=True)
     for fmt in ("bc1", "bc3", "bc5"):
-        t = best_time(lambda: [encode_level(level, fmt) for level in chain], repeats=3)
+        t = best_time(lambda fmt=fmt: [encode_level(level, fmt) for level in chain], repeats=3)
         figures[f"compress {fmt} all mips (MP/s)"] = round(megapixels / t, 2)
-    job = next(j for j in texture_bake.discover(SRC) if j.name == "metal_plate")
+    job = next(j for j in texture_discover.discover(SRC) if j.name == "metal_plate")
     t = best_time(lambda: texture_bake.bake(job, BuildWarnings()), repeats=3)
     figures["bake metal_plate 256px, whole job (ms)"] = round(t * 1000.0, 2)
     return figures

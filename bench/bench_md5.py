@@ -48,7 +48,7 @@ def bench_pack_vs_parse(figures: dict) -> None:
     from game.assets.pack import write_pack
     from tools.asset_compiler.errors import BuildWarnings
     from tools.asset_compiler.jobs import BuildJob
-    from tools.asset_compiler.model.discover import bake
+    from tools.asset_compiler.model.bake import bake
     from tools.asset_compiler.model.md5 import parse_md5anim, parse_md5mesh
 
     folder = REAL / "unv_human" if (REAL / "unv_human").is_dir() else None
@@ -181,7 +181,7 @@ def bench_animation(figures: dict) -> None:
         )
     bank = ClipBank.from_clips(clips)
     animators = []
-    for n in range(100):
+    for _ in range(100):
         a = Animator(skeleton, clips, bank)
         for c in clips:
             a.play(c.name, time=float(rng.random()))

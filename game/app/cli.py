@@ -15,6 +15,7 @@ from pathlib import Path
 import click
 
 from game.app.session import LEVELS, GameOptions, default_assets
+from game.assets.fileio import PACK_SUFFIX
 from game.engine.cli import (
     CONTEXT_SETTINGS,
     SizeType,
@@ -30,7 +31,7 @@ PROG = "sweetwater"
 
 
 def check_assets(assets: Path) -> None:
-    needed = [assets / "levels" / "cellblock.swpak", assets / "models" / "soldier.swpak"]
+    needed = [assets / "levels" / f"cellblock{PACK_SUFFIX}", assets / "models" / f"soldier{PACK_SUFFIX}"]
     missing = [str(p) for p in needed if not p.exists()]
     if missing:
         raise SweetwaterError(

@@ -1,6 +1,8 @@
-"""Asset packs: the one format (writer and reader) and the runtime resources over it.
+"""Asset packs: the container (pack.py) and one module per pack kind (model, level, texture,
+particle, sound), each holding that kind's sections, metadata, writer and reader.
 
-Names are imported lazily so that tools needing only ``fileio`` do not pay for numpy.
+The bottom layer: imports the standard library, numpy and game.errors only. Names are
+imported lazily so that tools needing only ``fileio`` do not pay for numpy.
 """
 
 from __future__ import annotations

@@ -1,4 +1,7 @@
-"""File writing and the pack error, kept free of numpy so that light tools start fast."""
+"""The light half of game.assets: the pack file suffix, atomic writes and the pack error.
+
+Kept free of numpy so that light tools (and the compiler's discovery) start fast.
+"""
 
 from __future__ import annotations
 
@@ -8,7 +11,9 @@ from pathlib import Path
 
 from game.errors import PackError
 
-__all__ = ["PackError", "atomic_write_bytes"]
+__all__ = ["PACK_SUFFIX", "PackError", "atomic_write_bytes"]
+
+PACK_SUFFIX = ".swpak"  # every pack, of every kind: ``<asset root>/<kind folder>/<name>.swpak``
 
 
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:

@@ -1,9 +1,11 @@
-"""Texture packs at run time: read the mip chain, decode BCn in numpy, upload to OpenGL.
+"""Texture packs (``kind: "texture"``): the format (writer and reader), BCn decoding, OpenGL upload.
 
-A texture pack (meta ``kind: "texture"``) stores every mip level as a section
-``mip.0`` ... ``mip.N``: RGBA8 levels as (h, w, 4) u1, block-compressed levels as
-(blocks_y, blocks_x, bytes_per_block) u1. Rows run top to bottom as in the source
-image, matching glTF's UV origin (top-left), so level data uploads as is.
+A texture pack stores every mip level as a section ``mip.0`` ... ``mip.N``: RGBA8
+levels as (h, w, 4) u1, block-compressed levels as (blocks_y, blocks_x,
+bytes_per_block) u1; the metadata gives each level's true [w, h]. Rows run top to
+bottom as in the source image, matching glTF's UV origin (top-left), so level data
+uploads as is. The compiler's texture bake encodes the levels and lays them out with
+:func:`texture_pack`; :func:`load_texture` reads them back, every shape checked.
 
 Compressed levels go to the GPU unchanged when the driver has S3TC/RGTC (Mesa's
 llvmpipe does); otherwise they are decoded here once, with a log line saying so.
@@ -26,8 +28,15 @@ from game.assets.pack import Pack, PackError, open_pack
 
 log = logging.getLogger(__name__)
 
+KIND = "texture"
 BLOCK_BYTES = {"bc1": 8, "bc3": 16, "bc5": 16}
 FORMATS = ("rgba8", "bc1", "bc3", "bc5")
+
+
+def mip_section(level: int) -> str:
+    """The section of mip level ``level`` (0: the largest)."""
+    return f"mip.{level}"
+
 
 # OpenGL enums (EXT_texture_compression_s3tc, EXT_texture_sRGB, ARB_texture_compression_rgtc)
 GL_TEXTURE_2D = 0x0DE1
@@ -79,11 +88,40 @@ class TextureData:
         return decode_level(lv.data, self.format, lv.width, lv.height, rebuild_z=self.usage == "normal")
 
 
+def texture_pack(
+    name: str,
+    fmt: str,
+    usage: str,
+    srgb: bool,
+    source_kind: str,
+    opaque: bool,
+    levels: list[np.ndarray],
+    sizes: list[tuple[int, int]],
+) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """The pack's metadata and arrays for encoded ``levels`` (largest first) of ``sizes`` [w, h]."""
+    if fmt not in FORMATS or len(levels) != len(sizes) or not levels:
+        raise ValueError(f"texture {name}: {len(levels)} {fmt} levels for {len(sizes)} sizes")
+    for index, (level, (w, h)) in enumerate(zip(levels, sizes, strict=True)):
+        if level.shape != level_shape(fmt, w, h) or level.dtype != np.uint8:
+            raise ValueError(f"texture {name}: level {index} is {level.dtype} {level.shape}, not {fmt} {w}x{h}")
+    meta = {
+        "kind": KIND,
+        "name": name,
+        "format": fmt,
+        "usage": usage,
+        "srgb": srgb,
+        "source_kind": source_kind,
+        "opaque": opaque,
+        "levels": [[int(w), int(h)] for w, h in sizes],
+    }
+    return meta, {mip_section(i): level for i, level in enumerate(levels)}
+
+
 def load_texture(path: str | Path) -> TextureData:
     """Open a texture pack; every level's shape is checked against its size."""
     pack = open_pack(path)
     meta = pack.meta
-    if meta.get("kind") != "texture":
+    if meta.get("kind") != KIND:
         raise PackError(f"{path}: not a texture pack (kind {meta.get('kind')!r})")
     fmt = meta.get("format")
     if fmt not in FORMATS:
@@ -93,7 +131,7 @@ def load_texture(path: str | Path) -> TextureData:
         raise PackError(f"{path}: texture has no levels")
     levels = []
     for index, size in enumerate(sizes):
-        name = f"mip.{index}"
+        name = mip_section(index)
         if name not in pack.sections:
             raise PackError(f"{path}: missing section {name}")
         w, h = int(size[0]), int(size[1])
@@ -114,6 +152,7 @@ def load_texture(path: str | Path) -> TextureData:
 
 
 def level_shape(fmt: str, width: int, height: int) -> tuple[int, ...]:
+    """The section shape of a ``width`` x ``height`` level: texels, or 4x4 blocks."""
     if fmt == "rgba8":
         return (height, width, 4)
     return ((height + 3) // 4, (width + 3) // 4, BLOCK_BYTES[fmt])

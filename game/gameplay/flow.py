@@ -12,6 +12,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from game.assets.fileio import PACK_SUFFIX
 from game.engine.events import PlayerInput
 from game.gameplay.hud import HudState, MessageLog
 from game.gameplay.inventory import Inventory
@@ -84,10 +85,10 @@ class GameFlow:
     # -- levels ------------------------------------------------------------------
     def _models(self) -> dict[str, Any]:
         if not self.models:
-            from game.assets.model import load_model
+            from game.anim.model import load_model
 
             for name in ("soldier", "guard"):
-                path = self.asset_root / "models" / f"{name}.swpak"
+                path = self.asset_root / "models" / f"{name}{PACK_SUFFIX}"
                 if path.exists():
                     self.models[name] = load_model(path)
                 else:
@@ -101,9 +102,9 @@ class GameFlow:
         checkpoint: tuple[float, float] | None = None,
         lives: int | None = None,
     ) -> GameWorld:
-        from game.gameplay.level import load_level
+        from game.assets.level import load_level
 
-        level = load_level(self.asset_root / "levels" / f"{name}.swpak")
+        level = load_level(self.asset_root / "levels" / f"{name}{PACK_SUFFIX}")
         world = GameWorld(level, self._models(), seed=self.seed, inventory=inventory, level_name=name)
         if checkpoint is not None:
             world.player.checkpoint = checkpoint

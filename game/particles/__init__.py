@@ -8,7 +8,7 @@ system.step()                                # fixed step, 1/60 s by default
 for batch in system.render_batches(camera_position): ...
 """
 
-from game.particles.compiled import CompiledEffect, compile_effect, load_compiled
+from game.particles.compiled import CompiledEffect, compile_effect, effect_from_pack, load_compiled, load_effect_pack
 from game.particles.curves import LUT_SIZE, Curve, Gradient
 from game.particles.effect import (
     FORMAT_VERSION,
@@ -21,7 +21,6 @@ from game.particles.effect import (
     save_effect,
 )
 from game.particles.errors import EffectError
-from game.particles.pack_io import effect_from_pack, load_effect_pack
 from game.particles.player import EffectPlayer
 from game.particles.simulation import DEFAULT_DT, ParticleSystem, RenderBatch
 

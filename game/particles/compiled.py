@@ -3,8 +3,9 @@
 ``compile_effect`` flattens the emitter tree (parents before children) into
 :class:`EmitterSpec` records. Their curves and gradients are sampled into tables
 of ``LUT_SIZE`` entries here, once; the compiler bakes exactly these tables into
-packs, and an effect loaded from a pack uses the baked tables, so a pack plays
-the same particles as its JSON source.
+packs (laid out by game.assets.particle), and an effect loaded from a pack
+(:func:`load_effect_pack`) uses the baked tables, so a pack plays the same
+particles as its JSON source.
 """
 
 from __future__ import annotations
@@ -15,10 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
+from game.assets.pack import Pack, PackError, open_pack
+from game.assets.particle import TABLES, read_particle_pack
 from game.particles.curves import LUT_SIZE
-from game.particles.effect import Effect, Emitter
+from game.particles.effect import Effect, Emitter, effect_from_dict
 
-LUT_NAMES = ("rate", "color", "size", "speed", "rotation_speed")
+LUT_NAMES = tuple(TABLES)  # the tables a pack bakes per emitter
 
 
 def emitter_luts(emitter: Emitter, size: int = LUT_SIZE) -> dict[str, np.ndarray]:
@@ -80,3 +83,27 @@ def load_compiled(path: str | os.PathLike[str]) -> CompiledEffect:
 
     effect = load_effect(path)
     return compile_effect(effect, textures=load_effect_textures(effect, Path(path).parent, str(path)))
+
+
+def effect_from_pack(pack: Pack) -> CompiledEffect:
+    """The compiled effect (baked tables and textures) of an open particle pack.
+
+    The layout is checked by game.assets.particle (PackError); the document by the
+    effect reader (EffectError); the tables must be this runtime's size and belong to
+    the document's emitters, in its tree order.
+    """
+    where = str(pack.path)
+    baked = read_particle_pack(pack)
+    if baked.lut_size != LUT_SIZE:
+        raise PackError(f"{where}: lut_size: must be {LUT_SIZE}")
+    effect = effect_from_dict(baked.effect, where)
+    paths = [path for path, _ in effect.walk()]
+    if [e.path for e in baked.emitters] != paths:
+        raise PackError(f"{where}: emitters: do not match the effect's emitters {paths}")
+    luts = {e.path: e.tables for e in baked.emitters}
+    return compile_effect(effect, luts, baked.textures)
+
+
+def load_effect_pack(path: str | os.PathLike[str]) -> CompiledEffect:
+    """Open a baked ``particles/<name>.swpak`` (raises PackError or EffectError)."""
+    return effect_from_pack(open_pack(path))

@@ -12,10 +12,9 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from game.assets.pack import PackError
-from game.particles.compiled import CompiledEffect
+from game.assets.fileio import PACK_SUFFIX, PackError
+from game.particles.compiled import CompiledEffect, load_effect_pack
 from game.particles.errors import EffectError
-from game.particles.pack_io import load_effect_pack
 
 
 class EffectLibrary:
@@ -26,7 +25,7 @@ class EffectLibrary:
         self.errors: dict[str, str] = {}
 
     def path(self, name: str) -> Path:
-        return self.root / "particles" / f"{name}.swpak"
+        return self.root / "particles" / f"{name}{PACK_SUFFIX}"
 
     def _stamp(self, name: str) -> tuple[int, int]:
         st = self.path(name).stat()

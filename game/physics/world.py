@@ -66,7 +66,7 @@ class PhysicsWorld:
                 continue
             ends = np.roll(pts, -1, axis=0) if closed else pts[1:]
             starts = pts if closed else pts[:-1]
-            for a, b in zip(starts, ends):
+            for a, b in zip(starts, ends, strict=True):
                 if np.allclose(a, b):
                     continue
                 seg = pymunk.Segment(self.space.static_body, tuple(a), tuple(b), WALL_RADIUS)
@@ -79,7 +79,7 @@ class PhysicsWorld:
         return count
 
     def add_level_collision(self, collision: Any) -> int:
-        """Add a level's baked play-plane section (game.gameplay.level.Collision)."""
+        """Add a level's baked play-plane section (game.assets.level.Collision)."""
         count = self.add_static_polylines(collision.polygons, closed=True)
         count += self.add_static_polylines(collision.chains, closed=False)
         if count == 0 and len(collision.segments):

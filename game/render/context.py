@@ -192,15 +192,3 @@ def load_png(path: str | os.PathLike[str]) -> np.ndarray:
 
     with Image.open(path) as im:
         return np.asarray(im.convert("RGBA")).copy()
-
-
-def srgb_to_linear(c: np.ndarray | float) -> np.ndarray:
-    """sRGB-encoded [0,1] values to linear light (the exact piecewise curve)."""
-    c = np.asarray(c, dtype=np.float32)
-    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4).astype(np.float32)
-
-
-def linear_to_srgb(c: np.ndarray | float) -> np.ndarray:
-    """Linear light [0,1] to sRGB-encoded values."""
-    c = np.clip(np.asarray(c, dtype=np.float32), 0.0, 1.0)
-    return np.where(c <= 0.0031308, c * 12.92, 1.055 * c ** (1 / 2.4) - 0.055).astype(np.float32)

@@ -267,7 +267,7 @@ class AnimBlender(EditorLoop):
 
     def load(self, folder: str | Path) -> bool:
         """Open a model folder now; a bad one shows its error and keeps the current model."""
-        from game.assets.model import load_model
+        from game.anim.model import load_model
         from game.assets.pack import PackError, encode_pack, load_pack_bytes
 
         try:

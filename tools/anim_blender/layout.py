@@ -24,7 +24,7 @@ VIEWPORT_SIZE = (1320, 860)
 
 def srgb255(linear_rgb) -> tuple[int, int, int, int]:
     """A linear overlay colour as the sRGB bytes the preview shows it with."""
-    from game.render.context import linear_to_srgb
+    from game.color import linear_to_srgb
 
     r, g, b = (int(round(float(c) * 255)) for c in linear_to_srgb(linear_rgb))
     return (r, g, b, 255)

@@ -22,7 +22,7 @@ from typing import Any
 
 from tools.asset_compiler import COMPILER_VERSION
 from tools.asset_compiler.errors import BuildWarnings, SourceError
-from tools.asset_compiler.jobs import BuildJob, discover_all, importer
+from tools.asset_compiler.jobs import BuildJob, bake_job, discover_all
 
 CACHE_NAME = ".sweetwater-cache.json"
 MANIFEST_NAME = "manifest.json"
@@ -104,14 +104,12 @@ def _relative(value: Any, root: Path) -> Any:
 def run_job(job: BuildJob, out_root: str) -> JobResult:
     """Bake one job and write its pack (runs in a worker process)."""
     started = time.perf_counter()
-    from game.assets.pack import encode_pack
+    from game.assets.pack import atomic_write_bytes, encode_pack
 
     warnings = BuildWarnings()
     try:
-        meta, arrays = importer(job.kind).bake(job, warnings)
+        meta, arrays = bake_job(job, warnings)
         data = encode_pack(meta, arrays)
-        from game.assets.pack import atomic_write_bytes
-
         atomic_write_bytes(Path(out_root) / job.output, data)
     except SourceError as exc:
         return JobResult(job, "failed", error=str(exc), warnings=warnings.lines, seconds=time.perf_counter() - started)
@@ -150,8 +148,13 @@ def build(
     force: bool = False,
     dry_run: bool = False,
     progress: Callable[[JobResult], None] | None = None,
+    discovered: list[BuildJob] | None = None,
 ) -> BuildReport:
-    """Build everything under ``src_root`` into ``out_root``; see the module docstring."""
+    """Build everything under ``src_root`` into ``out_root``; see the module docstring.
+
+    ``discovered``: the jobs of ``discover_all(src_root)`` when the caller has them already
+    (the CLI counts them for its progress bar), so a build discovers once.
+    """
     started = time.perf_counter()
     src_root, out_root = Path(src_root), Path(out_root)
     if not src_root.is_dir():
@@ -159,7 +162,7 @@ def build(
     cache = _load_json(out_root / CACHE_NAME)
     hashes = FileHashes(cache.get("files", {}))
     previous: dict[str, dict] = cache.get("outputs", {})
-    all_jobs = discover_all(src_root)
+    all_jobs = discover_all(src_root) if discovered is None else discovered
 
     results: list[JobResult] = []
     todo: list[tuple[BuildJob, str]] = []

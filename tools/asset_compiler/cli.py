@@ -88,7 +88,8 @@ def _build_once(
     from tools.asset_compiler.build import build as run_build
     from tools.asset_compiler.jobs import discover_all
 
-    total = len(discover_all(src)) if src.is_dir() else 0
+    discovered = discover_all(src) if src.is_dir() else None
+    total = len(discovered or ())
     show_bar = not quiet and not verbose and sys.stderr.isatty() and total > 1
     bar = click.progressbar(length=total, label="baking", file=sys.stderr) if show_bar else None
 
@@ -101,7 +102,7 @@ def _build_once(
     if bar is not None:
         bar.__enter__()
     try:
-        report = run_build(src, out, jobs=jobs, force=force, dry_run=dry_run, progress=progress)
+        report = run_build(src, out, jobs=jobs, force=force, dry_run=dry_run, progress=progress, discovered=discovered)
     finally:
         if bar is not None:
             bar.__exit__(None, None, None)
@@ -181,7 +182,7 @@ def inspect(pack: Path, as_json: bool) -> None:
 @click.argument("packs", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
 def validate(packs: tuple[Path, ...]) -> None:
     """Check packs' structure and every checksum; exit 1 where any pack is bad."""
-    from game.assets.model import load_model
+    from game.assets.model import read_model
     from game.assets.pack import open_pack
 
     bad = 0
@@ -189,7 +190,7 @@ def validate(packs: tuple[Path, ...]) -> None:
         try:
             with open_pack(path, verify=True) as pack:
                 if pack.kind == "model":
-                    load_model(pack)
+                    read_model(pack)
                 kind = pack.kind
             click.echo(f"{path}: ok ({kind})")
         except PackError as exc:
@@ -241,7 +242,7 @@ def export(pack: Path, out: Path, anims: tuple[str, ...], space: str, gpu: bool)
 
 def _posed_model(pack: Path, anims: tuple[str, ...]):
     """Load a model pack and pose it by NAME@SECONDS specs (usage errors exit 2)."""
-    from game.assets.model import load_model
+    from game.anim.model import load_model
     from tools.asset_compiler.export import parse_anim_spec, pose_animator
 
     try:

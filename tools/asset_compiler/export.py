@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 
 from game.anim.animator import Animator
+from game.anim.model import ModelAsset
 from game.anim.skinning import CpuSkin
-from game.assets.model import ModelAsset
 from game.assets.pack import atomic_write_bytes
 from tools.asset_compiler.model.bake import SOURCE_TO_GAME_ROT, to_source_positions
 

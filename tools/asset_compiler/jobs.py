@@ -1,14 +1,17 @@
-"""Build jobs and the importer registry: how each asset kind plugs into the build.
+"""Build jobs and the one registry of asset kinds: how each kind plugs into the build.
 
-An importer module (``tools/asset_compiler/<kind>.py`` or similar) provides:
+Each kind is a subpackage ``tools/asset_compiler/<kind>/`` with two modules:
 
-    discover(src_root: Path) -> list[BuildJob]
-        every output this kind makes from the sources under ``src_root``;
-    bake(job: BuildJob, warnings: BuildWarnings) -> tuple[dict, dict[str, np.ndarray]]
-        the pack's metadata and arrays; raise SourceError for bad input.
+    discover.py  discover(src_root: Path) -> list[BuildJob]
+                 every output this kind makes from the sources under ``src_root``;
+    bake.py      bake(job: BuildJob, warnings: BuildWarnings) -> tuple[dict, dict[str, np.ndarray]]
+                 the pack's metadata and arrays (laid out by ``game.assets.<kind>``);
+                 raise SourceError for bad input.
 
-Keep an importer module's top level import-light (no numpy, trimesh, ...): discovery
-runs on every build, and a no-op build must stay fast. Import heavy things in bake().
+``discover.py`` stays import-light (no numpy, trimesh, ... at its top): discovery runs on
+every build, and a no-op build must stay fast. Neither module imports the other; what
+both need (settings, suffixes) lives in a third, light module. Adding a kind is one
+folder and one line in :data:`IMPORTERS` (docs/compiler.md).
 
 The builder hashes each job's inputs (file contents), settings and the compiler
 version; an unchanged hash means the output is up to date and is not rewritten.
@@ -17,7 +20,6 @@ version; an unchanged hash means the output is up to date and is not rewritten.
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -29,7 +31,7 @@ from tools.asset_compiler.errors import BuildWarnings
 class BuildJob:
     """One output pack and everything that determines its bytes."""
 
-    kind: str  # importer name in IMPORTERS
+    kind: str  # the key of its kind in IMPORTERS
     name: str  # asset name, e.g. "soldier"
     output: str  # POSIX path relative to the output root
     inputs: tuple[Path, ...]  # source files whose contents the output depends on
@@ -38,36 +40,42 @@ class BuildJob:
 
 BakeResult = tuple[dict[str, Any], dict[str, Any]]  # (meta, {section name: ndarray})
 
-# kind -> module path; each module has discover() and bake()
+# kind -> its package, holding discover.py and bake.py
 IMPORTERS: dict[str, str] = {
-    "model": "tools.asset_compiler.model.discover",
-    "texture": "tools.asset_compiler.texture.discover",
-    "level": "tools.asset_compiler.level.discover",
-    "particle": "tools.asset_compiler.particle.bake",
-    "sound": "tools.asset_compiler.sound.bake",
+    "level": "tools.asset_compiler.level",
+    "model": "tools.asset_compiler.model",
+    "particle": "tools.asset_compiler.particle",
+    "sound": "tools.asset_compiler.sound",
+    "texture": "tools.asset_compiler.texture",
 }
 
 
-def register_importer(kind: str, module: str) -> None:
-    """Add an importer module (used by later asset kinds and by tests)."""
-    IMPORTERS[kind] = module
+def register_importer(kind: str, package: str) -> None:
+    """Add a kind whose package holds ``discover.py`` and ``bake.py`` (later kinds, tests)."""
+    IMPORTERS[kind] = package
 
 
-def importer(kind: str) -> Any:
-    return importlib.import_module(IMPORTERS[kind])
+def discover_kind(kind: str, src_root: Path) -> list[BuildJob]:
+    """The jobs of one kind; a discoverer may make jobs of its own kind only."""
+    jobs = importlib.import_module(f"{IMPORTERS[kind]}.discover").discover(src_root)
+    strays = sorted({job.kind for job in jobs} - {kind})
+    if strays:
+        raise ValueError(f"the {kind} discoverer made jobs of kind {strays[0]!r}")
+    return jobs
+
+
+def bake_job(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
+    """Bake one job with its kind's ``bake`` (imported on first use: workers pay for what they bake)."""
+    return importlib.import_module(f"{IMPORTERS[job.kind]}.bake").bake(job, warnings)
 
 
 def discover_all(src_root: Path) -> list[BuildJob]:
     """Every job of every registered kind, in a stable order."""
     jobs: list[BuildJob] = []
     for kind in sorted(IMPORTERS):
-        module = importer(kind)
-        jobs.extend(module.discover(src_root))
+        jobs.extend(discover_kind(kind, src_root))
     outputs = [job.output for job in jobs]
     duplicates = {o for o in outputs if outputs.count(o) > 1}
     if duplicates:
         raise ValueError(f"two sources make the same output: {sorted(duplicates)}")
     return sorted(jobs, key=lambda job: job.output)
-
-
-BakeFn = Callable[[BuildJob, BuildWarnings], BakeResult]

@@ -1,8 +1,14 @@
 """Per-vertex normals and tangents with handedness (MikkTSpace-style), vectorized.
 
+The one tangent generator of the compiler: models (MD5) and levels (glTF) both use it,
+so every pack's tangents follow one convention (docs/renderer.md): UVs as stored, origin
+top-left; xyz along +u; ``cross(N, T) * w`` points along +v, down the image (glTF's
+TANGENT has the opposite w, its bitangent points up the image).
+
 Tangents: each triangle's UV-space derivative directions, weighted by the triangle's
 angle at the vertex (as MikkTSpace does), summed per vertex, Gram-Schmidt
-orthogonalized against the normal; w = +1/-1 is the bitangent's handedness.
+orthogonalized against the normal; w = +1/-1 is the bitangent's handedness. Where the
+UVs give no direction (none, or degenerate), any unit vector orthogonal to the normal.
 """
 
 from __future__ import annotations

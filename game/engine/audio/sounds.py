@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from game.assets.fileio import PACK_SUFFIX
 from game.engine.log import warn_bad_data
 
 log = logging.getLogger(__name__)
@@ -39,30 +40,21 @@ class SoundError(ValueError):
 
 
 def load_sound(path: str | os.PathLike[str]) -> Sound:
-    """One baked sound pack (``kind: sound``); anything wrong raises SoundError (one line)."""
+    """One baked sound pack (``kind: sound``, read by game.assets.sound); anything wrong
+    raises SoundError (one line)."""
     from game.assets.pack import PackError, open_pack
+    from game.assets.sound import read_sound
 
     path = Path(path)
     try:
         pack = open_pack(path)
     except (PackError, OSError) as exc:
         raise SoundError(f"{path}: {exc}") from None
-    meta = pack.meta
-    if pack.kind != "sound" or "pcm" not in pack:
-        raise SoundError(f"{path}: not a sound pack")
-    pcm = pack["pcm"]
-    rate = meta.get("sample_rate")
-    if pcm.dtype != np.int16 or pcm.ndim != 2 or pcm.shape[1] not in (1, 2) or not pcm.shape[0]:
-        raise SoundError(f"{path}: pcm must be int16 frames x 1 or 2 channels, got {pcm.dtype} {pcm.shape}")
-    if not isinstance(rate, int) or not 8000 <= rate <= 192000:
-        raise SoundError(f"{path}: bad sample_rate {rate!r}")
-    loop = None
-    if meta.get("loop"):
-        start, end = meta.get("loop_start"), meta.get("loop_end")
-        if not (isinstance(start, int) and isinstance(end, int) and 0 <= start < end <= pcm.shape[0]):
-            raise SoundError(f"{path}: bad loop {start!r}..{end!r}")
-        loop = (start, end)
-    return Sound(path.stem, pcm, rate, loop)
+    try:
+        data = read_sound(pack)
+    except PackError as exc:
+        raise SoundError(str(exc)) from None
+    return Sound(path.stem, data.pcm, data.sample_rate, data.loop)
 
 
 def load_sound_dir(folder: str | os.PathLike[str]) -> dict[str, Sound]:
@@ -72,7 +64,7 @@ def load_sound_dir(folder: str | os.PathLike[str]) -> dict[str, Sound]:
     if not folder.is_dir():
         warn_bad_data(f"{folder}: no sound folder; the game plays without effects", log)
         return sounds
-    for path in sorted(folder.glob("*.swpak")):
+    for path in sorted(folder.glob(f"*{PACK_SUFFIX}")):
         try:
             sounds[path.stem] = load_sound(path)
         except SoundError as exc:

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from game.anim.animator import Animator
+from game.anim.model import load_model
 from game.anim.quat import qrot, transform_matrices
 from game.anim.skinning import CpuSkin, skin_gpu_form
-from game.assets.model import load_model
 from tests.conftest import REAL_MODELS
 
 

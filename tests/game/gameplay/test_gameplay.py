@@ -7,11 +7,11 @@ import hashlib
 import numpy as np
 import pytest
 
-from game.assets.model import load_model
+from game.anim.model import load_model
+from game.assets.level import load_level
 from game.engine.events import PlayerInput
 from game.gameplay.bot import Bot
 from game.gameplay.entities import Guard
-from game.gameplay.level import load_level
 from game.gameplay.world import GameWorld
 
 
@@ -163,7 +163,7 @@ def test_player_dies_respawns_then_game_over(built_assets, models):
     world = make_world(built_assets, models)
     player = world.player
     player.checkpoint = (3.0, 0.0)
-    for life in range(3):
+    for _ in range(3):
         player.damage(1000.0, 0.0, None)
         run(world, PlayerInput(), 3.0)
     assert world.state == "game_over"

@@ -8,8 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from game.assets.level import load_level
 from game.assets.pack import PackError, open_pack, write_pack
-from game.gameplay.level import entity_matrix, load_level, render_lights
+from game.gameplay.level import entity_matrix, render_lights
 
 REPO = Path(__file__).resolve().parents[3]
 
@@ -18,13 +19,12 @@ REPO = Path(__file__).resolve().parents[3]
 def build(tmp_path_factory) -> Path:
     """The shipped levels and their textures baked into a temporary asset root."""
     from tools.asset_compiler.errors import BuildWarnings
-    from tools.asset_compiler.level import discover as level_bake
-    from tools.asset_compiler.texture import discover as texture_bake
+    from tools.asset_compiler.jobs import bake_job, discover_kind
 
     out = tmp_path_factory.mktemp("assets")
-    for module in (texture_bake, level_bake):
-        for job in module.discover(REPO / "assets_src"):
-            meta, arrays = module.bake(job, BuildWarnings())
+    for kind in ("texture", "level"):
+        for job in discover_kind(kind, REPO / "assets_src"):
+            meta, arrays = bake_job(job, BuildWarnings())
             target = out / job.output
             target.parent.mkdir(parents=True, exist_ok=True)
             write_pack(target, meta, arrays)
@@ -56,7 +56,7 @@ def test_entities_lights_cameras(build: Path) -> None:
     assert any(b.entity == level.entities.index(ship) for b in level.batches)
     assert np.allclose(entity_matrix(ship)[:3, 3], ship.position)
     lights = render_lights(level)
-    assert len(lights) == len(level.lights) and any(getattr(l, "shadow", False) for l in lights)
+    assert len(lights) == len(level.lights) and any(getattr(light, "shadow", False) for light in lights)
     assert {c["type"] for c in level.cameras} == {"perspective", "orthographic"}
 
 

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from game.assets.model import load_model
+from game.anim.model import load_model
+from game.assets.level import load_level
 from game.gameplay.bot import Bot
-from game.gameplay.level import load_level
 from game.gameplay.soundscape import Soundscape
 from game.gameplay.view import FollowCamera
 from game.gameplay.world import GameWorld

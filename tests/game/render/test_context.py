@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from game.render.context import RenderTarget, linear_to_srgb, load_png, save_png, srgb_to_linear
+from game.render.context import RenderTarget, load_png, save_png
 
 pytestmark = pytest.mark.gl
 
@@ -26,12 +26,6 @@ def test_png_round_trip(tmp_path):
     image = np.random.default_rng(0).integers(0, 256, (8, 9, 4), dtype=np.uint8)
     save_png(image, tmp_path / "a" / "x.png")
     assert np.array_equal(load_png(tmp_path / "a" / "x.png"), image)
-
-
-def test_srgb_curves_invert():
-    x = np.linspace(0, 1, 101, dtype=np.float32)
-    assert np.allclose(srgb_to_linear(linear_to_srgb(x)), x, atol=1e-5)
-    assert abs(float(linear_to_srgb(0.5)) - 0.7354) < 1e-3
 
 
 def test_srgb_target_encodes_writes_and_needs_no_resolve(ctx):

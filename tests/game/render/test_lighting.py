@@ -3,9 +3,10 @@
 import numpy as np
 import pytest
 
+from game.color import srgb_to_linear
 from game.render import primitives
 from game.render.camera import Camera
-from game.render.context import RenderTarget, srgb_to_linear
+from game.render.context import RenderTarget
 from game.render.lights import DirectionalLight, PointLight, SpotLight
 from game.render.materials import Material
 from game.render.renderer import DrawItem

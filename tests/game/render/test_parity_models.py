@@ -42,8 +42,8 @@ def built(tmp_path_factory):
 @pytest.mark.parametrize("source", MODELS, ids=[d.name for d in MODELS])
 def test_gpu_matches_exact_cpu_skinning(ctx, built, source):
     from game.anim.animator import Animator
+    from game.anim.model import load_model
     from game.anim.skinning import CpuSkin
-    from game.assets.model import load_model
     from game.render.gpu_skinning import GpuSkinner
 
     out, result = built
@@ -64,7 +64,7 @@ def test_gpu_matches_exact_cpu_skinning(ctx, built, source):
                 animator.play(clip)
                 animator.advance(t)
             matrices, palette = animator.model_matrices(), animator.skin_palette()
-            for mesh, skinner, cpu in zip(model.meshes, skinners, cpus):
+            for mesh, skinner, cpu in zip(model.meshes, skinners, cpus, strict=True):
                 got, normals = skinner.skin(palette)
                 if len(mesh.positions) == 0:  # real packs have empty meshes
                     assert got.shape == (0, 3)

@@ -67,7 +67,7 @@ def test_real_model_preview(ctx, tmp_path):
 
     pytest.importorskip("tools.asset_compiler.cli")
     from game.anim.animator import Animator
-    from game.assets.model import load_model
+    from game.anim.model import load_model
 
     shutil.copytree(REAL, tmp_path / "src" / "models" / "bob")
     result = subprocess.run(

@@ -70,7 +70,7 @@ def session(tmp_path: Path) -> None:
     from PIL import Image
 
     from game.anim.animator import Animator
-    from game.assets.model import load_model
+    from game.anim.model import load_model
     from tools.anim_blender.app import AnimBlender
 
     soldier = tmp_path / "models" / "soldier"

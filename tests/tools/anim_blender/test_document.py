@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from game.anim.animator import Animator
-from game.assets.model import load_model
+from game.anim.model import load_model
 from game.assets.pack import encode_pack, load_pack_bytes
 from tools.anim_blender.document import AnimDocument, DocumentError
 from tools.anim_blender.mix import Mix

@@ -30,7 +30,7 @@ def test_shadow_bounds_hold_the_model_its_joints_and_its_shadow_on_the_floor():
 @pytest.fixture(scope="module")
 def soldier_mix():
     moderngl = pytest.importorskip("moderngl")
-    from game.assets.model import load_model
+    from game.anim.model import load_model
     from game.assets.pack import encode_pack, load_pack_bytes
     from tools.anim_blender.document import AnimDocument
     from tools.anim_blender.mix import Mix

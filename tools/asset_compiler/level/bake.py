@@ -1,4 +1,10 @@
-"""The level bake proper: a glTF level -> (meta, arrays) for its pack (see level_bake)."""
+"""The level bake: a glTF level -> (meta, arrays) for its pack (layout: game.assets.level).
+
+glTF is already Y up in metres, the game's frame, so no axis change is applied. The
+steps (docs/levels.md): read the scene (gltf), decode and clean the geometry (geometry,
+mesh), tangents (tools/asset_compiler/tangents.py), merge batches by material, cut the
+collision at the play plane (collision), check entities (entities).
+"""
 
 from __future__ import annotations
 
@@ -7,15 +13,16 @@ from typing import Any
 
 import numpy as np
 
+from game.assets.level import Collision, level_pack
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BakeResult, BuildJob
 from tools.asset_compiler.level import gltf as level_gltf
 from tools.asset_compiler.level.collision import Section, occupancy_grid, section_at_plane
-from tools.asset_compiler.level.discover import DEFAULT_SETTINGS, KIND
 from tools.asset_compiler.level.entities import entity_from_extras
 from tools.asset_compiler.level.geometry import Batch, inherited_flag, load_primitives, merge_batches, owner_of, place
 from tools.asset_compiler.level.mesh import clean_collision_mesh
-from tools.asset_compiler.texture.discover import IMAGE_SUFFIXES, output_for_image
+from tools.asset_compiler.level.settings import DEFAULT_SETTINGS
+from tools.asset_compiler.sources import IMAGE_SUFFIXES, output_for_image
 
 rounded = level_gltf.rounded
 
@@ -103,7 +110,8 @@ def material_entry(doc: dict[str, Any], index: int | None, textures: _Textures, 
     }
 
 
-def bake_job(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
+def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
+    """The registry's entry point: the job's glTF file (its first input) and settings."""
     path = Path(job.inputs[0])
     settings = {**DEFAULT_SETTINGS, **job.settings}
     return bake_file(path, warnings, name=job.name, settings=settings)
@@ -167,15 +175,12 @@ def bake_file(
         if collide_parts:
             positions = np.concatenate([p.positions for p in collide_parts])
             offsets = np.cumsum([0] + [len(p.positions) for p in collide_parts[:-1]])
-            faces = np.concatenate([p.faces + o for p, o in zip(collide_parts, offsets)])
+            faces = np.concatenate([p.faces + o for p, o in zip(collide_parts, offsets, strict=True)])
             positions, faces = clean_collision_mesh(positions, faces, weld)
             collision.extend(section_at_plane(positions, faces, plane_z))
 
     geometry = merge_batches(list(batches.values()))
     grid = occupancy_grid(collision, float(settings["cell"]))
-    segments = collision.segments()
-    polygon_points, polygon_ranges = _ranges(collision.polygons)
-    chain_points, chain_ranges = _ranges(collision.chains)
     lights = level_gltf.lights(path, doc, placed)
     cameras = level_gltf.cameras(path, doc, placed)
     bounds = (
@@ -183,57 +188,27 @@ def bake_file(
         if len(geometry.positions)
         else None
     )
-    meta = {
-        "kind": KIND,
-        "name": name or path.parent.name,
-        "source": path.name,
-        "frame": "y_up_metres",
-        "uv_origin": "top_left",
-        "materials": materials,
-        "textures": sorted(textures.used),
-        "lights": lights,
-        "cameras": cameras,
-        "entities": entities,
-        "bounds": bounds,
-        "collision": {
-            "plane_z": plane_z,
-            "cell": float(settings["cell"]),
-            "grid_origin": rounded(grid.origin),
-            "grid_size": [int(grid.occupancy.shape[1]), int(grid.occupancy.shape[0])],
-            "polygons": len(collision.polygons),
-            "open_chains": len(collision.chains),
-            "weld": weld,
-        },
-        "stats": {
-            "vertices": int(len(geometry.positions)),
-            "triangles": int(len(geometry.indices) // 3),
-            "batches": int(len(geometry.batches)),
-        },
-    }
-    arrays = {
-        "vertex.position": geometry.positions,
-        "vertex.normal": geometry.normals,
-        "vertex.tangent": geometry.tangents,
-        "vertex.uv": geometry.uvs,
-        "index": geometry.indices,
-        "batches": geometry.batches,
-        "collision.segments": segments,
-        "collision.polygon_points": polygon_points,
-        "collision.polygon_ranges": polygon_ranges,
-        "collision.chain_points": chain_points,
-        "collision.chain_ranges": chain_ranges,
-        "collision.grid": grid.occupancy,
-    }
-    return meta, arrays
-
-
-def _ranges(loops: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-    """Concatenated points and (start, count) rows."""
-    if not loops:
-        return np.zeros((0, 2), "<f4"), np.zeros((0, 2), "<i4")
-    counts = np.array([len(l) for l in loops])
-    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    return (np.concatenate(loops).astype("<f4"), np.column_stack([starts, counts]).astype("<i4"))
+    return level_pack(
+        name=name or path.parent.name,
+        source=path.name,
+        materials=materials,
+        textures=sorted(textures.used),
+        lights=lights,
+        cameras=cameras,
+        entities=entities,
+        bounds=bounds,
+        geometry=geometry,
+        collision=Collision(
+            plane_z=plane_z,
+            segments=collision.segments(),
+            polygons=tuple(collision.polygons),
+            chains=tuple(collision.chains),
+            grid=grid.occupancy,
+            grid_origin=rounded(grid.origin),
+            cell=float(settings["cell"]),
+        ),
+        weld=weld,
+    )
 
 
 def _grow_bounds(entity: dict[str, Any], positions: np.ndarray) -> None:

@@ -15,9 +15,11 @@ from typing import Any
 import numpy as np
 import trimesh
 
+from game.assets.level import LevelGeometry
 from tools.asset_compiler.errors import SourceError
 from tools.asset_compiler.level.gltf import SceneNode
-from tools.asset_compiler.level.mesh import RenderMesh, clean_render_mesh, compute_tangents, transform_mesh
+from tools.asset_compiler.level.mesh import RenderMesh, clean_render_mesh, transform_mesh
+from tools.asset_compiler.tangents import vertex_tangents
 
 TRIANGLE_MODES = (4, 5)  # what trimesh turns into Trimesh geometry
 TRIMESH_MODES = (0, 1, 4, 5)  # every mode trimesh keeps, in its order
@@ -52,7 +54,7 @@ def load_primitives(path: Path, doc: dict[str, Any]) -> dict[int, list[SourcePri
     if len(decoded) != len(expected):
         raise SourceError(path, None, f"trimesh decoded {len(decoded)} primitives, the file lists {len(expected)}")
     out: dict[int, list[SourcePrimitive]] = {}
-    for (mesh_index, _, prim), geometry in zip(expected, decoded):
+    for (mesh_index, _, prim), geometry in zip(expected, decoded, strict=True):
         if prim.get("mode", 4) not in TRIANGLE_MODES or "faces" not in geometry:
             continue
         faces = np.asarray(geometry["faces"], dtype=np.int64)
@@ -79,18 +81,7 @@ class Batch:
     parts: list[RenderMesh] = field(default_factory=list)
 
 
-@dataclass
-class Geometry:
-    positions: np.ndarray  # (n, 3) f4
-    normals: np.ndarray  # (n, 3) f4
-    tangents: np.ndarray  # (n, 4) f4, w: bitangent = cross(N, T) * w along +v
-    uvs: np.ndarray  # (n, 2) f4
-    indices: np.ndarray  # (m * 3,) u4, each batch's relative to its first vertex
-    batches: np.ndarray  # (b, 6) i4: first_index, index_count, first_vertex,
-    #            vertex_count, material, entity
-
-
-def merge_batches(batches: list[Batch]) -> Geometry:
+def merge_batches(batches: list[Batch]) -> LevelGeometry:
     """One vertex/index buffer for the level; each batch a contiguous range of both."""
     positions, normals, tangents, uvs, indices, table = [], [], [], [], [], []
     vertex_base = index_base = 0
@@ -101,12 +92,8 @@ def merge_batches(batches: list[Batch]) -> Geometry:
                 continue
             positions.append(part.positions)
             normals.append(part.normals)
-            tangent = compute_tangents(part.positions, part.normals, part.uvs, part.faces)
-            # packs use the project's handedness (models and renderer agree on it):
-            # bitangent = cross(N, T) * w points along +v, down the image, which is
-            # glTF's TANGENT with w negated (glTF's bitangent points up the image)
-            tangent[:, 3] = -tangent[:, 3]
-            tangents.append(tangent)
+            # the project's handedness, as for models: cross(N, T) * w points along +v
+            tangents.append(vertex_tangents(part.positions, part.normals, part.uvs, part.faces))
             uvs.append(part.uvs)
             indices.append(part.faces.reshape(-1) + count_v)  # relative to the batch
             count_v += len(part.positions)
@@ -122,7 +109,7 @@ def merge_batches(batches: list[Batch]) -> Geometry:
             return np.zeros((0, width), dtype)
         return np.concatenate(parts).astype(dtype)
 
-    return Geometry(
+    return LevelGeometry(
         cat(positions, 3, "<f4"),
         cat(normals, 3, "<f4"),
         cat(tangents, 4, "<f4"),

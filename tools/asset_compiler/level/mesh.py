@@ -1,4 +1,4 @@
-"""Mesh clean-up and tangents for level geometry.
+"""Mesh clean-up for level geometry (tangents: tools/asset_compiler/tangents.py).
 
 Render meshes keep their UV seams and hard edges: vertices are welded only where
 position (within the weld distance), normal and UV all agree, then pymeshlab removes
@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import pymeshlab
 
-from tools.asset_compiler.level.discover import WELD_DISTANCE
+from tools.asset_compiler.level.settings import WELD_DISTANCE
 
 
 @dataclass
@@ -103,54 +103,6 @@ def clean_collision_mesh(
     ms.meshing_remove_unreferenced_vertices()
     out = ms.current_mesh()
     return out.vertex_matrix().copy(), out.face_matrix().astype(np.int64)
-
-
-def compute_tangents(positions: np.ndarray, normals: np.ndarray, uvs: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Per-vertex tangents (x, y, z, w) in the MikkTSpace manner, as glTF defines them.
-
-    Each corner adds its triangle's UV-derived tangent and bitangent weighted by the
-    corner angle; the sum is made orthogonal to the normal (Gram-Schmidt) and w is the
-    handedness, so bitangent = cross(normal, tangent.xyz) * w. V is taken upward
-    (1 - v of glTF's top-left UVs) because glTF normal maps are green-up.
-    """
-    n_vertices = len(positions)
-    tangent_sum = np.zeros((n_vertices, 3))
-    bitangent_sum = np.zeros((n_vertices, 3))
-    if len(faces):
-        uv_up = np.column_stack([uvs[:, 0], 1.0 - uvs[:, 1]])
-        p = positions[faces]  # (m, 3, 3)
-        t = uv_up[faces]  # (m, 3, 2)
-        for corner in range(3):
-            a, b, c = corner, (corner + 1) % 3, (corner + 2) % 3
-            e1 = p[:, b] - p[:, a]
-            e2 = p[:, c] - p[:, a]
-            d1 = t[:, b] - t[:, a]
-            d2 = t[:, c] - t[:, a]
-            det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
-            ok = np.abs(det) > 1e-20
-            r = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)[:, None]
-            tangent = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * r
-            bitangent = (e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * r
-            l1 = np.linalg.norm(e1, axis=1)
-            l2 = np.linalg.norm(e2, axis=1)
-            cos = np.einsum("ij,ij->i", e1, e2) / np.maximum(l1 * l2, 1e-20)
-            angle = np.arccos(np.clip(cos, -1.0, 1.0))[:, None]
-            tangent = _unit(tangent) * angle
-            bitangent = _unit(bitangent) * angle
-            np.add.at(tangent_sum, faces[:, a], tangent)
-            np.add.at(bitangent_sum, faces[:, a], bitangent)
-    # Gram-Schmidt against the normal; fall back to any perpendicular where UVs fail
-    tangent = tangent_sum - normals * np.einsum("ij,ij->i", tangent_sum, normals)[:, None]
-    length = np.linalg.norm(tangent, axis=1)
-    bad = length < 1e-9
-    if bad.any():
-        helper = np.where(np.abs(normals[bad, 0:1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-        fallback = helper - normals[bad] * np.einsum("ij,ij->i", helper, normals[bad])[:, None]
-        tangent[bad] = fallback
-    tangent = _unit(tangent)
-    handed = np.einsum("ij,ij->i", np.cross(normals, tangent), bitangent_sum)
-    w = np.where(handed < 0.0, -1.0, 1.0)
-    return np.column_stack([tangent, w])
 
 
 def _unit(v: np.ndarray) -> np.ndarray:

@@ -1,53 +1,40 @@
-"""Model pack building: one MD5 model folder -> (meta, arrays) for a pack.
+"""The model bake: one MD5 model folder -> (meta, arrays) for its pack.
 
-The pack (layout in docs/pack-format.md, "Model packs") is in the game frame: Y up,
-metres. MD5 is Z up in its own units; C = scale * R with R: (x, y, z) -> (x, z, -y)
-converts every position and conjugates every rotation, so local and model-space
-transforms both convert the same way and skinning commutes with the conversion.
+The pack (layout in docs/pack-format.md, "Model packs"; laid out by game.assets.model)
+is in the game frame: Y up, metres. MD5 is Z up in its own units; C = scale * R with
+R: (x, y, z) -> (x, z, -y) converts every position and conjugates every rotation, so
+local and model-space transforms both convert the same way and skinning commutes with
+the conversion.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from game.anim.quat import qconj, qmul, transform_matrices
 from game.anim.skeleton import compose, depth_levels
 from game.anim.skinning import CpuSkin
+from game.assets.model import ClipData, MeshData, ModelData, model_pack
 from tools.asset_compiler import COMPILER_VERSION
 from tools.asset_compiler.errors import BuildWarnings, SourceError
-from tools.asset_compiler.jobs import BakeResult
+from tools.asset_compiler.jobs import BakeResult, BuildJob
 from tools.asset_compiler.model.anim_toml import ModelSettings, parse_anim_toml, resolve_joints
 from tools.asset_compiler.model.md5 import Md5Anim, Md5Model, parse_md5anim, parse_md5mesh
+from tools.asset_compiler.sources import IMAGE_SUFFIXES
 from tools.asset_compiler.tangents import vertex_normals, vertex_tangents
 
 MAX_INFLUENCES = 8
-# every mesh's arrays concatenated into one section each (few sections: fast to open)
-MESH_SECTIONS = {
-    key: (key, dtype, width)
-    for key, dtype, width in (
-        ("positions", np.float32, 3),
-        ("normals", np.float32, 3),
-        ("tangents", np.float32, 4),
-        ("uvs", np.float32, 2),
-        ("triangles", np.uint32, 3),
-        ("skin_joints", np.uint16, "K"),
-        ("skin_weights", np.float32, "K"),
-        ("weight_start", np.uint32, None),
-        ("weight_count", np.uint32, None),
-        ("weight_joint", np.uint32, None),
-        ("weight_bias", np.float32, None),
-        ("weight_pos", np.float32, 3),
-    )
-}
-from tools.asset_compiler.model.discover import TEXTURE_EXTS  # noqa: E402  (one list of extensions)
-
 MAX_TEXTURE = 2048
 # R as a quaternion: a -90 degree turn about X takes Z up to Y up
 SOURCE_TO_GAME_QUAT = np.array([-np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5)])
 SOURCE_TO_GAME_ROT = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+
+
+def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
+    """The registry's entry point: the job's model folder."""
+    return bake_folder(Path(job.settings["folder"]), warnings)
 
 
 def bake_folder(folder: Path, warnings: BuildWarnings | None = None) -> BakeResult:
@@ -97,18 +84,9 @@ def build_model_pack(
     bind_pos = to_game_positions(model.joint_pos, scale)
     bind_quat = to_game_quats(model.joint_quat)
     bind_mats = transform_matrices(bind_pos, bind_quat)
-    arrays: dict[str, np.ndarray] = {
-        "skeleton.parents": parents.astype(np.int32),
-        "skeleton.bind_pos": bind_pos.astype(np.float32),
-        "skeleton.bind_quat": bind_quat.astype(np.float32),
-        "skeleton.inverse_bind": np.linalg.inv(bind_mats).astype(np.float32),
-    }
-    mesh_meta = []
+    meshes: list[MeshData] = []
     skins: list[tuple[CpuSkin, np.ndarray]] = []
     names_seen: dict[str, int] = {}
-    parts: dict[str, list[np.ndarray]] = {key: [] for key in MESH_SECTIONS}
-    k_max = 4
-    first_vertex = first_triangle = first_weight = 0
     for i, mesh in enumerate(model.meshes):
         mesh_name = mesh.name
         if mesh_name in names_seen:
@@ -134,62 +112,43 @@ def build_model_pack(
                 f"more than {MAX_INFLUENCES} weights; kept the largest "
                 f"{MAX_INFLUENCES} for the GPU skin",
             )
-        k_max = max(k_max, joints.shape[1])
-        for key, value in (
-            ("positions", positions),
-            ("normals", normals),
-            ("tangents", tangents),
-            ("uvs", mesh.uvs),
-            ("triangles", triangles),
-            ("skin_joints", joints),
-            ("skin_weights", weights),
-            ("weight_start", mesh.weight_start),
-            ("weight_count", mesh.weight_count),
-            ("weight_joint", mesh.weight_joint),
-            ("weight_bias", mesh.weight_bias),
-            ("weight_pos", weight_pos),
-        ):
-            parts[key].append(value)
-        textures = _mesh_textures(folder, mesh.shader, arrays, i) if folder else {}
-        mesh_meta.append(
-            {
-                "name": mesh_name,
-                "shader": mesh.shader,
-                "visible": mesh_name not in settings.hidden,
-                "vertices": mesh.num_verts,
-                "triangles": len(triangles),
-                "weights": len(mesh.weight_joint),
-                "first_vertex": first_vertex,
-                "first_triangle": first_triangle,
-                "first_weight": first_weight,
-                "influences": int(joints.shape[1]),
-                "textures": textures,
-            }
+        textures, texture_files = _mesh_textures(folder, mesh.shader) if folder else ({}, {})
+        meshes.append(
+            MeshData(
+                name=mesh_name,
+                shader=mesh.shader,
+                visible=mesh_name not in settings.hidden,
+                positions=positions,
+                normals=normals,
+                tangents=tangents,
+                uvs=mesh.uvs,
+                triangles=triangles,
+                skin_joints=joints,
+                skin_weights=weights,
+                weights={
+                    "weight_start": mesh.weight_start,
+                    "weight_count": mesh.weight_count,
+                    "weight_joint": mesh.weight_joint,
+                    "weight_bias": mesh.weight_bias,
+                    "weight_pos": weight_pos,
+                },
+                textures=textures,
+                texture_files=texture_files,
+            )
         )
-        first_vertex += mesh.num_verts
-        first_triangle += len(triangles)
-        first_weight += len(mesh.weight_joint)
         skins.append((skin, positions))
-    for key, dtype, width in MESH_SECTIONS.values():
-        pieces = parts[key]
-        if key in ("skin_joints", "skin_weights"):  # pad every mesh to the widest K
-            pieces = [np.pad(p, ((0, 0), (0, k_max - p.shape[1]))) for p in pieces]
-        shape = (0,) if width is None else (0, k_max if width == "K" else width)
-        arrays[f"mesh.{key}"] = (np.concatenate(pieces) if pieces else np.zeros(shape)).astype(dtype)
-    unknown_hidden = [h for h in settings.hidden if h not in [m["name"] for m in mesh_meta]]
+    unknown_hidden = [h for h in settings.hidden if h not in [m.name for m in meshes]]
     if unknown_hidden:
         raise SourceError(
             settings.path,
             settings.line_of("model", "hidden"),
-            f"unknown mesh '{unknown_hidden[0]}' in model.hidden (meshes: {', '.join(m['name'] for m in mesh_meta)})",
+            f"unknown mesh '{unknown_hidden[0]}' in model.hidden (meshes: {', '.join(m.name for m in meshes)})",
         )
 
     all_pos = [p for _, p in skins if len(p)]
     bounds = _bounds(np.concatenate(all_pos)) if all_pos else np.zeros((2, 3))
-    anim_meta = []
+    clips = []
     levels = depth_levels(parents)
-    tracks: dict[str, list[np.ndarray]] = {"pos": [], "quat": [], "bounds": []}
-    first_frame = 0
     for anim_name, anim in sorted(anims.items()):
         _check_anim_matches(anim, model, warnings)
         local_pos, local_quat = anim.local_tracks()
@@ -221,49 +180,40 @@ def build_model_pack(
             )
         else:
             prioritized = [int(j) for j in np.flatnonzero(anim.flags != 0)]
-        frames = anim.num_frames
-        anim_meta.append(
-            {
-                "name": anim_name,
-                "frames": frames,
-                "frame_rate": anim.frame_rate,
-                "first_frame": first_frame,
-                "loop": cfg.loop if cfg else True,
-                "priority": cfg.priority if cfg else 0,
-                "prioritized": prioritized,
-                "fade": cfg.fade if cfg else 0.0,
-                "duration": (frames - 1) / anim.frame_rate,
-                "source": Path(anim.path).name,
-            }
+        clips.append(
+            ClipData(
+                name=anim_name,
+                frame_rate=anim.frame_rate,
+                pos=local_pos,
+                quat=local_quat,
+                bounds=frame_bounds,
+                loop=cfg.loop if cfg else True,
+                priority=cfg.priority if cfg else 0,
+                prioritized=prioritized,
+                fade=cfg.fade if cfg else 0.0,
+                source=Path(anim.path).name,
+            )
         )
-        first_frame += frames
-        tracks["pos"].append(local_pos)
-        tracks["quat"].append(local_quat)
-        tracks["bounds"].append(frame_bounds)
-    arrays["anim.pos"] = _stack(tracks["pos"], (0, num_joints, 3))
-    arrays["anim.quat"] = _stack(tracks["quat"], (0, num_joints, 4))
-    arrays["anim.bounds"] = _stack(tracks["bounds"], (0, 2, 3))
 
-    meta: dict[str, Any] = {
-        "kind": "model",
-        "name": name,
-        "compiler": COMPILER_VERSION,
-        "joints": list(model.joint_names),
-        "meshes": mesh_meta,
-        "animations": anim_meta,
-        "bounds": bounds.tolist(),
-        "source": {
+    baked = ModelData(
+        name=name,
+        joints=list(model.joint_names),
+        parents=parents,
+        bind_pos=bind_pos,
+        bind_quat=bind_quat,
+        inverse_bind=np.linalg.inv(bind_mats),
+        meshes=meshes,
+        clips=clips,
+        bounds=bounds,
+        scale=scale,
+        source={
             "mesh": Path(model.path).name,
             "scale": scale,
             "frame": "md5 z-up",
             "to_game": "p_game = scale * (x, z, -y)",
         },
-    }
-    return meta, arrays
-
-
-def _stack(pieces: list[np.ndarray], empty: tuple[int, ...]) -> np.ndarray:
-    return (np.concatenate(pieces) if pieces else np.zeros(empty)).astype(np.float32)
+    )
+    return model_pack(baked, COMPILER_VERSION)
 
 
 def _bounds(points: np.ndarray) -> np.ndarray:
@@ -347,26 +297,32 @@ def gpu_influences(
     return joints, weights.astype(np.float32), clipped
 
 
-def _mesh_textures(folder: Path, shader: str, arrays: dict[str, np.ndarray], index: int) -> dict[str, str]:
-    """Embed the colour map the shader names (and its ``_n`` normal map) when present."""
+def _mesh_textures(folder: Path, shader: str) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+    """The colour map the shader names (and its ``_n`` normal map) when present: images by
+    slot, and their file names."""
     stem = shader.replace("\\", "/").rsplit("/", 1)[-1]
-    for ext in TEXTURE_EXTS:
+    for ext in IMAGE_SUFFIXES:
         if stem.lower().endswith(ext):
             stem = stem[: -len(ext)]
     if not stem or stem.startswith("<"):
-        return {}
+        return {}, {}
+    images: dict[str, np.ndarray] = {}
     found: dict[str, str] = {}
     for slot, suffixes in (("color", ("", "_d")), ("normal", ("_n", "_local"))):
         for suffix in suffixes:
             path = next(
-                (folder / f"{stem}{suffix}{ext}" for ext in TEXTURE_EXTS if (folder / f"{stem}{suffix}{ext}").exists()),
+                (
+                    folder / f"{stem}{suffix}{ext}"
+                    for ext in IMAGE_SUFFIXES
+                    if (folder / f"{stem}{suffix}{ext}").exists()
+                ),
                 None,
             )
             if path is not None:
-                arrays[f"tex.{index}.{slot}"] = load_rgba(path)
+                images[slot] = load_rgba(path)
                 found[slot] = path.name
                 break
-    return found
+    return images, found
 
 
 def load_rgba(path: Path) -> np.ndarray:

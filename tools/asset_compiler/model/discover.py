@@ -1,17 +1,18 @@
-"""Model importer: ``models/<name>/`` (one .md5mesh, its .md5anims, an anim.toml) -> a pack.
+"""Model discovery: ``models/<name>/`` (one .md5mesh, its .md5anims, an anim.toml) -> one job.
 
-Discovery stays import-light (no numpy) so that a no-op build is quick; the bake
-itself lives in :mod:`tools.asset_compiler.model.bake`.
+Import-light (no numpy) so that a no-op build is quick; the bake is
+:mod:`tools.asset_compiler.model.bake`.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from tools.asset_compiler.errors import BuildWarnings
-from tools.asset_compiler.jobs import BakeResult, BuildJob
+from game.assets.fileio import PACK_SUFFIX
+from tools.asset_compiler.jobs import BuildJob
+from tools.asset_compiler.sources import IMAGE_SUFFIXES
 
-TEXTURE_EXTS = (".png", ".tga", ".jpg", ".jpeg")
+KIND = "model"
 
 
 def discover(src_root: Path) -> list[BuildJob]:
@@ -25,20 +26,14 @@ def discover(src_root: Path) -> list[BuildJob]:
         if not meshes:
             continue
         inputs = meshes + sorted(folder.glob("*.md5anim")) + sorted(folder.glob("*.anim.toml"))
-        inputs += sorted(p for p in folder.iterdir() if p.suffix.lower() in TEXTURE_EXTS)
+        inputs += sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
         jobs.append(
             BuildJob(
-                kind="model",
+                kind=KIND,
                 name=folder.name,
-                output=f"models/{folder.name}.swpak",
+                output=f"models/{folder.name}{PACK_SUFFIX}",
                 inputs=tuple(inputs),
                 settings={"folder": str(folder)},
             )
         )
     return jobs
-
-
-def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
-    from tools.asset_compiler.model.bake import bake_folder
-
-    return bake_folder(Path(job.settings["folder"]), warnings)

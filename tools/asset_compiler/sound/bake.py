@@ -1,4 +1,4 @@
-"""Sound bake: ``sounds/<name>.wav`` -> ``sounds/<name>.swpak`` (16-bit PCM the game plays as is).
+"""The sound bake: ``sounds/<name>.wav`` -> 16-bit PCM the game plays as is (layout: game.assets.sound).
 
 Reads RIFF/WAVE itself (PCM 8/16/24/32-bit, 32/64-bit float, WAVE_FORMAT_EXTENSIBLE)
 so that a bad file gets one clear line, and so that the ``smpl`` chunk's loop points
@@ -10,37 +10,18 @@ from __future__ import annotations
 
 import struct
 from pathlib import Path
-from typing import Any
 
+import numpy as np
+
+from game.assets.sound import CHANNELS, MAX_RATE, MIN_RATE, SoundData, sound_pack
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BakeResult, BuildJob
 
-FOLDER = "sounds"
 PCM, IEEE_FLOAT, EXTENSIBLE = 1, 3, 0xFFFE
-MIN_RATE, MAX_RATE = 8000, 192000
-MAX_CHANNELS = 2
-FORMAT_VERSION = 1
-
-
-def discover(src_root: Path) -> list[BuildJob]:
-    """One job per ``src_root/sounds/*.wav``."""
-    folder = Path(src_root) / FOLDER
-    if not folder.is_dir():
-        return []
-    return [
-        BuildJob(
-            kind="sound",
-            name=path.stem,
-            output=f"{FOLDER}/{path.stem}.swpak",
-            inputs=(path,),
-            settings={"source": str(path)},
-        )
-        for path in sorted(folder.glob("*.wav"))
-        if path.is_file()
-    ]
 
 
 def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
+    """The registry's entry point: the job's WAV file."""
     return bake_file(Path(job.settings["source"]), warnings)
 
 
@@ -75,7 +56,7 @@ def _format(path: Path, fmt: bytes) -> tuple[int, int, int, int]:
     allowed = (8, 16, 24, 32) if tag == PCM else (32, 64)
     if bits not in allowed:
         raise SourceError(path, None, f"unsupported sample size {bits} bits")
-    if not 1 <= channels <= MAX_CHANNELS:
+    if channels not in CHANNELS:
         raise SourceError(path, None, f"{channels} channels (the game plays mono or stereo)")
     if not MIN_RATE <= rate <= MAX_RATE:
         raise SourceError(path, None, f"sample rate {rate} Hz outside {MIN_RATE}..{MAX_RATE}")
@@ -84,9 +65,7 @@ def _format(path: Path, fmt: bytes) -> tuple[int, int, int, int]:
     return tag, channels, rate, bits
 
 
-def _to_int16(raw: bytes, tag: int, channels: int, bits: int) -> Any:
-    import numpy as np
-
+def _to_int16(raw: bytes, tag: int, channels: int, bits: int) -> np.ndarray:
     width = bits // 8
     usable = len(raw) - len(raw) % (width * channels)
     raw = raw[:usable]
@@ -156,18 +135,4 @@ def bake_file(path: Path, warnings: BuildWarnings | None = None) -> BakeResult:
         warnings.warn(path, None, "the sound reaches full scale (clipping?)")
     elif peak < 328:
         warnings.warn(path, None, "the sound is nearly silent (peak under -40 dBFS)")
-    meta = {
-        "kind": "sound",
-        "format": FORMAT_VERSION,
-        "source": path.name,
-        "sample_rate": rate,
-        "channels": channels,
-        "frames": frames,
-        "duration": frames / rate,
-        "source_bits": bits,
-        "loop": loop is not None,
-        "loop_start": loop[0] if loop else 0,
-        "loop_end": loop[1] if loop else frames,
-        "peak": peak,
-    }
-    return meta, {"pcm": pcm}
+    return sound_pack(SoundData(pcm, rate, loop), source=path.name, source_bits=bits, peak=peak)

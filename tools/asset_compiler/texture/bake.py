@@ -1,4 +1,4 @@
-"""The texture bake proper: an image -> every mip level, filtered and compressed."""
+"""The texture bake: an image -> every mip level, filtered and compressed (layout: game.assets.texture)."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ from typing import Any
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
+from game.assets.texture import texture_pack
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BakeResult, BuildJob
-from tools.asset_compiler.texture.discover import KIND
 from tools.asset_compiler.texture.encode import encode_level
 from tools.asset_compiler.texture.mips import color_chain, fit_max_size, height_to_normals, normal_chain
 
@@ -58,7 +58,8 @@ def build_levels(source: Path, settings: dict[str, Any]) -> tuple[list[np.ndarra
     return color_chain(rgba, srgb=bool(settings.get("srgb", kind == "color"))), "color"
 
 
-def bake_job(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
+def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
+    """One image (the job's only input) with its resolved settings."""
     source = Path(job.inputs[0])
     settings = dict(job.settings)
     levels, usage = build_levels(source, settings)
@@ -72,15 +73,13 @@ def bake_job(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
     height, width = levels[0].shape[:2]
     if width % 4 or height % 4:
         warnings.warn(source, None, f"{width}x{height} is not a multiple of 4; block compression pads the edges")
-    arrays = {f"mip.{i}": encode_level(level, fmt) for i, level in enumerate(levels)}
-    meta = {
-        "kind": KIND,
-        "name": job.name,
-        "format": fmt,
-        "usage": usage,
-        "srgb": bool(usage == "color" and settings.get("srgb", True)),
-        "source_kind": settings.get("kind", "color"),
-        "opaque": opaque,
-        "levels": [[int(l.shape[1]), int(l.shape[0])] for l in levels],
-    }
-    return meta, arrays
+    return texture_pack(
+        job.name,
+        fmt,
+        usage,
+        srgb=bool(usage == "color" and settings.get("srgb", True)),
+        source_kind=settings.get("kind", "color"),
+        opaque=opaque,
+        levels=[encode_level(level, fmt) for level in levels],
+        sizes=[(int(level.shape[1]), int(level.shape[0])) for level in levels],
+    )

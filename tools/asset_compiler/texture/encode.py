@@ -9,8 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-FORMATS = ("rgba8", "bc1", "bc3", "bc5")
-BLOCK_BYTES = {"bc1": 8, "bc3": 16, "bc5": 16}
+from game.assets.texture import BLOCK_BYTES, FORMATS
 
 
 def pad_to_blocks(rgba: np.ndarray) -> np.ndarray:

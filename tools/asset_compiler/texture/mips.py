@@ -10,18 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-
-def srgb_to_linear(values: np.ndarray) -> np.ndarray:
-    """sRGB-encoded floats in [0, 1] to linear light (the IEC 61966-2-1 curve)."""
-    v = np.asarray(values, dtype=np.float32)
-    return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4).astype(np.float32)
-
-
-def linear_to_srgb(values: np.ndarray) -> np.ndarray:
-    """Linear light in [0, 1] to sRGB-encoded floats."""
-    v = np.clip(np.asarray(values, dtype=np.float32), 0.0, 1.0)
-    return np.where(v <= 0.0031308, v * 12.92, 1.055 * np.power(v, 1.0 / 2.4) - 0.055).astype(np.float32)
-
+from game.color import linear_to_srgb, srgb_to_linear
 
 _DECODE = srgb_to_linear(np.arange(256, dtype=np.float32) / 255.0)
 _ENCODE_STEPS = 1 << 16

@@ -12,11 +12,12 @@ import pytest
 
 from game.assets.pack import encode_pack
 from tools.asset_compiler.errors import BuildWarnings, SourceError
-from tools.asset_compiler.level import discover as level_bake
+from tools.asset_compiler.level import bake as level_bake
+from tools.asset_compiler.level import discover as level_discover
 from tools.asset_compiler.level.collision import chain_segments, occupancy_grid, signed_area
 from tools.asset_compiler.level.entities import ENTITY_TYPES
-from tools.asset_compiler.level.mesh import compute_tangents
-from tools.asset_compiler.texture import discover as texture_bake
+from tools.asset_compiler.tangents import vertex_tangents
+from tools.asset_compiler.texture import discover as texture_discover
 
 REPO = Path(__file__).resolve().parents[4]
 REAL = Path("/work/shared/gltf_real")
@@ -34,7 +35,7 @@ def bake(path: Path) -> tuple[dict, dict, list[str]]:
 
 @pytest.fixture(scope="module")
 def shipped() -> dict[str, tuple[dict, dict]]:
-    jobs = level_bake.discover(REPO / "assets_src")
+    jobs = level_discover.discover(REPO / "assets_src")
     return {job.name: level_bake.bake(job, BuildWarnings()) for job in jobs}
 
 
@@ -50,7 +51,7 @@ def test_every_real_file_bakes(path: Path) -> None:
     assert arrays["vertex.tangent"].shape == (n, 4) and arrays["vertex.uv"].shape == (n, 2)
     assert np.all(np.abs(np.linalg.norm(arrays["vertex.normal"], axis=1) - 1) < 1e-4)
     assert set(np.unique(arrays["vertex.tangent"][:, 3])) <= {-1.0, 1.0}
-    for first, count, first_vertex, vertex_count, material, entity in arrays["batches"]:
+    for first, count, _first_vertex, vertex_count, material, _entity in arrays["batches"]:
         indices = arrays["index"][first : first + count]
         assert indices.max() < vertex_count and 0 <= material < len(meta["materials"])
 
@@ -59,8 +60,8 @@ def test_every_real_file_bakes(path: Path) -> None:
 def test_blender_level_lights_cameras_and_entities() -> None:
     meta, arrays, warnings = bake(REAL / "blender_level" / "level.gltf")
     assert warnings == []
-    lights = {l["name"]: l for l in meta["lights"]}
-    assert {l["type"] for l in lights.values()} == {"directional", "spot", "point"}
+    lights = {light["name"]: light for light in meta["lights"]}
+    assert {light["type"] for light in lights.values()} == {"directional", "spot", "point"}
     spot = lights["Spot_Door"]
     assert spot["outer_cone"] == pytest.approx(0.392699, abs=1e-6)
     assert spot["inner_cone"] == pytest.approx(0.294524, abs=1e-6)
@@ -118,9 +119,10 @@ def test_tangents_match_blenders_exported_tangents(name: str) -> None:
             attrs = prim["attributes"]
             p, n, t, uv = (_accessor(doc, blob, attrs[k]) for k in ("POSITION", "NORMAL", "TANGENT", "TEXCOORD_0"))
             faces = _accessor(doc, blob, prim["indices"]).astype(int).reshape(-1, 3)
-            mine = compute_tangents(p, n, uv, faces)
+            mine = vertex_tangents(p, n, uv, faces)
             assert np.median(np.einsum("ij,ij->i", mine[:, :3], t[:, :3])) > 0.999
-            assert np.mean(mine[:, 3] == t[:, 3]) > 0.99
+            # glTF's bitangent points up the image, the packs' down it: w is negated
+            assert np.mean(mine[:, 3] == -t[:, 3]) > 0.99
             checked += 1
     assert checked
 
@@ -128,8 +130,8 @@ def test_tangents_match_blenders_exported_tangents(name: str) -> None:
 @needs_real
 def test_many_lights_and_cameras_of_animate_all_the_things() -> None:
     meta, _, _ = bake(REAL / "AnimateAllTheThings_UnityGLTF" / "24_animation_pointer.gltf")
-    assert sorted(l["type"] for l in meta["lights"]) == ["directional", "spot", "spot", "spot"]
-    assert all(l["range"] for l in meta["lights"] if l["type"] == "spot")
+    assert sorted(light["type"] for light in meta["lights"]) == ["directional", "spot", "spot", "spot"]
+    assert all(light["range"] for light in meta["lights"] if light["type"] == "spot")
     assert sorted(c["type"] for c in meta["cameras"]) == ["orthographic"] + ["perspective"] * 3
 
 
@@ -148,7 +150,7 @@ def test_extras_without_an_entity_key_are_not_entities() -> None:
     meta, _, _ = bake(REAL / "bevy" / "gltf_extras.glb")
     assert meta["entities"] == []
     meta, _, _ = bake(REAL / "bevy" / "Cubes.glb")
-    assert [l["type"] for l in meta["lights"]] == ["point"]
+    assert [light["type"] for light in meta["lights"]] == ["point"]
 
 
 # ---------------------------------------------------------------- errors
@@ -217,7 +219,7 @@ def test_not_gltf_is_a_source_error(tmp_path: Path) -> None:
 def test_a_level_folder_needs_one_gltf(tmp_path: Path) -> None:
     (tmp_path / "levels" / "empty").mkdir(parents=True)
     with pytest.raises(SourceError, match="exactly one .gltf or .glb"):
-        level_bake.discover(tmp_path)
+        level_discover.discover(tmp_path)
 
 
 # ---------------------------------------------------------------- collision maths
@@ -240,13 +242,13 @@ def test_sections_chain_into_closed_counter_clockwise_polygons() -> None:
 
 
 def test_shipped_levels_are_discovered_with_their_texture_inputs() -> None:
-    jobs = {job.name: job for job in level_bake.discover(REPO / "assets_src")}
+    jobs = {job.name: job for job in level_discover.discover(REPO / "assets_src")}
     assert set(jobs) == {"cellblock", "hangar"}
     for job in jobs.values():
         names = {p.name for p in job.inputs}
         assert f"{job.name}.gltf" in names and f"{job.name}.bin" in names
         assert "metal_plate.png" in names and "metal_plate_h.png" in names
-    outputs = {job.output for job in texture_bake.discover(REPO / "assets_src")}
+    outputs = {job.output for job in texture_discover.discover(REPO / "assets_src")}
     for name, (meta, _) in ((n, level_bake.bake(j, BuildWarnings())) for n, j in jobs.items()):
         assert set(meta["textures"]) <= outputs, name
 
@@ -264,7 +266,7 @@ def test_shipped_levels_collision_is_closed(shipped) -> None:
 
 
 def test_shipped_levels_entities_are_known_and_complete(shipped) -> None:
-    for name, (meta, _) in shipped.items():
+    for meta, _ in shipped.values():
         types = [e["type"] for e in meta["entities"]]
         assert set(types) <= set(ENTITY_TYPES)
         assert types.count("player_start") == 1 and "exit" in types and "elevator" in types
@@ -289,10 +291,10 @@ def test_shipped_levels_player_starts_on_a_floor(shipped) -> None:
 
 
 def test_shipped_levels_lights_and_batches(shipped) -> None:
-    for name, (meta, arrays) in shipped.items():
-        types = [l["type"] for l in meta["lights"]]
+    for meta, arrays in shipped.values():
+        types = [light["type"] for light in meta["lights"]]
         assert types.count("directional") == 1 and types.count("spot") >= 3
-        key = next(l for l in meta["lights"] if l["type"] == "directional")
+        key = next(light for light in meta["lights"] if light["type"] == "directional")
         assert key["shadow"] is True
         static = arrays["batches"][arrays["batches"][:, 5] == -1]
         assert len(static) == len(set(static[:, 4].tolist())) <= 10  # one per material
@@ -301,7 +303,7 @@ def test_shipped_levels_lights_and_batches(shipped) -> None:
 
 
 def test_level_bake_is_deterministic() -> None:
-    job = next(j for j in level_bake.discover(REPO / "assets_src") if j.name == "cellblock")
+    job = next(j for j in level_discover.discover(REPO / "assets_src") if j.name == "cellblock")
     first = encode_pack(*level_bake.bake(job, BuildWarnings()))
     second = encode_pack(*level_bake.bake(job, BuildWarnings()))
     assert first == second
@@ -339,9 +341,7 @@ def test_changing_a_texture_rebuilds_the_levels_that_use_it_only(tmp_path: Path)
         path.chmod(0o755 if path.is_dir() else 0o644)
     saved = dict(registry.IMPORTERS)
     registry.IMPORTERS.clear()
-    registry.IMPORTERS.update(
-        texture="tools.asset_compiler.texture.discover", level="tools.asset_compiler.level.discover"
-    )
+    registry.IMPORTERS.update(texture="tools.asset_compiler.texture", level="tools.asset_compiler.level")
     try:
         build(src, tmp_path / "out", jobs=1)
         image = src / "levels" / "bricks" / "brick_albedo.png"

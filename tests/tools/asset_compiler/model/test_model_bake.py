@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from game.anim.animator import Animator
-from game.assets.model import load_model
+from game.anim.model import load_model
 from tests.tools.asset_compiler.model.md5_samples import random_model
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.export import AnimSpec, pose_animator, read_obj_positions, skinned_meshes, write_obj

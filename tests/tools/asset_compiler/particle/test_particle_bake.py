@@ -10,14 +10,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from game.assets.pack import encode_pack, load_pack_bytes, write_pack
-from game.particles.compiled import load_compiled
+from game.assets.pack import PackError, encode_pack, load_pack_bytes, write_pack
+from game.particles.compiled import effect_from_pack, load_compiled, load_effect_pack
 from game.particles.curves import LUT_SIZE
 from game.particles.errors import EffectError
-from game.particles.pack_io import effect_from_pack, load_effect_pack
 from game.particles.simulation import ParticleSystem
 from tools.asset_compiler.errors import BuildWarnings, SourceError
-from tools.asset_compiler.particle.bake import bake, bake_file, discover
+from tools.asset_compiler.particle.bake import bake, bake_file
+from tools.asset_compiler.particle.discover import discover
 
 SRC = Path(__file__).resolve().parents[4] / "assets_src"
 PRESETS = ["bullet_impact", "explosion", "fire", "muzzle_flash", "smoke", "sparks", "steam"]
@@ -114,14 +114,14 @@ def test_bake_warnings(tmp_path: Path) -> None:
 def test_bad_packs_are_refused(tmp_path: Path) -> None:
     meta, arrays = bake_file(SRC / "particles" / "sparks.particle.json")
     wrong_kind = load_pack_bytes(encode_pack({**meta, "kind": "model"}, arrays))
-    with pytest.raises(EffectError, match="not a particle pack"):
+    with pytest.raises(PackError, match="kind: not a particle pack"):
         effect_from_pack(wrong_kind)
     missing = dict(arrays)
     del missing["e0.size"]
-    with pytest.raises(EffectError, match="e0.size: missing section"):
+    with pytest.raises(PackError, match="e0.size: missing section"):
         effect_from_pack(load_pack_bytes(encode_pack(meta, missing)))
     bad_shape = {**arrays, "e0.size": np.zeros(3, np.float32)}
-    with pytest.raises(EffectError, match="e0.size: must be float32"):
+    with pytest.raises(PackError, match="e0.size: must be float32"):
         effect_from_pack(load_pack_bytes(encode_pack(meta, bad_shape)))
     bad_effect = {**meta, "effect": {**meta["effect"], "version": 9}}
     with pytest.raises(EffectError, match="version: unsupported version 9"):

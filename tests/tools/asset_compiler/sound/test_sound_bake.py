@@ -14,6 +14,7 @@ import pytest
 from game.assets.pack import open_pack, write_pack
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.sound import bake as sound_bake
+from tools.asset_compiler.sound import discover as sound_discover
 
 REPO = Path(__file__).resolve().parents[4]
 SOUNDS = REPO / "assets_src" / "sounds"
@@ -71,17 +72,17 @@ def test_discover_finds_every_wav(tmp_path):
     (tmp_path / "sounds").mkdir()
     for name in ("b.wav", "a.wav", "notes.txt"):
         (tmp_path / "sounds" / name).write_bytes(b"")
-    jobs = sound_bake.discover(tmp_path)
+    jobs = sound_discover.discover(tmp_path)
     assert [(j.kind, j.name, j.output) for j in jobs] == [
         ("sound", "a", "sounds/a.swpak"),
         ("sound", "b", "sounds/b.swpak"),
     ]
     assert jobs[0].inputs == (tmp_path / "sounds" / "a.wav",)
-    assert sound_bake.discover(tmp_path / "missing") == []
+    assert sound_discover.discover(tmp_path / "missing") == []
 
 
 def test_module_is_import_light():
-    code = "import sys, tools.asset_compiler.sound.bake; print('numpy' in sys.modules)"
+    code = "import sys, tools.asset_compiler.sound.discover; print('numpy' in sys.modules)"
     import subprocess
 
     out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, check=True)
@@ -89,7 +90,7 @@ def test_module_is_import_light():
 
 
 def test_shipped_sound_round_trips_through_a_pack(tmp_path):
-    job = next(j for j in sound_bake.discover(REPO / "assets_src") if j.name == "dry_fire")
+    job = next(j for j in sound_discover.discover(REPO / "assets_src") if j.name == "dry_fire")
     meta, arrays = sound_bake.bake(job, BuildWarnings())
     write_pack(tmp_path / "dry_fire.swpak", meta, arrays)
     with wave.open(str(SOUNDS / "dry_fire.wav")) as w:
@@ -106,7 +107,7 @@ def test_shipped_sound_round_trips_through_a_pack(tmp_path):
 
 
 def test_all_shipped_sounds_bake_cleanly_with_sane_levels():
-    jobs = sound_bake.discover(REPO / "assets_src")
+    jobs = sound_discover.discover(REPO / "assets_src")
     assert {j.name for j in jobs} == EXPECTED
     for job in jobs:
         warnings = BuildWarnings()
@@ -226,7 +227,7 @@ def test_builds_through_the_compiler_and_plays_in_the_game(tmp_path, monkeypatch
     from tools.asset_compiler import jobs
     from tools.asset_compiler.build import build
 
-    monkeypatch.setitem(jobs.IMPORTERS, "sound", "tools.asset_compiler.sound.bake")
+    monkeypatch.setitem(jobs.IMPORTERS, "sound", "tools.asset_compiler.sound")
     (tmp_path / "src" / "sounds").mkdir(parents=True)
     for name in ("pickup", "footstep_1", "footstep_2"):
         shutil.copy(SOUNDS / f"{name}.wav", tmp_path / "src" / "sounds")

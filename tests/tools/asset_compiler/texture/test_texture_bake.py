@@ -12,7 +12,8 @@ from game.assets.pack import encode_pack, load_pack_bytes
 from game.assets.texture import TextureData, TextureLevel, decode_level, load_texture
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BuildJob
-from tools.asset_compiler.texture import discover as texture_bake
+from tools.asset_compiler.texture import bake as texture_bake
+from tools.asset_compiler.texture import discover as texture_discover
 from tools.asset_compiler.texture.encode import encode_level
 from tools.asset_compiler.texture.mips import color_chain, decode_normals, halve, height_to_normals, normal_chain
 from tools.asset_compiler.texture.settings import settings_for
@@ -42,7 +43,7 @@ def texture_of(meta: dict, arrays: dict) -> TextureData:
 
 def test_checkerboard_mips_stay_mid_grey_in_linear_light() -> None:
     levels = color_chain(checker(64), srgb=True)
-    assert [l.shape[0] for l in levels] == [64, 32, 16, 8, 4, 2, 1]
+    assert [level.shape[0] for level in levels] == [64, 32, 16, 8, 4, 2, 1]
     for level in levels[1:]:
         # linear 0.5 is sRGB 188; a naive average of stored values would give 128
         assert np.all(np.abs(level[..., :3].astype(int) - 188) <= 1)
@@ -65,7 +66,7 @@ def test_odd_sizes_follow_the_gl_mip_rule_and_keep_every_texel() -> None:
     assert half.shape[:2] == (2, 1)
     assert np.isclose(half.sum() * (5 * 3) / (2 * 1), 15.0, rtol=0.5)  # not dropped
     assert half[1, 0, 0] > 0
-    sizes = [l.shape[:2] for l in color_chain(np.zeros((5, 12, 4), np.uint8))]
+    sizes = [level.shape[:2] for level in color_chain(np.zeros((5, 12, 4), np.uint8))]
     assert sizes == [(5, 12), (2, 6), (1, 3), (1, 1)]
 
 
@@ -168,14 +169,14 @@ def test_settings_file_errors_are_one_line(tmp_path: Path) -> None:
     toml = root / "textures" / "textures.toml"
     toml.write_text('[a]\ncompression = "bc9"\n')
     with pytest.raises(SourceError) as err:
-        texture_bake.discover(root)
+        texture_discover.discover(root)
     assert str(err.value) == f"{toml}: [a] compression 'bc9': use one of auto, rgba8, bc1, bc3, bc5"
     toml.write_text("[a]\nmax_sise = 4\n")
     with pytest.raises(SourceError, match=r"unknown setting 'max_sise'"):
-        texture_bake.discover(root)
+        texture_discover.discover(root)
     toml.write_text("[a\n")
     with pytest.raises(SourceError, match="not valid TOML"):
-        texture_bake.discover(root)
+        texture_discover.discover(root)
 
 
 def test_unreadable_image_is_a_source_error(tmp_path: Path) -> None:
@@ -187,7 +188,7 @@ def test_unreadable_image_is_a_source_error(tmp_path: Path) -> None:
 
 
 def test_discover_finds_textures_and_level_images_with_their_kinds() -> None:
-    jobs = {job.output: job for job in texture_bake.discover(REPO / "assets_src")}
+    jobs = {job.output: job for job in texture_discover.discover(REPO / "assets_src")}
     assert "textures/metal_plate.swpak" in jobs and "textures/metal_plate_h.swpak" in jobs
     assert jobs["textures/metal_plate.swpak"].settings["kind"] == "color"
     assert jobs["textures/metal_plate_h.swpak"].settings["kind"] == "height"
@@ -200,7 +201,7 @@ def test_level_folder_images_take_their_kind_from_the_material(tmp_path: Path) -
 
     root = tmp_path / "src"
     shutil.copytree("/work/shared/gltf_real/blender_level", root / "levels" / "blender")
-    jobs = {job.output: job for job in texture_bake.discover(root)}
+    jobs = {job.output: job for job in texture_discover.discover(root)}
     assert jobs["textures/levels/blender/brick_normal.swpak"].settings["kind"] == "normal"
     assert jobs["textures/levels/blender/brick_albedo.swpak"].settings["kind"] == "color"
 

@@ -11,7 +11,7 @@ from game.assets.pack import write_pack
 from game.assets.texture import load_texture, supports_compressed, upload_texture
 from tools.asset_compiler.errors import BuildWarnings
 from tools.asset_compiler.jobs import BuildJob
-from tools.asset_compiler.texture import discover as texture_bake
+from tools.asset_compiler.texture import bake as texture_bake
 from tools.asset_compiler.texture.settings import settings_for
 
 REPO = Path(__file__).resolve().parents[4]
