@@ -19,6 +19,7 @@ from typing import Any
 
 import tomlkit
 
+from game.assets.model import SKELETON_PARENTS
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.model.anim_toml import parse_anim_toml
 
@@ -71,7 +72,7 @@ class AnimDocument:
         self.arrays = arrays
         self.warnings = warnings
         self.joint_names: list[str] = list(meta["joints"])
-        self.parents: list[int] = [int(p) for p in arrays["skeleton.parents"]]
+        self.parents: list[int] = [int(p) for p in arrays[SKELETON_PARENTS]]
         self.children: list[list[int]] = [[] for _ in self.joint_names]
         for j, p in enumerate(self.parents):
             if p >= 0:

@@ -127,6 +127,7 @@ def _build_once(
 @click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
 def inspect(pack: Path, as_json: bool) -> None:
     """Show a pack's sections, skeleton, meshes and animations."""
+    from game.assets.model import SKELETON_PARENTS
     from game.assets.pack import open_pack
 
     with open_pack(pack) as opened:
@@ -136,7 +137,7 @@ def inspect(pack: Path, as_json: bool) -> None:
         ]
         info = {"path": str(pack), "size": opened.file_size, "meta": opened.meta, "sections": sections}
         if opened.kind == "model":
-            info["parents"] = opened["skeleton.parents"].tolist()
+            info["parents"] = opened[SKELETON_PARENTS].tolist()
     if as_json:
         click.echo(json.dumps(info, indent=2, sort_keys=True))
         return
