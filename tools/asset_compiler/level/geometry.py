@@ -14,10 +14,12 @@ from typing import Any
 
 import numpy as np
 
+from game.assets.level import LevelGeometry
 from tools.asset_compiler.errors import BuildWarnings
 from tools.asset_compiler.level.gltf import SceneNode, is_glb, read_gltf_file
 from tools.asset_compiler.level.gltf_decode import GltfData, decode_mesh, mesh_weights
-from tools.asset_compiler.level.mesh import RenderMesh, clean_render_mesh, compute_tangents, transform_mesh
+from tools.asset_compiler.level.mesh import RenderMesh, clean_render_mesh, transform_mesh
+from tools.asset_compiler.tangents import vertex_tangents
 
 
 @dataclass
@@ -74,18 +76,7 @@ class Batch:
     parts: list[RenderMesh] = field(default_factory=list)
 
 
-@dataclass
-class Geometry:
-    positions: np.ndarray  # (n, 3) f4
-    normals: np.ndarray  # (n, 3) f4
-    tangents: np.ndarray  # (n, 4) f4, w: bitangent = cross(N, T) * w along +v
-    uvs: np.ndarray  # (n, 2) f4
-    indices: np.ndarray  # (m * 3,) u4, each batch's relative to its first vertex
-    batches: np.ndarray  # (b, 6) i4: first_index, index_count, first_vertex,
-    #            vertex_count, material, entity
-
-
-def merge_batches(batches: list[Batch]) -> Geometry:
+def merge_batches(batches: list[Batch]) -> LevelGeometry:
     """One vertex/index buffer for the level; each batch a contiguous range of both."""
     positions, normals, tangents, uvs, indices, table = [], [], [], [], [], []
     vertex_base = index_base = 0
@@ -96,12 +87,8 @@ def merge_batches(batches: list[Batch]) -> Geometry:
                 continue
             positions.append(part.positions)
             normals.append(part.normals)
-            tangent = compute_tangents(part.positions, part.normals, part.uvs, part.faces)
-            # packs use the project's handedness (models and renderer agree on it):
-            # bitangent = cross(N, T) * w points along +v, down the image, which is
-            # glTF's TANGENT with w negated (glTF's bitangent points up the image)
-            tangent[:, 3] = -tangent[:, 3]
-            tangents.append(tangent)
+            # the project's handedness, as for models: cross(N, T) * w points along +v
+            tangents.append(vertex_tangents(part.positions, part.normals, part.uvs, part.faces))
             uvs.append(part.uvs)
             indices.append(part.faces.reshape(-1) + count_v)  # relative to the batch
             count_v += len(part.positions)
@@ -117,7 +104,7 @@ def merge_batches(batches: list[Batch]) -> Geometry:
             return np.zeros((0, width), dtype)
         return np.concatenate(parts).astype(dtype)
 
-    return Geometry(
+    return LevelGeometry(
         cat(positions, 3, "<f4"),
         cat(normals, 3, "<f4"),
         cat(tangents, 4, "<f4"),

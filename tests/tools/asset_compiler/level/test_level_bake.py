@@ -12,11 +12,12 @@ import pytest
 
 from game.assets.pack import encode_pack
 from tools.asset_compiler.errors import BuildWarnings, SourceError
-from tools.asset_compiler.level import discover as level_bake
+from tools.asset_compiler.level import bake as level_bake
+from tools.asset_compiler.level import discover as level_discover
 from tools.asset_compiler.level.collision import chain_segments, occupancy_grid, signed_area
 from tools.asset_compiler.level.entities import ENTITY_TYPES
-from tools.asset_compiler.level.mesh import compute_tangents
-from tools.asset_compiler.texture import discover as texture_bake
+from tools.asset_compiler.tangents import vertex_tangents
+from tools.asset_compiler.texture import discover as texture_discover
 
 REPO = Path(__file__).resolve().parents[4]
 REAL = Path("/work/shared/gltf_real")
@@ -34,7 +35,7 @@ def bake(path: Path) -> tuple[dict, dict, list[str]]:
 
 @pytest.fixture(scope="module")
 def shipped() -> dict[str, tuple[dict, dict]]:
-    jobs = level_bake.discover(REPO / "assets_src")
+    jobs = level_discover.discover(REPO / "assets_src")
     return {job.name: level_bake.bake(job, BuildWarnings()) for job in jobs}
 
 
@@ -54,7 +55,7 @@ def test_every_real_file_bakes(path: Path) -> None:
     assert arrays["vertex.tangent"].shape == (n, 4) and arrays["vertex.uv"].shape == (n, 2)
     assert np.all(np.abs(np.linalg.norm(arrays["vertex.normal"], axis=1) - 1) < 1e-4)
     assert set(np.unique(arrays["vertex.tangent"][:, 3])) <= {-1.0, 1.0}
-    for first, count, _, vertex_count, material, _ in arrays["batches"]:
+    for first, count, _first_vertex, vertex_count, material, _entity in arrays["batches"]:
         indices = arrays["index"][first : first + count]
         assert indices.max() < vertex_count and 0 <= material < len(meta["materials"])
 
@@ -122,9 +123,10 @@ def test_tangents_match_blenders_exported_tangents(name: str) -> None:
             attrs = prim["attributes"]
             p, n, t, uv = (_accessor(doc, blob, attrs[k]) for k in ("POSITION", "NORMAL", "TANGENT", "TEXCOORD_0"))
             faces = _accessor(doc, blob, prim["indices"]).astype(int).reshape(-1, 3)
-            mine = compute_tangents(p, n, uv, faces)
+            mine = vertex_tangents(p, n, uv, faces)
             assert np.median(np.einsum("ij,ij->i", mine[:, :3], t[:, :3])) > 0.999
-            assert np.mean(mine[:, 3] == t[:, 3]) > 0.99
+            # glTF's bitangent points up the image, the packs' down it: w is negated
+            assert np.mean(mine[:, 3] == -t[:, 3]) > 0.99
             checked += 1
     assert checked
 
@@ -230,7 +232,7 @@ def test_not_gltf_is_a_source_error(tmp_path: Path) -> None:
 def test_a_level_folder_needs_one_gltf(tmp_path: Path) -> None:
     (tmp_path / "levels" / "empty").mkdir(parents=True)
     with pytest.raises(SourceError, match="exactly one .gltf or .glb"):
-        level_bake.discover(tmp_path)
+        level_discover.discover(tmp_path)
 
 
 # ---------------------------------------------------------------- collision maths
@@ -253,13 +255,13 @@ def test_sections_chain_into_closed_counter_clockwise_polygons() -> None:
 
 
 def test_shipped_levels_are_discovered_with_their_texture_inputs() -> None:
-    jobs = {job.name: job for job in level_bake.discover(REPO / "assets_src")}
+    jobs = {job.name: job for job in level_discover.discover(REPO / "assets_src")}
     assert set(jobs) == {"cellblock", "hangar"}
     for job in jobs.values():
         names = {p.name for p in job.inputs}
         assert f"{job.name}.gltf" in names and f"{job.name}.bin" in names
         assert "metal_plate.png" in names and "metal_plate_h.png" in names
-    outputs = {job.output for job in texture_bake.discover(REPO / "assets_src")}
+    outputs = {job.output for job in texture_discover.discover(REPO / "assets_src")}
     for name, (meta, _) in ((n, level_bake.bake(j, BuildWarnings())) for n, j in jobs.items()):
         assert set(meta["textures"]) <= outputs, name
 
@@ -314,7 +316,7 @@ def test_shipped_levels_lights_and_batches(shipped) -> None:
 
 
 def test_level_bake_is_deterministic() -> None:
-    job = next(j for j in level_bake.discover(REPO / "assets_src") if j.name == "cellblock")
+    job = next(j for j in level_discover.discover(REPO / "assets_src") if j.name == "cellblock")
     first = encode_pack(*level_bake.bake(job, BuildWarnings()))
     second = encode_pack(*level_bake.bake(job, BuildWarnings()))
     assert first == second
@@ -352,9 +354,7 @@ def test_changing_a_texture_rebuilds_the_levels_that_use_it_only(tmp_path: Path)
         path.chmod(0o755 if path.is_dir() else 0o644)
     saved = dict(registry.IMPORTERS)
     registry.IMPORTERS.clear()
-    registry.IMPORTERS.update(
-        texture="tools.asset_compiler.texture.discover", level="tools.asset_compiler.level.discover"
-    )
+    registry.IMPORTERS.update(texture="tools.asset_compiler.texture", level="tools.asset_compiler.level")
     try:
         build(src, tmp_path / "out", jobs=1)
         image = src / "levels" / "bricks" / "brick_albedo.png"
