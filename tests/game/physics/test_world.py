@@ -6,7 +6,7 @@ import numpy as np
 import pymunk
 import pytest
 
-from game.gameplay.level import Collision
+from game.assets.level import Collision
 from game.physics.world import GRAVITY, STEP, Category, PhysicsWorld, shape_filter
 
 # A 10 m x 1 m slab, counter-clockwise, its top at y = 0.
