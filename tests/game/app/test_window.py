@@ -21,14 +21,17 @@ from game.app.window import WindowApp
 app = WindowApp(GameOptions(assets=Path(sys.argv[1]), size=(320, 180), level="cellblock"))
 app.session.flow.world.intro_done = True          # keep the cell shut: a fixed start
 start = app.session.flow.world.player.position[0]
+done = set()
 def drive(dt):
-    # by frames, not seconds: a loaded machine draws slowly
+    # by frames, not seconds: a loaded machine draws slowly (and frames may pass between calls)
     frames = len(app.frame_times)
-    if frames == 2:
+    if frames >= 2 and "run" not in done:
+        done.add("run")
         app.mapper.press("D")
-    elif frames == 30:
+    elif frames >= 30 and "pause" not in done:
+        done.add("pause")
         app.mapper.press("ESCAPE")
-    elif frames >= 34:
+    elif frames >= 34 and "pause" in done:
         flow = app.session.flow
         print(json.dumps({"frames": frames, "moved": flow.world.player.position[0] - start,
                           "screen": flow.screen, "size": list(app.target.size)}))

@@ -23,7 +23,7 @@ from tests.tools.asset_compiler.level.gltf_samples import (
     quad_level,
 )
 from tools.asset_compiler.errors import BuildWarnings, SourceError
-from tools.asset_compiler.level import discover as level_bake
+from tools.asset_compiler.level import bake as level_bake
 
 REPO = Path(__file__).resolve().parents[4]
 REAL = Path("/work/shared/gltf_real")
