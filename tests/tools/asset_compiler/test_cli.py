@@ -205,7 +205,7 @@ def test_watch_rebuilds_on_change(src, tmp_path):
         daemon=True,
     )
     thread.start()
-    time.sleep(0.3)
+    time.sleep(1.5)  # the observer starts in the thread: give it time on a loaded machine
     (src / "models/beta/wave.md5anim").write_text(ANIM.replace("frameRate 24", "frameRate 12"))
     deadline = time.time() + 10
     while not reports and time.time() < deadline:
