@@ -3,10 +3,19 @@ SHELL := /bin/bash
 PY ?= python3
 VENV := .venv
 VPY := $(VENV)/bin/python
+PIP := $(VPY) -m pip
+# Every install takes the exact versions of constraints.txt (the ranges are in pyproject.toml),
+# the build backend's too: the same set on every machine and every CI run.
+LOCK := constraints.txt
+INSTALL := $(PIP) install -q -c $(LOCK) --build-constraint $(LOCK)
+# .[all,test]: everything, for make test; .[compiler]: the game and the compiler, for make play
 STAMP := $(VENV)/.installed
+PLAY_STAMP := $(VENV)/.installed-play
+# more pytest arguments, e.g. make test PYTEST_ARGS='-m "not packaging"' (skips the wheel tests)
+PYTEST_ARGS ?=
 DEB_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 libgles2 xvfb xauth libopenal1 libxkbcommon0
 
-.PHONY: test play assets bench system venv clean
+.PHONY: test check play assets bench system venv lock clean
 
 # Debian packages the renderer, the editors and audio need; only when root and missing.
 system:
@@ -16,20 +25,42 @@ system:
 	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing >/dev/null; fi; \
 	fi
 
-$(STAMP): pyproject.toml
+# The venv with the pinned pip (older pips lack --build-constraint).
+$(VENV)/.pip: $(LOCK)
 	$(MAKE) system
 	test -x $(VPY) || $(PY) -m venv $(VENV)
-	$(VPY) -m pip install -q --upgrade pip
-	$(VPY) -m pip install -q -e '.[test]'
-	touch $(STAMP)
+	$(PIP) install -q -c $(LOCK) --upgrade pip
+	touch $@
+
+$(STAMP): pyproject.toml $(LOCK) $(VENV)/.pip
+	$(INSTALL) -e '.[all,test]'
+	touch $@
+
+# make play needs the compiler (it bakes), not the editors or the test tools; a full install will do.
+$(PLAY_STAMP): pyproject.toml $(LOCK) $(VENV)/.pip
+	if [ ! -f $(STAMP) ] || [ $(STAMP) -ot pyproject.toml ] || [ $(STAMP) -ot $(LOCK) ]; then \
+	  $(INSTALL) -e '.[compiler]'; fi
+	touch $@
 
 venv: $(STAMP)
 
-assets: $(STAMP)
-	$(VENV)/bin/sweetwater-assets build assets_src -o build/assets -j 2
+# Lint (and, to come, type checks): `make test` runs it first.
+check: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+	@# mypy: to come (issue 12, item 4)
 
-test: $(STAMP)
-	$(VPY) -m pytest -n 2 -p no:cacheprovider
+test: check
+	$(VPY) -m pytest -n 2 --dist loadgroup -p no:cacheprovider $(PYTEST_ARGS)
+
+# Upgrade to the newest versions pyproject.toml's ranges allow, then pin them in constraints.txt.
+lock: $(VENV)/.pip
+	$(PIP) install -q --upgrade --upgrade-strategy eager -e '.[all,test]'
+	$(VPY) .ci/lock.py
+	touch $(STAMP)
+
+assets: $(PLAY_STAMP)
+	$(VENV)/bin/sweetwater-assets build assets_src -o build/assets -j 2
 
 bench: $(STAMP)
 	$(VPY) -m bench

@@ -1,4 +1,4 @@
-"""GLSL loading from shaders/: a tiny ``#include "file"`` step, file:line errors, hot reload.
+"""GLSL loading from shaders/ (shipped as package data): a tiny ``#include "file"`` step, file:line errors, hot reload.
 
 Each stage is one file (``mesh.vert``, ``mesh.frag``); shared code lives in
 ``shaders/common/*.glsl`` and is pulled in with ``#include "common/lighting.glsl"``
@@ -12,6 +12,7 @@ when the new source does not compile, so a typo never kills a running game.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 from dataclasses import dataclass, field
@@ -19,7 +20,10 @@ from pathlib import Path
 
 import moderngl
 
-SHADER_ROOT = Path(__file__).resolve().parents[2] / "shaders"
+from game.engine.packagedata import data_dir
+
+# package data game/shaders (the top-level shaders/ folder of the source tree)
+SHADER_ROOT = data_dir("game", "shaders", "shaders").resolve()
 
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
 _VERSION = re.compile(r"^\s*#\s*version\b")
@@ -233,10 +237,8 @@ class ShaderLibrary:
             except ShaderError as exc:
                 errors.append(str(exc))
                 for path in entry.mtimes:  # do not retry until the file changes again
-                    try:
+                    with contextlib.suppress(OSError):
                         entry.mtimes[path] = path.stat().st_mtime_ns
-                    except OSError:
-                        pass
                 continue
             entry.program.release()
             entry.program, entry.mtimes = prog, mtimes

@@ -1,10 +1,11 @@
 """Frame rate of the real editor: ``python -m tools.anim_blender.measure [MODEL_DIR]``.
 
 Needs an X display (``Xvfb :99 &`` then ``DISPLAY=:99``). Opens the model (default: the
-soldier, copied to a temporary folder so nothing is written beside the sources), plays
-run + fire and reports frames per second of the whole editor loop with the preview
-redrawn every frame, then with the mix paused (the preview is not redrawn), which is the
-Dear PyGui window's own cost: the baseline measured in the same process.
+soldier, ``assets_src/models/soldier`` under the working folder, copied to a temporary
+folder so nothing is written beside the sources), plays run + fire and reports frames
+per second of the whole editor loop with the preview redrawn every frame, then with the
+mix paused (the preview is not redrawn), which is the Dear PyGui window's own cost: the
+baseline measured in the same process.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ import click
 from game.engine.cli import CONTEXT_SETTINGS, common_options, console_logging, require_display, run, verbosity_options
 from game.errors import SweetwaterError
 
-DEFAULT_MODEL = Path(__file__).resolve().parents[2] / "assets_src" / "models" / "soldier"
+DEFAULT_MODEL = Path("assets_src/models/soldier")  # relative to the working folder: the repository root
 
 
 def measure(editor, seconds: float) -> tuple[float, float, float]:
@@ -52,11 +53,13 @@ PROG = "python -m tools.anim_blender.measure"
 def command(model_dir: Path | None, seconds: float, size: int, mix: str, verbose: int, quiet: bool) -> int:
     """Frames per second of the real animation blender, playing and paused.
 
-    MODEL_DIR defaults to the checkout's assets_src/models/soldier (this is a
-    developer tool); it is copied to a temporary folder, so nothing is written beside it.
+    MODEL_DIR defaults to assets_src/models/soldier under the working folder (run from
+    the repository root); it is copied to a temporary folder, so nothing is written beside it.
     """
     console_logging(verbose, quiet)
     require_display()
+    if model_dir is None and not DEFAULT_MODEL.is_dir():
+        raise click.UsageError(f"no {DEFAULT_MODEL}/ here: run from the repository root or name MODEL_DIR")
     import dearpygui.dearpygui as dpg
 
     from tools.anim_blender.app import AnimBlender

@@ -1,7 +1,7 @@
 """Regenerate the screenshots in docs/anim_blender/ from the real editor.
 
-``DISPLAY=:99 python -m tools.anim_blender.screenshots [OUT_DIR]`` (an X display is
-needed: ``Xvfb :99 &``). Works on a temporary copy of the soldier, so the sources and
+``DISPLAY=:99 python -m tools.anim_blender.screenshots [OUT_DIR]`` from the repository
+root (an X display is needed: ``Xvfb :99 &``). Works on a temporary copy of the soldier, so the sources and
 the build folder are untouched.
 """
 
@@ -18,7 +18,9 @@ import numpy as np
 
 from game.engine.cli import CONTEXT_SETTINGS, common_options, console_logging, require_display, run, verbosity_options
 
-ROOT = Path(__file__).resolve().parents[2]
+# relative to the working folder (the repository root), not to this file: an installed copy works the same
+MODEL = Path("assets_src/models/soldier")
+DOCS = Path("docs/anim_blender")
 
 
 def _settle(editor, frames: int = 3) -> None:
@@ -45,22 +47,25 @@ PROG = "python -m tools.anim_blender.screenshots"
 def command(out_dir: Path | None, verbose: int, quiet: bool) -> int:
     """Regenerate the animation blender's screenshots from the real editor.
 
-    OUT_DIR defaults to the checkout's docs/anim_blender (this is a developer tool);
-    the editor works on a temporary copy of the soldier.
+    Run from the repository root: OUT_DIR defaults to docs/anim_blender and the model is
+    assets_src/models/soldier, both under the working folder; the editor works on a
+    temporary copy of the soldier.
     """
     console_logging(verbose, quiet)
     require_display()
+    if not MODEL.is_dir():
+        raise click.UsageError(f"no {MODEL}/ here: run from the repository root")
     import dearpygui.dearpygui as dpg
     from PIL import Image, ImageDraw
 
     from game.render.context import save_png
     from tools.anim_blender.app import AnimBlender
 
-    out = out_dir or ROOT / "docs" / "anim_blender"
+    out = out_dir or DOCS
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp) / "soldier"
-        shutil.copytree(ROOT / "assets_src" / "models" / "soldier", folder)
+        shutil.copytree(MODEL, folder)
         editor = AnimBlender(Path(tmp) / "out")
         editor.build()
         editor.show()

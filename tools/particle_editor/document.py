@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from game.assets.fileio import atomic_write_bytes
+from game.engine.packagedata import data_dir
 from game.particles.compiled import CompiledEffect, compile_effect
 from game.particles.effect import Effect, Emitter, effect_from_dict, effect_to_dict, emitter_to_dict
 from game.particles.errors import EffectError
@@ -27,7 +28,8 @@ from tools.particle_editor.autosave import AutosaveStore, Recovery, autosave_dir
 
 __all__ = ["PRESETS", "EditError", "EffectDocument", "Recovery", "autosave_dir"]
 
-PRESETS_DIR = Path(__file__).resolve().parents[2] / "assets_src" / "particles"
+# package data tools/particle_editor/presets: the effects of assets_src/particles (and their textures)
+PRESETS_DIR = data_dir("tools.particle_editor", "presets", "assets_src/particles")
 PRESETS = ("fire", "smoke", "sparks", "muzzle_flash", "explosion", "bullet_impact", "steam")
 MAX_UNDO = 200
 _INDEX = re.compile(r"^(\w+)\[(\d+)\]$")
