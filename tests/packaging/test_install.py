@@ -133,7 +133,7 @@ def gl_available() -> bool:
     try:
         from game.render.context import create_headless_context
 
-        create_headless_context().release()
+        create_headless_context(shared=False).release()  # never the shared one the gl tests use
     except Exception:  # no EGL here: the rendering runs are skipped, as the gl tests are
         return False
     return True
