@@ -12,6 +12,7 @@ from tools.asset_compiler.jobs import BakeResult, BuildJob
 from tools.asset_compiler.level import gltf as level_gltf
 from tools.asset_compiler.level.collision import Section, occupancy_grid, section_at_plane
 from tools.asset_compiler.level.discover import DEFAULT_SETTINGS, KIND
+from tools.asset_compiler.level.entities import check_level as check_level_rules
 from tools.asset_compiler.level.entities import entity_from_extras
 from tools.asset_compiler.level.geometry import Batch, inherited_flag, load_primitives, merge_batches, owner_of, place
 from tools.asset_compiler.level.mesh import clean_collision_mesh
@@ -23,8 +24,8 @@ rounded = level_gltf.rounded
 class _Textures:
     """Image index -> texture pack name, with the error for a missing file."""
 
-    def __init__(self, path: Path, doc: dict[str, Any], src_root: Path, warnings: BuildWarnings) -> None:
-        self.path, self.doc, self.src_root, self.warnings = path, doc, src_root, warnings
+    def __init__(self, path: Path, doc: dict[str, Any], src_root: Path, warnings: BuildWarnings, folder: Path) -> None:
+        self.path, self.doc, self.src_root, self.warnings, self.folder = path, doc, src_root, warnings, folder
         self.used: set[str] = set()
 
     def pack_for(self, texture_ref: Any, node: str, material: str) -> str | None:
@@ -52,7 +53,7 @@ class _Textures:
             raise SourceError(
                 self.path, None, f"node {node}: material {material}: texture {image.name} is not PNG, TGA or JPEG"
             )
-        output = output_for_image(self.src_root, image, self.path.parent)
+        output = output_for_image(self.src_root, image, self.folder)
         if output is None:
             raise SourceError(
                 self.path,
@@ -106,20 +107,35 @@ def material_entry(doc: dict[str, Any], index: int | None, textures: _Textures, 
 def bake_job(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
     path = Path(job.inputs[0])
     settings = {**DEFAULT_SETTINGS, **job.settings}
-    return bake_file(path, warnings, name=job.name, settings=settings)
+    if path.suffix.lower() == ".blend":
+        from tools.asset_compiler.level.blend import bake_blend
+
+        return bake_blend(path, warnings, name=job.name, settings=settings)
+    return bake_file(path, warnings, name=job.name, settings=settings, check_level=True)
 
 
 def bake_file(
-    path: Path, warnings: BuildWarnings, name: str | None = None, settings: dict[str, Any] | None = None
+    path: Path,
+    warnings: BuildWarnings,
+    name: str | None = None,
+    settings: dict[str, Any] | None = None,
+    check_level: bool = False,
+    folder: Path | None = None,
 ) -> BakeResult:
-    """Bake one glTF file (any location: textures are named relative to its folders)."""
+    """Bake one glTF file (any location: textures are named relative to its folders).
+
+    ``check_level``: apply the level-wide rules (one player start, ...) that a build
+    needs but a third-party test scene does not meet. ``folder``: the level folder the
+    file stands for (default: its own), for a glTF exported elsewhere from a .blend.
+    """
     settings = {**DEFAULT_SETTINGS, **(settings or {})}
     path = Path(path)
-    src_root = path.parent.parent.parent
+    folder = Path(folder) if folder is not None else path.parent
+    src_root = folder.parent.parent
     doc = level_gltf.read_gltf(path)
     placed = level_gltf.scene_nodes(path, doc)
     by_path = {node.path: node for node in placed}
-    textures = _Textures(path, doc, src_root, warnings)
+    textures = _Textures(path, doc, src_root, warnings, folder)
 
     entities: list[dict[str, Any]] = []
     entity_nodes: dict[tuple[int, ...], int] = {}
@@ -167,10 +183,12 @@ def bake_file(
         if collide_parts:
             positions = np.concatenate([p.positions for p in collide_parts])
             offsets = np.cumsum([0] + [len(p.positions) for p in collide_parts[:-1]])
-            faces = np.concatenate([p.faces + o for p, o in zip(collide_parts, offsets)])
+            faces = np.concatenate([p.faces + o for p, o in zip(collide_parts, offsets, strict=True)])
             positions, faces = clean_collision_mesh(positions, faces, weld)
             collision.extend(section_at_plane(positions, faces, plane_z))
 
+    if check_level:
+        check_level_rules(str(path), entities, bool(collision.polygons or collision.chains))
     geometry = merge_batches(list(batches.values()))
     grid = occupancy_grid(collision, float(settings["cell"]))
     segments = collision.segments()
@@ -185,7 +203,7 @@ def bake_file(
     )
     meta = {
         "kind": KIND,
-        "name": name or path.parent.name,
+        "name": name or folder.name,
         "source": path.name,
         "frame": "y_up_metres",
         "uv_origin": "top_left",
@@ -231,7 +249,7 @@ def _ranges(loops: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """Concatenated points and (start, count) rows."""
     if not loops:
         return np.zeros((0, 2), "<f4"), np.zeros((0, 2), "<i4")
-    counts = np.array([len(l) for l in loops])
+    counts = np.array([len(loop) for loop in loops])
     starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
     return (np.concatenate(loops).astype("<f4"), np.column_stack([starts, counts]).astype("<i4"))
 

@@ -50,7 +50,7 @@ def test_every_real_file_bakes(path: Path) -> None:
     assert arrays["vertex.tangent"].shape == (n, 4) and arrays["vertex.uv"].shape == (n, 2)
     assert np.all(np.abs(np.linalg.norm(arrays["vertex.normal"], axis=1) - 1) < 1e-4)
     assert set(np.unique(arrays["vertex.tangent"][:, 3])) <= {-1.0, 1.0}
-    for first, count, first_vertex, vertex_count, material, entity in arrays["batches"]:
+    for first, count, _first_vertex, vertex_count, material, _entity in arrays["batches"]:
         indices = arrays["index"][first : first + count]
         assert indices.max() < vertex_count and 0 <= material < len(meta["materials"])
 
@@ -59,8 +59,8 @@ def test_every_real_file_bakes(path: Path) -> None:
 def test_blender_level_lights_cameras_and_entities() -> None:
     meta, arrays, warnings = bake(REAL / "blender_level" / "level.gltf")
     assert warnings == []
-    lights = {l["name"]: l for l in meta["lights"]}
-    assert {l["type"] for l in lights.values()} == {"directional", "spot", "point"}
+    lights = {light["name"]: light for light in meta["lights"]}
+    assert {light["type"] for light in lights.values()} == {"directional", "spot", "point"}
     spot = lights["Spot_Door"]
     assert spot["outer_cone"] == pytest.approx(0.392699, abs=1e-6)
     assert spot["inner_cone"] == pytest.approx(0.294524, abs=1e-6)
@@ -128,8 +128,8 @@ def test_tangents_match_blenders_exported_tangents(name: str) -> None:
 @needs_real
 def test_many_lights_and_cameras_of_animate_all_the_things() -> None:
     meta, _, _ = bake(REAL / "AnimateAllTheThings_UnityGLTF" / "24_animation_pointer.gltf")
-    assert sorted(l["type"] for l in meta["lights"]) == ["directional", "spot", "spot", "spot"]
-    assert all(l["range"] for l in meta["lights"] if l["type"] == "spot")
+    assert sorted(light["type"] for light in meta["lights"]) == ["directional", "spot", "spot", "spot"]
+    assert all(light["range"] for light in meta["lights"] if light["type"] == "spot")
     assert sorted(c["type"] for c in meta["cameras"]) == ["orthographic"] + ["perspective"] * 3
 
 
@@ -148,7 +148,7 @@ def test_extras_without_an_entity_key_are_not_entities() -> None:
     meta, _, _ = bake(REAL / "bevy" / "gltf_extras.glb")
     assert meta["entities"] == []
     meta, _, _ = bake(REAL / "bevy" / "Cubes.glb")
-    assert [l["type"] for l in meta["lights"]] == ["point"]
+    assert [light["type"] for light in meta["lights"]] == ["point"]
 
 
 # ---------------------------------------------------------------- errors
@@ -264,7 +264,7 @@ def test_shipped_levels_collision_is_closed(shipped) -> None:
 
 
 def test_shipped_levels_entities_are_known_and_complete(shipped) -> None:
-    for name, (meta, _) in shipped.items():
+    for meta, _ in shipped.values():
         types = [e["type"] for e in meta["entities"]]
         assert set(types) <= set(ENTITY_TYPES)
         assert types.count("player_start") == 1 and "exit" in types and "elevator" in types
@@ -289,10 +289,10 @@ def test_shipped_levels_player_starts_on_a_floor(shipped) -> None:
 
 
 def test_shipped_levels_lights_and_batches(shipped) -> None:
-    for name, (meta, arrays) in shipped.items():
-        types = [l["type"] for l in meta["lights"]]
+    for meta, arrays in shipped.values():
+        types = [light["type"] for light in meta["lights"]]
         assert types.count("directional") == 1 and types.count("spot") >= 3
-        key = next(l for l in meta["lights"] if l["type"] == "directional")
+        key = next(light for light in meta["lights"] if light["type"] == "directional")
         assert key["shadow"] is True
         static = arrays["batches"][arrays["batches"][:, 5] == -1]
         assert len(static) == len(set(static[:, 4].tolist())) <= 10  # one per material
@@ -337,6 +337,10 @@ def test_changing_a_texture_rebuilds_the_levels_that_use_it_only(tmp_path: Path)
     shutil.copytree(REAL / "khronos_Cameras", src / "levels" / "plain")
     for path in src.rglob("*"):
         path.chmod(0o755 if path.is_dir() else 0o644)
+    bricks = src / "levels" / "bricks" / "level.gltf"
+    doc = json.loads(bricks.read_text())
+    _node(doc, "Door_Red")["extras"]["key"] = "none"  # the scene has no red keycard: a level rule
+    bricks.write_text(json.dumps(doc))
     saved = dict(registry.IMPORTERS)
     registry.IMPORTERS.clear()
     registry.IMPORTERS.update(
