@@ -1,6 +1,7 @@
 """Level importer: a glTF 2.0 level folder -> one level pack.
 
-``assets_src/levels/<name>/`` holds one .gltf (+ .bin) or .glb as Blender exports it.
+``assets_src/levels/<name>/`` holds one .gltf (+ .bin) or .glb as Blender exports it,
+or one .blend that the bake exports through Blender (:mod:`tools.asset_compiler.level.blend`).
 The pack has the geometry (cleaned, with tangents, merged by material into batches),
 materials that name their texture packs, lights, cameras, entities and the collision
 of the play plane z = 0. glTF is already Y up in metres, the game's frame, so no axis
@@ -19,7 +20,7 @@ from tools.asset_compiler.jobs import BakeResult, BuildJob
 from tools.asset_compiler.level import gltf as level_gltf
 
 KIND = "level"
-LEVEL_SUFFIXES = (".gltf", ".glb")
+LEVEL_SUFFIXES = (".gltf", ".glb", ".blend")
 WELD_DISTANCE = 1e-4  # metres; vertices closer than this are the same point
 DEFAULT_SETTINGS = {"weld": WELD_DISTANCE, "cell": 0.5, "plane_z": 0.0}
 
@@ -29,7 +30,7 @@ def level_file(folder: Path) -> Path:
     files = sorted(p for p in folder.iterdir() if p.suffix.lower() in LEVEL_SUFFIXES)
     if len(files) != 1:
         found = ", ".join(p.name for p in files) or "none"
-        raise SourceError(folder, None, f"a level folder needs exactly one .gltf or .glb (found {found})")
+        raise SourceError(folder, None, f"a level folder needs exactly one .gltf, .glb or .blend (found {found})")
     return files[0]
 
 
@@ -43,7 +44,8 @@ def discover(src_root: Path) -> list[BuildJob]:
         gltf = level_file(folder)
         inputs = [gltf]
         try:
-            doc = level_gltf.read_gltf(gltf)
+            # a .blend is its own input: what it uses is known only to Blender, at bake time
+            doc = None if gltf.suffix.lower() == ".blend" else level_gltf.read_gltf(gltf)
         except SourceError:
             doc = None  # bake() reports it with the real message
         if doc is not None:

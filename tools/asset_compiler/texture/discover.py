@@ -19,7 +19,7 @@ from tools.asset_compiler.texture.settings import SETTINGS_FILE, read_settings_f
 
 KIND = "texture"
 IMAGE_SUFFIXES = (".png", ".tga", ".jpg", ".jpeg")
-LEVEL_SUFFIXES = (".gltf", ".glb")
+LEVEL_SUFFIXES = (".gltf", ".glb", ".blend")
 
 
 def output_for_image(src_root: Path, image: Path, level_folder: Path | None = None) -> str | None:
@@ -62,7 +62,7 @@ def discover(src_root: Path) -> list[BuildJob]:
             continue
         seen.add(output)
         name = output[len("textures/") : -len(".swpak")]
-        kind = "color" if usage == "color" else ("normal" if usage == "normal" else "linear")
+        kind = {"color": "color", "normal": "normal", "by_name": None}.get(usage, "linear")
         jobs.append(BuildJob(KIND, name, output, (image,), settings_for(name, file_settings, kind)))
     return sorted(jobs, key=lambda job: job.output)
 
@@ -74,6 +74,10 @@ def _level_images(src_root: Path) -> list[tuple[Path, str]]:
     if not levels.is_dir():
         return out
     for gltf in sorted(p for p in levels.glob("*/*") if p.suffix.lower() in LEVEL_SUFFIXES):
+        if gltf.suffix.lower() == ".blend":  # its images are known to Blender only: bake the folder's
+            images = sorted(p for p in gltf.parent.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
+            out += [(image, "by_name") for image in images]
+            continue
         try:
             doc = level_gltf.read_gltf(gltf)
         except SourceError:

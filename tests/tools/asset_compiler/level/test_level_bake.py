@@ -216,7 +216,7 @@ def test_not_gltf_is_a_source_error(tmp_path: Path) -> None:
 
 def test_a_level_folder_needs_one_gltf(tmp_path: Path) -> None:
     (tmp_path / "levels" / "empty").mkdir(parents=True)
-    with pytest.raises(SourceError, match="exactly one .gltf or .glb"):
+    with pytest.raises(SourceError, match="exactly one .gltf, .glb or .blend"):
         level_bake.discover(tmp_path)
 
 
