@@ -1,6 +1,11 @@
-"""Write Sweet Water's two levels as glTF 2.0 (.gltf + .bin), structured as Blender exports.
+"""Sweet Water's two levels as code, and a glTF 2.0 writer (.gltf + .bin) laid out as Blender exports.
 
-    python assets_src/generate_levels.py          # writes assets_src/levels/<name>/
+    python assets_src/make_level_blends.py        # the shipped .blend sources, through the add-on
+    python assets_src/generate_levels.py OUT      # the same levels as glTF in OUT/levels/<name>/
+
+``cellblock()`` and ``hangar()`` place every box, pipe, entity, light and camera through
+a level object: :class:`GltfLevel` here (tests use it for small levels too), or
+make_level_blends.py's BlendLevel, which makes the objects in Blender with the add-on.
 
 Deterministic: same script, same bytes. The files look like Blender 3.x output: one
 node per object, mesh data named ``<object>_mesh``, doubleSided materials whose
@@ -428,10 +433,10 @@ def lamp(level: GltfLevel, name: str, x: float, y: float, power: float = 120.0, 
 # ---------------------------------------------------------------- level 1: the cell block
 
 
-def cellblock() -> GltfLevel:
+def cellblock(lv: GltfLevel | None = None) -> GltfLevel:
     """Break out of the cell block: cell door, corridor, steps to the upper walkway,
     the red keycard below it, the red door, the elevator shaft and the exit above."""
-    lv = GltfLevel("cellblock")
+    lv = lv if lv is not None else GltfLevel("cellblock")
     shell(lv, 0.0, 64.0, 14.0, "Concrete")
     # the cell: ceiling and the wall over its door
     lv.block("Cell_Ceiling", (0.0, 3.6, -3.0), (6.2, 4.0, 2.0), "MetalPlate")
@@ -529,10 +534,10 @@ def cellblock() -> GltfLevel:
 # ---------------------------------------------------------------- level 2: the hangar
 
 
-def hangar() -> GltfLevel:
+def hangar(lv: GltfLevel | None = None) -> GltfLevel:
     """Escape from the hangar: containers and catwalks, an elevator to the high catwalk,
     the blue keycard, the blue bay door, and the escape ship beyond it."""
-    lv = GltfLevel("hangar")
+    lv = lv if lv is not None else GltfLevel("hangar")
     shell(lv, 0.0, 84.0, 16.0, "Concrete")
     # containers as steps up to the first catwalk
     lv.block("Container_A", (14.0, 0.0, -2.8), (17.0, 1.2, 1.2), "MetalPlate")
@@ -648,10 +653,15 @@ def hangar() -> GltfLevel:
     return lv
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    import sys
+
+    args = sys.argv[1:] if argv is None else argv
+    if not args:
+        raise SystemExit("usage: python assets_src/generate_levels.py OUT  (the shipped levels are .blend files)")
     for make in (cellblock, hangar):
         level = make()
-        level.write(HERE / "levels" / level.name)
+        level.write(Path(args[0]) / "levels" / level.name)
 
 
 if __name__ == "__main__":

@@ -40,6 +40,16 @@ def check_assets(assets: Path) -> None:
         )
 
 
+def check_level(assets: Path, level: str | None) -> None:
+    """A --level must name a baked level pack (a designer's new level works as well)."""
+    if level is None or (assets / "levels" / f"{level}.swpak").is_file():
+        return
+    found = sorted(p.stem for p in (assets / "levels").glob("*.swpak")) if (assets / "levels").is_dir() else []
+    raise click.BadParameter(
+        f"no level {level!r} in {assets / 'levels'} (baked: {', '.join(found) or 'none'})", param_hint="'--level'"
+    )
+
+
 def _epilog() -> str:
     return help_epilog(
         PROG,
@@ -78,7 +88,11 @@ def _epilog() -> str:
     show_default=True,
     help="Seconds of game time between screenshots.",
 )
-@click.option("--level", type=click.Choice(LEVELS), help="Start in this level.")
+@click.option(
+    "--level",
+    metavar="NAME",
+    help=f"Start in this level: {', '.join(LEVELS)} or any other baked one (ASSETS/levels/NAME.swpak).",
+)
 @click.option(
     "--size", type=SizeType((64, 64)), default=None, help="Render size WxH (default: the settings', or 1280x720)."
 )
@@ -90,6 +104,7 @@ def _epilog() -> str:
 def command(verbose: int, quiet: bool, **values: object) -> int:
     """Sweet Water: escape the prison ship."""
     options = GameOptions(**values)  # type: ignore[arg-type]  # click has checked each value's type
+    check_level(options.assets, options.level)
     from game.engine.log import setup_logging
 
     setup_logging(console_level=log_level(verbose, quiet))

@@ -186,6 +186,11 @@ FLAGS: tuple[Flag, ...] = (
 FLAG_NAMES: tuple[str, ...] = tuple(f.name for f in FLAGS)
 
 
+# the game's follow camera (game/gameplay/view.py; a test keeps them equal): the add-on's
+# Gameplay Camera shows a level the way the game frames it
+GAMEPLAY_CAMERA = {"distance": 13.0, "height": 1.2, "aim": 1.9, "fov_y": 42.0, "near": 0.3, "far": 80.0}
+
+
 # ---------------------------------------------------------------- one object
 
 
@@ -335,6 +340,7 @@ __all__ = [
     "FACINGS",
     "FLAGS",
     "FLAG_NAMES",
+    "GAMEPLAY_CAMERA",
     "ITEMS",
     "KEYS",
     "KEY_ITEMS",

@@ -239,16 +239,15 @@ def test_sections_chain_into_closed_counter_clockwise_polygons() -> None:
 # ---------------------------------------------------------------- the shipped levels
 
 
-def test_shipped_levels_are_discovered_with_their_texture_inputs() -> None:
+def test_shipped_levels_are_discovered_as_blend_sources() -> None:
     jobs = {job.name: job for job in level_bake.discover(REPO / "assets_src")}
     assert set(jobs) == {"cellblock", "hangar"}
     for job in jobs.values():
-        names = {p.name for p in job.inputs}
-        assert f"{job.name}.gltf" in names and f"{job.name}.bin" in names
-        assert "metal_plate.png" in names and "metal_plate_h.png" in names
+        assert [p.name for p in job.inputs] == [f"{job.name}.blend"]  # the .blend bytes are the input
     outputs = {job.output for job in texture_bake.discover(REPO / "assets_src")}
     for name, (meta, _) in ((n, level_bake.bake(j, BuildWarnings())) for n, j in jobs.items()):
-        assert set(meta["textures"]) <= outputs, name
+        assert meta["source"] == f"{name}.blend"
+        assert "textures/metal_plate.swpak" in meta["textures"] and set(meta["textures"]) <= outputs, name
 
 
 def test_shipped_levels_collision_is_closed(shipped) -> None:
@@ -307,19 +306,13 @@ def test_level_bake_is_deterministic() -> None:
     assert first == second
 
 
-def test_generator_reproduces_the_committed_levels(tmp_path: Path, monkeypatch) -> None:
+def test_generator_writes_the_levels_as_gltf(tmp_path: Path) -> None:
     import importlib.util
 
     spec = importlib.util.spec_from_file_location("generate_levels", REPO / "assets_src" / "generate_levels.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    monkeypatch.setattr(module, "HERE", tmp_path)
-    module.main()
-    for name in ("cellblock", "hangar"):
-        for suffix in (".gltf", ".bin"):
-            made = (tmp_path / "levels" / name / f"{name}{suffix}").read_bytes()
-            committed = (REPO / "assets_src" / "levels" / name / f"{name}{suffix}").read_bytes()
-            assert made == committed, f"{name}{suffix}: run assets_src/generate_levels.py"
+    module.main([str(tmp_path)])
     doc = json.loads((tmp_path / "levels" / "cellblock" / "cellblock.gltf").read_text())
     assert doc["extensionsRequired"] == ["KHR_lights_punctual"]
     assert math.isclose(doc["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"], 2.2 * 683)

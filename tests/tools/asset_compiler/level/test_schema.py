@@ -105,3 +105,18 @@ def test_each_level_rule_is_one_line(tmp_path: Path, edit, message: str) -> None
     with pytest.raises(SourceError) as err:
         _bake(path)
     assert str(err.value).startswith(f"{path}: {message}")
+
+
+def test_gameplay_camera_is_the_games_follow_camera() -> None:
+    from game.gameplay import view
+
+    camera = view.FollowCamera(x=0.0, y=0.0).camera()
+    expected = {
+        "distance": view.CAMERA_DISTANCE,
+        "height": view.CAMERA_HEIGHT,
+        "aim": view.CAMERA_AIM,
+        "fov_y": view.FOV_Y,
+        "near": camera.near,
+        "far": camera.far,
+    }
+    assert expected == schema.GAMEPLAY_CAMERA
