@@ -148,8 +148,12 @@ def _field_prop(entity_type: str, f: Any) -> Any:
     def set_value(self: Any, value: Any) -> None:
         if f.kind == "choice":
             value = f.choices[value]
-        elif isinstance(value, float):
-            value = round(value, 5)  # RNA floats are single precision: store 2.6, not 2.5999999
+        elif f.kind != "text":  # RNA leaves the range to a setter: keep to the schema's
+            value = max(f.minimum, value)
+            if f.maximum is not None:
+                value = min(f.maximum, value)
+            if isinstance(value, float):
+                value = round(value, 5)  # RNA floats are single precision: store 2.6, not 2.5999999
         self[key] = value
 
     common = {"name": key.replace("_", " ").title(), "description": f.help, "get": get_value, "set": set_value}
