@@ -6,7 +6,7 @@ VPY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 DEB_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 libgles2 xvfb xauth libopenal1 libxkbcommon0
 
-.PHONY: test play assets bench system venv clean
+.PHONY: test play assets bench system venv clean addon levels
 
 # Debian packages the renderer, the editors and audio need; only when root and missing.
 system:
@@ -30,6 +30,14 @@ assets: $(STAMP)
 
 test: $(STAMP)
 	$(VPY) -m pytest -n 2 -p no:cacheprovider
+
+# the Blender add-on's zip (build/blender/sweetwater_level.zip; docs/level-design.md)
+addon: $(STAMP)
+	$(VPY) -m tools.blender_addon.build -o build/blender
+
+# the shipped levels' .blend sources, rebuilt through the add-on from assets_src/generate_levels.py
+levels: $(STAMP)
+	$(VPY) assets_src/make_level_blends.py
 
 bench: $(STAMP)
 	$(VPY) -m bench

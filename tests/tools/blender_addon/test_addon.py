@@ -4,6 +4,7 @@ Blender-side check (blender_session.py); these tests read what it saw."""
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import subprocess
@@ -35,7 +36,8 @@ def test_zip_bundles_the_schema_byte_for_byte(tmp_path: Path) -> None:
 @pytest.fixture(scope="module")
 def session(tmp_path_factory) -> dict:
     """Run blender_session.py once in a headless bpy process (about 15-30 s)."""
-    pytest.importorskip("bpy", reason="Blender's bpy module is not installed (the 'blender' extra)")
+    if importlib.util.find_spec("bpy") is None:  # never imported here: bpy runs in its own process
+        pytest.skip("Blender's bpy module is not installed (the 'blender' extra)")
     tmp = tmp_path_factory.mktemp("blender")
     root = tmp / "project"
     (root / "assets_src" / "levels").mkdir(parents=True)
