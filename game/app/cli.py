@@ -14,7 +14,7 @@ from pathlib import Path
 
 import click
 
-from game.app.session import LEVELS, GameOptions
+from game.app.session import GameOptions
 from game.engine.cli import (
     CONTEXT_SETTINGS,
     SizeType,
@@ -91,7 +91,7 @@ def _epilog() -> str:
 @click.option(
     "--level",
     metavar="NAME",
-    help=f"Start in this level: {', '.join(LEVELS)} or any other baked one (ASSETS/levels/NAME.swpak).",
+    help="Start in this level (any baked one: cellblock, hangar, yours).",
 )
 @click.option(
     "--size", type=SizeType((64, 64)), default=None, help="Render size WxH (default: the settings', or 1280x720)."

@@ -128,7 +128,6 @@ def _build() -> dict:
     sun.sw_shadow = True
     bpy.ops.sweetwater.gameplay_camera()
     camera = bpy.context.scene.objects["GameplayCamera"]
-    lines = bpy.context.preferences.addons  # noqa: F841 - keep the add-on's module alive
     addon = sys.modules["bl_ext.user_default.sweetwater_level"]
     return {
         "floor_extras": addon.object_extras(floor),

@@ -12,8 +12,6 @@ never depends on the add-on being installed. What is valid comes from ``schema``
 of tools/asset_compiler/level/schema.py that build.py puts into the zip).
 """
 
-from __future__ import annotations
-
 import shlex
 import subprocess
 from pathlib import Path
@@ -224,30 +222,34 @@ def _select_problem(self: Any, context: Any) -> None:
 
 
 class SWEETWATER_PG_problem(bpy.types.PropertyGroup):
-    object_name: StringProperty(name="Object")
-    message: StringProperty(name="Problem")
+    __annotations__ = {}  # Blender's properties (pyflakes misreads string arguments in annotations)
+    __annotations__["object_name"] = StringProperty(name="Object")
+    __annotations__["message"] = StringProperty(name="Problem")
 
 
 class SWEETWATER_PG_settings(bpy.types.PropertyGroup):
-    project_root: StringProperty(
+    __annotations__ = {}  # Blender's properties (pyflakes misreads string arguments in annotations)
+    __annotations__["project_root"] = StringProperty(
         name="Project",
         description="The Sweet Water checkout (holds assets_src/); empty: found from this .blend's folder",
         subtype="DIR_PATH",
     )
-    level_name: StringProperty(
+    __annotations__["level_name"] = StringProperty(
         name="Level", description="assets_src/levels/<name>/ (empty: this .blend's name)", default=""
     )
-    python: StringProperty(
+    __annotations__["python"] = StringProperty(
         name="Python",
         description="The project's Python (empty: <project>/.venv/bin/python, else python3)",
         subtype="FILE_PATH",
     )
-    play_after_export: BoolProperty(name="Play", description="Start the game at this level after the build")
-    show_guides: BoolProperty(name="Show Patrols and Travel", default=True)
-    problems: CollectionProperty(type=SWEETWATER_PG_problem)
-    problem_index: IntProperty(default=-1, update=_select_problem)
-    validated: BoolProperty(default=False)
-    build_log: StringProperty(name="Build output")
+    __annotations__["play_after_export"] = BoolProperty(
+        name="Play", description="Start the game at this level after the build"
+    )
+    __annotations__["show_guides"] = BoolProperty(name="Show Patrols and Travel", default=True)
+    __annotations__["problems"] = CollectionProperty(type=SWEETWATER_PG_problem)
+    __annotations__["problem_index"] = IntProperty(default=-1, update=_select_problem)
+    __annotations__["validated"] = BoolProperty(default=False)
+    __annotations__["build_log"] = StringProperty(name="Build output")
 
 
 # ---------------------------------------------------------------- project paths and the compiler
@@ -305,11 +307,13 @@ def _set_problems(settings: Any, problems: list[tuple[str | None, str]]) -> None
 class SWEETWATER_OT_mark_entity(bpy.types.Operator):
     """Make the selected objects entities of this type (an Empty at the 3D cursor if none is selected)"""
 
+    __annotations__ = {}  # Blender reads operator properties here
+
     bl_idname = "sweetwater.mark_entity"
     bl_label = "Mark as Entity"
     bl_options = {"REGISTER", "UNDO"}
 
-    entity_type: EnumProperty(
+    __annotations__["entity_type"] = EnumProperty(
         name="Type", items=[(e.name, e.label or e.name, e.help.replace("`", "")) for e in schema.ENTITY_LIST]
     )
 
@@ -447,10 +451,12 @@ class SWEETWATER_OT_validate(bpy.types.Operator):
 class SWEETWATER_OT_select_problem(bpy.types.Operator):
     """Select the object this problem is about"""
 
+    __annotations__ = {}  # Blender reads operator properties here
+
     bl_idname = "sweetwater.select_problem"
     bl_label = "Select"
 
-    index: IntProperty()
+    __annotations__["index"] = IntProperty()
 
     def execute(self, context: Any) -> set[str]:
         context.scene.sweetwater.problem_index = self.index
@@ -460,10 +466,12 @@ class SWEETWATER_OT_select_problem(bpy.types.Operator):
 class SWEETWATER_OT_export_level(bpy.types.Operator):
     """Export the level into assets_src/levels/<name>/, bake it with the compiler, and optionally play it"""
 
+    __annotations__ = {}  # Blender reads operator properties here
+
     bl_idname = "sweetwater.export_level"
     bl_label = "Export & Bake"
 
-    play: BoolProperty(name="Play", description="Start the game at this level afterwards")
+    __annotations__["play"] = BoolProperty(name="Play", description="Start the game at this level afterwards")
 
     def execute(self, context: Any) -> set[str]:
         settings = context.scene.sweetwater
