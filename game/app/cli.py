@@ -90,7 +90,7 @@ def _epilog() -> str:
 )
 @click.option(
     "--level",
-    metavar="NAME",
+    metavar="[cellblock|hangar|...]",
     help="Start in this level (any baked one: cellblock, hangar, yours).",
 )
 @click.option(
