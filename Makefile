@@ -15,7 +15,7 @@ PLAY_STAMP := $(VENV)/.installed-play
 PYTEST_ARGS ?=
 DEB_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 libgles2 xvfb xauth libopenal1 libxkbcommon0
 
-.PHONY: test check play assets bench system venv lock clean
+.PHONY: test check play assets bench system venv lock clean addon levels
 
 # Debian packages the renderer, the editors and audio need; only when root and missing.
 system:
@@ -61,6 +61,14 @@ lock: $(VENV)/.pip
 
 assets: $(PLAY_STAMP)
 	$(VENV)/bin/sweetwater-assets build assets_src -o build/assets -j 2
+
+# the Blender add-on's zip (build/blender/sweetwater_level.zip; docs/level-design.md)
+addon: $(STAMP)
+	$(VPY) -m tools.blender_addon.build -o build/blender
+
+# the shipped levels' .blend sources, rebuilt through the add-on from assets_src/generate_levels.py
+levels: $(STAMP)
+	$(VPY) assets_src/make_level_blends.py
 
 bench: $(STAMP)
 	$(VPY) -m bench

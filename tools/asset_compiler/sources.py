@@ -11,7 +11,8 @@ from pathlib import Path
 from game.assets.fileio import PACK_SUFFIX
 
 IMAGE_SUFFIXES = (".png", ".tga", ".jpg", ".jpeg")  # what Pillow reads for textures and model skins
-GLTF_SUFFIXES = (".gltf", ".glb")  # a level's one scene file
+GLTF_SUFFIXES = (".gltf", ".glb")  # glTF scene files
+LEVEL_SUFFIXES = (*GLTF_SUFFIXES, ".blend")  # a level's one scene file (.blend: exported through Blender)
 
 
 def output_for_image(src_root: Path, image: Path, level_folder: Path | None = None) -> str | None:

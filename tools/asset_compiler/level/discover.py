@@ -1,5 +1,7 @@
 """Level discovery: ``levels/<name>/`` (one glTF 2.0 file, its buffers and images) -> one job.
 
+``assets_src/levels/<name>/`` holds one .gltf (+ .bin) or .glb as Blender exports it,
+or one .blend that the bake exports through Blender (:mod:`tools.asset_compiler.level.blend`).
 The pack has the geometry (cleaned, with tangents, merged by material into batches),
 materials that name their texture packs, lights, cameras, entities and the collision
 of the play plane z = 0 (docs/levels.md). Import-light (no numpy, trimesh or pymeshlab
@@ -14,17 +16,17 @@ from game.assets.fileio import PACK_SUFFIX
 from tools.asset_compiler.errors import SourceError
 from tools.asset_compiler.jobs import BuildJob
 from tools.asset_compiler.level.settings import DEFAULT_SETTINGS
-from tools.asset_compiler.sources import GLTF_SUFFIXES
+from tools.asset_compiler.sources import LEVEL_SUFFIXES
 
 KIND = "level"
 
 
 def level_file(folder: Path) -> Path:
-    """The one glTF file of a level folder."""
-    files = sorted(p for p in folder.iterdir() if p.suffix.lower() in GLTF_SUFFIXES)
+    """The one scene file (.gltf, .glb or .blend) of a level folder."""
+    files = sorted(p for p in folder.iterdir() if p.suffix.lower() in LEVEL_SUFFIXES)
     if len(files) != 1:
         found = ", ".join(p.name for p in files) or "none"
-        raise SourceError(folder, None, f"a level folder needs exactly one .gltf or .glb (found {found})")
+        raise SourceError(folder, None, f"a level folder needs exactly one .gltf, .glb or .blend (found {found})")
     return files[0]
 
 
@@ -40,7 +42,8 @@ def discover(src_root: Path) -> list[BuildJob]:
         gltf = level_file(folder)
         inputs = [gltf]
         try:
-            doc = level_gltf.read_gltf(gltf)
+            # a .blend is its own input: what it uses is known only to Blender, at bake time
+            doc = None if gltf.suffix.lower() == ".blend" else level_gltf.read_gltf(gltf)
         except SourceError:
             doc = None  # bake() reports it with the real message
         if doc is not None:

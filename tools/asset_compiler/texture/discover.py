@@ -15,7 +15,7 @@ from pathlib import Path
 from game.assets.fileio import PACK_SUFFIX
 from tools.asset_compiler.errors import SourceError
 from tools.asset_compiler.jobs import BuildJob
-from tools.asset_compiler.sources import GLTF_SUFFIXES, IMAGE_SUFFIXES, output_for_image
+from tools.asset_compiler.sources import IMAGE_SUFFIXES, LEVEL_SUFFIXES, output_for_image
 from tools.asset_compiler.texture.settings import SETTINGS_FILE, read_settings_file, settings_for
 
 KIND = "texture"
@@ -39,7 +39,7 @@ def discover(src_root: Path) -> list[BuildJob]:
             continue
         seen.add(output)
         name = output[len("textures/") : -len(PACK_SUFFIX)]
-        kind = "color" if usage == "color" else ("normal" if usage == "normal" else "linear")
+        kind = {"color": "color", "normal": "normal", "by_name": None}.get(usage, "linear")
         jobs.append(BuildJob(KIND, name, output, (image,), settings_for(name, file_settings, kind)))
     return sorted(jobs, key=lambda job: job.output)
 
@@ -52,7 +52,11 @@ def _level_images(src_root: Path) -> list[tuple[Path, str]]:
         return out
     from tools.asset_compiler.level import gltf as level_gltf  # numpy at its top: only when there are levels
 
-    for gltf in sorted(p for p in levels.glob("*/*") if p.suffix.lower() in GLTF_SUFFIXES):
+    for gltf in sorted(p for p in levels.glob("*/*") if p.suffix.lower() in LEVEL_SUFFIXES):
+        if gltf.suffix.lower() == ".blend":  # its images are known to Blender only: bake the folder's
+            images = sorted(p for p in gltf.parent.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
+            out += [(image, "by_name") for image in images]
+            continue
         try:
             doc = level_gltf.read_gltf(gltf)
         except SourceError:
