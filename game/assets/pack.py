@@ -14,6 +14,7 @@ corrupt or truncated pack raises :class:`PackError` naming the file, never garba
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import mmap
@@ -197,10 +198,8 @@ class Pack(Mapping[str, np.ndarray]):
         self._views.clear()
         self._buffer = None
         if self._mmap is not None:
-            try:
+            with contextlib.suppress(BufferError):  # a caller still holds a view; the map is freed with it
                 self._mmap.close()
-            except BufferError:
-                pass  # a caller still holds a view; the map is freed with it
             self._mmap = None
 
     def __enter__(self) -> Pack:
@@ -331,10 +330,8 @@ def open_pack(path: str | os.PathLike[str], verify: bool = True) -> Pack:
     try:
         meta, sections = parse_pack(path, mapped, verify=verify)
     except BaseException:
-        try:
+        with contextlib.suppress(BufferError):  # a view made while checking is still referenced; freed with it
             mapped.close()
-        except BufferError:
-            pass  # a view made while checking is still referenced; freed with it
         raise
     return Pack(path, mapped, meta, sections, mapped)
 

@@ -155,7 +155,7 @@ class GameView:
         self.bounds = np.asarray(level.meta.get("bounds", [[-1, -1, -4], [80, 20, 4]]), dtype=np.float32)
         # entity-bound level geometry follows its entity (doors, elevators, crates)
         self.entity_items: list[tuple[Any, DrawItem, np.ndarray, tuple[float, float]]] = []
-        for batch, item in zip(level.batches, self.level_items):
+        for batch, item in zip(level.batches, self.level_items, strict=False):
             if batch.entity >= 0:
                 node = level.entities[batch.entity]
                 live = world.find(node.name)
@@ -283,7 +283,7 @@ class GameView:
             meshes = self.characters[name]
             mats = evaluate_animators([c.animator for c in chars])
             palettes = (mats @ meshes.model.skeleton.inverse_bind).astype(np.float32)
-            for char, palette in zip(chars, palettes):
+            for char, palette in zip(chars, palettes, strict=False):
                 x, y = char.interpolated(alpha)
                 yaw = -FACING_YAW if char.facing > 0 else math.pi + FACING_YAW
                 transform = yaw_matrix(x, y, 0.0, yaw)

@@ -60,7 +60,7 @@ class TemplateTable:
         self.seed = np.array([e.seed for e in em], np.uint32)
         L = LUT_SIZE
         self.rate_cum = (
-            np.stack([cumulative_rate(s.luts["rate"], e.emission.duration) for s, e in zip(specs, em)])
+            np.stack([cumulative_rate(s.luts["rate"], e.emission.duration) for s, e in zip(specs, em, strict=False)])
             if n
             else np.zeros((0, L))
         )

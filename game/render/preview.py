@@ -123,7 +123,7 @@ class ModelPreview:
     def skinned_bounds(self, palettes: list[np.ndarray | None]) -> np.ndarray:
         """(2, 3) AABB of the posed model (GPU skinned, exact)."""
         lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
-        for mesh, palette in zip(self.meshes, palettes):
+        for mesh, palette in zip(self.meshes, palettes, strict=False):
             if len(mesh.positions) == 0:
                 continue
             if palette is None:
@@ -171,7 +171,7 @@ class ModelPreview:
         floor = np.diag([floor_size, 1, floor_size, 1]).astype(np.float32)
         floor[:3, 3] = ((lo[0] + hi[0]) / 2, floor_y, (lo[2] + hi[2]) / 2)
         items = [DrawItem(self.floor_mesh, self.floor_material, floor, cast_shadow=False)]
-        for mesh, material, palette in zip(self.gpu_meshes, self.materials, pals):
+        for mesh, material, palette in zip(self.gpu_meshes, self.materials, pals, strict=False):
             items.append(DrawItem(mesh, material, palette=palette))
         lights = [
             DirectionalLight(

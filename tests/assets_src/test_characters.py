@@ -92,7 +92,9 @@ def skin(model: Md5Model, P: np.ndarray, Q: np.ndarray) -> np.ndarray:
     for mesh in model.meshes:
         contrib = (P[mesh.weight_joint] + qrot(Q[mesh.weight_joint], mesh.weight_pos)) * mesh.weight_bias[:, None]
         vertex = np.repeat(np.arange(mesh.num_verts), mesh.weight_count)
-        order = np.concatenate([np.arange(s, s + c) for s, c in zip(mesh.weight_start, mesh.weight_count)])
+        order = np.concatenate(
+            [np.arange(s, s + c) for s, c in zip(mesh.weight_start, mesh.weight_count, strict=False)]
+        )
         v = np.zeros((mesh.num_verts, 3))
         np.add.at(v, vertex, contrib[order])
         out.append(v)

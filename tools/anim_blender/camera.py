@@ -55,7 +55,7 @@ class OrbitCamera:
         forward = -np.array([math.cos(pitch) * math.sin(yaw), math.sin(pitch), math.cos(pitch) * math.cos(yaw)])
         up = np.cross(right, forward)
         move = (-dx_pixels * right + dy_pixels * up) * per_pixel
-        self.target = tuple(float(a + b) for a, b in zip(self.target, move))
+        self.target = tuple(float(a + b) for a, b in zip(self.target, move, strict=False))
 
     def zoom(self, steps: float) -> None:
         self.distance = max(0.05, min(500.0, self.distance * (0.9**steps)))

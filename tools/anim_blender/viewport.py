@@ -128,7 +128,8 @@ class Viewport:
         centre = ((lo[0] + hi[0]) / 2, (lo[2] + hi[2]) / 2)
         items = self._floor.items(centre, radius * FLOOR_RADII / 2, floor_y, scene if self.show_shadows else None)
         items += [
-            DrawItem(mesh, material, palette=palette) for mesh, material in zip(preview.gpu_meshes, preview.materials)
+            DrawItem(mesh, material, palette=palette)
+            for mesh, material in zip(preview.gpu_meshes, preview.materials, strict=False)
         ]
         lights = [
             DirectionalLight(

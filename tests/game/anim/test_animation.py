@@ -156,7 +156,7 @@ def test_batched_equals_single():
         animators.append(a)
     animators.append(Animator(sk, clips, bank))  # idle: bind pose
     batched = evaluate_animators(animators)
-    for a, mats in zip(animators, batched):
+    for a, mats in zip(animators, batched, strict=False):
         np.testing.assert_allclose(mats, a.model_matrices(), atol=1e-5)
 
 

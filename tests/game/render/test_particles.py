@@ -102,7 +102,7 @@ def test_flipbook_frames_pick_cells_top_left_first(ctx, renderer):
     )
     image = target.read()
     px_per_m = 32 / (3 * np.tan(np.radians(20)))
-    for x, c in zip(xs, colours):
+    for x, c in zip(xs, colours, strict=False):
         assert tuple(image[32, int(64 + x * px_per_m), :3]) == c
 
 

@@ -39,7 +39,9 @@ def test_skinned_instances_each_use_their_own_palette(ctx, renderer):
     target = RenderTarget(ctx, (96, 96))
 
     def shot(palettes):
-        items = [DrawItem(mesh, mat, translate(x, 0, 0), palette=p) for x, p in zip((-0.8, 0.8), palettes)]
+        items = [
+            DrawItem(mesh, mat, translate(x, 0, 0), palette=p) for x, p in zip((-0.8, 0.8), palettes, strict=False)
+        ]
         stats = renderer.render(target, camera, items, [DirectionalLight()])
         assert stats.draw_calls == 2  # one instanced draw + the resolve
         return target.read()

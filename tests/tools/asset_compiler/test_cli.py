@@ -94,7 +94,7 @@ def test_bad_source_is_one_line_exit_1_and_keeps_old_pack(src, tmp_path):
     result = run("build", src, "-o", out)
     assert result.returncode == 1
     assert "Traceback" not in result.stderr
-    error_lines = [l for l in result.stderr.splitlines() if "alpha.md5mesh" in l]
+    error_lines = [line for line in result.stderr.splitlines() if "alpha.md5mesh" in line]
     assert len(error_lines) == 1 and ":20: tri 0: vertex index out of range" in error_lines[0]
     assert "1 failed" in result.stderr
     assert (out / "models/alpha.swpak").read_bytes() == good  # nothing lost
@@ -126,7 +126,7 @@ def test_inspect_validate_export(src, tmp_path):
     exported = run("export", pack, "-o", obj, "--anim", "wave@0.02")
     assert exported.returncode == 0, exported.stderr
     lines = obj.read_text().splitlines()
-    assert sum(l.startswith("v ") for l in lines) == 3 and sum(l.startswith("f ") for l in lines) == 1
+    assert sum(x.startswith("v ") for x in lines) == 3 and sum(x.startswith("f ") for x in lines) == 1
     assert run("export", pack, "-o", obj, "--anim", "nope@1").returncode == 2
     assert run("export", pack, "-o", obj, "--anim", "wave").returncode == 2
 

@@ -141,7 +141,7 @@ def occupancy_grid(section: Section, cell: float, margin: float = 1.0, samples: 
     fine = inside.reshape(rows * samples, cols * samples)
     grid = fine.reshape(rows, samples, cols, samples).any(axis=(1, 3))
     for chain in section.chains:
-        for a, b in zip(chain[:-1], chain[1:]):
+        for a, b in zip(chain[:-1], chain[1:], strict=False):
             steps = max(2, int(np.ceil(np.linalg.norm(b - a) / (cell * 0.25))) + 1)
             t = np.linspace(0.0, 1.0, steps)[:, None]
             p = a[None, :] * (1 - t) + b[None, :] * t

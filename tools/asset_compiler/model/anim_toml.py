@@ -60,7 +60,7 @@ def find_line(text: str, table: str, key: str | None = None) -> int | None:
     parts = table.split(".")
     header = re.compile(
         r"^\s*\[\s*"
-        + r"\s*\.\s*".join(r'(?:"%s"|\'%s\'|%s)' % (re.escape(p), re.escape(p), re.escape(p)) for p in parts)
+        + r"\s*\.\s*".join("(?:\"{0}\"|'{0}'|{0})".format(re.escape(p)) for p in parts)
         + r"\s*\]\s*(#.*)?$"
     )
     lines = text.splitlines()
@@ -73,7 +73,7 @@ def find_line(text: str, table: str, key: str | None = None) -> int | None:
         return None
     if key is None:
         return start
-    key_re = re.compile(r"^\s*(?:\"%s\"|%s)\s*=" % (re.escape(key), re.escape(key)))
+    key_re = re.compile(r"^\s*(?:\"{0}\"|{0})\s*=".format(re.escape(key)))
     for number in range(start + 1, len(lines) + 1):
         line = lines[number - 1]
         if re.match(r"^\s*\[", line):
@@ -149,7 +149,7 @@ def parse_anim_toml(path: str | Path) -> ModelSettings:
 
 def _key_line(text: str, key: str) -> int | None:
     for number, line in enumerate(text.splitlines(), 1):
-        if re.match(r"^\s*%s\s*[=.]" % re.escape(key), line):
+        if re.match(r"^\s*" + re.escape(key) + r"\s*[=.]", line):
             return number
     return None
 
