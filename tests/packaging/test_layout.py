@@ -86,6 +86,9 @@ def test_no_foreign_top_level_packages():
     assert tops == {"game", "tools"}
 
 
+BLENDER_MODULES = {"bpy", "mathutils", "gpu", "gpu_extras", "bmesh", "bpy_extras", "blf", "bl_math", "idprop"}
+
+
 def _third_party_imports(folder: Path) -> dict[str, str]:
     """Top-level module -> first file importing it, for every import (lazy ones too)."""
     found: dict[str, str] = {}
@@ -116,7 +119,8 @@ def test_imports_are_declared(folder: str, allowed: set[str]):
     """game/ imports only the base install's libraries; the compiler adds only [compiler]'s."""
     dists = packages_distributions()
     for module, where in _third_party_imports(REPO / folder).items():
-        owners = {_key(d) for d in dists.get(module, [])}
+        # the Blender add-on runs inside Blender, whose own modules come with it (bpy as a module)
+        owners = {"bpy"} if module in BLENDER_MODULES else {_key(d) for d in dists.get(module, [])}
         assert owners, f"{where} imports {module}, which no installed distribution provides"
         assert owners & allowed, f"{where} imports {module} ({', '.join(sorted(owners))}): not declared for {folder}/"
 
