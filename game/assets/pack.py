@@ -27,7 +27,8 @@ from typing import Any
 import numpy as np
 import xxhash
 
-from game.assets.fileio import PackError, atomic_write_bytes  # noqa: F401  (re-exported)
+from game.assets.fileio import PackError as PackError  # re-exported: the kinds' modules import it from here
+from game.assets.fileio import atomic_write_bytes as atomic_write_bytes  # re-exported
 from game.assets.jsontext import JsonProblem, parse_json
 
 MAGIC = b"SWPAK\r\n\x1a"
