@@ -163,7 +163,7 @@ def model_pack(model: ModelData, compiler: str) -> tuple[dict[str, Any], dict[st
         pieces = parts[key]
         if width == "K":  # pad every mesh to the widest K
             pieces = [np.pad(p, ((0, 0), (0, k_max - p.shape[1]))) for p in pieces]
-        shape = (0,) if width is None else (0, k_max if width == "K" else width)
+        shape = (0,) if width is None else (0, k_max if width == "K" else int(width))
         arrays[mesh_section(key)] = (np.concatenate(pieces) if pieces else np.zeros(shape)).astype(dtype)
 
     num_joints = len(model.joints)

@@ -214,7 +214,7 @@ def _fail(path: Path, message: str) -> PackError:
     return PackError(f"{path}: {message}")
 
 
-def parse_pack(path: Path, buf: Any, verify: bool = True) -> tuple[dict, dict[str, SectionInfo]]:
+def parse_pack(path: Path, buf: Any, verify: bool = True) -> tuple[dict[str, Any], dict[str, SectionInfo]]:
     """Check the structure of pack bytes and return (metadata, sections).
 
     ``verify`` also checks every section's CRC and that all padding is zero, so that
