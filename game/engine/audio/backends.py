@@ -220,7 +220,7 @@ def _pcm_source(data: bytes, audio_format: Any) -> Any:
     class PCMSource(StaticSource):
         def __init__(self) -> None:  # skips StaticSource's decoding: the data is ready
             self.audio_format = audio_format
-            self._data = data
+            self._data = data  # type: ignore[assignment]  # pyglet's own __init__ (skipped here) types it None
             self._duration = len(data) / audio_format.bytes_per_second
 
     return PCMSource()
@@ -271,7 +271,7 @@ class _captured_stderr:
         self.text = ""
         self._file = tempfile.TemporaryFile()
         try:
-            self._saved = os.dup(2)
+            self._saved: int | None = os.dup(2)
         except OSError:
             self._saved = None
             return self

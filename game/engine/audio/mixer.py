@@ -201,7 +201,8 @@ class AudioSystem:
                 self._music_voice, self.music_name = None, None
         for voice, info in self._voices.items():
             if info.follow is not None:
-                self.backend.set_position(voice, tuple(map(float, info.follow.position)))
+                x, y = info.follow.position[0], info.follow.position[1]
+                self.backend.set_position(voice, (float(x), float(y)))
 
     def close(self) -> None:
         self._voices.clear()
