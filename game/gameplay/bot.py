@@ -61,11 +61,12 @@ class Bot:
         self.index = 0
         self.step_count = 0
         self.stuck_time = 0.0
-        self.last_x = None
+        self.last_x: float | None = None
         self.stats = BotStats()
 
     def target_guard(self) -> Guard | None:
         player = self.world.player
+        assert player is not None  # GameWorld raises when a level has no player_start
         px, py = player.center()
         best, best_d = None, SIGHT
         for guard in self.world.of_kind(Guard):

@@ -106,6 +106,7 @@ class GameFlow:
 
         level = load_level(self.asset_root / "levels" / f"{name}{PACK_SUFFIX}")
         world = GameWorld(level, self._models(), seed=self.seed, inventory=inventory, level_name=name)
+        assert world.player is not None  # GameWorld raises when a level has no player_start
         if checkpoint is not None:
             world.player.checkpoint = checkpoint
             world.player.respawn()
@@ -139,7 +140,7 @@ class GameFlow:
             return
         player = world.player
         if at_checkpoint:
-            self.progress.checkpoint = tuple(player.checkpoint)
+            self.progress.checkpoint = (player.checkpoint[0], player.checkpoint[1])
         self.progress.inventory = player.inventory.to_dict()
         self.progress.lives = player.lives
         try:
@@ -325,6 +326,7 @@ class GameFlow:
         elif choice == "Resume":
             self.screen = "playing"
         elif choice == "Restart from checkpoint":
+            assert self.world is not None and self.world.player is not None  # the pause menu is shown in play
             self.world.player.respawn()
             self.screen = "playing"
         elif choice in ("Quit to title", "Back to title"):

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
@@ -17,7 +18,7 @@ MESSAGE_TIME = 2.5
 
 
 @lru_cache(maxsize=16)
-def font(size: int, bold: bool = False) -> ImageFont.FreeTypeFont:
+def font(size: int, bold: bool = False) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
     name = "DejaVuSans-Bold.ttf" if bold else "DejaVuSans.ttf"
     for path in (f"/usr/share/fonts/truetype/dejavu/{name}", name):
         try:
@@ -101,7 +102,9 @@ def _draw_status(d: ImageDraw.ImageDraw, st: HudState, w: int, h: int, s: float)
     x0, y0 = pad, h - pad - bh
     d.rounded_rectangle((x0 - 4, y0 - 30 * s, x0 + bw + 4, y0 + bh + 4), radius=int(8 * s), fill=(10, 12, 16, 150))
     frac = max(0.0, min(1.0, st.health / 100.0))
-    colour = (70, 210, 90, 255) if frac > 0.5 else (240, 190, 40, 255) if frac > 0.25 else (235, 60, 50, 255)
+    colour: tuple[int, ...] = (
+        (70, 210, 90, 255) if frac > 0.5 else (240, 190, 40, 255) if frac > 0.25 else (235, 60, 50, 255)
+    )
     d.rectangle((x0, y0, x0 + bw, y0 + bh), fill=(40, 40, 40, 220))
     d.rectangle((x0, y0, x0 + int(bw * frac), y0 + bh), fill=colour)
     small = font(int(16 * s), bold=True)
@@ -184,7 +187,7 @@ class HudOverlay:
 
     def __init__(self, ctx) -> None:
         self.ctx = ctx
-        self.texture = None
+        self.texture: Any = None  # a moderngl Texture once drawn
         self.state: HudState | None = None
         self.size: tuple[int, int] | None = None
         self.image: np.ndarray | None = None

@@ -140,7 +140,7 @@ class Inventory:
                 inv.order.append(name)
         if not inv.order:
             return cls.starting()
-        inv.current = data.get("current") if data.get("current") in inv.weapons else inv.order[0]
+        inv.current = data["current"] if data.get("current") in inv.weapons else inv.order[0]
         inv.keys = set(data.get("keys", []))
         inv.health_packs = int(data.get("health_packs", 0))
         return inv

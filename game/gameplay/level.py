@@ -8,7 +8,7 @@ renderer draws. ``python -m game.gameplay.level PACK`` prints a summary or rende
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import click
 import numpy as np
@@ -31,7 +31,7 @@ def render_lights(level: Level, shadow_distance: float = 40.0) -> list[Any]:
 
     out: list[Any] = []
     for light in level.lights:
-        colour = tuple(float(c) for c in light["color"])
+        colour = cast("tuple[float, float, float]", tuple(float(c) for c in light["color"]))  # the baker writes RGB
         power = float(light["intensity"]) / LUMENS_PER_WATT
         reach = float(light["range"]) if light.get("range") else 20.0
         if light["type"] == "directional":
@@ -103,7 +103,7 @@ def draw_items(level: Level, ctx: Any, asset_root: str | Path) -> list[Any]:
     for m in level.materials:
         materials.append(
             Material(
-                base_colour=tuple(float(c) for c in m["base_color"]),
+                base_colour=cast("tuple[float, float, float, float]", tuple(float(c) for c in m["base_color"])),  # RGBA
                 base_texture=texture(m.get("base_color_texture")),
                 normal_texture=texture(m.get("normal_texture")),
                 normal_strength=float(m.get("normal_scale", 1.0)),
@@ -209,7 +209,7 @@ def command(
     screenshot_path: Path | None,
     assets: Path | None,
     collision: bool,
-    view: tuple[float, ...] | None,
+    view: tuple[float, float, float, float, float, float] | None,
     verbose: int,
     quiet: bool,
 ) -> int:
@@ -226,7 +226,7 @@ def command(
         from game.render.context import save_png
 
         root = assets if assets is not None else pack.resolve().parent.parent
-        eye, target = (tuple(view[:3]), tuple(view[3:])) if view else (None, None)
+        eye, target = (view[:3], view[3:]) if view else (None, None)
         save_png(screenshot(level, root, eye=eye, target=target, debug_collision=collision), screenshot_path)
         click.echo(f"wrote {screenshot_path}")
     return 0

@@ -170,6 +170,7 @@ class GameView:
         self.follow = FollowCamera(
             x_range=(float(self.bounds[0][0]), float(self.bounds[1][0])), y_max=float(self.bounds[1][1])
         )
+        assert world.player is not None  # GameWorld raises when a level has no player_start
         px, py = world.player.position
         self.follow.snap(px + LOOK_AHEAD, py)
         self.pickup_mesh = self._upload(primitives.box((0.36, 0.36, 0.36)), "pickup")
@@ -229,6 +230,7 @@ class GameView:
             for name in self.effects.reload_changed():  # a rebuilt effect pack: use it now
                 log.info("particle effect %s reloaded", name)
         player = self.world.player
+        assert player is not None  # GameWorld raises when a level has no player_start
         px, py = player.position
         vx = player.body.velocity[0]
         self.follow.update(px + player.facing * LOOK_AHEAD + vx * 0.15, py, dt)

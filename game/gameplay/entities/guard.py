@@ -151,6 +151,7 @@ class Guard(Character):
 
     def _shoot(self) -> None:
         player = self.world.player
+        assert player is not None  # guards shoot only at a player they see
         mx, my = self.muzzle()
         px, py = player.center()
         aim = math.atan2(py + 0.2 - my, abs(px - mx))  # at the chest

@@ -91,6 +91,7 @@ class Checkpoint(Trigger):
 
     def update(self, dt: float) -> None:
         if not self.reached and self.player_inside():
+            assert self.world.player is not None  # player_inside() says there is one
             self.reached = True
             self.world.player.checkpoint = self.position
             self.world.emit("checkpoint", self, position=self.position)
