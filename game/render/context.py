@@ -49,7 +49,7 @@ def create_headless_context(shared: bool = True) -> moderngl.Context:
     if shared and _headless is not None:
         return _headless
     try:
-        ctx = moderngl.create_standalone_context(backend="egl", require=GL_REQUIRED)
+        ctx = moderngl.create_standalone_context(backend="egl", require=GL_REQUIRED)  # type: ignore[arg-type]  # stub types **settings as dicts
     except Exception as exc:  # moderngl raises plain Exception subclasses from glcontext
         raise RenderUnavailable(f"no headless OpenGL {GL_REQUIRED} context through EGL: {exc}") from exc
     _prepare(ctx)
@@ -168,7 +168,12 @@ class RenderTarget:
         return data.reshape(h, w)[::-1].copy()
 
     def release(self) -> None:
-        owned = [self.scene_fbo, self.colour_only_fbo, self.output_fbo, self.depth]
+        owned: list[moderngl.Framebuffer | moderngl.Texture] = [
+            self.scene_fbo,
+            self.colour_only_fbo,
+            self.output_fbo,
+            self.depth,
+        ]
         if self._owned_colour:
             owned += [self.colour, self.output]
         for obj in {id(o): o for o in owned}.values():  # sRGB targets: output is colour

@@ -70,9 +70,9 @@ class DebugLines:
             self.add(heads[parents[child]], heads[child], c)
         if not axes:
             return
-        axes = m[:, :3, :3].transpose(0, 2, 1) * 0.03  # small joint axes, rows = local X, Y, Z
-        for i, c in enumerate(((1, 0.2, 0.2), (0.2, 1, 0.2), (0.3, 0.3, 1))):
-            self.add(heads, heads + axes[:, i], c)
+        frames = m[:, :3, :3].transpose(0, 2, 1) * 0.03  # small joint axes, rows = local X, Y, Z
+        for i, rgb in enumerate(((1, 0.2, 0.2), (0.2, 1, 0.2), (0.3, 0.3, 1))):
+            self.add(heads, heads + frames[:, i], rgb)
 
     def segments_2d(self, segments, plane_z: float = 0.0, colour=(0.1, 1.0, 0.3)) -> None:
         seg = np.asarray(segments, np.float32).reshape(-1, 2, 2)
@@ -122,7 +122,7 @@ class DebugLines:
             colour = tuple(np.clip(np.asarray(light.colour, np.float32), 0, 1))
             if isinstance(light, DirectionalLight):
                 d = np.asarray(light.direction, np.float32)
-                d /= max(np.linalg.norm(d), 1e-9)
+                d /= max(float(np.linalg.norm(d)), 1e-9)
                 start = -d * 3.0
                 self.add(start, start + d * 1.0, colour)
             elif isinstance(light, PointLight):
@@ -133,7 +133,7 @@ class DebugLines:
             elif isinstance(light, SpotLight):
                 p = np.asarray(light.position, np.float32)
                 d = np.asarray(light.direction, np.float32)
-                d /= max(np.linalg.norm(d), 1e-9)
+                d /= max(float(np.linalg.norm(d)), 1e-9)
                 helper = np.array([0, 1, 0], np.float32) if abs(d[1]) < 0.9 else np.array([1, 0, 0], np.float32)
                 u = np.cross(d, helper)
                 u /= np.linalg.norm(u)

@@ -15,7 +15,7 @@ from game.render.context import bind_some_framebuffer
 from game.render.gl_cache import context_cache
 from game.render.meshes import upload_arrays
 from game.render.palette import PaletteTexture
-from game.render.shaders import ShaderLibrary
+from game.render.shaders import ShaderLibrary, uniform
 
 PALETTE_UNIT = 2
 
@@ -79,9 +79,10 @@ class GpuSkinner:
         if self.vertex_count == 0:
             return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32)
         self.palette.upload(palette)
+        assert self.palette.texture is not None  # upload() made it
         bind_some_framebuffer(self.ctx)  # EGL transform feedback needs one bound
         self.palette.texture.use(PALETTE_UNIT)
-        self.program["u_palette"].value = PALETTE_UNIT
+        uniform(self.program, "u_palette").value = PALETTE_UNIT
         self.vao.transform(self.output, mode=moderngl.POINTS, vertices=self.vertex_count, instances=1)
         data = np.frombuffer(self.output.read(), np.float32).reshape(self.vertex_count, 6)
         return data[:, :3].copy(), data[:, 3:].copy()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,7 +53,7 @@ def light_type(light: Light) -> str:
 
 
 def pack_lights(
-    lights: list[Light],
+    lights: Sequence[Light],
     ambient: tuple[float, float, float],
     shadow_slot_of: dict[int, int],
     shadow_data: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
@@ -71,13 +72,13 @@ def pack_lights(
         rec[3] = _TYPES[kind]
         rec[8:11] = np.asarray(light.colour, np.float32) * light.intensity
         rec[14] = shadow_slot_of.get(i, -1)
-        if kind != "directional":
+        if not isinstance(light, DirectionalLight):  # kind != "directional"
             rec[0:3] = light.position
             rec[7] = light.range
-        if kind != "point":
+        if not isinstance(light, PointLight):  # kind != "point"
             d = np.asarray(light.direction, np.float64)
-            rec[4:7] = d / max(np.linalg.norm(d), 1e-12)
-        if kind == "spot":
+            rec[4:7] = d / max(float(np.linalg.norm(d)), 1e-12)
+        if isinstance(light, SpotLight):  # kind == "spot"
             rec[12] = math.cos(math.radians(light.inner_angle))
             rec[13] = math.cos(math.radians(max(light.outer_angle, light.inner_angle + 1e-3)))
     base += MAX_LIGHTS * 16

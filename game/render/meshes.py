@@ -75,7 +75,7 @@ def upload_arrays(
     tri = np.ascontiguousarray(tri, dtype=np.uint32)
     if tri.size and int(tri.max()) >= v:
         raise ValueError(f"mesh {name}: triangle index {int(tri.max())} out of range for {v} vertices")
-    streams = [
+    streams: list[tuple[moderngl.Buffer, str, tuple[str, ...]]] = [
         (_buffer(ctx, pos), "3f", ("in_position",)),
         (_buffer(ctx, nrm), "3f", ("in_normal",)),
         (_buffer(ctx, tan), "4f", ("in_tangent",)),

@@ -61,6 +61,7 @@ import moderngl
 import numpy as np
 
 from game.render.camera import Camera, gl_matrix
+from game.render.shaders import uniform
 
 BLEND_MODES = {"additive": 0, "alpha": 1, "premultiplied": 2}
 _FLOATS = 10  # centre 3, size 1, rotation 1, colour 4, frame 1
@@ -305,7 +306,7 @@ class ParticleRenderer:
         self._upsample(prog, target, low, camera)
         self.ctx.scissor = None
         self.ctx.disable(moderngl.BLEND)
-        self.ctx.blend_func = moderngl.DEFAULT_BLENDING
+        self.ctx.blend_func = moderngl.DEFAULT_BLENDING  # type: ignore[assignment]  # stub says int; it is the pair
 
     def composite_pending(self, target) -> bool:
         """Composite a low-res pass left pending for ``target`` into its colour (the
@@ -314,6 +315,7 @@ class ParticleRenderer:
             return False
         _, camera, rect = self._pending
         self._pending = None
+        assert self._low is not None  # the pending pass drew into it
         self._composite(target, self._low, camera, rect)
         return True
 
@@ -324,6 +326,7 @@ class ParticleRenderer:
             return False
         camera = self._pending[1]
         self._pending = None
+        assert self._low is not None  # the pending pass drew into it
         prog = self.library.program("fullscreen.vert", "particles_resolve.frag")
         target.output_fbo.use()
         target.colour.use(4)
@@ -352,11 +355,11 @@ class ParticleRenderer:
         low.colour.use(5)
         low.depth.use(6)
         target.depth.use(7)
-        prog["u_particles"].value = 5
-        prog["u_low_depth"].value = 6
-        prog["u_scene_depth"].value = 7
-        prog["u_near_far"].value = (camera.near, camera.far)
-        prog["u_depth_tolerance"].value = DEPTH_TOLERANCE
+        uniform(prog, "u_particles").value = 5
+        uniform(prog, "u_low_depth").value = 6
+        uniform(prog, "u_scene_depth").value = 7
+        uniform(prog, "u_near_far").value = (camera.near, camera.far)
+        uniform(prog, "u_depth_tolerance").value = DEPTH_TOLERANCE
         draw_fullscreen(self.ctx, prog)
 
     def _prepare(
@@ -414,15 +417,15 @@ class ParticleRenderer:
                 prog = self._program(batch, points, linear_depth)
                 if prog is not current:
                     current = prog
-                    prog["u_view"].write(view_matrix)
-                    prog["u_proj"].write(proj_matrix)
+                    uniform(prog, "u_view").write(view_matrix)
+                    uniform(prog, "u_proj").write(proj_matrix)
                     if "u_near_far" in prog:
-                        prog["u_near_far"].value = (camera.near, camera.far)
-                    prog["u_scene_depth"].value = 5
+                        uniform(prog, "u_near_far").value = (camera.near, camera.far)
+                    uniform(prog, "u_scene_depth").value = 5
                     if "u_texture" in prog:
-                        prog["u_texture"].value = 6
+                        uniform(prog, "u_texture").value = 6
                     if "u_viewport_height" in prog:
-                        prog["u_viewport_height"].value = float(size[1])
+                        uniform(prog, "u_viewport_height").value = float(size[1])
                 vao = self._vertex_array(prog, points)
                 ctx.blend_func = (
                     (moderngl.ONE, moderngl.ONE)
@@ -430,9 +433,9 @@ class ParticleRenderer:
                     else (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
                 )
                 if "u_soft_distance" in prog:
-                    prog["u_soft_distance"].value = float(batch.soft_distance)
+                    uniform(prog, "u_soft_distance").value = float(batch.soft_distance)
                 if "u_flipbook" in prog:  # untextured programs have no uv
-                    prog["u_flipbook"].value = (int(batch.flipbook[0]), int(batch.flipbook[1]))
+                    uniform(prog, "u_flipbook").value = (int(batch.flipbook[0]), int(batch.flipbook[1]))
                 if batch.texture is not None:
                     batch.texture.use(6)
                 td = time.thread_time()
@@ -446,5 +449,5 @@ class ParticleRenderer:
                 calls += 1
             total += len(batch)
         ctx.disable(moderngl.BLEND)
-        ctx.blend_func = moderngl.DEFAULT_BLENDING
+        ctx.blend_func = moderngl.DEFAULT_BLENDING  # type: ignore[assignment]  # stub says int; it is the pair
         return calls, total, driver

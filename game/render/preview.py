@@ -102,13 +102,13 @@ class ModelPreview:
 
     def palettes(self, spec: PaletteSpec) -> list[np.ndarray | None]:
         """One palette per visible mesh from: None (bind pose), one (J,4,4), a list, or {name: (J,4,4)}."""
-        out = []
+        out: list[np.ndarray | None] = []
         for i, mesh in enumerate(self.meshes):
             if getattr(mesh, "skin_joints", None) is None:
                 out.append(None)
                 continue
             if spec is None:
-                p = np.tile(np.eye(4, dtype=np.float32), (len(self.model.skeleton.parents), 1, 1))
+                p: np.ndarray | None = np.tile(np.eye(4, dtype=np.float32), (len(self.model.skeleton.parents), 1, 1))
             elif isinstance(spec, Mapping):
                 p = spec.get(mesh.name)
                 if p is None:

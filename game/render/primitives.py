@@ -48,10 +48,11 @@ def box(size=(1.0, 1.0, 1.0), centre=(0.0, 0.0, 0.0)) -> dict[str, np.ndarray]:
         ((0, 0, 1), (1, 0, 0), (0, -1, 0)),
         ((0, 0, -1), (-1, 0, 0), (0, -1, 0)),
     ]
-    pos, nrm, tan, uvs, tris = [], [], [], [], []
+    pos: list[np.ndarray] = []
+    nrm, tan, uvs, tris = [], [], [], []
     half = np.array([sx, sy, sz])
-    for n, t, b in faces:
-        n, t, b = (np.array(v, np.float64) for v in (n, t, b))
+    for face in faces:
+        n, t, b = (np.array(v, np.float64) for v in face)
         w = 1.0 if np.dot(np.cross(n, t), b) > 0 else -1.0
         base = len(pos)
         for u, v in ((0, 0), (1, 0), (1, 1), (0, 1)):
@@ -132,7 +133,7 @@ def bend_pose(bind: np.ndarray, parents: np.ndarray, angle_deg: float, axis: str
     """Model matrices of a joint chain with every joint bent by angle about axis (a test pose)."""
     a = math.radians(angle_deg)
     c, s = math.cos(a), math.sin(a)
-    rot = {"z": [[c, -s, 0], [s, c, 0], [0, 0, 1]], "x": [[1, 0, 0], [0, c, -s], [0, s, c]]}[axis]
+    rot = {"z": [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]], "x": [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]]}[axis]
     j = len(bind)
     model = np.zeros((j, 4, 4))
     for i in range(j):

@@ -15,7 +15,9 @@ first into a depth atlas. ``FrameStats`` says what the frame cost.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import cast
 
 import moderngl
 import numpy as np
@@ -23,12 +25,12 @@ import numpy as np
 from game.render.camera import Camera, gl_matrix
 from game.render.debug import DebugLines, DebugRenderer
 from game.render.gpu_skinning import shader_library
-from game.render.lights import MAX_SHADOWS, DirectionalLight, Light, pack_lights
+from game.render.lights import MAX_SHADOWS, DirectionalLight, Light, SpotLight, pack_lights
 from game.render.materials import Material
 from game.render.meshes import GpuMesh
 from game.render.palette import PaletteTexture
 from game.render.particles import ParticleBatch, ParticleRenderer, check_scale
-from game.render.shaders import ShaderLibrary
+from game.render.shaders import ShaderLibrary, uniform
 from game.render.shadows import ShadowAtlas, fit_directional, spot_frustum
 from game.render.textures import default_textures
 
@@ -169,7 +171,7 @@ class Renderer:
         ):
             _set(prog, name, unit)
         if "Lights" in prog:
-            prog["Lights"].binding = 0
+            cast(moderngl.UniformBlock, prog["Lights"]).binding = 0
         return prog
 
     def _vao(self, prog: moderngl.Program, mesh: GpuMesh, instances: moderngl.Buffer) -> moderngl.VertexArray:
@@ -224,10 +226,10 @@ class Renderer:
         target,
         camera: Camera,
         items: list[DrawItem],
-        lights: list[Light],
+        lights: Sequence[Light],
         ambient: tuple[float, float, float] = (0.04, 0.04, 0.05),
         scene_bounds: np.ndarray | None = None,
-        particles: list[ParticleBatch] = (),
+        particles: Sequence[ParticleBatch] = (),
         debug: DebugLines | None = None,
         clear_colour: tuple[float, float, float, float] = (0.02, 0.02, 0.03, 1.0),
         exposure: float = 1.0,
@@ -254,7 +256,7 @@ class Renderer:
 
         # shadows
         slot_of: dict[int, int] = {}
-        shadow_data = []
+        shadow_data: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
         for i, light in enumerate(lights):
             if len(shadow_data) >= MAX_SHADOWS or not getattr(light, "shadow", False):
                 continue
@@ -264,6 +266,7 @@ class Renderer:
                 vp, texel = fit_directional(light.direction, camera, scene_bounds, light.shadow_distance, res)
                 params = np.array([texel, 0.0, 0.0, 0.0], np.float32)
             else:
+                assert isinstance(light, SpotLight)  # point lights have no shadow field
                 vp, texel = spot_frustum(light.position, light.direction, light.outer_angle, light.range, res)
                 params = np.array([texel, 1.0, 0.0, 0.0], np.float32)
             params[2] = 1.0 / (2 * res)  # one texel of the slot, in atlas uv
@@ -302,7 +305,7 @@ class Renderer:
             if prog is not current_prog:
                 current_prog = prog
                 current_material = None
-                prog["u_view_proj"].write(view_proj)
+                uniform(prog, "u_view_proj").write(view_proj)
                 _set(prog, "u_camera_position", camera_position)
             if g.material is not current_material:
                 current_material = m = g.material
@@ -415,7 +418,7 @@ class Renderer:
                 prog = self._program(g.material, g.mesh, depth_only=True)
                 if prog is not current_prog:
                     current_prog = prog
-                    prog["u_view_proj"].write(matrix)
+                    uniform(prog, "u_view_proj").write(matrix)
                     cutoff = None
                 m = g.material
                 if m.alpha_cutoff > 0.0:
@@ -435,6 +438,6 @@ class Renderer:
 
 
 def _set(prog: moderngl.Program, name: str, value) -> None:
-    member = prog.get(name, None)
+    member = cast("moderngl.Uniform | None", prog.get(name, None))
     if member is not None:
         member.value = value

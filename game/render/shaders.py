@@ -15,8 +15,10 @@ from __future__ import annotations
 import contextlib
 import os
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, cast
 
 import moderngl
 
@@ -30,6 +32,11 @@ _VERSION = re.compile(r"^\s*#\s*version\b")
 # Mesa: "0:12(5): error: ..."; NVIDIA: "0(12) : error ..."; AMD/Intel: "ERROR: 0:12: ..."
 _DRIVER_LINE = re.compile(r"(?:^|\s)\d+[:(](\d+)[)(:]")
 _STAGE_HEADING = {"vertex_shader": "vertex", "fragment_shader": "fragment", "geometry_shader": "geometry"}
+
+
+def uniform(prog: moderngl.Program, name: str) -> moderngl.Uniform:
+    """``prog[name]`` as the Uniform it is: moderngl types a lookup as any kind of program member."""
+    return cast(moderngl.Uniform, prog[name])
 
 
 class ShaderError(Exception):
@@ -67,6 +74,7 @@ def expand(path: Path, root: Path, defines: dict[str, object] | None = None) -> 
     def visit(file: Path, stack: tuple[Path, ...], site: tuple[str, int] | None) -> None:
         file = file.resolve()
         if file in stack:
+            assert site is not None  # only the top file has no site, and it starts the stack
             raise ShaderError(f"{site[0]}:{site[1]}: include cycle through {_display(file)}")
         if file in files:
             return
@@ -140,7 +148,7 @@ class ShaderLibrary:
         fragment: str | None = None,
         *,
         geometry: str | None = None,
-        defines: dict[str, object] | None = None,
+        defines: Mapping[str, object] | None = None,
         varyings: tuple[str, ...] | list[str] = (),
     ) -> moderngl.Program:
         """The program for these stage files (names relative to the shader root), cached."""
@@ -184,14 +192,14 @@ class ShaderLibrary:
                 line.strip() for line in str(exc).splitlines() if line.strip() and not set(line.strip()) <= {"="}
             )
             raise ShaderError(f"{names}: link failed: {detail}") from None
-        mtimes = {}
+        mtimes: dict[Path, float] = {}
         for src in sources.values():
             for f in src.files:
                 mtimes[f] = f.stat().st_mtime_ns
         return prog, mtimes
 
     def _check_stage(self, stage: str, src: ExpandedSource) -> None:
-        kwargs = {
+        kwargs: dict[str, Any] | None = {
             "vertex": {"vertex_shader": src.text},
             "fragment": {"vertex_shader": _TRIVIAL_VERT, "fragment_shader": src.text},
             "geometry": None,

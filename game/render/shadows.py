@@ -63,7 +63,7 @@ def fit_directional(
 ) -> tuple[np.ndarray, float]:
     """(view_proj, texel size in metres) of a directional light's shadow frustum."""
     d = np.asarray(direction, np.float64)
-    d = d / max(np.linalg.norm(d), 1e-12)
+    d = d / max(float(np.linalg.norm(d)), 1e-12)
     if camera is None and scene_bounds is None:
         raise ValueError("a directional shadow needs a camera or scene bounds to fit")
     if scene_bounds is not None:
@@ -108,7 +108,7 @@ def spot_frustum(
     """(view_proj, texel size per metre of distance) for a spot light's cone."""
     p = np.asarray(position, np.float64)
     d = np.asarray(direction, np.float64)
-    d = d / max(np.linalg.norm(d), 1e-12)
+    d = d / max(float(np.linalg.norm(d)), 1e-12)
     fov = min(2.0 * outer_angle_deg + 4.0, 170.0)
     near = max(0.05, range_m * 0.002)
     view = look_at(p, p + d, (0.0, 1.0, 0.0))

@@ -32,8 +32,7 @@ def texture_from_image(
         img = np.concatenate([img, np.full(img.shape[:2] + (1,), 255, np.uint8)], axis=2)
     img = np.ascontiguousarray(img)
     h, w = img.shape[:2]
-    kwargs = {"internal_format": GL_SRGB8_ALPHA8} if srgb else {}
-    tex = ctx.texture((w, h), 4, img.tobytes(), **kwargs)
+    tex = ctx.texture((w, h), 4, img.tobytes(), internal_format=GL_SRGB8_ALPHA8 if srgb else None)
     tex.repeat_x = tex.repeat_y = repeat
     if mipmaps:
         tex.build_mipmaps()
