@@ -98,6 +98,7 @@ class Animator:
                 return current
             self.instances.remove(current)
         self._order += 1
+        assert self.bank is not None  # the clip was found, so the bank holds it
         inst = AnimInstance(
             clip=clip,
             clip_index=self.bank.index(name),
@@ -173,6 +174,7 @@ class Animator:
                 np.asarray(self.skeleton.bind_pos, np.float32), np.asarray(self.skeleton.bind_quat, np.float32)
             )
         clip, time, weight, loop = self.layer_arrays()
+        assert self.bank is not None  # instances play clips of the bank
         return evaluate_batch(self.bank, self.skeleton, clip[None], time[None], weight[None], loop[None])[0]
 
     def model_pose(self) -> tuple[np.ndarray, np.ndarray]:
@@ -191,6 +193,7 @@ class Animator:
             mask = np.ones(self.skeleton.num_joints, bool) if k == 0 else inst.clip.prioritized
             if k and inst.weight() <= 0:
                 continue
+            assert mask is not None  # Clip.__post_init__ fills prioritized
             for j in np.flatnonzero(mask):
                 drivers[j] = inst.name
         return drivers
@@ -205,6 +208,7 @@ def evaluate_animators(animators: Iterable[Animator]) -> np.ndarray:
     count = max(1, max(len(a.instances) for a in animators))
     rows = [a.layer_arrays(count) for a in animators]
     clip, time, weight, loop = (np.stack([r[k] for r in rows]) for k in range(4))
+    assert first.bank is not None  # ClipBank.from_clips raises for a model without clips
     mats = evaluate_batch(first.bank, first.skeleton, clip, time, weight, loop)
     idle = np.array([not a.instances for a in animators])
     if idle.any():

@@ -144,6 +144,7 @@ def _sample_at(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Interpolated local pose of ``joint`` between stacked frames g0 and g1."""
     joints = bank.mask.shape[1]
+    assert bank.tracks is not None  # __post_init__ fills it
     k0 = bank.tracks[g0 * joints + joint]  # one flat gather: pos and quat together
     k1 = bank.tracks[g1 * joints + joint]
     a = alpha.astype(np.float32)[..., None]

@@ -47,7 +47,7 @@ class CpuSkin:
         self.triangles = np.ascontiguousarray(triangles, dtype=np.int64)
         tri_count = len(self.triangles)
         if tri_count:
-            self.incidence = sp.csr_matrix(
+            self.incidence: sp.csr_matrix | None = sp.csr_matrix(
                 (np.ones(3 * tri_count), (self.triangles.ravel(), np.repeat(np.arange(tri_count), 3))),
                 shape=(num_verts, tri_count),
             )
@@ -92,7 +92,7 @@ class CpuSkin:
         a, b, c = positions[..., tri[:, 0], :], positions[..., tri[:, 1], :], positions[..., tri[:, 2], :]
         face = np.cross(b - a, c - a)  # length = 2 * area: area weighting for free
         if face.ndim == 2:
-            summed = self.incidence @ face
+            summed: np.ndarray = self.incidence @ face
         else:
             n = face.shape[0]
             summed = self.incidence @ face.transpose(1, 0, 2).reshape(len(tri), 3 * n)

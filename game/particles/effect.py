@@ -14,7 +14,7 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, overload
 
 from game.assets.jsontext import JsonProblem, parse_json
 from game.assets.pack import atomic_write_bytes
@@ -297,6 +297,24 @@ class _Reader:
             raise self.fail(key, "must be a non-empty string")
         return value
 
+    @overload
+    def vector(
+        self,
+        key: str,
+        default: tuple[float, float, float],
+        n: Literal[3] = 3,
+        lo: float | None = None,
+        hi: float | None = None,
+    ) -> tuple[float, float, float]: ...
+    @overload
+    def vector(
+        self,
+        key: str,
+        default: tuple[float, float, float, float],
+        n: Literal[4],
+        lo: float | None = None,
+        hi: float | None = None,
+    ) -> tuple[float, float, float, float]: ...
     def vector(
         self, key: str, default: tuple[float, ...], n: int = 3, lo: float | None = None, hi: float | None = None
     ) -> tuple[float, ...]:
@@ -349,7 +367,7 @@ class _Reader:
             return Gradient()
         if not isinstance(value, list) or not value:
             raise self.fail(key, "must be a non-empty list of {t, color} stops")
-        stops = []
+        stops: list[tuple[float, tuple[float, float, float, float]]] = []
         for i, item in enumerate(value):
             r = _Reader(self.path, self.at(f"{key}[{i}]"), item)
             if not r.has("t") or not r.has("color"):
@@ -378,6 +396,18 @@ def _check_number(r: _Reader, key: str, value: Any, lo: float | None, hi: float 
     return value
 
 
+@overload
+def _check_vector(
+    r: _Reader, key: str, value: Any, n: Literal[3], lo: float | None, hi: float | None
+) -> tuple[float, float, float]: ...
+@overload
+def _check_vector(
+    r: _Reader, key: str, value: Any, n: Literal[4], lo: float | None, hi: float | None
+) -> tuple[float, float, float, float]: ...
+@overload
+def _check_vector(
+    r: _Reader, key: str, value: Any, n: int, lo: float | None, hi: float | None
+) -> tuple[float, ...]: ...
 def _check_vector(r: _Reader, key: str, value: Any, n: int, lo: float | None, hi: float | None) -> tuple[float, ...]:
     if not isinstance(value, list) or len(value) != n:
         raise r.fail(key, f"must be a list of {n} numbers")

@@ -7,6 +7,8 @@ premultiplied blend mode, and passes the flipbook as the renderer's (cols, rows)
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from game.particles.simulation import RenderBatch
@@ -15,7 +17,7 @@ from game.particles.simulation import RenderBatch
 class ParticleDrawer:
     def __init__(self, ctx) -> None:
         self.ctx = ctx
-        self._textures: dict[int, tuple[np.ndarray, object]] = {}
+        self._textures: dict[int, tuple[np.ndarray, Any]] = {}  # image -> (image, moderngl Texture)
 
     def _texture(self, image: np.ndarray | None):
         if image is None:

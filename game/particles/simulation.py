@@ -427,6 +427,7 @@ class ParticleSystem:
         else:
             p["rot"][:] += p["spin"] * dt
         if collide is not None and len(collide):
+            assert z_before is not None  # set above whenever collide is
             self._collide(collide, z_before)
 
     def _lut_index(self) -> np.ndarray:
@@ -439,8 +440,8 @@ class ParticleSystem:
             sel = np.flatnonzero(t.turb_strength[tmpl] > 0)
             if len(sel):
                 ts = tmpl[sel]
-                phase = (np.float32(self.time) * t.turb_scroll[ts])[:, None] * np.float32(
-                    [1.0, 0.7, 1.3, 0.9, 1.1, 0.8]
+                phase = (np.float32(self.time) * t.turb_scroll[ts])[:, None] * np.array(
+                    [1.0, 0.7, 1.3, 0.9, 1.1, 0.8], np.float32
                 )
                 phase += (ts.astype(np.float32) * np.float32(2.17))[:, None]
                 acc = forces.curl_noise(pos[sel], t.turb_frequency[ts], phase)

@@ -111,6 +111,7 @@ class CharacterBody:
             normal = arbiter.normal if arbiter.shapes[0] is self.shape else -arbiter.normal
             if normal.y < -0.6:  # pushing down on something: ground
                 grounded = True
+                assert other.body is not None  # a colliding shape is attached to a body
                 v = other.body.velocity
                 ground_velocity = (v.x, v.y) if other.body.body_type != pymunk.Body.DYNAMIC else (0.0, 0.0)
             elif abs(normal.x) > 0.8:
