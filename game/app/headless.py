@@ -61,6 +61,7 @@ def run_headless(args: GameOptions) -> int:
         session.flow.start_level(args.level)
     else:
         session.flow.new_game()
+    assert session.flow.world is not None  # start_level and new_game make one
     bot = Bot(session.flow.world) if args.demo else None
     steps = int(round(args.seconds / STEP))
     shot_every = max(1, int(round(args.shot_every / STEP)))
@@ -69,6 +70,7 @@ def run_headless(args: GameOptions) -> int:
         if flow.screen in ("complete",):
             shoot("level_complete")
             flow.menu_select(0)  # continue to the next level
+            assert flow.world is not None  # "Continue" starts the next level
             bot = Bot(flow.world) if args.demo else None
             continue
         if flow.screen in ("ending", "game_over"):
@@ -106,6 +108,7 @@ def _report(
     frames: list[dict[str, Any]], update_ms: list[float], size: tuple[int, int], args: GameOptions, session: Session
 ) -> dict[str, Any]:
     world = session.flow.world
+    player = world.player if world is not None else None
     return {
         "size": list(size),
         "seconds": args.seconds,
@@ -120,6 +123,6 @@ def _report(
         "screen": session.flow.screen,
         "level": session.flow.progress.level,
         "player": None
-        if world is None
-        else {"position": list(world.player.position), "health": world.player.health, "lives": world.player.lives},
+        if player is None
+        else {"position": list(player.position), "health": player.health, "lives": player.lives},
     }

@@ -8,8 +8,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from game.physics.world import STEP
+
+if TYPE_CHECKING:  # imported lazily below: the session starts before the renderer and audio load
+    from game.gameplay.soundscape import Soundscape
+    from game.gameplay.view import GameView
 
 LEVELS = ("cellblock", "hangar")
 
@@ -42,7 +47,7 @@ class Session:
         self.ctx = ctx
         self.assets = assets
         self.renderer = Renderer(ctx)
-        self.view = None
+        self.view: GameView | None = None
         self.debug_view = debug_view
         from game.gameplay import progress
 
@@ -57,14 +62,14 @@ class Session:
         self.hud = HudOverlay(ctx)
         self.show_stats = False
         self.audio = None
-        self.soundscape = None
+        self.soundscape: Soundscape | None = None
 
     def _new_world(self, world) -> None:
         from game.gameplay.view import GameView
 
         self.view = GameView(self.ctx, world, self.assets, renderer=self.renderer)
         self.view.debug = self.debug_view
-        if self.audio is not None:
+        if self.soundscape is not None:  # set with self.audio
             self.soundscape.attach(world)
 
     def attach_audio(self, audio) -> None:

@@ -31,7 +31,7 @@ class WindowApp:
         self._save_settings = save_settings
         size = args.size or tuple(self.settings.video.resolution)
         self._resolution = tuple(self.settings.video.resolution)  # what Settings showed at start
-        config = pyglet.gl.Config(
+        config = pyglet.gl.Config(  # type: ignore[abstract]  # the platform's concrete Config at run time
             major_version=3, minor_version=3, forward_compatible=True, double_buffer=True, depth_size=24
         )
         self.window = pyglet.window.Window(
@@ -66,7 +66,7 @@ class WindowApp:
         except Exception as exc:  # no joystick support on this machine: keyboard only
             log.info("no gamepads: %s", exc)
         self.audio = self._open_audio()
-        self.target = None
+        self.target: RenderTarget | None = None
         self._RenderTarget = RenderTarget
         self.accumulator = 0.0
         self.last = time.perf_counter()

@@ -60,7 +60,7 @@ class GameFlow:
         seed: int = 1,
         start_screen: str = "title",
         load_progress: Callable[[], Progress | None] | None = None,
-        save_progress: Callable[[Progress], None] | None = None,
+        save_progress: Callable[[Progress], object] | None = None,
         on_world: Callable[[GameWorld], None] | None = None,
     ) -> None:
         self.asset_root = Path(asset_root)
