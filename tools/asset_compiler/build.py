@@ -65,9 +65,9 @@ class BuildReport:
 class FileHashes:
     """Content hashes of source files, reused while (size, mtime_ns) stay the same."""
 
-    def __init__(self, known: dict[str, list]) -> None:
+    def __init__(self, known: dict[str, list[Any]]) -> None:
         self.known = known
-        self.seen: dict[str, list] = {}
+        self.seen: dict[str, list[Any]] = {}
 
     def digest(self, path: Path) -> str:
         key = str(path)
@@ -75,7 +75,7 @@ class FileHashes:
         entry = self.known.get(key)
         if entry and entry[0] == st.st_size and entry[1] == st.st_mtime_ns:
             self.seen[key] = entry
-            return entry[2]
+            return str(entry[2])  # the cached sha256 hex digest
         sha = hashlib.sha256(path.read_bytes()).hexdigest()
         self.seen[key] = [st.st_size, st.st_mtime_ns, sha]
         return sha
@@ -133,7 +133,7 @@ def run_job(job: BuildJob, out_root: str) -> JobResult:
     )
 
 
-def _load_json(path: Path) -> dict:
+def _load_json(path: Path) -> dict[str, Any]:
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
         return data if isinstance(data, dict) else {}
@@ -161,12 +161,12 @@ def build(
         raise SourceError(src_root, None, "source folder does not exist")
     cache = _load_json(out_root / CACHE_NAME)
     hashes = FileHashes(cache.get("files", {}))
-    previous: dict[str, dict] = cache.get("outputs", {})
+    previous: dict[str, dict[str, Any]] = cache.get("outputs", {})
     all_jobs = discover_all(src_root) if discovered is None else discovered
 
     results: list[JobResult] = []
     todo: list[tuple[BuildJob, str]] = []
-    outputs: dict[str, dict] = {}
+    outputs: dict[str, dict[str, Any]] = {}
     for job in all_jobs:
         key = job_key(job, src_root, hashes)
         before = previous.get(job.output)
@@ -178,7 +178,7 @@ def build(
             and target.is_file()
             and target.stat().st_size == before.get("size")
         )
-        if fresh:
+        if fresh and before is not None:  # fresh implies before; said again for the type checker
             outputs[job.output] = before
             results.append(JobResult(job, "up-to-date", sha256=before["sha256"], size=before["size"]))
         elif dry_run:
@@ -238,7 +238,7 @@ def _bake_all(
 
 
 def _write_state(
-    out_root: Path, outputs: dict[str, dict], hashes: FileHashes, all_jobs: list[BuildJob], src_root: Path
+    out_root: Path, outputs: dict[str, dict[str, Any]], hashes: FileHashes, all_jobs: list[BuildJob], src_root: Path
 ) -> None:
     out_root.mkdir(parents=True, exist_ok=True)
     by_output = {job.output: job for job in all_jobs}
@@ -259,7 +259,7 @@ def _write_state(
     _write_json_if_changed(out_root / CACHE_NAME, {"outputs": outputs, "files": hashes.seen})
 
 
-def _write_json_if_changed(path: Path, data: dict) -> None:
+def _write_json_if_changed(path: Path, data: dict[str, Any]) -> None:
     """A no-op build writes nothing: rewrite state files only when they change."""
     text = json.dumps(data, sort_keys=True, indent=1) + "\n"
     try:

@@ -10,12 +10,18 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from game.assets.fileio import PackError
 from game.engine.cli import CONTEXT_SETTINGS, SizeType, common_options, help_epilog, run, verbosity_options
 from game.errors import SweetwaterError
+
+if TYPE_CHECKING:  # imported where used: the CLI starts without numpy
+    from game.anim.animator import Animator
+    from game.anim.model import ModelAsset
+    from tools.asset_compiler.build import JobResult
 
 PROG = "sweetwater-assets"
 
@@ -91,7 +97,7 @@ def build(
 
 
 def _build_once(
-    src: Path, out: Path, jobs: int, force: bool, dry_run: bool, verbose: bool, quiet: bool, exit_on_error: bool = True
+    src: Path, out: Path, jobs: int, force: bool, dry_run: bool, verbose: int, quiet: bool, exit_on_error: bool = True
 ) -> bool:
     from tools.asset_compiler.build import build as run_build
     from tools.asset_compiler.jobs import discover_all
@@ -101,7 +107,7 @@ def _build_once(
     show_bar = not quiet and not verbose and sys.stderr.isatty() and total > 1
     bar = click.progressbar(length=total, label="baking", file=sys.stderr) if show_bar else None
 
-    def progress(result) -> None:
+    def progress(result: JobResult) -> None:
         if bar is not None:
             bar.update(1)
         if verbose and result.status == "built":
@@ -139,11 +145,11 @@ def inspect(pack: Path, as_json: bool) -> None:
     from game.assets.pack import open_pack
 
     with open_pack(pack) as opened:
-        sections = [
+        sections: list[dict[str, Any]] = [
             {"name": s.name, "dtype": str(s.dtype), "shape": list(s.shape), "offset": s.offset, "bytes": s.nbytes}
             for s in sorted(opened.sections.values(), key=lambda s: s.offset)
         ]
-        info = {"path": str(pack), "size": opened.file_size, "meta": opened.meta, "sections": sections}
+        info: dict[str, Any] = {"path": str(pack), "size": opened.file_size, "meta": opened.meta, "sections": sections}
         if opened.kind == "model":
             info["parents"] = opened[SKELETON_PARENTS].tolist()
     if as_json:
@@ -267,7 +273,7 @@ def _refuse_overwriting_a_pack(out: Path, pack: Path) -> None:
         raise Failure(f"{out}: is a pack; refusing to overwrite it (choose another -o)")
 
 
-def _posed_model(pack: Path, anims: tuple[str, ...]):
+def _posed_model(pack: Path, anims: tuple[str, ...]) -> tuple[ModelAsset, Animator]:
     """Load a model pack and pose it by NAME@SECONDS specs (usage errors exit 2)."""
     from game.anim.model import load_model
     from tools.asset_compiler.export import parse_anim_spec, pose_animator

@@ -57,7 +57,7 @@ def register_importer(kind: str, package: str) -> None:
 
 def discover_kind(kind: str, src_root: Path) -> list[BuildJob]:
     """The jobs of one kind; a discoverer may make jobs of its own kind only."""
-    jobs = importlib.import_module(f"{IMPORTERS[kind]}.discover").discover(src_root)
+    jobs: list[BuildJob] = importlib.import_module(f"{IMPORTERS[kind]}.discover").discover(src_root)
     strays = sorted({job.kind for job in jobs} - {kind})
     if strays:
         raise ValueError(f"the {kind} discoverer made jobs of kind {strays[0]!r}")
@@ -66,7 +66,8 @@ def discover_kind(kind: str, src_root: Path) -> list[BuildJob]:
 
 def bake_job(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
     """Bake one job with its kind's ``bake`` (imported on first use: workers pay for what they bake)."""
-    return importlib.import_module(f"{IMPORTERS[job.kind]}.bake").bake(job, warnings)
+    result: BakeResult = importlib.import_module(f"{IMPORTERS[job.kind]}.bake").bake(job, warnings)
+    return result
 
 
 def discover_all(src_root: Path) -> list[BuildJob]:

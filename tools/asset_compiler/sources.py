@@ -33,6 +33,6 @@ def output_for_image(src_root: Path, image: Path, level_folder: Path | None = No
         folders.append(levels / image.relative_to(levels).parts[0])
     for folder in folders:
         if image.is_relative_to(folder):
-            rel = image.relative_to(folder).with_suffix("").as_posix()
-            return f"textures/levels/{folder.name}/{rel}{PACK_SUFFIX}"
+            rel = image.relative_to(folder)
+            return f"textures/levels/{folder.name}/{rel.with_suffix('').as_posix()}{PACK_SUFFIX}"
     return None

@@ -139,7 +139,7 @@ def occupancy_grid(section: Section, cell: float, margin: float = 1.0, samples: 
         if near.any():
             inside[near] |= points_in_polygon(pts[near], loop)
     fine = inside.reshape(rows * samples, cols * samples)
-    grid = fine.reshape(rows, samples, cols, samples).any(axis=(1, 3))
+    grid = np.asarray(fine.reshape(rows, samples, cols, samples).any(axis=(1, 3)))  # an array, for the type checker
     for chain in section.chains:
         for a, b in zip(chain[:-1], chain[1:], strict=False):
             steps = max(2, int(np.ceil(np.linalg.norm(b - a) / (cell * 0.25))) + 1)

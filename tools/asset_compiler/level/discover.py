@@ -33,7 +33,7 @@ def level_file(folder: Path) -> Path:
 def discover(src_root: Path) -> list[BuildJob]:
     """One job per folder under levels/; inputs are the glTF, its buffers and textures."""
     root = Path(src_root) / "levels"
-    jobs = []
+    jobs: list[BuildJob] = []
     if not root.is_dir():
         return jobs
     from tools.asset_compiler.level import gltf as level_gltf  # numpy at its top: only when there are levels

@@ -221,7 +221,7 @@ def scene_nodes(path: Path, doc: dict[str, Any]) -> list[SceneNode]:
         children = {c for n in nodes for c in n.get("children", []) if isinstance(c, int)}
         roots = [i for i in range(len(nodes)) if i not in children]
     out: list[SceneNode] = []
-    stack = [(r, np.eye(4), ()) for r in reversed(roots)]
+    stack: list[tuple[Any, np.ndarray, tuple[int, ...]]] = [(r, np.eye(4), ()) for r in reversed(roots)]
     while stack:
         index, parent, trail = stack.pop()
         if not _is_index(index, nodes):

@@ -32,7 +32,7 @@ class RenderMesh:
 
 def weld_attributes(
     positions: np.ndarray, normals: np.ndarray | None, uvs: np.ndarray, faces: np.ndarray, weld: float
-) -> tuple[np.ndarray, ...]:
+) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]:
     """Merge vertices that agree in position (to ``weld``), normal and UV."""
     key_parts = [np.rint(positions / weld)]
     if normals is not None:
@@ -82,7 +82,7 @@ def clean_render_mesh(
     out = ms.current_mesh()
     # pymeshlab's Mesh() recomputes vertex normals from the faces: take the file's back
     kept = np.rint(out.vertex_scalar_array()).astype(np.int64)
-    n = normals[kept] if has_normals else out.vertex_normal_matrix()
+    n = normals[kept] if has_normals and normals is not None else out.vertex_normal_matrix()
     length = np.linalg.norm(n, axis=1, keepdims=True)
     n = np.where(length > 1e-12, n / np.maximum(length, 1e-12), [0.0, 1.0, 0.0])
     return RenderMesh(

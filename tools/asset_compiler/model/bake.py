@@ -52,7 +52,7 @@ def bake_folder(folder: Path, warnings: BuildWarnings | None = None) -> BakeResu
     anims = {p.name[: -len(".md5anim")]: parse_md5anim(p, warn=warnings.warn) for p in sorted(folder.glob("*.md5anim"))}
     for name, anim in settings.animations.items():
         if name not in anims:
-            raise SourceError(settings.path, anim.line, f"animation '{name}' has no {name}.md5anim in {folder}")
+            raise SourceError(str(settings.path), anim.line, f"animation '{name}' has no {name}.md5anim in {folder}")
     return build_model_pack(folder.name, model, anims, settings, folder, warnings)
 
 
@@ -140,7 +140,7 @@ def build_model_pack(
     unknown_hidden = [h for h in settings.hidden if h not in [m.name for m in meshes]]
     if unknown_hidden:
         raise SourceError(
-            settings.path,
+            str(settings.path),  # hidden meshes come from an anim.toml: a path
             settings.line_of("model", "hidden"),
             f"unknown mesh '{unknown_hidden[0]}' in model.hidden (meshes: {', '.join(m.name for m in meshes)})",
         )
@@ -330,8 +330,8 @@ def load_rgba(path: Path) -> np.ndarray:
     from PIL import Image, UnidentifiedImageError
 
     try:
-        with Image.open(path) as image:
-            image = image.convert("RGBA")
+        with Image.open(path) as opened:
+            image = opened.convert("RGBA")
             if max(image.size) > MAX_TEXTURE:
                 image.thumbnail((MAX_TEXTURE, MAX_TEXTURE), Image.Resampling.LANCZOS)
             return np.asarray(image, dtype=np.uint8).copy()

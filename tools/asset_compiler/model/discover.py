@@ -17,7 +17,7 @@ KIND = "model"
 
 def discover(src_root: Path) -> list[BuildJob]:
     """One job per folder under ``src_root/models`` that holds an .md5mesh."""
-    jobs = []
+    jobs: list[BuildJob] = []
     models = Path(src_root) / "models"
     if not models.is_dir():
         return jobs

@@ -500,11 +500,11 @@ def _mesh_block(tokens: _Tokens, mesh_index: int, ordinal: int, num_joints: int,
             _check_no_more(tokens, "weight", "numweights", n)
         else:
             raise tokens.error(index, f"unknown keyword '{key}' in mesh block")
-    if uvs is None:
+    if uvs is None or weight_start is None or weight_count is None:  # numverts sets all three
         raise tokens.error(tokens.pos - 1, "mesh block without numverts")
     if tris is None:
         raise tokens.error(tokens.pos - 1, "mesh block without numtris")
-    if wj is None:
+    if wj is None or wb is None or wp is None:  # numweights sets all three
         raise tokens.error(tokens.pos - 1, "mesh block without numweights")
     num_verts, num_weights = len(uvs), len(wj)
     if len(tris):
@@ -638,6 +638,7 @@ def parse_md5anim(path: str | os.PathLike[str], text: str | None = None, warn: W
             if frames is None:
                 frames = np.zeros((num_frames, comps))
                 frame_seen = np.zeros(num_frames, dtype=bool)
+            assert frame_seen is not None  # made with frames
             tokens.pos = index
             _frame_blocks(tokens, frames, frame_seen)
         else:
@@ -648,11 +649,12 @@ def parse_md5anim(path: str | os.PathLike[str], text: str | None = None, warn: W
             raise tokens.error(end, f"missing {key}")
     if frame_rate is None:
         raise tokens.error(end, "missing frameRate")
-    for name, block in (("hierarchy", hierarchy), ("bounds", bounds), ("baseframe", base)):
-        if block is None:
+    for name, found in (("hierarchy", hierarchy), ("bounds", bounds), ("baseframe", base)):
+        if found is None:
             raise tokens.error(end, f"missing {name} block")
-    if frames is None or not frame_seen.all():
-        missing = 0 if frames is None else int(np.flatnonzero(~frame_seen)[0])
+    assert hierarchy is not None and bounds is not None and base is not None  # each checked just above
+    if frames is None or frame_seen is None or not frame_seen.all():
+        missing = 0 if frames is None or frame_seen is None else int(np.flatnonzero(~frame_seen)[0])
         raise tokens.error(end, f"frame {missing} is missing (numFrames {counts['numFrames']})")
     names, parents, flags, start, first = hierarchy
     return Md5Anim(
@@ -733,15 +735,15 @@ def _frame_blocks(tokens: _Tokens, frames: np.ndarray, seen: np.ndarray) -> None
         if regular:
             first = tokens.pos
             block = tokens.records(remaining, template, "frame")
-            index = tokens.numbers(block, template, "frame", integer=True)[:, 0]
+            indices = tokens.numbers(block, template, "frame", integer=True)[:, 0]
             values = tokens.numbers(block, template, "frame")
-            bad = np.flatnonzero((index < 0) | (index >= num_frames))
+            bad = np.flatnonzero((indices < 0) | (indices >= num_frames))
             if bad.size == 0:
-                order = np.sort(index)
+                order = np.sort(indices)
                 dup = np.flatnonzero(order[1:] == order[:-1])
-                if dup.size == 0 and not seen[index].any():
-                    frames[index] = values
-                    seen[index] = True
+                if dup.size == 0 and not seen[indices].any():
+                    frames[indices] = values
+                    seen[indices] = True
                     return
             tokens.pos = first  # irregular indices: report them precisely below
     at = tokens.pos

@@ -30,8 +30,9 @@ def discover(src_root: Path) -> list[BuildJob]:
     if tex_root.is_dir():
         for image in sorted(p for p in tex_root.rglob("*") if p.suffix.lower() in IMAGE_SUFFIXES):
             name = image.relative_to(tex_root).with_suffix("").as_posix()
-            output = f"textures/{name}{PACK_SUFFIX}"
-            jobs.append(BuildJob(KIND, name, output, (image,), settings_for(name, file_settings)))
+            jobs.append(
+                BuildJob(KIND, name, f"textures/{name}{PACK_SUFFIX}", (image,), settings_for(name, file_settings))
+            )
     seen = {job.output for job in jobs}
     for image, usage in _level_images(src_root):
         output = output_for_image(src_root, image)
