@@ -36,7 +36,7 @@ class UnsavedChangesPrompt:
         self.name = name
         self.save = save
         self.on_discard = on_discard
-        self.pending: Callable[[], None] | None = None
+        self.pending: Callable[[], object] | None = None
 
     def build(self, width: int = 460, height: int = 130, pos: tuple[int, int] = (430, 300)) -> None:
         """Create the (hidden) modal window; call inside the editor's Dear PyGui context."""
@@ -56,7 +56,7 @@ class UnsavedChangesPrompt:
                 dpg.add_button(label="Discard", tag="prompt_discard", callback=lambda: self.resolve("discard"))
                 dpg.add_button(label="Cancel", tag="prompt_cancel", callback=lambda: self.resolve("cancel"))
 
-    def guard(self, action: Callable[[], None], before: str | None = None) -> None:
+    def guard(self, action: Callable[[], object], before: str | None = None) -> None:
         """Run ``action`` now, or after asking when there are unsaved changes; ``before``
         names what it does ("closing"), for the question."""
         if not self.is_dirty():

@@ -21,9 +21,13 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import zlib
+from typing import TYPE_CHECKING
 
 import moderngl
 import numpy as np
+
+if TYPE_CHECKING:  # imported where used
+    from game.render.context import RenderTarget
 
 UV_MIN, UV_MAX = (0.0, 1.0), (1.0, 0.0)  # GL's bottom-up rows shown top-down
 GL_TEXTURE_2D = 0x0DE1
@@ -123,8 +127,8 @@ class PreviewTexture:
             tag=tag,
             parent=registry,
         )
-        self.ctx = None
-        self.target = None  # the sRGB RenderTarget to draw frames into
+        self.ctx: moderngl.Context | None = None
+        self.target: RenderTarget | None = None  # the sRGB target to draw frames into
         self.direct = False  # True: target's colour is the widget's own texture
         self.pixels: np.ndarray | None = None  # fallback: float RGBA of the raw texture
         self._readback: np.ndarray | None = None
@@ -166,6 +170,7 @@ class PreviewTexture:
         if self.ctx is None:
             return
         if not self.direct:
+            assert self.target is not None and self._readback is not None and self.pixels is not None  # the fallback
             self.target.output.read_into(self._readback, alignment=1)
             np.multiply(
                 self._readback, np.float32(1.0 / 255.0), out=self.pixels.reshape(self._readback.shape), casting="unsafe"

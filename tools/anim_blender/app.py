@@ -79,6 +79,18 @@ class AnimBlender(EditorLoop):
             dpg.set_value("status", text)
             dpg.configure_item("status", color=ERROR_COLOUR if error else OK_COLOUR)
 
+    @property
+    def document(self) -> AnimDocument:
+        """The open document, for what runs only with one open (edits, mix widgets' callbacks)."""
+        assert self.doc is not None, "no model open"
+        return self.doc
+
+    @property
+    def active_mix(self) -> Mix:
+        """The open model's mix (made with the document), for what runs only with one open."""
+        assert self.mix is not None, "no model open"
+        return self.mix
+
     def refresh(self) -> None:
         """Put the document's settings into the widgets (after edits, undo, redo, open)."""
         doc = self.doc
@@ -89,7 +101,7 @@ class AnimBlender(EditorLoop):
             dpg.set_value(f"loop:{name}", s.loop)
             dpg.set_value(f"fade:{name}", s.fade)
             dpg.set_value(f"sel:{name}", name == self.selected)
-            dpg.set_value(f"mix:{name}", self.mix.tracks[name].active)
+            dpg.set_value(f"mix:{name}", self.active_mix.tracks[name].active)
         chosen = doc.settings[self.selected].prioritized if self.selected else frozenset()
         for j in range(len(doc.joint_names)):
             dpg.set_value(f"joint:{j}", j in chosen)
@@ -115,13 +127,13 @@ class AnimBlender(EditorLoop):
         return True
 
     def on_priority(self, sender, value, name) -> None:
-        self.edit(lambda: self.doc.set_priority(name, int(value)))
+        self.edit(lambda: self.document.set_priority(name, int(value)))
 
     def on_loop(self, sender, value, name) -> None:
-        self.edit(lambda: self.doc.set_loop(name, bool(value)))
+        self.edit(lambda: self.document.set_loop(name, bool(value)))
 
     def on_fade(self, sender, value, name) -> None:
-        self.edit(lambda: self.doc.set_fade(name, float(value), merge=True))
+        self.edit(lambda: self.document.set_fade(name, float(value), merge=True))
 
     def on_select(self, sender, value, name) -> None:
         self.select(name)
@@ -135,21 +147,24 @@ class AnimBlender(EditorLoop):
             self.set_status("select an animation first (click its name)", error=True)
             self.refresh()
             return
-        self.edit(lambda: self.doc.set_joint(self.selected, int(joint), bool(value)))
+        selected = self.selected
+        self.edit(lambda: self.document.set_joint(selected, int(joint), bool(value)))
 
     def on_subtree(self, sender, value, joint) -> None:
         """Toggle the joint and everything below it: all on, unless all are on already."""
         if self.selected is None:
             self.set_status("select an animation first (click its name)", error=True)
             return
-        below = self.doc.subtree(int(joint))
-        on = not all(j in self.doc.settings[self.selected].prioritized for j in below)
-        self.edit(lambda: self.doc.set_subtree(self.selected, int(joint), on))
+        selected = self.selected
+        below = self.document.subtree(int(joint))
+        on = not all(j in self.document.settings[selected].prioritized for j in below)
+        self.edit(lambda: self.document.set_subtree(selected, int(joint), on))
 
     def set_all(self, on: bool) -> None:
         if self.selected is None or self.doc is None:
             return
-        self.edit(lambda: self.doc.set_joints(self.selected, list(range(len(self.doc.joint_names))), on))
+        selected = self.selected
+        self.edit(lambda: self.document.set_joints(selected, list(range(len(self.document.joint_names))), on))
 
     def on_filter(self, sender, text) -> None:
         self.filter_joints(str(text))
@@ -185,16 +200,16 @@ class AnimBlender(EditorLoop):
         dpg.configure_item(f"track:{name}", show=on)
 
     def on_track_play(self, sender, value, name) -> None:
-        paused = not self.mix.tracks[name].paused
-        self.mix.set_paused(name, paused)
+        paused = not self.active_mix.tracks[name].paused
+        self.active_mix.set_paused(name, paused)
         dpg.configure_item(f"play:{name}", label="play" if paused else "pause")
 
     def on_scrub(self, sender, value, name) -> None:
         self.set_in_mix(name, True)
-        self.mix.scrub(name, float(value))
+        self.active_mix.scrub(name, float(value))
 
     def on_speed(self, sender, value, name) -> None:
-        self.mix.set_speed(name, float(value))
+        self.active_mix.set_speed(name, float(value))
 
     def toggle_play(self) -> None:
         if self.mix is None:
@@ -248,7 +263,7 @@ class AnimBlender(EditorLoop):
             action()
 
     # ------------------------------------------------------------------ files
-    def guard(self, action: Callable[[], None], what: str) -> None:
+    def guard(self, action: Callable[[], object], what: str) -> None:
         """Run ``action`` now, or after asking when there are unsaved changes."""
         self.prompt.guard(action, what)
 
@@ -339,7 +354,7 @@ class AnimBlender(EditorLoop):
             self.fps, self._fps_t0, self._fps_frames = self._fps_frames / elapsed, time.perf_counter(), 0
 
     def _update_tracks(self) -> None:
-        mix = self.mix
+        mix = self.active_mix
         for name in mix.names:
             if not mix.tracks[name].active:
                 continue
@@ -349,9 +364,9 @@ class AnimBlender(EditorLoop):
             dpg.set_value(f"weight:{name}", w)
             dpg.configure_item(f"weight:{name}", overlay=f"weight {w:.2f}")
         if not dpg.is_item_active("cli_command"):
-            pack = self.out_root / "models" / f"{self.doc.name}.swpak"
+            pack = self.out_root / "models" / f"{self.document.name}.swpak"
             lines = [f"sweetwater-assets preview {pack}"] + [f"  --anim {spec}" for spec in mix.cli_specs()]
-            dpg.set_value("cli_command", " \\\n".join(lines + [f"  -o {self.doc.name}.png"]))
+            dpg.set_value("cli_command", " \\\n".join(lines + [f"  -o {self.document.name}.png"]))
         dpg.set_value(
             "stats",
             f"{self.fps:.0f} fps   preview {self.viewport.render_ms:.1f} ms   {len(mix.animator.instances)} playing",

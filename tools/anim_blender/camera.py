@@ -30,7 +30,9 @@ class OrbitCamera:
         centre = (lo + hi) / 2
         radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-3)
         distance = radius / math.sin(math.radians(FOV) / 2) * 1.1
-        cam = cls(yaw=55.0, pitch=15.0, distance=distance, target=tuple(float(c) for c in centre))
+        cam = cls(
+            yaw=55.0, pitch=15.0, distance=distance, target=(float(centre[0]), float(centre[1]), float(centre[2]))
+        )
         cam.home = (cam.yaw, cam.pitch, cam.distance, cam.target)
         return cam
 
@@ -55,7 +57,8 @@ class OrbitCamera:
         forward = -np.array([math.cos(pitch) * math.sin(yaw), math.sin(pitch), math.cos(pitch) * math.cos(yaw)])
         up = np.cross(right, forward)
         move = (-dx_pixels * right + dy_pixels * up) * per_pixel
-        self.target = tuple(float(a + b) for a, b in zip(self.target, move, strict=False))
+        x, y, z = (float(a + b) for a, b in zip(self.target, move, strict=False))
+        self.target = (x, y, z)
 
     def zoom(self, steps: float) -> None:
         self.distance = max(0.05, min(500.0, self.distance * (0.9**steps)))

@@ -45,8 +45,8 @@ class SplitFloor:
         self.material = material
         self.unshadowed = replace(material, receive_shadows=False)
         zeros = np.zeros((16, 3), np.float32)
-        normals = np.tile(np.float32([0, 1, 0]), (16, 1))
-        tangents = np.tile(np.float32([1, 0, 0, 1]), (16, 1))
+        normals = np.tile(np.array([0, 1, 0], np.float32), (16, 1))
+        tangents = np.tile(np.array([1, 0, 0, 1], np.float32), (16, 1))
         self.inner = upload_arrays(
             ctx, zeros, normals, INNER, tangents=tangents, uvs=np.zeros((16, 2), np.float32), name="floor_inner"
         )

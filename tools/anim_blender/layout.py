@@ -198,7 +198,7 @@ def build_model_panels(editor: AnimBlender) -> None:
         with dpg.group(parent="mix_panel", tag=f"track:{name}", show=False):
             dpg.add_separator()
             with dpg.group(horizontal=True):
-                dpg.add_text(name, tag=f"track_name:{name}", color=srgb255(editor.mix.colour_of(name)))
+                dpg.add_text(name, tag=f"track_name:{name}", color=srgb255(editor.active_mix.colour_of(name)))
                 dpg.add_button(
                     label="pause", tag=f"play:{name}", user_data=name, small=True, callback=editor.on_track_play
                 )

@@ -74,7 +74,7 @@ def command(model_dir: Path | None, seconds: float, size: int, mix: str, verbose
         try:
             if not editor.load(folder):
                 raise SweetwaterError(editor.status)
-            for name in editor.doc.animation_names:
+            for name in editor.document.animation_names:
                 editor.set_in_mix(name, name in mix.split(","))
             for _ in range(10):
                 editor.frame()

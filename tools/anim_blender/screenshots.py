@@ -78,7 +78,7 @@ def command(out_dir: Path | None, verbose: int, quiet: bool) -> int:
             editor.set_in_mix("fire", True)
             editor.select("fire")
             editor.restart()
-            editor.mix.playing = False
+            editor.active_mix.playing = False
             _step(editor, 0.0)
             _step(editor, 0.2)
             t0 = time.perf_counter()
@@ -89,13 +89,13 @@ def command(out_dir: Path | None, verbose: int, quiet: bool) -> int:
             # the cross-fade: reload (upper body) ramping in over run with a 0.3 s fade
             editor.set_in_mix("fire", False)
             editor.set_in_mix("reload", True)
-            editor.edit(lambda: editor.doc.set_fade("reload", 0.3))
+            editor.edit(lambda: editor.document.set_fade("reload", 0.3))
             _settle(editor)
             editor.restart()
             frames, weights = [], []
             for step in (0.0, 0.1, 0.1, 0.1):
                 frames.append(_step(editor, step))
-                weights.append(editor.mix.weight("reload"))
+                weights.append(editor.active_mix.weight("reload"))
             strip = np.concatenate([f[40:470, 106:406] for f in frames], axis=1)
             image = Image.fromarray(np.ascontiguousarray(strip))
             draw = ImageDraw.Draw(image)
@@ -104,7 +104,7 @@ def command(out_dir: Path | None, verbose: int, quiet: bool) -> int:
             image.save(out / "crossfade.png")
             editor.undo()
             # the unsaved-changes prompt
-            editor.edit(lambda: editor.doc.set_priority("fire", 2))
+            editor.edit(lambda: editor.document.set_priority("fire", 2))
             editor.request_quit()
             _settle(editor, 4)
             dpg.output_frame_buffer(file=str(out / "unsaved_prompt.png"))

@@ -12,12 +12,20 @@ coloured by the driving animation.
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from tools.anim_blender.camera import OrbitCamera
 from tools.anim_blender.floor import SplitFloor
 from tools.anim_blender.mix import Mix
+
+if TYPE_CHECKING:  # imported where used: GL comes up after the window
+    import moderngl
+
+    from game.render.context import RenderTarget
+    from game.render.preview import ModelPreview
+    from tools.preview_texture import PreviewTexture
 
 CLEAR = (0.11, 0.12, 0.14, 1.0)
 AMBIENT = (0.2, 0.21, 0.25)
@@ -30,20 +38,20 @@ SHADOW_RESOLUTION = 256  # fitted to the model and its shadow: texels as fine as
 class Viewport:
     def __init__(self, size: tuple[int, int] = (512, 512)) -> None:
         self.size = (int(size[0]), int(size[1]))
-        self.ctx = None
+        self.ctx: moderngl.Context | None = None
         self.error: str | None = None
-        self.output = None  # tools.preview_texture.PreviewTexture shown by the window
-        self.preview = None  # game.render.preview.ModelPreview of the open model
-        self.target = None  # the sRGB RenderTarget frames are drawn into
+        self.output: PreviewTexture | None = None  # shown by the window
+        self.preview: ModelPreview | None = None  # of the open model
+        self.target: RenderTarget | None = None  # the sRGB target frames are drawn into
         self.camera = OrbitCamera()
         self.show_skeleton = True
         self.show_shadows = True
         self.render_ms = 0.0
         self.renders = 0  # frames actually drawn (the preview redraws on change)
         self._drawn_key: tuple | None = None
-        self._floor = None  # tools.anim_blender.floor.SplitFloor
-        self._model = None
-        self._bounds = None
+        self._floor: SplitFloor | None = None
+        self._model: Any = None  # the open game.anim.model.ModelAsset
+        self._bounds: np.ndarray | None = None
 
     def attach(self) -> None:
         """Attach moderngl to the GL context current on this (the main) thread."""
@@ -65,6 +73,7 @@ class Viewport:
         from game.render.context import RenderTarget
         from game.render.preview import ModelPreview
 
+        assert self.ctx is not None  # render() checked it
         self.preview = ModelPreview(
             self._model, self.ctx, shadow_resolution=SHADOW_RESOLUTION, shadow_filter="pcf2x2"
         )  # one hardware-PCF tap: cheap on llvmpipe
@@ -115,6 +124,8 @@ class Viewport:
         if self.preview is None:
             self._upload()
         preview = self.preview
+        assert preview is not None and self._floor is not None and self.target is not None  # _upload() made them
+        assert self._bounds is not None and self.ctx is not None  # set_model() and render() saw to them
         key = self.key(mix)
         if key == self._drawn_key:
             return None  # the texture already shows it

@@ -145,10 +145,12 @@ def changes(old: Any, new: Any, path: str = "") -> list[str]:
         and len(set(names_old)) == len(names_old)
         and len(set(names_new)) == len(names_new)
     )
-    reordered = unique and names_old != names_new and sorted(names_old) == sorted(names_new)
+    reordered = (
+        unique and names_old != names_new and sorted(map(str, names_old)) == sorted(map(str, names_new))
+    )  # unique: no None
     if unique and (len(old) != len(new) or reordered):  # match emitters by name, not position
         if reordered:
-            out.append(f"{path}: order {', '.join(names_old)} -> {', '.join(names_new)}")
+            out.append(f"{path}: order {', '.join(map(str, names_old))} -> {', '.join(map(str, names_new))}")
         for i, item in enumerate(new):
             name = names_new[i]
             if name in names_old:

@@ -12,12 +12,19 @@ editor well under 30 frames/s.
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from game.particles.player import EffectPlayer
 from game.particles.preview import PreviewScene
 from game.render.particles import check_scale
+
+if TYPE_CHECKING:  # imported where used: GL comes up after the window
+    import moderngl
+
+    from game.render.context import RenderTarget
+    from tools.preview_texture import PreviewTexture
 
 BACKGROUNDS = {
     "night": (0.008, 0.01, 0.016, 1.0),
@@ -57,14 +64,14 @@ class LivePreview:
         self.speed = 1.0
         self.yaw, self.pitch, self.distance = 0.0, 12.0, 3.6
         self.target = (0.0, 0.8, 0.0)
-        self.ctx = None
+        self.ctx: moderngl.Context | None = None
         self.error: str | None = None
         self.sim_ms = self.render_ms = 0.0
         self._carry = 0.0
         self._last = time.perf_counter()
-        self.output = None  # tools.preview_texture.PreviewTexture shown by the window
-        self._target = None  # without an output (tests): an sRGB target of our own
-        self._drawing = None  # the target of a render() not finished yet
+        self.output: PreviewTexture | None = None  # shown by the window
+        self._target: RenderTarget | None = None  # without an output (tests): an sRGB target of our own
+        self._drawing: RenderTarget | None = None  # the target of a render() not finished yet
 
     def set_particle_scale(self, scale: float) -> None:
         """Draw particles at this fraction of the preview's resolution (0.25..1)."""
@@ -143,6 +150,7 @@ class LivePreview:
         t0 = time.perf_counter()
         self.scene.finish(self._drawing)
         self._drawing = None
+        assert self.ctx is not None  # render() drew with it
         if self.output is not None:
             self.output.present()
         elif self.ctx.screen is not None:
