@@ -44,11 +44,11 @@ $(PLAY_STAMP): pyproject.toml $(LOCK) $(VENV)/.pip
 
 venv: $(STAMP)
 
-# Lint (and, to come, type checks): `make test` runs it first.
+# Lint, format and type checks (configured in pyproject.toml): `make test` runs it first.
 check: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
-	@# mypy: to come (issue 12, item 4)
+	$(VENV)/bin/mypy
 
 test: check
 	$(VPY) -m pytest -n 2 --dist loadgroup -p no:cacheprovider $(PYTEST_ARGS)
