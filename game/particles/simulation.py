@@ -317,7 +317,10 @@ class ParticleSystem:
         d["live"][act] += count
         seed = d["seed"][slot]
         u = rng.uniforms(seed, serial, _STREAMS)
-        lerp = lambda lo, hi, k: lo[tmpl] + (hi[tmpl] - lo[tmpl]) * u[:, k]  # noqa: E731
+
+        def lerp(lo: np.ndarray, hi: np.ndarray, k: int) -> np.ndarray:
+            return lo[tmpl] + (hi[tmpl] - lo[tmpl]) * u[:, k]
+
         offset, direction = sample_shapes(
             t.shape[tmpl], t.radius[tmpl], t.angle[tmpl], t.box[tmpl], t.length[tmpl], t.surface[tmpl], u[:, 0:4]
         )

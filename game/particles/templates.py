@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from game.particles.compiled import EmitterSpec
 from game.particles.curves import LUT_SIZE
@@ -50,8 +51,13 @@ class TemplateTable:
         self.count = n
         self.specs = specs
         em = [s.emitter for s in specs]
-        f32 = lambda values: np.asarray(values, dtype=np.float32)  # noqa: E731
-        f64 = lambda values: np.asarray(values, dtype=np.float64)  # noqa: E731
+
+        def f32(values: ArrayLike) -> np.ndarray:
+            return np.asarray(values, dtype=np.float32)
+
+        def f64(values: ArrayLike) -> np.ndarray:
+            return np.asarray(values, dtype=np.float64)
+
         self.duration = f64([e.emission.duration for e in em])
         self.looping = np.array([e.emission.looping for e in em], bool)
         self.delay = f64([e.emission.start_delay for e in em])

@@ -33,13 +33,13 @@ def watch_sources(
     """Call ``rebuild`` after each burst of changes under ``src`` until ``stop`` is set
     (or Ctrl+C). A rebuild that fails in any way is reported (``on_error``) and watching
     goes on: a bad source, a half-made folder or a bug never ends watch mode."""
-    from watchdog.events import FileSystemEventHandler
+    from watchdog.events import FileSystemEvent, FileSystemEventHandler
     from watchdog.observers import Observer
 
     changed = threading.Event()
 
     class Handler(FileSystemEventHandler):
-        def on_any_event(self, event) -> None:
+        def on_any_event(self, event: FileSystemEvent) -> None:
             if event.event_type not in CHANGES:  # reads (opened, closed without writing) change nothing
                 return
             path = str(getattr(event, "dest_path", "") or event.src_path)

@@ -53,7 +53,10 @@ def _halve_axis(image: np.ndarray, axis: int) -> np.ndarray:
         shape = image.shape[:axis] + (n // 2, 2) + image.shape[axis + 1 :]
         return image.reshape(shape).mean(axis=axis + 1, dtype=np.float32)
     half = n // 2
-    take = lambda start, stop, step=1: np.take(image, np.arange(start, stop, step), axis=axis)  # noqa: E731
+
+    def take(start: int, stop: int, step: int = 1) -> np.ndarray:
+        return np.take(image, np.arange(start, stop, step), axis=axis)
+
     if n % 2 == 0:
         return (take(0, n, 2) + take(1, n, 2)) * 0.5
     # odd: a 3-tap box on the last output, 2-tap elsewhere
