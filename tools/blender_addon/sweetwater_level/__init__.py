@@ -29,7 +29,7 @@ from bpy.props import (
 )
 
 try:
-    from . import schema
+    from . import schema  # type: ignore[attr-defined]  # only the add-on's zip carries a copy; see below
 except ImportError:  # running from the repository: the zip's copy is not there
     from tools.asset_compiler.level import schema
 
