@@ -33,12 +33,30 @@ PROG = "sweetwater"
 
 
 def check_assets(assets: Path) -> None:
+    """Refuse to start without the packs the game needs, or with a bad one: one line naming it.
+
+    Every level and model pack present is opened and checked by its reader (a few
+    milliseconds), so a broken or hostile pack stops the game here, not mid-play.
+    """
     needed = [assets / "levels" / f"cellblock{PACK_SUFFIX}", assets / "models" / f"soldier{PACK_SUFFIX}"]
     missing = [str(p) for p in needed if not p.exists()]
     if missing:
         raise SweetwaterError(
             f"baked assets missing ({', '.join(missing)}); run: sweetwater-assets build assets_src -o {assets}"
         )
+    from game.anim.model import load_model
+    from game.assets.level import load_level
+
+    for name in LEVELS:
+        path = assets / "levels" / f"{name}{PACK_SUFFIX}"
+        if path.exists():
+            load_level(path).close()
+    for name in ("soldier", "guard"):
+        path = assets / "models" / f"{name}{PACK_SUFFIX}"
+        if path.exists():
+            model = load_model(path)
+            if model.pack is not None:
+                model.pack.close()
 
 
 def check_level(assets: Path, level: str | None) -> None:

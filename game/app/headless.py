@@ -12,6 +12,7 @@ import time
 from typing import Any
 
 from game.app.session import GameOptions, Session
+from game.errors import SweetwaterError
 from game.physics.world import STEP
 
 
@@ -57,12 +58,10 @@ def run_headless(args: GameOptions) -> int:
     frames: list[dict] = []
     update_ms: list[float] = []
     shoot("title")
-    if args.level:
-        session.flow.start_level(args.level)
-    else:
-        session.flow.new_game()
-    assert session.flow.world is not None  # start_level and new_game make one
-    bot = Bot(session.flow.world) if args.demo else None
+    started = session.flow.start_level(args.level) if args.level else session.flow.new_game()
+    if started is None:  # a bad level pack: refused in one line, naming it
+        raise SweetwaterError(session.flow.problem or "the level could not be started")
+    bot = Bot(started) if args.demo else None
     steps = int(round(args.seconds / STEP))
     shot_every = max(1, int(round(args.shot_every / STEP)))
     for i in range(steps):
@@ -70,7 +69,8 @@ def run_headless(args: GameOptions) -> int:
         if flow.screen in ("complete",):
             shoot("level_complete")
             flow.menu_select(0)  # continue to the next level
-            assert flow.world is not None  # "Continue" starts the next level
+            if flow.world is None:
+                raise SweetwaterError(flow.problem or "the next level could not be started")
             bot = Bot(flow.world) if args.demo else None
             continue
         if flow.screen in ("ending", "game_over"):

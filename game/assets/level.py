@@ -11,6 +11,7 @@ The level's frame is the game's: x right, y up, metres; play happens at z = 0.
 
 from __future__ import annotations
 
+import math
 from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,7 +19,9 @@ from typing import Any
 
 import numpy as np
 
+from game.assets.names import check_pack_name
 from game.assets.pack import Pack, PackError, open_pack
+from game.assets.schema import Fields
 
 KIND = "level"
 VERTEX_POSITION = "vertex.position"
@@ -211,7 +214,84 @@ def _ranges(loops: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     return (np.concatenate(loops).astype("<f4"), np.column_stack([starts, counts]).astype("<i4"))
 
 
+# ---------------------------------------------------------------- what the game reads of entities
+
+# The level vocabulary's one home is tools/asset_compiler/level/schema.py (standard library
+# only: the Blender add-on carries a copy); game/ never imports tools/, so the reader keeps
+# this table of what each entity's properties must be for the game to use them, and a test
+# (tests/tools/asset_compiler/level/test_reader_schema.py) keeps it equal to the schema's.
+FACINGS = ("left", "right")
+WEAPONS = ("rifle", "shotgun")
+ITEMS = ("ammo", "health", "rifle", "shotgun", "keycard_red", "keycard_blue", "keycard_yellow")
+KEYS = ("none", "red", "blue", "yellow")
+
+
+@dataclass(frozen=True)
+class PropertyRule:
+    """One entity property as the game reads it: kind ("distance" >= 0, "positive" > 0,
+    "count" whole > 0, "choice", "text"), its choices, its upper bound, whether required."""
+
+    kind: str
+    choices: tuple[str, ...] = ()
+    maximum: float | None = None
+    required: bool = False
+
+    def problem(self, value: Any) -> str | None:
+        """None when the game can use ``value``, else what was expected."""
+        number = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+        if self.kind == "distance":
+            ok, expected = number and value >= 0, "a number >= 0"
+        elif self.kind == "positive":
+            ok, expected = number and value > 0, "a number > 0"
+        elif self.kind == "count":
+            ok, expected = isinstance(value, int) and not isinstance(value, bool) and value > 0, "a whole number > 0"
+        elif self.kind == "choice":
+            return None if isinstance(value, str) and value in self.choices else f"one of {', '.join(self.choices)}"
+        else:
+            return None if isinstance(value, str) else "a string"
+        if self.maximum is not None:
+            ok, expected = ok and value <= self.maximum, f"{expected} and <= {self.maximum:g}"
+        return None if ok else expected
+
+
+ENTITY_PROPERTIES: dict[str, dict[str, PropertyRule]] = {
+    "player_start": {"facing": PropertyRule("choice", FACINGS)},
+    "guard": {
+        "patrol": PropertyRule("distance"),
+        "facing": PropertyRule("choice", FACINGS),
+        "weapon": PropertyRule("choice", WEAPONS),
+    },
+    "pickup": {"item": PropertyRule("choice", ITEMS, required=True), "amount": PropertyRule("count", maximum=999)},
+    "door": {"key": PropertyRule("choice", KEYS), "open_height": PropertyRule("distance")},
+    "elevator": {
+        "travel": PropertyRule("distance", required=True),
+        "speed": PropertyRule("positive"),
+        "wait": PropertyRule("distance"),
+    },
+    "exit": {"next": PropertyRule("text")},
+    "checkpoint": {},
+    "crate": {"mass": PropertyRule("positive")},
+}
+ENTITY_TYPES = tuple(ENTITY_PROPERTIES)
+
+
 # ---------------------------------------------------------------- reader
+
+LIGHT_TYPES = ("directional", "point", "spot")
+CAMERA_TYPES = ("perspective", "orthographic")
+MAX_CELL_COUNT = 1 << 26  # collision grid cells
+MATERIAL_DEFAULTS: dict[str, Any] = {
+    "base_color": [1.0, 1.0, 1.0, 1.0],
+    "base_color_texture": None,
+    "normal_texture": None,
+    "normal_scale": 1.0,
+    "metallic": 1.0,
+    "roughness": 1.0,
+    "emissive": [0.0, 0.0, 0.0],
+    "double_sided": False,
+    "alpha_mode": "OPAQUE",
+    "alpha_cutoff": 0.5,
+}
 
 
 def _split(points: np.ndarray, ranges: np.ndarray, path: Path, what: str) -> tuple[np.ndarray, ...]:
@@ -232,37 +312,58 @@ def load_level(path: str | Path) -> Level:
     path = Path(path)
     with ExitStack() as on_error:
         pack = on_error.enter_context(open_pack(path))
-        level = _read_level(path, pack)
+        level = read_level(pack)
         on_error.pop_all()  # success: the level owns the pack now
     return level
 
 
-def _read_level(path: Path, pack: Pack) -> Level:
+def read_level(pack: Pack) -> Level:
+    """The level of an open pack, everything the game relies on checked first.
+
+    The metadata's schema (materials, textures, lights, cameras, entities and their
+    properties, the collision's numbers), every section's dtype and shape, every batch
+    range and index, finite numbers where the physics and the camera compute with them,
+    and each texture a material names: a pack name listed in ``textures`` (resolved by
+    the runtime inside the asset root only: :func:`game.assets.names.resolve_pack`).
+    """
+    path = Path(pack.path)
     meta = pack.meta
+    f = Fields(path)
     if meta.get("kind") != KIND:
         raise PackError(f"{path}: not a level pack (kind {meta.get('kind')!r})")
     missing = [name for name in LEVEL_SECTIONS if name not in pack.sections]
     if missing:
         raise PackError(f"{path}: level pack lacks section {missing[0]}")
-    positions, normals = pack[VERTEX_POSITION], pack[VERTEX_NORMAL]
-    tangents, uvs, indices = pack[VERTEX_TANGENT], pack[VERTEX_UV], pack[INDEX]
+    positions = f.section(pack, VERTEX_POSITION, "<f4", (None, 3), finite=True)
+    normals = f.section(pack, VERTEX_NORMAL, "<f4", (None, 3), finite=True)
+    tangents = f.section(pack, VERTEX_TANGENT, "<f4", (None, 4), finite=True)
+    uvs = f.section(pack, VERTEX_UV, "<f4", (None, 2), finite=True)
+    indices = f.section(pack, INDEX, "<u4", (None,))
     n_vertices = len(positions)
     if not (len(normals) == len(tangents) == len(uvs) == n_vertices):
         raise PackError(f"{path}: vertex sections differ in length")
-    materials = list(meta.get("materials", []))
-    entities_meta = list(meta.get("entities", []))
+    textures = [
+        check_pack_name(f.string(name, f"textures[{i}]", 1024), path, f"textures[{i}]")
+        for i, name in enumerate(f.items(meta.get("textures", []), "textures"))
+    ]
+    materials = [
+        _material(f, f"materials[{i}]", m, set(textures))
+        for i, m in enumerate(f.items(meta.get("materials", []), "materials"))
+    ]
+    entities = [_entity(f, f"entities[{i}]", e) for i, e in enumerate(f.items(meta.get("entities", []), "entities"))]
     batches = []
-    for row in pack[BATCHES].tolist():
+    for row in f.section(pack, BATCHES, "<i4", (None, len(BATCH_COLUMNS))).tolist():
         first_index, index_count, first_vertex, vertex_count, material, entity = row
         if (
             first_index < 0
             or index_count < 0
+            or index_count % 3
             or first_index + index_count > len(indices)
             or first_vertex < 0
             or vertex_count < 0
             or first_vertex + vertex_count > n_vertices
             or not 0 <= material < len(materials)
-            or not -1 <= entity < len(entities_meta)
+            or not -1 <= entity < len(entities)
         ):
             raise PackError(f"{path}: batch {row} out of bounds")
         vs = slice(first_vertex, first_vertex + vertex_count)
@@ -272,38 +373,124 @@ def _read_level(path: Path, pack: Pack) -> Level:
         batches.append(
             GeometryBatch(material, entity, positions[vs], normals[vs], tangents[vs], uvs[vs], batch_indices)
         )
-    entities = [
-        Entity(
-            e["type"],
-            e["name"],
-            tuple(e["position"]),
-            tuple(e["rotation"]),
-            tuple(e["scale"]),
-            dict(e.get("properties", {})),
-            None if e.get("bounds") is None else (tuple(e["bounds"][0]), tuple(e["bounds"][1])),
-        )
-        for e in entities_meta
-    ]
-    info = meta.get("collision", {})
+    info = f.obj(meta.get("collision", {}), "collision")
+    grid = f.section(pack, COLLISION_GRID, "u1", (None, None))
+    if grid.size > MAX_CELL_COUNT:
+        raise PackError(f"{path}: collision grid of {grid.size} cells, at most {MAX_CELL_COUNT}")
+    ranges = {
+        what: f.section(pack, name, "<i4", (None, 2))
+        for what, name in (("polygon", COLLISION_POLYGON_RANGES), ("chain", COLLISION_CHAIN_RANGES))
+    }
     collision = Collision(
-        float(info.get("plane_z", 0.0)),
-        pack[COLLISION_SEGMENTS],
-        _split(pack[COLLISION_POLYGON_POINTS], pack[COLLISION_POLYGON_RANGES], path, "polygon"),
-        _split(pack[COLLISION_CHAIN_POINTS], pack[COLLISION_CHAIN_RANGES], path, "chain"),
-        pack[COLLISION_GRID],
-        tuple(info.get("grid_origin", (0.0, 0.0))),
-        float(info.get("cell", 0.5)),
+        f.number(info.get("plane_z", 0.0), "collision.plane_z"),
+        f.section(pack, COLLISION_SEGMENTS, "<f4", (None, 2, 2), finite=True),
+        _split(
+            f.section(pack, COLLISION_POLYGON_POINTS, "<f4", (None, 2), finite=True), ranges["polygon"], path, "polygon"
+        ),
+        _split(f.section(pack, COLLISION_CHAIN_POINTS, "<f4", (None, 2), finite=True), ranges["chain"], path, "chain"),
+        grid,
+        f.vector(info.get("grid_origin", [0.0, 0.0]), "collision.grid_origin", 2),
+        f.number(info.get("cell", 0.5), "collision.cell", hi=1e3, above=0.0),
     )
+    bounds = meta.get("bounds")
+    if bounds is not None:
+        bounds = f.items(bounds, "bounds")
+        if len(bounds) != 2:
+            raise f.fail("bounds", "must be null or [[x, y, z], [x, y, z]]")
+        bounds = [list(f.vector(b, f"bounds[{i}]", 3)) for i, b in enumerate(bounds)]
+    checked_meta = {**meta, "bounds": bounds}
     return Level(
-        str(meta.get("name", path.stem)),
+        f.string(meta.get("name", path.stem), "name"),
         path,
-        meta,
+        checked_meta,
         materials,
-        list(meta.get("textures", [])),
+        textures,
         batches,
-        list(meta.get("lights", [])),
-        list(meta.get("cameras", [])),
+        [_light(f, f"lights[{i}]", light) for i, light in enumerate(f.items(meta.get("lights", []), "lights"))],
+        [_camera(f, f"cameras[{i}]", c) for i, c in enumerate(f.items(meta.get("cameras", []), "cameras"))],
         entities,
         collision,
         pack,
     )
+
+
+def _material(f: Fields, where: str, value: Any, textures: set[str]) -> dict[str, Any]:
+    """A material with every field the renderer reads, checked (absent ones: the glTF defaults)."""
+    m = {**MATERIAL_DEFAULTS, **f.obj(value, where)}
+    out = dict(m)
+    out["name"] = f.string(m.get("name", ""), f"{where}.name")
+    out["base_color"] = list(f.vector(m["base_color"], f"{where}.base_color", 4))
+    out["emissive"] = list(f.vector(m["emissive"], f"{where}.emissive", 3))
+    for key in ("normal_scale", "alpha_cutoff"):
+        out[key] = f.number(m[key], f"{where}.{key}", -1e6, 1e6)
+    for key in ("metallic", "roughness"):
+        out[key] = f.number(m[key], f"{where}.{key}", 0.0, 1.0)
+    out["double_sided"] = f.boolean(m["double_sided"], f"{where}.double_sided")
+    out["alpha_mode"] = f.string(m["alpha_mode"], f"{where}.alpha_mode")
+    for key in ("base_color_texture", "normal_texture"):
+        name = m[key]
+        if name is not None:
+            name = check_pack_name(f.string(name, f"{where}.{key}", 1024), f.path, f"{where}.{key}")
+            if name not in textures:
+                raise f.fail(f"{where}.{key}", f"{name!r} is not among the level's textures")
+        out[key] = name
+    return out
+
+
+def _entity(f: Fields, where: str, value: Any) -> Entity:
+    e = f.obj(value, where)
+    kind = f.choice(f.get(e, "type", where), f"{where}.type", ENTITY_TYPES)
+    rules = ENTITY_PROPERTIES[kind]
+    properties = f.obj(e.get("properties", {}), f"{where}.properties")
+    for key, prop in properties.items():
+        if key not in rules:
+            raise f.fail(f"{where}.properties", f"a {kind} has no property {key!r}")
+        problem = rules[key].problem(prop)
+        if problem:
+            raise f.fail(f"{where}.properties.{key}", f"expected {problem}, not {prop!r}")
+    for key, rule in rules.items():
+        if rule.required and key not in properties:
+            raise f.fail(f"{where}.properties", f"a {kind} needs {key!r}")
+    bounds = e.get("bounds")
+    if bounds is not None:
+        bounds = f.items(bounds, f"{where}.bounds")
+        if len(bounds) != 2:
+            raise f.fail(f"{where}.bounds", "must be null or [[x, y, z], [x, y, z]]")
+        bounds = (f.vector(bounds[0], f"{where}.bounds[0]", 3), f.vector(bounds[1], f"{where}.bounds[1]", 3))
+    return Entity(
+        kind,
+        f.string(f.get(e, "name", where), f"{where}.name"),
+        f.vector(f.get(e, "position", where), f"{where}.position", 3),
+        f.vector(f.get(e, "rotation", where), f"{where}.rotation", 4),
+        f.vector(f.get(e, "scale", where), f"{where}.scale", 3),
+        dict(properties),
+        bounds,
+    )
+
+
+def _light(f: Fields, where: str, value: Any) -> dict[str, Any]:
+    light = dict(f.obj(value, where))
+    light["type"] = f.choice(f.get(light, "type", where), f"{where}.type", LIGHT_TYPES)
+    light["name"] = f.string(light.get("name", ""), f"{where}.name")
+    light["color"] = list(f.vector(f.get(light, "color", where), f"{where}.color", 3))
+    light["intensity"] = f.number(f.get(light, "intensity", where), f"{where}.intensity", 0.0, 1e9)
+    light["position"] = list(f.vector(f.get(light, "position", where), f"{where}.position", 3))
+    light["direction"] = list(f.vector(f.get(light, "direction", where), f"{where}.direction", 3))
+    light["range"] = f.optional(light.get("range"), f.number, f"{where}.range", hi=1e6, above=0.0)
+    light["shadow"] = f.boolean(light.get("shadow", False), f"{where}.shadow")
+    for key in ("inner_cone", "outer_cone"):
+        if key in light:
+            light[key] = f.number(light[key], f"{where}.{key}", 0.0, math.pi)
+    return light
+
+
+def _camera(f: Fields, where: str, value: Any) -> dict[str, Any]:
+    camera = dict(f.obj(value, where))
+    camera["type"] = f.choice(f.get(camera, "type", where), f"{where}.type", CAMERA_TYPES)
+    camera["name"] = f.string(camera.get("name", ""), f"{where}.name")
+    camera["position"] = list(f.vector(f.get(camera, "position", where), f"{where}.position", 3))
+    camera["rotation"] = list(f.vector(f.get(camera, "rotation", where), f"{where}.rotation", 4))
+    for key in ("yfov", "znear", "zfar", "aspect", "xmag", "ymag"):
+        if camera.get(key) is not None:
+            camera[key] = f.number(camera[key], f"{where}.{key}", -1e9, 1e9)
+    return camera

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from game.assets.pack import Pack, PackError, open_pack
+from game.assets.schema import Fields
 
 KIND = "model"
 SKELETON_PARENTS = "skeleton.parents"
@@ -209,44 +210,94 @@ def _stack(pieces: list[np.ndarray], empty: tuple[int, ...]) -> np.ndarray:
 
 # ---------------------------------------------------------------- reader
 
+MAX_JOINTS = 1 << 16  # skin joints are u2
+MAX_FRAME_RATE = 1000.0
+MAX_FADE = 60.0  # seconds
+MESH_SHAPES: dict[str, tuple[int | None, ...]] = {
+    key: (None,) if width is None else (None, None if width == "K" else width)
+    for key, (_, width) in MESH_ARRAYS.items()
+}
+
 
 def read_model(source: str | os.PathLike[str] | Pack, verify: bool = True) -> ModelData:
     """Open a model pack (or take an open one) and check it; every array is a view, no copies.
 
-    Every index the runtime follows (triangles, skin joints, weight ranges, frame ranges,
-    parents) is checked, so a hand-edited pack is refused with a PackError, not followed.
+    Everything the runtime relies on is checked first: the metadata's schema (types,
+    ranges, required keys), every section's dtype and shape, the skeleton a forest in
+    topological order (each parent before its child, so no cycle can exist), every index
+    the runtime follows (triangles, skin joints, weight ranges, frame ranges,
+    prioritized joints) and finite numbers in the skeleton, the weights and the tracks.
+    Anything else is a one-line PackError, never followed.
     """
-    pack = source if isinstance(source, Pack) else open_pack(source, verify=verify)
+    if isinstance(source, Pack):
+        return _read_model(source)
+    pack = open_pack(source, verify=verify)
+    try:
+        return _read_model(pack)
+    except BaseException:
+        pack.close()
+        raise
+
+
+def _read_model(pack: Pack) -> ModelData:
     meta = pack.meta
+    f = Fields(pack.path)
     if meta.get("kind") != KIND:
         raise PackError(f"{pack.path}: not a model pack (kind {meta.get('kind')!r})")
-    try:
-        names = list(meta["joints"])
-        num_joints = len(names)
-        _check_shape(pack, SKELETON_PARENTS, (num_joints,))
-        _check_shape(pack, SKELETON_BIND_POS, (num_joints, 3))
-        _check_shape(pack, SKELETON_BIND_QUAT, (num_joints, 4))
-        _check_shape(pack, SKELETON_INVERSE_BIND, (num_joints, 4, 4))
-        parents = pack[SKELETON_PARENTS]
-        if num_joints == 0 or (parents >= np.arange(num_joints)).any() or (parents < -1).any():
-            raise PackError(f"{pack.path}: skeleton parents out of order")
-        meshes = [_read_mesh(pack, i, info, num_joints) for i, info in enumerate(meta["meshes"])]
-        tracks = pack[ANIM_POS], pack[ANIM_QUAT], pack[ANIM_BOUNDS]
-        clips = [_read_clip(pack, info, num_joints, *tracks) for info in meta["animations"]]
-        bounds = np.asarray(meta["bounds"], dtype=np.float32).reshape(2, 3)
-        source_info = meta.get("source", {})
-        scale = float(source_info.get("scale", 1.0))
-    except KeyError as exc:
-        raise PackError(f"{pack.path}: model pack is missing {exc}") from None
-    except (TypeError, ValueError) as exc:
-        raise PackError(f"{pack.path}: malformed model metadata: {exc}") from None
+    names = [f.string(n, f"joints[{j}]") for j, n in enumerate(f.items(f.get(meta, "joints", ""), "joints"))]
+    num_joints = len(names)
+    if not 1 <= num_joints <= MAX_JOINTS:
+        raise f.fail("joints", f"{num_joints} joints; a model has 1..{MAX_JOINTS}")
+    parents = f.section(pack, SKELETON_PARENTS, np.int32, (num_joints,))
+    if ((parents < -1) | (parents >= np.arange(num_joints))).any():
+        bad = int(np.flatnonzero((parents < -1) | (parents >= np.arange(num_joints)))[0])
+        raise PackError(
+            f"{pack.path}: skeleton parents out of order: joint {bad}'s parent is {int(parents[bad])} "
+            "(a parent must come before its child; -1 for a root)"
+        )
+    bind_pos = f.section(pack, SKELETON_BIND_POS, np.float32, (num_joints, 3), finite=True)
+    bind_quat = f.section(pack, SKELETON_BIND_QUAT, np.float32, (num_joints, 4), finite=True)
+    inverse_bind = f.section(pack, SKELETON_INVERSE_BIND, np.float32, (num_joints, 4, 4), finite=True)
+    full = {
+        key: f.section(pack, mesh_section(key), dtype, MESH_SHAPES[key], finite=dtype is np.float32)
+        for key, (dtype, _) in MESH_ARRAYS.items()
+    }
+    width = full["skin_joints"].shape[1]
+    if full["skin_weights"].shape[1] != width or not MIN_INFLUENCES <= width <= 2 * MIN_INFLUENCES:
+        raise PackError(f"{pack.path}: skin sections are {width} wide; they must match and be 4 or 8")
+    meshes_meta = f.items(f.get(meta, "meshes", ""), "meshes")
+    meshes = [
+        _read_mesh(pack, f, i, f.obj(info, f"meshes[{i}]"), num_joints, full) for i, info in enumerate(meshes_meta)
+    ]
+    tracks = (
+        f.section(pack, ANIM_POS, np.float32, (None, num_joints, 3), finite=True),
+        f.section(pack, ANIM_QUAT, np.float32, (None, num_joints, 4), finite=True),
+        f.section(pack, ANIM_BOUNDS, np.float32, (None, 2, 3), finite=True),
+    )
+    if not len(tracks[0]) == len(tracks[1]) == len(tracks[2]):
+        raise PackError(f"{pack.path}: animation sections differ in frame count")
+    clips = []
+    for i, info in enumerate(f.items(f.get(meta, "animations", ""), "animations")):
+        clips.append(_read_clip(pack, f, f"animations[{i}]", f.obj(info, f"animations[{i}]"), num_joints, *tracks))
+    seen: set[str] = set()
+    for clip in clips:
+        if clip.name in seen:
+            raise f.fail("animations", f"two animations are named {clip.name!r}")
+        seen.add(clip.name)
+    bounds_meta = f.items(f.get(meta, "bounds", ""), "bounds")
+    if len(bounds_meta) != 2:
+        raise f.fail("bounds", "must be [[x, y, z], [x, y, z]]")
+    bounds = np.array([f.vector(b, f"bounds[{i}]", 3) for i, b in enumerate(bounds_meta)], dtype=np.float32)
+    source_info = f.obj(f.get(meta, "source", "", {}), "source")
+    scale = f.number(f.get(source_info, "scale", "source", 1.0), "source.scale", above=0.0)
+    name = f.string(f.get(meta, "name", "", Path(pack.path).stem), "name")
     return ModelData(
-        name=str(meta.get("name", Path(pack.path).stem)),
+        name=name,
         joints=names,
         parents=parents,
-        bind_pos=pack[SKELETON_BIND_POS],
-        bind_quat=pack[SKELETON_BIND_QUAT],
-        inverse_bind=pack[SKELETON_INVERSE_BIND],
+        bind_pos=bind_pos,
+        bind_quat=bind_quat,
+        inverse_bind=inverse_bind,
         meshes=meshes,
         clips=clips,
         bounds=bounds,
@@ -256,85 +307,98 @@ def read_model(source: str | os.PathLike[str] | Pack, verify: bool = True) -> Mo
     )
 
 
-def _read_mesh(pack: Pack, index: int, info: dict[str, Any], num_joints: int) -> MeshData:
-    v0, nv = int(info["first_vertex"]), int(info["vertices"])
-    t0, nt = int(info["first_triangle"]), int(info["triangles"])
-    w0, nw = int(info["first_weight"]), int(info["weights"])
-    k = int(info["influences"])
+def _read_mesh(
+    pack: Pack, f: Fields, index: int, info: dict[str, Any], num_joints: int, full: dict[str, np.ndarray]
+) -> MeshData:
+    where = f"meshes[{index}]"
+
+    def count(key: str) -> int:
+        return f.integer(f.get(info, key, where), f"{where}.{key}", 0)
+
+    v0, nv = count("first_vertex"), count("vertices")
+    t0, nt = count("first_triangle"), count("triangles")
+    w0, nw = count("first_weight"), count("weights")
+    k = f.integer(f.get(info, "influences", where), f"{where}.influences", 1, full["skin_joints"].shape[1])
     ranges = {"triangles": (t0, nt), "weight_joint": (w0, nw), "weight_bias": (w0, nw), "weight_pos": (w0, nw)}
     views = {}
     for key in VERTEX_KEYS + WEIGHT_KEYS:
-        full = pack[mesh_section(key)]
-        first, count = ranges.get(key, (v0, nv))
-        if first < 0 or count < 0 or first + count > len(full):
+        first, n = ranges.get(key, (v0, nv))
+        if first + n > len(full[key]):
             raise PackError(f"{pack.path}: mesh {index}: {key} range out of bounds")
-        views[key] = full[first : first + count]
+        views[key] = full[key][first : first + n]
     for key in ("skin_joints", "skin_weights"):
         views[key] = views[key][:, :k]
-    textures = {
-        slot: pack[texture_section(index, slot)] for slot in TEXTURE_SLOTS if texture_section(index, slot) in pack
+    textures = {}
+    for slot in TEXTURE_SLOTS:
+        name = texture_section(index, slot)
+        if name in pack.sections:
+            textures[slot] = f.section(pack, name, np.uint8, (None, None, 4))
+            if not textures[slot].size:
+                raise PackError(f"{pack.path}: section {name!r} is an empty image")
+    files = f.obj(f.get(info, "textures", where, {}), f"{where}.textures")
+    texture_files = {
+        f.choice(slot, f"{where}.textures", TEXTURE_SLOTS): f.string(file, f"{where}.textures.{slot}")
+        for slot, file in files.items()
     }
     weights = {key: views.pop(key) for key in WEIGHT_KEYS}
     _check_mesh(pack, index, views, weights, num_joints)
     return MeshData(
-        name=info["name"],
-        shader=info["shader"],
-        visible=bool(info["visible"]),
+        name=f.string(f.get(info, "name", where), f"{where}.name"),
+        shader=f.string(f.get(info, "shader", where), f"{where}.shader", 4096),
+        visible=f.boolean(f.get(info, "visible", where), f"{where}.visible"),
         weights=weights,
         textures=textures,
-        texture_files=dict(info.get("textures") or {}),
+        texture_files=texture_files,
         **views,
     )
 
 
 def _read_clip(
-    pack: Pack, info: dict[str, Any], num_joints: int, all_pos: np.ndarray, all_quat: np.ndarray, all_bounds: np.ndarray
+    pack: Pack,
+    f: Fields,
+    where: str,
+    info: dict[str, Any],
+    num_joints: int,
+    all_pos: np.ndarray,
+    all_quat: np.ndarray,
+    all_bounds: np.ndarray,
 ) -> ClipData:
-    frames, first = int(info["frames"]), int(info["first_frame"])
-    if (
-        frames < 1
-        or first < 0
-        or first + frames > len(all_pos)
-        or all_pos.shape[1:] != (num_joints, 3)
-        or all_quat.shape != all_pos.shape[:2] + (4,)
-    ):
-        raise PackError(f"{pack.path}: animation {info['name']!r}: frames out of bounds")
-    if not float(info["frame_rate"]) > 0:
-        raise PackError(f"{pack.path}: animation {info['name']!r}: frame rate must be positive")
-    prioritized = np.asarray(info["prioritized"], dtype=np.int64)
-    if prioritized.size and (prioritized.min() < 0 or prioritized.max() >= num_joints):
-        raise PackError(f"{pack.path}: animation {info['name']!r}: prioritized joint out of range")
+    name = f.string(f.get(info, "name", where), f"{where}.name")
+    frames = f.integer(f.get(info, "frames", where), f"{where}.frames", 1)
+    first = f.integer(f.get(info, "first_frame", where), f"{where}.first_frame", 0)
+    if first + frames > len(all_pos):
+        raise PackError(f"{pack.path}: animation {name!r}: frames out of bounds")
+    frame_rate = f.number(f.get(info, "frame_rate", where), f"{where}.frame_rate", hi=MAX_FRAME_RATE, above=0.0)
+    joints = f.items(f.get(info, "prioritized", where), f"{where}.prioritized", num_joints)
+    prioritized = np.array(
+        [f.integer(j, f"{where}.prioritized[{i}]", 0, num_joints - 1) for i, j in enumerate(joints)], dtype=np.int64
+    )
     span = slice(first, first + frames)
     return ClipData(
-        name=info["name"],
-        frame_rate=float(info["frame_rate"]),
+        name=name,
+        frame_rate=frame_rate,
         pos=all_pos[span],
         quat=all_quat[span],
         bounds=all_bounds[span],
-        loop=bool(info["loop"]),
-        priority=int(info["priority"]),
+        loop=f.boolean(f.get(info, "loop", where), f"{where}.loop"),
+        priority=f.integer(f.get(info, "priority", where), f"{where}.priority", -1000, 1000),
         prioritized=prioritized,
-        fade=float(info["fade"]),
-        source=str(info.get("source", "")),
+        fade=f.number(f.get(info, "fade", where), f"{where}.fade", 0.0, MAX_FADE),
+        source=f.string(f.get(info, "source", where, ""), f"{where}.source", 4096),
     )
-
-
-def _check_shape(pack: Pack, name: str, shape: tuple[int, ...]) -> None:
-    if tuple(pack[name].shape) != shape:
-        raise PackError(f"{pack.path}: section {name!r} has shape {pack[name].shape}, expected {shape}")
 
 
 def _check_mesh(
     pack: Pack, index: int, arrays: dict[str, np.ndarray], weights: dict[str, np.ndarray], num_joints: int
 ) -> None:
-    """Indices that the runtime will follow must stay in range: refuse the pack if not."""
+    """Indices that the runtime will follow must stay in range (every index dtype is unsigned)."""
     where = f"{pack.path}: mesh {index}"
     verts = len(arrays["positions"])
     for key, cols in (("normals", 3), ("tangents", 4), ("uvs", 2)):
         if arrays[key].shape != (verts, cols):
             raise PackError(f"{where}: {key} shape {arrays[key].shape} does not match {verts} vertices")
     tris = arrays["triangles"]
-    if tris.ndim != 2 or tris.shape[1] != 3 or (tris.size and int(tris.max()) >= verts):
+    if tris.size and int(tris.max()) >= verts:
         raise PackError(f"{where}: triangle indices out of range")
     joints = arrays["skin_joints"]
     if joints.shape[0] != verts or (joints.size and int(joints.max()) >= num_joints):

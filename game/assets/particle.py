@@ -20,6 +20,8 @@ from game.assets.pack import Pack, PackError
 
 KIND = "particle"
 VERSION = 1
+MAX_TEXTURE_SIZE = 4096  # sprite texels on a side (the compiler refuses larger sources)
+MAX_LUT_SIZE = 1 << 16
 # every emitter's tables: name -> the shape of one row (rate is over [0, duration] s, the rest over life)
 TABLES: dict[str, tuple[int, ...]] = {
     "rate": (),
@@ -101,8 +103,8 @@ def read_particle_pack(pack: Pack) -> ParticlePack:
     if meta.get("particle_version") != VERSION:
         raise fail("particle_version", f"unsupported version {meta.get('particle_version')!r}")
     lut_size = meta.get("lut_size")
-    if not isinstance(lut_size, int) or isinstance(lut_size, bool) or lut_size < 1:
-        raise fail("lut_size", f"must be a positive integer, not {lut_size!r}")
+    if not isinstance(lut_size, int) or isinstance(lut_size, bool) or not 1 <= lut_size <= MAX_LUT_SIZE:
+        raise fail("lut_size", f"must be a positive integer up to {MAX_LUT_SIZE}, not {lut_size!r}")
     listed = meta.get("emitters")
     if not isinstance(listed, list) or not all(isinstance(e, dict) and "path" in e for e in listed):
         raise fail("emitters", "must be a list of {path, name}")
@@ -116,11 +118,22 @@ def read_particle_pack(pack: Pack) -> ParticlePack:
             want = (lut_size, *row)
             if pack[key].shape != want or pack[key].dtype != np.float32:
                 raise fail(key, f"must be float32 of shape {want}")
+            if not np.isfinite(pack[key]).all():
+                raise fail(key, "holds NaN or infinite values")
             tables[name] = pack[key]
         emitters.append(EmitterTables(str(entry["path"]), str(entry.get("name", "")), tables))
+    listed_textures = meta.get("textures") or {}
+    if not isinstance(listed_textures, dict):
+        raise fail("textures", "must be an object {name: section}")
     textures = {}
-    for name, section in dict(meta.get("textures") or {}).items():
-        if section not in pack or pack[section].ndim != 3 or pack[section].shape[2] != 4:
-            raise fail(f"textures.{name}", "missing or not an (H, W, 4) image")
-        textures[name] = pack[section]
-    return ParticlePack(meta.get("effect"), emitters, lut_size, textures, str(meta.get("source", "")))
+    for name, section in listed_textures.items():
+        image = pack[section] if isinstance(section, str) and section in pack else None
+        if image is None or image.dtype != np.uint8 or image.ndim != 3 or image.shape[2] != 4 or not image.size:
+            raise fail(f"textures.{name}", "missing or not a u1 (H, W, 4) image")
+        if max(image.shape[:2]) > MAX_TEXTURE_SIZE:
+            raise fail(f"textures.{name}", f"{image.shape[1]}x{image.shape[0]}, larger than {MAX_TEXTURE_SIZE}")
+        textures[name] = image
+    source = meta.get("source", "")
+    if not isinstance(source, str):
+        raise fail("source", "must be a string")
+    return ParticlePack(meta.get("effect"), emitters, lut_size, textures, source)

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from game.assets.pack import Pack, PackError, open_pack
+from game.assets.schema import Fields
 
 log = logging.getLogger(__name__)
 
@@ -117,10 +118,26 @@ def texture_pack(
     return meta, {mip_section(i): level for i, level in enumerate(levels)}
 
 
+MAX_SIZE = 16384  # texels on a side: what GL_MAX_TEXTURE_SIZE is on current GPUs
+USAGES = ("color", "normal")
+
+
 def load_texture(path: str | Path) -> TextureData:
-    """Open a texture pack; every level's shape is checked against its size."""
+    """Open a texture pack and check it (:func:`read_texture`); the pack is closed if refused."""
     pack = open_pack(path)
-    meta = pack.meta
+    try:
+        return read_texture(pack)
+    except BaseException:
+        pack.close()
+        raise
+
+
+def read_texture(pack: Pack) -> TextureData:
+    """The levels of an open texture pack, every field checked: the format, the usage,
+    each level's size (1..MAX_SIZE, each the GL mip rule's max(1, n // 2) of the one
+    before, as the upload requires) and each section's dtype and shape."""
+    path, meta = pack.path, pack.meta
+    f = Fields(path)
     if meta.get("kind") != KIND:
         raise PackError(f"{path}: not a texture pack (kind {meta.get('kind')!r})")
     fmt = meta.get("format")
@@ -129,23 +146,32 @@ def load_texture(path: str | Path) -> TextureData:
     sizes = meta.get("levels")
     if not isinstance(sizes, list) or not sizes:
         raise PackError(f"{path}: texture has no levels")
+    if len(sizes) > MAX_SIZE.bit_length():
+        raise f.fail("levels", f"{len(sizes)} levels; a {MAX_SIZE} texture has at most {MAX_SIZE.bit_length()}")
     levels = []
     for index, size in enumerate(sizes):
+        where = f"levels[{index}]"
+        if not isinstance(size, list) or len(size) != 2:
+            raise f.fail(where, "must be [width, height]")
+        w, h = (f.integer(v, f"{where}[{i}]", 1, MAX_SIZE) for i, v in enumerate(size))
+        if levels and (w, h) != (max(1, levels[-1].width // 2), max(1, levels[-1].height // 2)):
+            raise f.fail(where, f"{w}x{h} does not follow {levels[-1].width}x{levels[-1].height} (each level halves)")
         name = mip_section(index)
         if name not in pack.sections:
             raise PackError(f"{path}: missing section {name}")
-        w, h = int(size[0]), int(size[1])
         array = pack[name]
         if array.shape != level_shape(fmt, w, h):
             raise PackError(
                 f"{path}: {name} has shape {array.shape}, a {w}x{h} {fmt} level needs {level_shape(fmt, w, h)}"
             )
+        if array.dtype != np.uint8:
+            raise PackError(f"{path}: {name} is {array.dtype}, a texture level is u1")
         levels.append(TextureLevel(w, h, array))
     return TextureData(
-        str(meta.get("name", Path(path).stem)),
+        f.string(meta.get("name", Path(path).stem), "name", 1024),
         fmt,
-        bool(meta.get("srgb")),
-        str(meta.get("usage", "color")),
+        f.boolean(meta.get("srgb", False), "srgb"),
+        f.choice(meta.get("usage", "color"), "usage", USAGES),
         tuple(levels),
         pack,
     )

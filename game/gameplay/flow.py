@@ -14,6 +14,7 @@ from typing import Any
 
 from game.assets.fileio import PACK_SUFFIX
 from game.engine.events import PlayerInput
+from game.errors import SweetwaterError
 from game.gameplay.hud import HudState, MessageLog
 from game.gameplay.inventory import Inventory
 from game.gameplay.progress import Progress
@@ -81,6 +82,7 @@ class GameFlow:
         self.on_settings_changed: Callable[[], None] | None = None
         self.awaiting_key: str | None = None  # an action being rebound: the next key wins
         self.guards_down_before = 0
+        self.problem: str | None = None  # why the last level could not start
 
     # -- levels ------------------------------------------------------------------
     def _models(self) -> dict[str, Any]:
@@ -89,10 +91,13 @@ class GameFlow:
 
             for name in ("soldier", "guard"):
                 path = self.asset_root / "models" / f"{name}{PACK_SUFFIX}"
-                if path.exists():
-                    self.models[name] = load_model(path)
-                else:
+                if not path.exists():
                     log.warning("model pack %s missing: %s will not be drawn", path, name)
+                    continue
+                try:
+                    self.models[name] = load_model(path)
+                except SweetwaterError as exc:  # a bad pack is refused, never followed
+                    log.warning("%s; %s will not be drawn", exc, name)
         return self.models
 
     def start_level(
@@ -101,12 +106,22 @@ class GameFlow:
         inventory: Inventory | None = None,
         checkpoint: tuple[float, float] | None = None,
         lives: int | None = None,
-    ) -> GameWorld:
+    ) -> GameWorld | None:
+        """Start level ``name``; a bad level pack is refused (None, ``problem`` says why, one
+        logged line, back to the title) and never followed."""
         from game.assets.level import load_level
 
-        level = load_level(self.asset_root / "levels" / f"{name}{PACK_SUFFIX}")
-        world = GameWorld(level, self._models(), seed=self.seed, inventory=inventory, level_name=name)
+        try:
+            level = load_level(self.asset_root / "levels" / f"{name}{PACK_SUFFIX}")
+        except SweetwaterError as exc:
+            return self._refuse_level(name, exc)
+        try:
+            world = GameWorld(level, self._models(), seed=self.seed, inventory=inventory, level_name=name)
+        except SweetwaterError as exc:
+            level.close()
+            return self._refuse_level(name, exc)
         assert world.player is not None  # GameWorld raises when a level has no player_start
+        self.problem = None
         if checkpoint is not None:
             world.player.checkpoint = checkpoint
             world.player.respawn()
@@ -120,12 +135,20 @@ class GameFlow:
         self.on_world(world)
         return world
 
-    def new_game(self) -> GameWorld:
+    def _refuse_level(self, name: str, exc: SweetwaterError) -> None:
+        self.problem = str(exc)
+        log.error("%s", exc)
+        self.world = None
+        self.screen, self.menu_index = "title", 0
+        self.messages.add(f"{LEVEL_TITLES.get(name, name)} could not be loaded (see the log)", 0.0)
+        return None
+
+    def new_game(self) -> GameWorld | None:
         self.progress = Progress()
         self.guards_down_before = 0
         return self.start_level(LEVELS[0])
 
-    def continue_game(self) -> GameWorld:
+    def continue_game(self) -> GameWorld | None:
         saved = self.load_progress()
         if saved is None or saved.level not in LEVELS:
             return self.new_game()

@@ -7,6 +7,7 @@ renderer draws. ``python -m game.gameplay.level PACK`` prints a summary or rende
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 from typing import Any, cast
 
@@ -14,7 +15,11 @@ import click
 import numpy as np
 
 from game.assets.level import Entity, Level, load_level
+from game.assets.names import resolve_pack
 from game.engine.cli import CONTEXT_SETTINGS, common_options, console_logging, run, verbosity_options
+from game.errors import SweetwaterError
+
+log = logging.getLogger(__name__)
 
 LUMENS_PER_WATT = 683.0
 """Packs keep glTF's photometric units (lux, candela); the renderer's intensity 1.0 lights
@@ -96,7 +101,11 @@ def draw_items(level: Level, ctx: Any, asset_root: str | Path) -> list[Any]:
         if not name:
             return None
         if name not in textures:
-            textures[name] = upload_texture(ctx, load_texture(root / name))
+            try:  # a name, resolved inside the asset root only; a bad pack is drawn without
+                textures[name] = upload_texture(ctx, load_texture(resolve_pack(root, name)))
+            except SweetwaterError as exc:
+                log.warning("%s; %s is drawn untextured", exc, level.name)
+                textures[name] = None
         return textures[name]
 
     materials = []
@@ -145,7 +154,7 @@ def screenshot(
     from game.render.renderer import Renderer
 
     ctx = create_headless_context()
-    low, high = (np.asarray(b, np.float64) for b in level.meta["bounds"])
+    low, high = (np.asarray(b, np.float64) for b in level.meta["bounds"] or [[-1, -1, -1], [1, 1, 1]])
     centre = (low + high) / 2.0
     if target is None:
         target = (float(centre[0]), float(centre[1]), 0.0)

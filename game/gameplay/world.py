@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from game.engine.events import PlayerInput
+from game.errors import PackError
 from game.gameplay.entities import Checkpoint, Crate, Door, Elevator, Entity, Exit, Guard, Pickup, Player
 from game.gameplay.inventory import Inventory
 from game.physics.world import STEP, PhysicsWorld
@@ -94,7 +95,8 @@ class GameWorld:
             else:
                 log.warning("level %s: unknown entity type %r (node %s) ignored", self.level_name, kind, ent.name)
         if start is None:
-            raise ValueError(f"level {self.level_name!r} has no player_start")
+            where = getattr(level, "path", None) or f"level {self.level_name!r}"
+            raise PackError(f"{where}: the level has no player_start entity")
         x, y, props = start
         self.spawn_player(x, y, props, inventory)
 

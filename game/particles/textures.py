@@ -11,37 +11,48 @@ import os
 from pathlib import Path
 
 import numpy as np
-from PIL import Image, UnidentifiedImageError
 
+from game.assets.images import ImageProblem, decode_errors, open_image
+from game.assets.names import PathRefused, resolve_source
+from game.assets.particle import MAX_TEXTURE_SIZE
 from game.particles.effect import Effect
 from game.particles.errors import EffectError
 
-MAX_TEXTURE_SIZE = 4096
-
 
 def texture_paths(effect: Effect, base_dir: str | os.PathLike[str]) -> dict[str, tuple[str, Path]]:
-    """Texture name -> (field path of its first use, file path), in a stable order."""
+    """Texture name -> (field path of its first use, file path), in a stable order.
+
+    A name is a relative path below the effect's folder: an absolute one, or one that
+    climbs out with ``..`` or through a symlink, is refused (EffectError naming the field),
+    so an effect can never embed a file from outside its source tree.
+    """
     out: dict[str, tuple[str, Path]] = {}
     for where, emitter in effect.walk():
         name = emitter.render.texture
         if name and name not in out:
-            out[name] = (f"{where}.render.texture", Path(base_dir) / name)
+            field = f"{where}.render.texture"
+            try:
+                out[name] = (field, resolve_source(base_dir, base_dir, name))
+            except PathRefused as exc:
+                raise EffectError(
+                    str(base_dir), field, f"texture {exc}: it must be a file below the effect's folder"
+                ) from None
     return out
 
 
 def read_texture(path: Path, source: str, field: str) -> np.ndarray:
-    """(H, W, 4) uint8 RGBA of an image file, or an EffectError naming the field."""
+    """(H, W, 4) uint8 RGBA of an image file, or an EffectError naming the field; its size
+    is checked on the header before it is decoded (at most MAX_TEXTURE_SIZE on a side)."""
     try:
-        with Image.open(path) as image:
-            image.load()
+        with open_image(path, max_side=MAX_TEXTURE_SIZE) as image:
             rgba = np.asarray(image.convert("RGBA"), np.uint8)
     except FileNotFoundError:
         raise EffectError(source, field, f"texture not found: {path}") from None
-    except (OSError, UnidentifiedImageError) as exc:
+    except ImageProblem as exc:
+        what = "texture" if exc.limit else "cannot read texture"
+        raise EffectError(source, field, f"{what} {path}: {exc}") from None
+    except decode_errors() as exc:
         raise EffectError(source, field, f"cannot read texture {path}: {exc}") from None
-    h, w = rgba.shape[:2]
-    if max(h, w) > MAX_TEXTURE_SIZE:
-        raise EffectError(source, field, f"texture {path} is {w}x{h}, larger than {MAX_TEXTURE_SIZE}")
     return np.ascontiguousarray(rgba)
 
 

@@ -14,7 +14,6 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
-from game.assets.fileio import PackError
 from game.engine.cli import CONTEXT_SETTINGS, SizeType, common_options, help_epilog, run, verbosity_options
 from game.errors import SweetwaterError
 
@@ -140,50 +139,71 @@ def _build_once(
 @click.argument("pack", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
 def inspect(pack: Path, as_json: bool) -> None:
-    """Show a pack's sections, skeleton, meshes and animations."""
-    from game.assets.model import SKELETON_PARENTS
-    from game.assets.pack import open_pack
+    """Show a pack's sections, skeleton, meshes and animations.
 
+    The pack is checked by its kind's reader first (as ``validate`` does); a pack that
+    fails is shown as a container only (sections and metadata), and the command exits 1.
+    """
+    from game.assets.pack import open_pack
+    from tools.asset_compiler.validate import check_pack
+
+    problem = None
+    model = None
     with open_pack(pack) as opened:
         sections: list[dict[str, Any]] = [
             {"name": s.name, "dtype": str(s.dtype), "shape": list(s.shape), "offset": s.offset, "bytes": s.nbytes}
             for s in sorted(opened.sections.values(), key=lambda s: s.offset)
         ]
-        info: dict[str, Any] = {"path": str(pack), "size": opened.file_size, "meta": opened.meta, "sections": sections}
-        if opened.kind == "model":
-            info["parents"] = opened[SKELETON_PARENTS].tolist()
-    if as_json:
-        click.echo(json.dumps(info, indent=2, sort_keys=True))
-        return
-    meta = info["meta"]
-    click.echo(
-        f"{pack}: {meta.get('kind', '?')} pack '{meta.get('name', '')}', {info['size']} bytes, {len(sections)} sections"
-    )
-    if meta.get("kind") == "model":
-        joints, parents = meta["joints"], info["parents"]
+        info = {"path": str(pack), "size": opened.file_size, "meta": opened.meta, "sections": sections}
+        try:
+            check_pack(opened)
+        except SweetwaterError as exc:
+            problem = exc
+        if problem is None and opened.kind == "model":
+            from game.assets.model import read_model
+
+            model = read_model(opened)
+            info["parents"] = model.parents.tolist()
+        if as_json:
+            click.echo(json.dumps(info, indent=2, sort_keys=True))
+        else:
+            _show_pack(pack, info, model)
+        model = None
+    if problem is not None:
+        raise problem
+
+
+def _show_pack(pack: Path, info: dict, model: object) -> None:
+    """The human-readable listing; ``model`` (a checked ModelData) for model packs."""
+    meta, sections = info["meta"], info["sections"]
+    kind, name = meta.get("kind", "?"), meta.get("name", "")
+    click.echo(f"{pack}: {kind!s:.40} pack '{name!s:.80}', {info['size']} bytes, {len(sections)} sections")
+    if model is not None:
+        joints, parents = model.joints, model.parents
+        depth = [0] * len(joints)
+        for j in range(len(joints)):  # a checked skeleton: every parent comes before its child
+            depth[j] = 0 if parents[j] < 0 else depth[parents[j]] + 1
         click.echo(f"skeleton: {len(joints)} joints")
-        for j, name in enumerate(joints):
-            depth, p = 0, parents[j]
-            while p >= 0:
-                depth, p = depth + 1, parents[p]
-            click.echo(f"  {j:3d} {'  ' * depth}{name}")
-        click.echo(f"meshes: {len(meta['meshes'])}")
-        for m in meta["meshes"]:
-            vis = "" if m["visible"] else " (hidden)"
-            tex = ", ".join(f"{k}={v}" for k, v in sorted(m.get("textures", {}).items()))
+        for j, joint in enumerate(joints):
+            click.echo(f"  {j:3d} {'  ' * depth[j]}{joint}")
+        click.echo(f"meshes: {len(model.meshes)}")
+        for m, mesh_info in zip(model.meshes, meta["meshes"], strict=True):
+            vis = "" if m.visible else " (hidden)"
+            tex = ", ".join(f"{k}={v}" for k, v in sorted(m.texture_files.items()))
             click.echo(
-                f"  {m['name']}{vis}: {m['vertices']} vertices, {m['triangles']} triangles, "
-                f"{m['weights']} weights, {m['influences']} influences, shader "
-                f"'{m['shader']}'" + (f", {tex}" if tex else "")
+                f"  {m.name}{vis}: {m.num_vertices} vertices, {len(m.triangles)} triangles, "
+                f"{len(m.weights['weight_joint'])} weights, {mesh_info['influences']} influences, shader "
+                f"'{m.shader}'" + (f", {tex}" if tex else "")
             )
-        click.echo(f"animations: {len(meta['animations'])}")
-        for a in meta["animations"]:
-            pj = a["prioritized"]
+        click.echo(f"animations: {len(model.clips)}")
+        for a in model.clips:
+            pj = [int(j) for j in a.prioritized]
             names = ", ".join(joints[j] for j in pj[:6]) + (", ..." if len(pj) > 6 else "")
+            duration = (len(a.pos) - 1) / a.frame_rate
             click.echo(
-                f"  {a['name']}: {a['frames']} frames @ {a['frame_rate']:g} fps "
-                f"({a['duration']:.3f} s), priority {a['priority']}, "
-                f"{'loop' if a['loop'] else 'one-shot'}, fade {a['fade']:g} s, "
+                f"  {a.name}: {len(a.pos)} frames @ {a.frame_rate:g} fps "
+                f"({duration:.3f} s), priority {a.priority}, "
+                f"{'loop' if a.loop else 'one-shot'}, fade {a.fade:g} s, "
                 f"{len(pj)} prioritized joints [{names}]"
             )
     click.echo("sections:")
@@ -196,19 +216,16 @@ def inspect(pack: Path, as_json: bool) -> None:
 @cli.command()
 @click.argument("packs", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
 def validate(packs: tuple[Path, ...]) -> None:
-    """Check packs' structure and every checksum; exit 1 where any pack is bad."""
-    from game.assets.model import read_model
-    from game.assets.pack import open_pack
+    """Check packs as the game reads them: structure, every checksum, and everything the
+    game relies on for the pack's kind; exit 1 where any pack is bad."""
+    from tools.asset_compiler.validate import validate_file
 
     bad = 0
     for path in packs:
         try:
-            with open_pack(path, verify=True) as pack:
-                if pack.kind == "model":
-                    read_model(pack)
-                kind = pack.kind
+            kind = validate_file(path)
             click.echo(f"{path}: ok ({kind})")
-        except PackError as exc:
+        except SweetwaterError as exc:
             bad += 1
             click.echo(str(exc), err=True)
     if bad:

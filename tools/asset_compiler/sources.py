@@ -6,9 +6,12 @@ Import-light, for discovery. Levels name the texture packs their materials use b
 
 from __future__ import annotations
 
+import os
+import stat
 from pathlib import Path
 
 from game.assets.fileio import PACK_SUFFIX
+from game.errors import LimitError, SourceError
 
 IMAGE_SUFFIXES = (".png", ".tga", ".jpg", ".jpeg")  # what Pillow reads for textures and model skins
 GLTF_SUFFIXES = (".gltf", ".glb")  # glTF scene files
@@ -36,3 +39,37 @@ def output_for_image(src_root: Path, image: Path, level_folder: Path | None = No
             rel = image.relative_to(folder)
             return f"textures/levels/{folder.name}/{rel.with_suffix('').as_posix()}{PACK_SUFFIX}"
     return None
+
+
+def read_source_bytes(path: str | os.PathLike[str], limit: int, what: str) -> bytes:
+    """A source file's bytes; refused before reading when it is not a regular file (a FIFO
+    or a device would block or never end) or is over ``limit`` bytes (LimitError)."""
+    try:
+        info = os.stat(path)
+        if not stat.S_ISREG(info.st_mode):
+            raise SourceError(path, None, f"{what} must be a regular file")
+        if info.st_size > limit:
+            raise LimitError(
+                path, None, f"{what} of {info.st_size} bytes is over the limit of {limit} (docs/limits.md)"
+            )
+        with open(path, "rb") as handle:
+            data = handle.read(limit + 1)
+    except OSError as exc:
+        raise SourceError(path, None, exc.strerror or str(exc)) from None
+    if len(data) > limit:  # it grew since
+        raise LimitError(path, None, f"{what} is over the limit of {limit} bytes (docs/limits.md)")
+    return data
+
+
+def inside_root(
+    root: str | os.PathLike[str], base: str | os.PathLike[str], reference: str, source: str | os.PathLike[str]
+) -> Path:
+    """The file ``reference`` (a relative path written in ``source``) names from folder ``base``,
+    refused with a SourceError naming ``source`` unless it resolves inside ``root``
+    (game.assets.names.resolve_source: no absolute paths, no way out with ``..`` or links)."""
+    from game.assets.names import PathRefused, resolve_source
+
+    try:
+        return resolve_source(root, base, reference)
+    except PathRefused as exc:
+        raise SourceError(source, None, str(exc)) from None

@@ -49,7 +49,10 @@ def discover(src_root: Path) -> list[BuildJob]:
         if doc is not None:
             inputs += [p for p in level_gltf.buffer_files(gltf, doc) if p.is_file()]
             for index in sorted(level_gltf.image_usages(doc)):
-                image = level_gltf.image_file(gltf, doc, index)
+                try:
+                    image = level_gltf.image_file(gltf, doc, index)
+                except SourceError:
+                    continue  # outside the source root: the bake reports it
                 if image is not None and image.is_file():
                     inputs.append(image)
         unique = sorted(set(inputs), key=lambda p: (p != gltf, str(p)))

@@ -8,7 +8,6 @@ here from the JSON (a .gltf file, or the JSON chunk of a .glb). This module stay
 
 from __future__ import annotations
 
-import json
 import math
 import struct
 import urllib.parse
@@ -19,14 +18,18 @@ from typing import Any
 import numpy as np
 
 from game.anim.quat import matrix_to_quat, qnormalize, quat_to_matrix
+from game.assets.jsontext import JsonProblem, parse_json
+from game.assets.names import PathRefused, resolve_source
 from game.errors import LimitError
 from tools.asset_compiler.errors import SourceError
+from tools.asset_compiler.sources import read_source_bytes
 
 GLB_MAGIC = b"glTF"
 GLB_JSON = b"JSON"
 GLB_BIN = b"BIN\x00"
 COLOR_SLOTS = ("baseColorTexture", "emissiveTexture")
 MAX_PLACED_NODES = 100_000  # a node listed as the child of many parents is placed once per path
+MAX_GLTF_BYTES = 256 << 20  # a .gltf or .glb file, and each external buffer it names
 
 
 def read_gltf(path: Path) -> dict[str, Any]:
@@ -45,20 +48,16 @@ def is_glb(path: Path) -> bool:
 
 def read_gltf_file(path: Path) -> tuple[dict[str, Any], bytes | None]:
     """The glTF JSON and, for a .glb, its BIN chunk (None when there is none)."""
-    try:
-        raw = Path(path).read_bytes()
-    except OSError as exc:
-        raise SourceError(path, None, exc.strerror or str(exc)) from None
+    raw = read_source_bytes(path, MAX_GLTF_BYTES, "a glTF file")
     binary = None
     if raw[:4] == GLB_MAGIC:
         raw, binary = split_glb(path, raw)
     try:
-        doc = json.loads(raw.decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        line = getattr(exc, "lineno", None)
-        raise SourceError(path, line, f"not valid glTF JSON: {exc}") from None
-    except RecursionError:
-        raise SourceError(path, None, "not valid glTF JSON: nested too deeply") from None
+        doc = parse_json(raw.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise SourceError(path, None, f"not valid glTF JSON: {exc}") from None
+    except JsonProblem as exc:
+        raise SourceError(path, exc.line, f"not valid glTF JSON: {exc.message}") from None
     asset = doc.get("asset") if isinstance(doc, dict) else None
     if not isinstance(asset, dict) or str(asset.get("version", "")).split(".")[0] != "2":
         raise SourceError(path, None, "not a glTF 2.0 file (asset.version must be 2.x)")
@@ -98,36 +97,62 @@ def split_glb(path: Path, raw: bytes) -> tuple[bytes, bytes | None]:
     return chunks[0][1], binary
 
 
-def external_uri(uri: str | None) -> str | None:
-    """A relative file URI (decoded), or None for data: URIs and missing ones."""
-    if not uri or uri.startswith("data:"):
+def source_root(path: Path) -> Path:
+    """The source root a level file belongs to (``<root>/levels/<name>/<file>``): every file
+    its URIs name must resolve inside it (game.assets.names.resolve_source)."""
+    return Path(path).parent.parent.parent
+
+
+def external_uri(uri: Any) -> str | None:
+    """A relative file URI (decoded), or None for data: URIs, missing ones and non-strings."""
+    if not isinstance(uri, str) or not uri or uri.startswith("data:"):
         return None
     return urllib.parse.unquote(uri)
 
 
+def uri_file(path: Path, uri: Any) -> Path | None:
+    """The file a URI names, or None when it names none the level may use: embedded, not a
+    relative path, or outside the source root (the bake says which, in one line)."""
+    name = external_uri(uri)
+    if name is None or urllib.parse.urlsplit(name).scheme:
+        return None
+    try:
+        return resolve_source(source_root(path), path.parent, name)
+    except PathRefused:
+        return None
+
+
 def buffer_files(path: Path, doc: dict[str, Any]) -> list[Path]:
-    """External .bin files the glTF needs."""
+    """External .bin files the glTF needs (inside the source root only)."""
+    buffers = doc.get("buffers", [])
     out = []
-    for buffer in doc.get("buffers", []):
-        uri = external_uri(buffer.get("uri"))
-        if uri:
-            out.append(path.parent / uri)
+    for buffer in buffers if isinstance(buffers, list) else []:
+        file = uri_file(path, buffer.get("uri")) if isinstance(buffer, dict) else None
+        if file is not None:
+            out.append(file)
     return out
 
 
 def image_usages(doc: dict[str, Any]) -> dict[int, str]:
     """Image index -> "color" (sRGB), "normal" or "linear" from how materials use it."""
     textures = doc.get("textures", [])
+    textures = textures if isinstance(textures, list) else []
+    materials = doc.get("materials", [])
     usage: dict[int, str] = {}
 
     def mark(ref: Any, kind: str) -> None:
-        if isinstance(ref, dict) and isinstance(ref.get("index"), int) and 0 <= ref["index"] < len(textures):
-            source = textures[ref["index"]].get("source")
-            if isinstance(source, int):
-                usage.setdefault(source, kind)
+        if not isinstance(ref, dict) or not _is_index(ref.get("index"), textures):
+            return
+        texture = textures[ref["index"]]
+        source = texture.get("source") if isinstance(texture, dict) else None
+        if isinstance(source, int) and not isinstance(source, bool) and source >= 0:
+            usage.setdefault(source, kind)
 
-    for material in doc.get("materials", []):
+    for material in materials if isinstance(materials, list) else []:
+        if not isinstance(material, dict):
+            continue  # the bake says what is wrong with it
         pbr = material.get("pbrMetallicRoughness", {})
+        pbr = pbr if isinstance(pbr, dict) else {}
         mark(material.get("normalTexture"), "normal")
         for slot in COLOR_SLOTS:
             mark(pbr.get(slot) or material.get(slot), "color")
@@ -139,10 +164,15 @@ def image_usages(doc: dict[str, Any]) -> dict[int, str]:
 def image_file(path: Path, doc: dict[str, Any], index: int) -> Path | None:
     """The file of image ``index``; None when it is embedded (bufferView or data URI)."""
     images = doc.get("images", [])
-    if not 0 <= index < len(images):
+    if not isinstance(images, list) or not 0 <= index < len(images) or not isinstance(images[index], dict):
         return None
     uri = external_uri(images[index].get("uri"))
-    return (path.parent / uri) if uri else None
+    if uri is None:
+        return None
+    try:
+        return resolve_source(source_root(path), path.parent, uri)
+    except PathRefused as exc:
+        raise SourceError(path, None, f"image {index}: uri {exc}") from None
 
 
 # ---------------------------------------------------------------- transforms

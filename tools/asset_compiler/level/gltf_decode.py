@@ -27,8 +27,11 @@ from typing import Any, TypeGuard
 
 import numpy as np
 
+from game.assets.names import PathRefused, resolve_source
 from game.errors import LimitError
 from tools.asset_compiler.errors import BuildWarnings, SourceError
+from tools.asset_compiler.level.gltf import MAX_GLTF_BYTES, source_root
+from tools.asset_compiler.sources import read_source_bytes
 
 # what the level bake understands when a file says it cannot be read without it
 SUPPORTED_REQUIRED = frozenset({"KHR_draco_mesh_compression", "KHR_mesh_quantization", "KHR_lights_punctual"})
@@ -95,6 +98,8 @@ MORPHED = ("POSITION", "NORMAL", "TANGENT", "TEXCOORD_0")  # what the bake uses 
 
 # an accessor with no bufferView is zeros the file does not pay for: cap what it may ask
 MAX_ACCESSOR_BYTES = 256 << 20
+# a buffer embedded as base64 text: about 48 MiB of data; larger ones belong in a .bin file
+MAX_DATA_URI_CHARS = 64 << 20
 
 
 # ---------------------------------------------------------------- small checked readers
@@ -192,8 +197,9 @@ class GltfData:
     buffer view and accessor against what it points into, so later reads cannot fail.
     """
 
-    def __init__(self, path: Path, doc: dict[str, Any], glb_bin: bytes | None = None) -> None:
+    def __init__(self, path: Path, doc: dict[str, Any], glb_bin: bytes | None = None, root: Path | None = None) -> None:
         self.path = Path(path)
+        self.root = Path(root) if root is not None else source_root(self.path)  # external buffers stay inside
         self.doc = doc
         self.glb_bin = glb_bin
         self._check_extensions()
@@ -247,6 +253,13 @@ class GltfData:
         return memoryview(data)[:length]
 
     def _data_uri(self, uri: str, where: str) -> bytes:
+        if len(uri) > MAX_DATA_URI_CHARS:
+            raise LimitError(
+                self.path,
+                None,
+                f"{where}: its data: URI is {len(uri)} characters, over the limit of {MAX_DATA_URI_CHARS} "
+                "(put the buffer in a .bin file; docs/limits.md)",
+            )
         header, comma, payload = uri.partition(",")
         if not comma or not header.endswith(";base64"):
             raise self.error(f"{where}: a data: URI must be base64 ('data:...;base64,...')")
@@ -259,11 +272,16 @@ class GltfData:
         parsed = urllib.parse.urlsplit(uri)
         if parsed.scheme or parsed.netloc or uri.startswith("/"):
             raise self.error(f"{where}: uri {uri!r} is not a file relative to the glTF")
-        file = self.path.parent / urllib.parse.unquote(parsed.path)
         try:
-            return file.read_bytes()
-        except OSError as exc:
-            raise self.error(f"{where}: cannot read {uri!r}: {exc.strerror or exc}") from None
+            file = resolve_source(self.root, self.path.parent, urllib.parse.unquote(parsed.path))
+        except PathRefused as exc:
+            raise self.error(f"{where}: uri {exc}") from None
+        try:
+            return read_source_bytes(file, MAX_GLTF_BYTES, "a glTF buffer")
+        except LimitError as exc:
+            raise LimitError(self.path, None, f"{where}: {uri!r}: {exc.message}") from None
+        except SourceError as exc:
+            raise self.error(f"{where}: cannot read {uri!r}: {exc.message}") from None
 
     def _check_view(self, index: int) -> tuple[memoryview, int | None]:
         view = _object(self.path, self.doc["bufferViews"], index, "bufferView")

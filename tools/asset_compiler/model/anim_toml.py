@@ -18,17 +18,21 @@ Every mistake is a SourceError with the line it is on.
 from __future__ import annotations
 
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from game.assets.tomltext import TomlProblem, parse_toml
 from tools.asset_compiler.errors import SourceError
+from tools.asset_compiler.sources import read_source_bytes
 
 DEFAULT_SCALE = 0.0254
 ANIM_KEYS = {"priority", "loop", "prioritized", "fade"}
 MODEL_KEYS = {"scale", "hidden"}
 
+
+MAX_TOML_BYTES = 1 << 20
+MIN_SCALE, MAX_SCALE = 1e-6, 1e6  # source units per metre: anything else overflows or vanishes
 
 @dataclass
 class AnimSettings:
@@ -88,17 +92,13 @@ def parse_anim_toml(path: str | Path) -> ModelSettings:
     checked against the model by the bake, which knows them)."""
     path = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
+        text = read_source_bytes(path, MAX_TOML_BYTES, "an anim.toml").decode("utf-8")
+    except UnicodeDecodeError as exc:
         raise SourceError(path, None, f"cannot read: {exc}") from None
     try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        message = str(exc)
-        match = re.search(r"\(at line (\d+), column \d+\)", message)
-        line = int(match.group(1)) if match else None
-        message = re.sub(r"\s*\(at line \d+, column \d+\)", "", message)
-        raise SourceError(path, line, f"TOML syntax: {message}") from None
+        data = parse_toml(text)
+    except TomlProblem as exc:
+        raise SourceError(path, exc.line, f"TOML syntax: {exc.message}") from None
     settings = ModelSettings(path=path, text=text)
     for top in data:
         if top not in ("model", "animations"):
@@ -114,8 +114,8 @@ def parse_anim_toml(path: str | Path) -> ModelSettings:
         if key not in MODEL_KEYS:
             raise SourceError(path, line, f"unknown key 'model.{key}' (known: {', '.join(sorted(MODEL_KEYS))})")
         if key == "scale":
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
-                raise SourceError(path, line, f"model.scale must be a positive number, not {value!r}")
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not MIN_SCALE <= value <= MAX_SCALE:
+                raise SourceError(path, line, f"model.scale must be a number {MIN_SCALE:g}..{MAX_SCALE:g}, not {value!r}")
             settings.scale = float(value)
         elif key == "hidden":
             settings.hidden = _string_list(path, line, "model.hidden", value)

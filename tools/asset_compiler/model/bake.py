@@ -327,13 +327,18 @@ def _mesh_textures(folder: Path, shader: str) -> tuple[dict[str, np.ndarray], di
 
 def load_rgba(path: Path) -> np.ndarray:
     """An image as (H, W, 4) uint8, top row first, at most MAX_TEXTURE on a side."""
-    from PIL import Image, UnidentifiedImageError
+    from PIL import Image
+
+    from game.assets.images import ImageProblem, decode_errors, open_image
+    from game.errors import LimitError
 
     try:
-        with Image.open(path) as opened:
+        with open_image(path) as opened:  # the size checked on the header, before decoding
             image = opened.convert("RGBA")
             if max(image.size) > MAX_TEXTURE:
                 image.thumbnail((MAX_TEXTURE, MAX_TEXTURE), Image.Resampling.LANCZOS)
             return np.asarray(image, dtype=np.uint8).copy()
-    except (OSError, UnidentifiedImageError) as exc:
+    except ImageProblem as exc:
+        raise (LimitError if exc.limit else SourceError)(path, None, f"cannot read image: {exc}") from None
+    except (FileNotFoundError, *decode_errors()) as exc:
         raise SourceError(path, None, f"cannot read image: {exc}") from None

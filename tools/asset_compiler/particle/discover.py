@@ -25,9 +25,10 @@ def _texture_inputs(path: Path) -> list[Path]:
 
     try:
         effect = load_effect(path)
+        named = texture_paths(effect, path.parent)
     except EffectError:
         return []
-    return sorted({p for _, p in texture_paths(effect, path.parent).values() if p.is_file()})
+    return sorted({p for _, p in named.values() if p.is_file()})
 
 
 def discover(src_root: Path) -> list[BuildJob]:

@@ -63,7 +63,10 @@ def _level_images(src_root: Path) -> list[tuple[Path, str]]:
         except SourceError:
             continue  # the level job reports it
         for index, usage in sorted(level_gltf.image_usages(doc).items()):
-            image = level_gltf.image_file(gltf, doc, index)
+            try:
+                image = level_gltf.image_file(gltf, doc, index)
+            except SourceError:
+                continue  # outside the source root: the level bake reports it
             if image is not None and image.is_file() and image.suffix.lower() in IMAGE_SUFFIXES:
                 out.append((image, usage))
     return out

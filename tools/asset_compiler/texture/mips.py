@@ -162,3 +162,108 @@ def fit_max_size(levels: list[np.ndarray], max_size: int) -> list[np.ndarray]:
     while start < len(levels) - 1 and max(levels[start].shape[:2]) > max_size:
         start += 1
     return levels[start:]
+
+
+# ---------------------------------------------------------------- the chain in strips, memory bounded
+
+STRIP_ROWS = 256  # even: a strip's 2x2 boxes never straddle two strips
+
+
+def mip_sizes(width: int, height: int) -> list[tuple[int, int]]:
+    """(w, h) of every level down to 1x1, the GL rule max(1, n // 2) per axis."""
+    sizes = [(width, height)]
+    while max(sizes[-1]) > 1:
+        w, h = sizes[-1]
+        sizes.append((max(1, w // 2), max(1, h // 2)))
+    return sizes
+
+
+def first_kept(sizes: list[tuple[int, int]], max_size: int) -> int:
+    """The first level that fits ``max_size`` on both axes (the smallest if none does):
+    the levels above it are dropped, as :func:`fit_max_size` drops them."""
+    start = 0
+    while start < len(sizes) - 1 and max(sizes[start]) > max_size:
+        start += 1
+    return start
+
+
+def strip_bounds(height: int, rows: int | None = None) -> list[tuple[int, int]]:
+    """Row ranges covering ``height`` (``rows`` each, default STRIP_ROWS): even lengths but
+    the last, which is never a single row when ``height`` > 1 (an odd height's last three
+    rows share one output row)."""
+    rows = STRIP_ROWS if rows is None else rows
+    bounds = [(r, min(r + rows, height)) for r in range(0, height, rows)]
+    if len(bounds) > 1 and bounds[-1][1] - bounds[-1][0] == 1:
+        last = bounds.pop()
+        bounds[-1] = (bounds[-1][0], last[1])
+    return bounds
+
+
+class StripChain:
+    """Every mip of a colour or normal map from its top level given in strips of rows.
+
+    Byte for byte what :func:`color_chain` / :func:`normal_chain` make, in bounded memory:
+    the top level is never held as floats (each strip is decoded, written out if the top
+    level is kept, and halved), so an 8192x8192 source costs its RGBA8 bytes plus one
+    float level a quarter its size, not five float copies of itself. Levels above
+    ``start`` (too large for ``max_size``) are computed as floats and never encoded.
+    """
+
+    def __init__(self, width: int, height: int, kind: str, srgb: bool, start: int) -> None:
+        self.width, self.height = width, height
+        self.normal = kind == "normal"
+        self.srgb = srgb and not self.normal
+        self.sizes = mip_sizes(width, height)
+        self.start = start
+        self.top = np.empty((height, width, 4), np.uint8) if start == 0 else None
+        self._halves: list[np.ndarray] = []
+
+    def _floats(self, rgba: np.ndarray) -> np.ndarray:
+        if self.normal:
+            return decode_normals(rgba[..., :3])
+        f = rgba.astype(np.float32) / 255.0
+        if self.srgb:
+            f[..., :3] = _DECODE[rgba[..., :3]]
+        return f
+
+    def _bytes(self, level: np.ndarray) -> np.ndarray:
+        if self.normal:
+            rgb = encode_normals(level)
+            return np.concatenate([rgb, np.full(rgb.shape[:2] + (1,), 255, np.uint8)], axis=-1)
+        encoded = to_bytes(level)
+        if self.srgb:
+            encoded[..., :3] = _encode_srgb_bytes(level[..., :3])
+        return encoded
+
+    def _next(self, level: np.ndarray) -> np.ndarray:
+        smaller = halve(level)
+        return _normalize(smaller) if self.normal else smaller
+
+    def add(self, row: int, rgba: np.ndarray) -> None:
+        """The top level's rows ``row`` .. ``row + len(rgba)``, in order (strip_bounds)."""
+        f = self._floats(rgba)
+        if self.top is not None:
+            self.top[row : row + len(rgba)] = self._bytes(f)
+        if len(self.sizes) > 1:
+            self._halves.append(self._next(f))
+
+    def levels(self) -> list[np.ndarray]:
+        """The kept levels as RGBA8, largest first (call once, after every strip)."""
+        out = [self.top] if self.top is not None else []
+        self.top = None
+        if len(self.sizes) == 1:
+            return out
+        level = np.concatenate(self._halves) if len(self._halves) > 1 else self._halves[0]
+        self._halves = []
+        for index in range(1, len(self.sizes)):
+            if index > 1:
+                level = self._next(level)
+            if index >= self.start:
+                out.append(self._bytes(level))
+        return out
+
+
+def height_strip(rows: np.ndarray, strength: float) -> np.ndarray:
+    """:func:`height_to_normals` of rows with one halo row above and below (wrapped by the
+    caller), minus the halo: the strip of the whole map's normals, exactly."""
+    return height_to_normals(rows, strength)[1:-1]

@@ -13,17 +13,19 @@ Names ending ``_n`` are normal maps and ``_h`` height maps unless the file says 
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 from typing import Any
 
+from game.assets.tomltext import TomlProblem, parse_toml
 from tools.asset_compiler.errors import SourceError
+from tools.asset_compiler.sources import read_source_bytes
 
 KINDS = ("color", "normal", "height", "linear")
 COMPRESSIONS = ("auto", "rgba8", "bc1", "bc3", "bc5")
 DEFAULTS: dict[str, Any] = {"compression": "auto", "max_size": 2048, "strength": 2.0}
 KEYS = {"kind", "compression", "max_size", "srgb", "strength"}
 SETTINGS_FILE = "textures.toml"
+MAX_SETTINGS_BYTES = 1 << 20
 
 
 def kind_from_name(stem: str) -> str:
@@ -41,9 +43,11 @@ def read_settings_file(path: Path) -> dict[str, dict[str, Any]]:
     if not path.is_file():
         return {}
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        data = parse_toml(read_source_bytes(path, MAX_SETTINGS_BYTES, "textures.toml").decode("utf-8"))
+    except UnicodeDecodeError as exc:
         raise SourceError(path, None, f"not valid TOML: {exc}") from None
+    except TomlProblem as exc:
+        raise SourceError(path, exc.line, f"not valid TOML: {exc.message}") from None
     for name, table in data.items():
         if not isinstance(table, dict):
             raise SourceError(path, None, f"{name}: expected a [table] of settings")
@@ -67,8 +71,8 @@ def validate(table: dict[str, Any], path: Path, name: str) -> None:
     if not isinstance(size, int) or isinstance(size, bool) or not 1 <= size <= 16384:
         raise SourceError(path, None, f"[{name}] max_size must be an integer 1..16384")
     strength = table.get("strength", 1.0)
-    if not isinstance(strength, (int, float)) or isinstance(strength, bool) or strength <= 0:
-        raise SourceError(path, None, f"[{name}] strength must be a positive number")
+    if not isinstance(strength, (int, float)) or isinstance(strength, bool) or not 0 < strength <= 1000:
+        raise SourceError(path, None, f"[{name}] strength must be a positive number (at most 1000)")
     if "srgb" in table and not isinstance(table["srgb"], bool):
         raise SourceError(path, None, f"[{name}] srgb must be true or false")
 

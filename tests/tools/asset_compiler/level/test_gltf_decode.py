@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import struct
 import subprocess
 import sys
@@ -475,7 +476,7 @@ BAD = [
     (
         "non-finite translation",
         _edit(n=_set("translation", [0, 1e400, 0], "nodes")),
-        "node Quad: translation must be finite numbers",
+        "not valid glTF JSON: Infinity is not a number JSON allows",
     ),
     (
         "zero rotation",
@@ -486,9 +487,13 @@ BAD = [
     (
         "huge integer weight",
         _edit(m=_set("weights", [10**400], "meshes")),
-        "mesh 0: weights must be an array of finite numbers",
+        "not valid glTF JSON: integer with 401 digits is out of range",
     ),
-    ("huge integer scale", _edit(n=_set("scale", [1, 10**400, 1], "nodes")), "node Quad: scale must be finite numbers"),
+    (
+        "huge integer scale",
+        _edit(n=_set("scale", [1, 10**400, 1], "nodes")),
+        "not valid glTF JSON: integer with 401 digits is out of range",
+    ),
 ]
 
 
@@ -497,7 +502,8 @@ def test_bad_files_are_one_line_naming_the_file_and_the_object(tmp_path: Path, m
     path = make(tmp_path)
     with pytest.raises(SourceError) as err:
         bake(path)
-    assert str(err.value) == f"{path}: {message}"
+    # the JSON reader's own refusals (numbers out of range) also name the line
+    assert re.fullmatch(re.escape(str(path)) + r"(:\d+)?: " + re.escape(message), str(err.value)), str(err.value)
 
 
 def test_an_accessor_of_zeros_is_limited(tmp_path: Path) -> None:

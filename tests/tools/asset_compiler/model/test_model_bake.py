@@ -198,7 +198,7 @@ TOML_ERRORS = [
     ("[animations.walk]\npriority = 1\n", 1, "animation 'walk' has no walk.md5anim"),
     ('\n[animations.wave]\nprioritized = ["nose/**"]\n', 3, "unknown joint 'nose'"),
     ("[animations.wave]\nloop = 1\n", 2, "loop must be true or false"),
-    ("[model]\nscale = -1\n", 2, "model.scale must be a positive number"),
+    ("[model]\nscale = -1\n", 2, "model.scale must be a number 1e-06..1e+06"),
     ('[model]\nhidden = ["cape"]\n', 2, "unknown mesh 'cape'"),
     ("[animations.wave\n", 1, "TOML syntax"),
     ("[sounds]\nx = 1\n", 1, "unknown table 'sounds'"),

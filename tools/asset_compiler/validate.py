@@ -1,0 +1,76 @@
+"""``validate``: a pack checked by the reader the game itself uses for its kind.
+
+The container's checks (every checksum, every bound: game.assets.pack) come first, then
+the kind's reader: model (game.assets.model.read_model: the skeleton a forest in
+topological order, every index, the metadata's schema), level (read_level), texture
+(read_texture), particle (game.particles.compiled.effect_from_pack: the layout and the
+effect document) and sound (read_sound). A pack that passes is one the game can use
+without raising; anything else is one line naming the pack.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from game.errors import PackError
+
+
+def _model(pack: Any) -> None:
+    from game.anim.model import load_model
+
+    load_model(pack)
+
+
+def _level(pack: Any) -> None:
+    from game.assets.level import read_level
+
+    read_level(pack)
+
+
+def _texture(pack: Any) -> None:
+    from game.assets.texture import read_texture
+
+    read_texture(pack)
+
+
+def _particle(pack: Any) -> None:
+    from game.particles.compiled import effect_from_pack
+
+    effect_from_pack(pack)
+
+
+def _sound(pack: Any) -> None:
+    from game.assets.sound import read_sound
+
+    read_sound(pack)
+
+
+# pack kind (meta["kind"]) -> the check the game's own reader makes
+CHECKS: dict[str, Callable[[Any], None]] = {
+    "level": _level,
+    "model": _model,
+    "particle": _particle,
+    "sound": _sound,
+    "texture": _texture,
+}
+
+
+def check_pack(pack: Any) -> str:
+    """Check an open pack with its kind's reader; returns the kind (PackError/SweetwaterError if bad)."""
+    kind = pack.meta.get("kind")
+    check = CHECKS.get(kind) if isinstance(kind, str) else None
+    if check is None:
+        raise PackError(f"{pack.path}: unknown pack kind {kind!r} (known: {', '.join(sorted(CHECKS))})")
+    check(pack)
+    return kind
+
+
+def validate_file(path: str | os.PathLike[str]) -> str:
+    """Open, verify and check one pack file; returns its kind."""
+    from game.assets.pack import open_pack
+
+    with open_pack(Path(path), verify=True) as pack:
+        return check_pack(pack)
