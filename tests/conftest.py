@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 from pathlib import Path
 
@@ -11,7 +12,10 @@ from hypothesis import settings
 # Property tests explore the same examples on every run: CI is reproducible, and a
 # failure seen once is seen again.
 settings.register_profile("sweetwater", derandomize=True, deadline=None)
-settings.load_profile("sweetwater")
+# `make fuzz` (SWEETWATER_FUZZ=long): the fuzz suite's long run, still derandomized so that
+# its figures are reproduced by the same command (tests/fuzz/helpers.py reads the count)
+settings.register_profile("fuzz", parent=settings.get_profile("sweetwater"), max_examples=1500)
+settings.load_profile("fuzz" if os.environ.get("SWEETWATER_FUZZ") else "sweetwater")
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / "shared"

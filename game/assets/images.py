@@ -69,14 +69,18 @@ def open_image(
         raise ImageProblem("is not a regular file")
     if info.st_size > max_bytes:
         raise ImageProblem(f"the file is {info.st_size} bytes, over the limit of {max_bytes} (docs/limits.md)", True)
+    guard = Image.MAX_IMAGE_PIXELS
     try:
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore", Image.DecompressionBombWarning)  # our own limits decide
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            Image.MAX_IMAGE_PIXELS = None  # our own limits decide, below, with their own message
             image = Image.open(path)
     except Image.DecompressionBombError as exc:
         raise ImageProblem(f"{exc} (docs/limits.md)", limit=True) from None
     except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
         raise ImageProblem(str(exc) or type(exc).__name__) from None
+    finally:
+        Image.MAX_IMAGE_PIXELS = guard
     with image:
         check_size(*image.size, max_side=max_side, max_pixels=max_pixels)
         yield image

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from game.assets.fileio import atomic_write_bytes
+from game.assets.jsontext import parse_json
 from game.engine.userfiles import PARSE_ERRORS, keep_backup, read_user_text, user_dir
 
 log = logging.getLogger(__name__)
@@ -136,7 +137,7 @@ def read_progress(path: Path | None = None) -> ProgressLoad:
     if not path.exists():
         return ProgressLoad(Progress())
     try:
-        progress = parse_progress(json.loads(read_user_text(path)))
+        progress = parse_progress(parse_json(read_user_text(path)))
         return ProgressLoad(progress, found=True)
     except ProgressError as exc:
         problem = str(exc)
@@ -144,7 +145,7 @@ def read_progress(path: Path | None = None) -> ProgressLoad:
         return ProgressLoad(Progress(), f"cannot be read ({exc.strerror})")
     except RecursionError:
         problem = "not valid JSON (nested too deeply)"
-    except PARSE_ERRORS as exc:  # JSONDecodeError is a ValueError; so are 5000-digit integers
+    except PARSE_ERRORS as exc:  # game.assets.jsontext's JsonProblem is a ValueError
         problem = f"not valid JSON ({str(exc).splitlines()[0][:200]})"
     try:
         backup = keep_backup(path, move=True)

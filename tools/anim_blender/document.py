@@ -302,11 +302,11 @@ def _written_tables(text: str | None) -> dict[str, set[str]]:
     """Keys written in each [animations.NAME] table of an anim.toml text."""
     if text is None:
         return {}
-    import tomllib
+    from game.assets.tomltext import TomlProblem, parse_toml
 
     try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError:
+        data = parse_toml(text)
+    except TomlProblem:
         return {}
     animations = data.get("animations", {})
     return {name: set(table) for name, table in animations.items() if isinstance(table, dict)}

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from tools.asset_compiler.errors import BuildWarnings
+from tools.asset_compiler.errors import BuildWarnings, SourceError
 
 
 @dataclass(frozen=True)
@@ -71,12 +71,24 @@ def bake_job(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
 
 
 def discover_all(src_root: Path) -> list[BuildJob]:
-    """Every job of every registered kind, in a stable order."""
+    """Every job of every registered kind, in a stable order.
+
+    Every input must resolve (symlinks followed) inside ``src_root``: a source tree from a
+    mod may hold a link to any file on the machine, and the build reads only its own
+    sources (docs/limits.md). Two sources making one output are refused too.
+    """
     jobs: list[BuildJob] = []
     for kind in sorted(IMPORTERS):
         jobs.extend(discover_kind(kind, src_root))
-    outputs = [job.output for job in jobs]
-    duplicates = {o for o in outputs if outputs.count(o) > 1}
-    if duplicates:
-        raise ValueError(f"two sources make the same output: {sorted(duplicates)}")
+    top = Path(src_root).resolve()
+    for job in jobs:
+        for path in job.inputs:
+            if not Path(path).resolve().is_relative_to(top):
+                raise SourceError(path, None, f"resolves outside the source folder {top} (a link?); refusing to read it")
+    seen: dict[str, BuildJob] = {}
+    for job in sorted(jobs, key=lambda job: (job.output, str(job.inputs[:1]))):
+        if job.output in seen:
+            first = seen[job.output].inputs[0] if seen[job.output].inputs else seen[job.output].name
+            raise SourceError(job.inputs[0] if job.inputs else job.name, None, f"makes {job.output}, as {first} does")
+        seen[job.output] = job
     return sorted(jobs, key=lambda job: job.output)

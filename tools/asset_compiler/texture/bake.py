@@ -61,6 +61,15 @@ def _rows(image: Any, r0: int, r1: int) -> Any:
     return image.crop((0, r0, image.size[0], r1))
 
 
+def choose_format(settings: dict[str, Any], usage: str, opaque: bool) -> str:
+    fmt = settings.get("compression", "auto")
+    if fmt != "auto":
+        return fmt
+    if usage == "normal":
+        return "bc5"
+    return "bc1" if opaque else "bc3"
+
+
 def _top_strips(image: Any, kind: str, strength: float) -> Iterator[tuple[int, np.ndarray]]:
     """(first row, RGBA8 rows) of the level-0 image the chain starts from, strip by strip:
     the source converted to RGBA, or for a height map the normals made from it."""
@@ -80,17 +89,23 @@ def _top_strips(image: Any, kind: str, strength: float) -> Iterator[tuple[int, n
         yield r0, height_strip(rows, strength)
 
 
-def choose_format(settings: dict[str, Any], usage: str, opaque: bool) -> str:
-    fmt = settings.get("compression", "auto")
-    if fmt != "auto":
-        return fmt
-    if usage == "normal":
-        return "bc5"
-    return "bc1" if opaque else "bc3"
+def _source_opaque(image: Any) -> bool:
+    """Whether every texel of the image converted to RGBA has alpha 255 (the top level's
+    alpha is the source's): modes without alpha are, the rest are checked strip by strip."""
+    if image.mode in ("1", "L", "I", "I;16", "F", "RGB", "CMYK", "YCbCr", "LAB", "HSV") and (
+        "transparency" not in image.info
+    ):
+        return True
+    return all(np.asarray(_rows(image, r0, r1).convert("RGBA"))[..., 3].min() == 255 for r0, r1 in strip_bounds(image.size[1]))
 
 
-def build_levels(source: Path, settings: dict[str, Any], max_size: int = 1 << 30) -> tuple[list[np.ndarray], str]:
-    """The RGBA8 mip levels that fit ``max_size`` and the usage ("color" or "normal")."""
+def _chain(
+    source: Path, settings: dict[str, Any], max_size: int, encode_top: Any = None
+) -> tuple[StripChain, str, bool | None]:
+    """The image's mip chain, strip by strip; (chain, usage, opaque of the top if it is kept).
+
+    ``encode_top(opaque) -> encoder``: how to encode the kept top level's strips, chosen
+    once whether the top is opaque is known."""
     kind = settings.get("kind", "color")
     usage = "normal" if kind in ("normal", "height") else "color"
     try:
@@ -98,41 +113,70 @@ def build_levels(source: Path, settings: dict[str, Any], max_size: int = 1 << 30
             image.load()
             width, height = image.size
             start = first_kept(mip_sizes(width, height), max_size)
+            opaque = None
+            encoder = None
+            if start == 0:
+                opaque = usage == "normal" or _source_opaque(image)
+                encoder = encode_top(opaque) if encode_top is not None else None
             srgb = bool(settings.get("srgb", kind == "color"))
-            chain = StripChain(width, height, usage, srgb, start)
-            for row, rgba in _top_strips(image, kind, float(settings.get("strength", 2.0))):
-                chain.add(row, rgba)
+            chain = StripChain(width, height, usage, srgb, start, encoder)
+            for _, rgba in _top_strips(image, kind, float(settings.get("strength", 2.0))):
+                chain.add(rgba)
     except (FileNotFoundError, ImageProblem, *decode_errors()) as exc:
         raise _refuse(source, exc) from None
-    return chain.levels(), usage
+    return chain, usage, opaque
+
+
+def build_levels(source: Path, settings: dict[str, Any], max_size: int = 1 << 30) -> tuple[list[np.ndarray], str]:
+    """The RGBA8 mip levels that fit ``max_size`` and the usage ("color" or "normal")."""
+    chain, usage, _ = _chain(source, settings, max_size)
+    top = chain.top()
+    return ([top] if top is not None else []) + chain.smaller_levels(), usage
 
 
 def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
-    """One image (the job's only input) with its resolved settings."""
+    """One image (the job's only input) with its resolved settings.
+
+    Memory stays bounded: the decoded image, level 1 as floats, and the kept levels as
+    they are encoded (the top level strip by strip); never the whole chain as floats.
+    """
     source = Path(job.inputs[0])
     settings = dict(job.settings)
-    levels, usage = build_levels(source, settings, int(settings.get("max_size", 2048)))
-    opaque = bool(np.all(levels[0][..., 3] == 255))
-    fmt = choose_format(settings, usage, opaque)
+    chosen: dict[str, str] = {}
+
+    def top_encoder(opaque: bool) -> Any:
+        fmt = chosen["fmt"] = choose_format(settings, usage_of(settings), opaque)
+        return lambda rgba: encode_level(rgba, fmt)
+
+    chain, usage, opaque = _chain(source, settings, int(settings.get("max_size", 2048)), top_encoder)
+    top = chain.top()
+    smaller = chain.smaller_levels()
+    if top is None:  # the top is dropped: the first kept level decides, as it would have
+        opaque = bool(np.all(smaller[0][..., 3] == 255))
+        chosen["fmt"] = choose_format(settings, usage, opaque)
+    fmt = chosen["fmt"]
+    sizes = [(w, h) for w, h in chain.sizes[chain.start :]]
     if fmt == "bc1" and not opaque:
         warnings.warn(source, None, 'bc1 drops alpha; use compression = "bc3" to keep it')
     if fmt == "bc5" and usage != "normal":
         warnings.warn(source, None, "bc5 keeps only red and green")
-    height, width = levels[0].shape[:2]
+    width, height = sizes[0]
     if width % 4 or height % 4:
         warnings.warn(source, None, f"{width}x{height} is not a multiple of 4; block compression pads the edges")
-    sizes = [(int(level.shape[1]), int(level.shape[0])) for level in levels]
-    encoded = []
-    for index in range(len(levels)):
-        encoded.append(encode_level(levels[index], fmt))
-        levels[index] = None  # type: ignore[call-overload]  # free each RGBA level once encoded
+    encoded = [top] if top is not None else []
+    while smaller:
+        encoded.append(encode_level(smaller.pop(0), fmt))  # each RGBA level freed once encoded
     return texture_pack(
         job.name,
         fmt,
         usage,
         srgb=bool(usage == "color" and settings.get("srgb", True)),
         source_kind=settings.get("kind", "color"),
-        opaque=opaque,
+        opaque=bool(opaque),
         levels=encoded,
-        sizes=sizes,
+        sizes=[(int(w), int(h)) for w, h in sizes],
     )
+
+
+def usage_of(settings: dict[str, Any]) -> str:
+    return "normal" if settings.get("kind", "color") in ("normal", "height") else "color"

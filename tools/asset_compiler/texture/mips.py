@@ -8,6 +8,8 @@ accumulates down the chain; rounding to bytes happens once per level at the end.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from game.color import linear_to_srgb, srgb_to_linear
@@ -203,20 +205,29 @@ class StripChain:
     """Every mip of a colour or normal map from its top level given in strips of rows.
 
     Byte for byte what :func:`color_chain` / :func:`normal_chain` make, in bounded memory:
-    the top level is never held as floats (each strip is decoded, written out if the top
-    level is kept, and halved), so an 8192x8192 source costs its RGBA8 bytes plus one
-    float level a quarter its size, not five float copies of itself. Levels above
-    ``start`` (too large for ``max_size``) are computed as floats and never encoded.
+    the top level is never held as floats, nor whole as RGBA8. Each strip is decoded,
+    handed to ``encode_top`` (when the top level is kept: block compression works on 4x4
+    blocks, so encoding strip by strip gives the same blocks) and halved into level 1,
+    the one float level held whole (a quarter of the top's texels). Levels above
+    ``start`` (too large for ``max_size``) are computed and never encoded.
     """
 
-    def __init__(self, width: int, height: int, kind: str, srgb: bool, start: int) -> None:
+    def __init__(
+        self, width: int, height: int, kind: str, srgb: bool, start: int, encode_top: Any = None
+    ) -> None:
         self.width, self.height = width, height
         self.normal = kind == "normal"
         self.srgb = srgb and not self.normal
         self.sizes = mip_sizes(width, height)
         self.start = start
-        self.top = np.empty((height, width, 4), np.uint8) if start == 0 else None
-        self._halves: list[np.ndarray] = []
+        self.encode_top = encode_top if start == 0 else None
+        self._top: list[np.ndarray] = []
+        self.alpha_min = 255  # of the top level's RGBA8, over the strips seen
+        self._level1: np.ndarray | None = None
+        if len(self.sizes) > 1:
+            w1, h1 = self.sizes[1]
+            self._level1 = np.empty((h1, w1, 3 if self.normal else 4), np.float32)
+        self._row1 = 0
 
     def _floats(self, rgba: np.ndarray) -> np.ndarray:
         if self.normal:
@@ -239,22 +250,30 @@ class StripChain:
         smaller = halve(level)
         return _normalize(smaller) if self.normal else smaller
 
-    def add(self, row: int, rgba: np.ndarray) -> None:
-        """The top level's rows ``row`` .. ``row + len(rgba)``, in order (strip_bounds)."""
+    def add(self, rgba: np.ndarray) -> None:
+        """The top level's next rows, in order (the strips of :func:`strip_bounds`)."""
         f = self._floats(rgba)
-        if self.top is not None:
-            self.top[row : row + len(rgba)] = self._bytes(f)
-        if len(self.sizes) > 1:
-            self._halves.append(self._next(f))
+        if self.start == 0:
+            # a colour map's top level is its source bytes: decoding a byte to light and
+            # encoding it back gives the same byte, for all 256 (tests check it)
+            top = self._bytes(f) if self.normal else np.ascontiguousarray(rgba, np.uint8)
+            self.alpha_min = min(self.alpha_min, int(top[..., 3].min()) if top.size else 255)
+            self._top.append(self.encode_top(top) if self.encode_top is not None else top)
+        if self._level1 is not None:
+            smaller = self._next(f)
+            self._level1[self._row1 : self._row1 + len(smaller)] = smaller
+            self._row1 += len(smaller)
 
-    def levels(self) -> list[np.ndarray]:
-        """The kept levels as RGBA8, largest first (call once, after every strip)."""
-        out = [self.top] if self.top is not None else []
-        self.top = None
-        if len(self.sizes) == 1:
-            return out
-        level = np.concatenate(self._halves) if len(self._halves) > 1 else self._halves[0]
-        self._halves = []
+    def top(self) -> np.ndarray | None:
+        """The kept top level (encoded by ``encode_top``, if given), or None when it is dropped."""
+        if self.start != 0:
+            return None
+        return np.concatenate(self._top) if len(self._top) > 1 else self._top[0]
+
+    def smaller_levels(self) -> list[np.ndarray]:
+        """The kept levels below the top as RGBA8, largest first (once, after every strip)."""
+        out: list[np.ndarray] = []
+        level, self._level1 = self._level1, None
         for index in range(1, len(self.sizes)):
             if index > 1:
                 level = self._next(level)
