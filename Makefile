@@ -15,7 +15,7 @@ PLAY_STAMP := $(VENV)/.installed-play
 PYTEST_ARGS ?=
 DEB_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 libgles2 xvfb xauth libopenal1 libxkbcommon0
 
-.PHONY: test check play assets bench system venv lock clean addon levels
+.PHONY: test check fuzz play assets bench system venv lock clean addon levels
 
 # Debian packages the renderer, the editors and audio need; only when root and missing.
 system:
@@ -52,6 +52,11 @@ check: $(STAMP)
 
 test: check
 	$(VPY) -m pytest -n 2 --dist loadgroup -p no:cacheprovider $(PYTEST_ARGS)
+
+# The fuzz suite's long run: tests/fuzz with the "fuzz" hypothesis profile (tests/conftest.py),
+# derandomized, so the same command gives the same cases; one process, for the statistics.
+fuzz: $(STAMP)
+	SWEETWATER_FUZZ=long $(VPY) -m pytest -p no:cacheprovider tests/fuzz --hypothesis-show-statistics $(PYTEST_ARGS)
 
 # Upgrade to the newest versions pyproject.toml's ranges allow, then pin them in constraints.txt.
 lock: $(VENV)/.pip

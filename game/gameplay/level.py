@@ -225,7 +225,8 @@ def command(
     """A level pack's summary (triangles, batches, lights, entities), or a render of it."""
     console_logging(verbose, quiet)
     level = load_level(pack)  # a bad pack is a PackError: one line, exit 1
-    stats = level.meta.get("stats", {})
+    stats = level.meta.get("stats")
+    stats = stats if isinstance(stats, dict) else {}  # for people only: the reader does not check it
     click.echo(
         f"{level.name}: {stats.get('triangles', 0)} triangles in {len(level.batches)} batches, "
         f"{len(level.lights)} lights, {len(level.cameras)} cameras, {len(level.entities)} "

@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal, overload
@@ -30,6 +31,7 @@ SPACES = ("world", "local")
 FLIPBOOK_MODES = ("fps", "lifetime")
 TRIGGERS = ("birth", "death", "collision")
 MAX_PARTICLES_LIMIT = 1_000_000
+MAX_EFFECT_BYTES = 16 << 20  # a .particle.json (the editor writes a few KiB)
 
 Vec3 = tuple[float, float, float]
 RGBA = tuple[float, float, float, float]
@@ -625,6 +627,13 @@ def load_effect(path: str | os.PathLike[str]) -> Effect:
     """Read and validate a ``.particle.json`` file."""
     path = Path(path)
     try:
+        info = os.stat(path)
+        if not stat.S_ISREG(info.st_mode):
+            raise EffectError(str(path), "", "not a regular file")
+        if info.st_size > MAX_EFFECT_BYTES:
+            raise EffectError(
+                str(path), "", f"{info.st_size} bytes, over the limit of {MAX_EFFECT_BYTES} (docs/limits.md)"
+            )
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise EffectError(str(path), "", exc.strerror or str(exc)) from None

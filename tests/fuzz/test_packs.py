@@ -107,10 +107,8 @@ def test_a_mutated_pack_is_refused_in_one_line_or_plays(good_packs, data) -> Non
             except EXPECTED:
                 pass
             else:
-                try:
+                with contextlib.suppress(EXPECTED):  # the game refusing it in one line (no player_start)
                     use_file(path)
-                except EXPECTED:
-                    pass  # the game refusing it in one line (a level without a player_start)
             if data.draw(st.booleans(), label="cli"):
                 _no_traceback(["inspect", str(path)])
                 _no_traceback(["validate", str(path)])

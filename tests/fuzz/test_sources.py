@@ -5,6 +5,7 @@ the project's one-line errors; nothing runs over 10 s."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import shutil
 import struct
@@ -49,10 +50,8 @@ def check_baked(meta: dict, arrays: dict) -> None:
         raise AssertionError(f"the bake succeeded but its pack cannot be written: {exc}") from None
     pack = load_pack_bytes(blob, name="baked.swpak")
     kind = check_pack(pack)
-    try:
+    with contextlib.suppress(EXPECTED):  # the game refusing it in one line (a level without a player_start)
         USES[kind](pack)
-    except EXPECTED:
-        pass  # the game refusing it in one line (a level without a player_start)
 
 
 def _bake(bake, *args) -> None:
@@ -98,7 +97,8 @@ def test_mutated_anim_toml(data) -> None:
     with tempfile.TemporaryDirectory() as root:
         folder = Path(root) / "bob"
         shutil.copytree(ASSETS_REAL / "bob", folder)
-        text = '[model]\nscale = 39.37\nhidden = []\n\n[animations.Bob]\npriority = 1\nloop = true\nfade = 0.2\nprioritized = ["origin/**"]\n'
+        text = "[model]\nscale = 39.37\nhidden = []\n\n[animations.Bob]\npriority = 1\nloop = true\nfade = 0.2\n"
+        text += 'prioritized = ["origin/**"]\n'
         if data.draw(st.booleans(), label="structured"):
             text += data.draw(
                 st.sampled_from(

@@ -20,6 +20,8 @@ version; an unchanged hash means the output is up to date and is not rewritten.
 from __future__ import annotations
 
 import importlib
+import os
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -73,9 +75,10 @@ def bake_job(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
 def discover_all(src_root: Path) -> list[BuildJob]:
     """Every job of every registered kind, in a stable order.
 
-    Every input must resolve (symlinks followed) inside ``src_root``: a source tree from a
-    mod may hold a link to any file on the machine, and the build reads only its own
-    sources (docs/limits.md). Two sources making one output are refused too.
+    Every input must be a regular file that resolves (symlinks followed) inside
+    ``src_root``: a source tree from a mod may hold a link to any file on the machine, or a
+    FIFO that would block the build, and the build reads only its own sources
+    (docs/limits.md). Two sources making one output are refused too.
     """
     jobs: list[BuildJob] = []
     for kind in sorted(IMPORTERS):
@@ -84,7 +87,11 @@ def discover_all(src_root: Path) -> list[BuildJob]:
     for job in jobs:
         for path in job.inputs:
             if not Path(path).resolve().is_relative_to(top):
-                raise SourceError(path, None, f"resolves outside the source folder {top} (a link?); refusing to read it")
+                raise SourceError(
+                    path, None, f"resolves outside the source folder {top} (a link?); refusing to read it"
+                )
+            if not stat.S_ISREG(os.stat(path).st_mode):  # a FIFO or a device would block the hashing
+                raise SourceError(path, None, "is not a regular file; refusing to read it")
     seen: dict[str, BuildJob] = {}
     for job in sorted(jobs, key=lambda job: (job.output, str(job.inputs[:1]))):
         if job.output in seen:

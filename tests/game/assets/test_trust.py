@@ -15,7 +15,6 @@ import pytest
 from game.assets import level as level_format
 from game.assets import model as model_format
 from game.assets import texture as texture_format
-from game.assets.names import resolve_pack
 from game.assets.pack import Pack, encode_pack, load_pack_bytes, write_pack
 from game.errors import PackError
 from tests.game.assets.test_kinds import two_joint_model
@@ -209,7 +208,13 @@ def test_a_level_reads_back_with_every_material_field_checked(tmp_path: Path) ->
 
 def texture_with(levels: list, arrays: dict | None = None) -> Pack:
     meta, base = texture_format.texture_pack(
-        "t", "rgba8", "color", True, "color", True, [np.zeros((2, 2, 4), np.uint8), np.zeros((1, 1, 4), np.uint8)],
+        "t",
+        "rgba8",
+        "color",
+        True,
+        "color",
+        True,
+        [np.zeros((2, 2, 4), np.uint8), np.zeros((1, 1, 4), np.uint8)],
         [(2, 2), (1, 1)],
     )
     meta["levels"] = levels
@@ -241,6 +246,8 @@ def test_a_texture_level_of_the_wrong_dtype_is_refused() -> None:
 
 
 def test_pack_names_resolve_inside_the_asset_root_only(tmp_path: Path) -> None:
+    from game.assets.names import resolve_pack
+
     root = tmp_path / "assets"
     (root / "textures").mkdir(parents=True)
     (tmp_path / "secret.swpak").write_bytes(b"x")

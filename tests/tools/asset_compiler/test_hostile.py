@@ -6,10 +6,8 @@ from __future__ import annotations
 
 import json
 import os
-import struct
 import subprocess
 import sys
-import zlib
 from pathlib import Path
 from typing import Any
 
@@ -19,7 +17,6 @@ from PIL import Image
 
 from game.assets import model as model_format
 from game.assets.pack import encode_pack, write_pack
-from game.errors import LimitError
 from tests.game.assets.test_kinds import two_joint_model
 from tests.game.assets.test_level import tiny_level
 from tests.tools.asset_compiler.level.gltf_samples import quad_level
@@ -154,7 +151,7 @@ def encode_with_meta(meta_bytes: bytes, arrays: dict) -> bytes:
 def _level_src(tmp_path: Path, edit) -> Path:
     builder = quad_level()
     edit(builder)
-    path = builder.write_gltf(tmp_path / "src" / "levels" / "quad" / "quad.gltf")
+    builder.write_gltf(tmp_path / "src" / "levels" / "quad" / "quad.gltf")
     return tmp_path / "src"
 
 
@@ -203,7 +200,10 @@ def test_hostile_anim_toml_is_one_line(tmp_path: Path, toml: str, needle: str) -
 
 @pytest.mark.parametrize(
     "toml,needle",
-    [("[crate]\nstrength = " + "{a = " * 3000 + "1" + "}" * 3000, "nested"), ("[crate]\nmax_size = " + "9" * 5000, "range")],
+    [
+        ("[crate]\nstrength = " + "{a = " * 3000 + "1" + "}" * 3000, "nested"),
+        ("[crate]\nmax_size = " + "9" * 5000, "range"),
+    ],
     ids=["deep nesting", "huge integer"],
 )
 def test_hostile_textures_toml_is_one_line(tmp_path: Path, toml: str, needle: str) -> None:

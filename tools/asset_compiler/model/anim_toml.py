@@ -34,6 +34,7 @@ MODEL_KEYS = {"scale", "hidden"}
 MAX_TOML_BYTES = 1 << 20
 MIN_SCALE, MAX_SCALE = 1e-6, 1e6  # source units per metre: anything else overflows or vanishes
 
+
 @dataclass
 class AnimSettings:
     priority: int = 0
@@ -115,7 +116,9 @@ def parse_anim_toml(path: str | Path) -> ModelSettings:
             raise SourceError(path, line, f"unknown key 'model.{key}' (known: {', '.join(sorted(MODEL_KEYS))})")
         if key == "scale":
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not MIN_SCALE <= value <= MAX_SCALE:
-                raise SourceError(path, line, f"model.scale must be a number {MIN_SCALE:g}..{MAX_SCALE:g}, not {value!r}")
+                raise SourceError(
+                    path, line, f"model.scale must be a number {MIN_SCALE:g}..{MAX_SCALE:g}, not {value!r}"
+                )
             settings.scale = float(value)
         elif key == "hidden":
             settings.hidden = _string_list(path, line, "model.hidden", value)

@@ -17,11 +17,11 @@ import os
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
 from tools.asset_compiler.errors import SourceError
+from tools.asset_compiler.sources import read_source_bytes
 
 WarnFn = Callable[[str, int | None, str], None]
 
@@ -30,6 +30,7 @@ _TOKEN = re.compile(r'//[^\n]*|("[^"\n]*"|[(){}]|(?:[^\s(){}"/]|/(?!/))+|"|/)')
 _INT_TOKEN = re.compile(r"[+-]?\d+\Z")
 BIAS_TOLERANCE = 1e-3
 MAX_FLAGS = 63
+MAX_MD5_BYTES = 256 << 20  # a .md5mesh or .md5anim file (docs/limits.md)
 
 
 def _no_warn(path: str, line: int | None, message: str) -> None:
@@ -342,10 +343,7 @@ class Md5Anim:
 # parsing
 # ---------------------------------------------------------------------------
 def _read_text(path: str | os.PathLike[str]) -> str:
-    try:
-        raw = Path(path).read_bytes()
-    except OSError as exc:
-        raise SourceError(path, None, exc.strerror or str(exc)) from None
+    raw = read_source_bytes(path, MAX_MD5_BYTES, "an MD5 file")
     if b"\0" in raw[:4096]:
         raise SourceError(path, None, "binary data, not an MD5 text file")
     return raw.decode("utf-8", errors="replace")

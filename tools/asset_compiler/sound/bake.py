@@ -14,10 +14,14 @@ from pathlib import Path
 import numpy as np
 
 from game.assets.sound import CHANNELS, MAX_RATE, MIN_RATE, SoundData, sound_pack
+from game.errors import LimitError
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BakeResult, BuildJob
+from tools.asset_compiler.sources import read_source_bytes
 
 PCM, IEEE_FLOAT, EXTENSIBLE = 1, 3, 0xFFFE
+
+MAX_WAV_BYTES = 256 << 20  # a sound source (docs/limits.md)
 
 
 def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
@@ -113,9 +117,11 @@ def bake_file(path: Path, warnings: BuildWarnings | None = None) -> BakeResult:
     """(meta, {"pcm": int16 (frames, channels)}) of one WAV file; bad input raises SourceError."""
     warnings = warnings or BuildWarnings()
     try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise SourceError(path, None, f"cannot read: {exc.strerror}") from None
+        data = read_source_bytes(path, MAX_WAV_BYTES, "a WAV file")
+    except LimitError:
+        raise
+    except SourceError as exc:
+        raise SourceError(path, None, f"cannot read: {exc.message}") from None
     chunks = _chunks(path, data, warnings)
     if b"fmt " not in chunks:
         raise SourceError(path, None, "no fmt chunk")

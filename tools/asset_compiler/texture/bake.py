@@ -96,7 +96,9 @@ def _source_opaque(image: Any) -> bool:
         "transparency" not in image.info
     ):
         return True
-    return all(np.asarray(_rows(image, r0, r1).convert("RGBA"))[..., 3].min() == 255 for r0, r1 in strip_bounds(image.size[1]))
+    return all(
+        np.asarray(_rows(image, r0, r1).convert("RGBA"))[..., 3].min() == 255 for r0, r1 in strip_bounds(image.size[1])
+    )
 
 
 def _chain(

@@ -212,9 +212,7 @@ class StripChain:
     ``start`` (too large for ``max_size``) are computed and never encoded.
     """
 
-    def __init__(
-        self, width: int, height: int, kind: str, srgb: bool, start: int, encode_top: Any = None
-    ) -> None:
+    def __init__(self, width: int, height: int, kind: str, srgb: bool, start: int, encode_top: Any = None) -> None:
         self.width, self.height = width, height
         self.normal = kind == "normal"
         self.srgb = srgb and not self.normal
