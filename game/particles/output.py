@@ -48,7 +48,7 @@ class OutputBuffers:
         self.capacity = 0
 
     def get(self, n: int) -> OutputBuffers:
-        if n > self.capacity:
+        if n > self.capacity or not self.capacity:  # the first call allocates, even for no particles
             self.capacity = max(n, self.capacity * 2, 1024)
             self.index = np.empty(self.capacity, np.int32)
             self.t = np.empty(self.capacity, np.float32)

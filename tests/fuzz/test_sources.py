@@ -1,7 +1,7 @@
 """Mutated sources of every kind the compiler reads, baked in-process: MD5 (the real files in
-shared/assets_real), glTF (shared/gltf_real and the shipped levels), particle JSON, anim.toml
-and textures.toml. Each bakes, and then its pack validates and plays, or is refused with
-the project's one-line errors; nothing runs over 10 s."""
+shared/assets_real), glTF (shared/gltf_real, and the shipped .blend levels exported once),
+particle JSON, anim.toml and textures.toml. Each bakes, and then its pack validates and
+plays, or is refused with the project's one-line errors; nothing runs over 10 s."""
 
 from __future__ import annotations
 
@@ -38,7 +38,6 @@ SMALL_GLTF = [
     "blender_level/level.gltf",
     "bevy/gltf_extras.glb",
 ]
-SHIPPED_LEVELS = ["cellblock", "hangar"]
 EFFECTS = sorted((REPO / "assets_src" / "particles").glob("*.particle.json"))
 
 
@@ -117,10 +116,8 @@ def test_mutated_anim_toml(data) -> None:
         _bake(bake_folder, folder, BuildWarnings())
 
 
-def _gltf_sources() -> list[Path]:
-    out = [GLTF_REAL / name for name in SMALL_GLTF if (GLTF_REAL / name).is_file()]
-    out += [REPO / "assets_src" / "levels" / name / f"{name}.gltf" for name in SHIPPED_LEVELS]
-    return out
+def _gltf_sources(shipped: list[Path]) -> list[Path]:
+    return [GLTF_REAL / name for name in SMALL_GLTF if (GLTF_REAL / name).is_file()] + shipped
 
 
 def _split_glb(raw: bytes) -> tuple[dict, bytes | None]:
@@ -142,16 +139,16 @@ def _write_glb(path: Path, doc: dict, binary: bytes | None) -> None:
 
 @examples(30)
 @given(data=st.data())
-def test_mutated_gltf_levels(data) -> None:
+def test_mutated_gltf_levels(shipped_gltf, data) -> None:
     from tools.asset_compiler.level.bake import bake_file
 
-    sources = _gltf_sources()
+    sources = _gltf_sources(shipped_gltf)
     source = data.draw(st.sampled_from(sources), label="gltf")
     with tempfile.TemporaryDirectory() as root:
         folder = Path(root) / "levels" / "fuzzed"
         shutil.copytree(source.parent, folder)
-        if source.is_relative_to(REPO / "assets_src"):  # the shipped levels use textures/ beside levels/
-            shutil.copytree(REPO / "assets_src" / "textures", Path(root) / "textures")
+        if source in shipped_gltf:  # the shipped levels use textures/ beside levels/
+            shutil.copytree(source.parent.parent.parent / "textures", Path(root) / "textures")
         target = folder / source.name
         raw = source.read_bytes()
         if source.suffix == ".glb":

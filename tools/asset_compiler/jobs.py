@@ -67,8 +67,16 @@ def discover_kind(kind: str, src_root: Path) -> list[BuildJob]:
 
 
 def bake_job(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
-    """Bake one job with its kind's ``bake`` (imported on first use: workers pay for what they bake)."""
+    """Bake one job with its kind's ``bake`` (imported on first use: workers pay for what they bake).
+
+    The result is checked by the reader the game has for its kind (tools/asset_compiler/
+    validate.py), in memory, before anything is written: a source that bakes to a pack
+    the game would refuse fails here, with one line, and its old pack stays.
+    """
     result: BakeResult = importlib.import_module(f"{IMPORTERS[job.kind]}.bake").bake(job, warnings)
+    from tools.asset_compiler.validate import check_baked
+
+    check_baked(job.inputs[0] if job.inputs else job.name, *result)
     return result
 
 

@@ -59,17 +59,3 @@ def read_source_bytes(path: str | os.PathLike[str], limit: int, what: str) -> by
     if len(data) > limit:  # it grew since
         raise LimitError(path, None, f"{what} is over the limit of {limit} bytes (docs/limits.md)")
     return data
-
-
-def inside_root(
-    root: str | os.PathLike[str], base: str | os.PathLike[str], reference: str, source: str | os.PathLike[str]
-) -> Path:
-    """The file ``reference`` (a relative path written in ``source``) names from folder ``base``,
-    refused with a SourceError naming ``source`` unless it resolves inside ``root``
-    (game.assets.names.resolve_source: no absolute paths, no way out with ``..`` or links)."""
-    from game.assets.names import PathRefused, resolve_source
-
-    try:
-        return resolve_source(root, base, reference)
-    except PathRefused as exc:
-        raise SourceError(source, None, str(exc)) from None

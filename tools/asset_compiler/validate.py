@@ -74,3 +74,49 @@ def validate_file(path: str | os.PathLike[str]) -> str:
 
     with open_pack(Path(path), verify=True) as pack:
         return check_pack(pack)
+
+
+def baked_pack(meta: dict[str, Any], arrays: dict[str, Any], name: str = "<baked>") -> Any:
+    """A bake's result as the Pack its file would read back as, without writing or copying it:
+    the metadata through JSON (as the writer stores it), each array in its stored dtype.
+    Raises ValueError or TypeError for what the writer could not store."""
+    import json
+
+    import numpy as np
+
+    from game.assets.jsontext import parse_json
+    from game.assets.pack import DTYPES, Pack, SectionInfo, _dtype_code
+
+    class MemoryPack(Pack):
+        def __getitem__(self, section: str) -> np.ndarray:
+            return stored[section]
+
+    stored = {}
+    for key, array in arrays.items():
+        array = np.asarray(array)
+        stored[key] = np.ascontiguousarray(array, dtype=DTYPES[_dtype_code(array, key)])
+        stored[key].flags.writeable = False
+    sections = {
+        key: SectionInfo(key, array.dtype, tuple(array.shape), 0, array.nbytes, 0)
+        for key, array in sorted(stored.items())
+    }
+    text = json.dumps(meta, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False)
+    return MemoryPack(Path(name), None, parse_json(text), sections, None)
+
+
+def check_baked(source: str | os.PathLike[str], meta: dict[str, Any], arrays: dict[str, Any]) -> None:
+    """Refuse (SourceError naming ``source``) a bake whose pack the game would refuse: the
+    build never writes a pack that ``validate`` rejects, so it never replaces a good one."""
+    from game.assets.jsontext import JsonProblem
+    from game.errors import SourceError, SweetwaterError
+
+    try:
+        pack = baked_pack(meta, arrays, str(source))
+        check_pack(pack)
+    except JsonProblem as exc:
+        raise SourceError(source, None, f"the bake made metadata the pack reader refuses: {exc}") from None
+    except (TypeError, ValueError) as exc:
+        raise SourceError(source, None, f"the bake made a pack that cannot be written: {exc}") from None
+    except SweetwaterError as exc:
+        message = str(exc).removeprefix(f"{source}: ")
+        raise SourceError(source, None, f"the baked pack would be refused by the game: {message}") from None

@@ -260,3 +260,31 @@ def test_a_source_file_linked_from_outside_is_never_read(tmp_path: Path) -> None
     os.symlink(tmp_path / "elsewhere.md5mesh", folder / "m.md5mesh")
     one_line_failure(run("build", tmp_path / "src", "-o", tmp_path / "out"), "resolves outside the source folder")
     assert not (tmp_path / "out" / "models").exists()
+
+
+def test_a_bake_the_game_would_refuse_fails_and_keeps_the_old_pack(tmp_path: Path, monkeypatch) -> None:
+    """The build checks each bake with the game's reader before writing (jobs.bake_job)."""
+    from tests.tools.asset_compiler.model.md5_samples import ANIM, MESH
+    from tools.asset_compiler import build as build_module
+    from tools.asset_compiler.model import bake as model_bake
+
+    folder = tmp_path / "src" / "models" / "m"
+    folder.mkdir(parents=True)
+    (folder / "m.md5mesh").write_text(MESH)
+    (folder / "wave.md5anim").write_text(ANIM)
+    assert build_module.build(tmp_path / "src", tmp_path / "out").ok
+    good = (tmp_path / "out" / "models" / "m.swpak").read_bytes()
+    real = model_bake.bake
+
+    def cyclic(job, warnings):  # an importer bug (or a source it misreads): a cycle in the skeleton
+        meta, arrays = real(job, warnings)
+        arrays[model_format.SKELETON_PARENTS] = np.roll(np.arange(len(meta["joints"]), dtype=np.int32), 1)
+        return meta, arrays
+
+    monkeypatch.setattr(model_bake, "bake", cyclic)
+    (folder / "wave.md5anim").write_text(ANIM.replace("frameRate 24", "frameRate 12"))
+    report = build_module.build(tmp_path / "src", tmp_path / "out")
+    (result,) = report.results
+    assert result.status == "failed" and "the baked pack would be refused by the game" in result.error
+    assert "skeleton parents out of order" in result.error and "internal error" not in result.error
+    assert (tmp_path / "out" / "models" / "m.swpak").read_bytes() == good

@@ -7,6 +7,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import os
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -41,7 +42,7 @@ def session(tmp_path_factory) -> dict:
     tmp = tmp_path_factory.mktemp("blender")
     root = tmp / "project"
     (root / "assets_src" / "levels").mkdir(parents=True)
-    (root / "assets_src" / "textures").symlink_to(REPO / "assets_src" / "textures")
+    shutil.copytree(REPO / "assets_src" / "textures", root / "assets_src" / "textures")  # links out are refused
     addon_zip = build_zip(tmp / "zip")
     results = tmp / "results.json"
     env = dict(os.environ)

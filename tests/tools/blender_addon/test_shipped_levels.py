@@ -4,6 +4,7 @@ geometry, collision, entities and lights (to float precision) after the bake."""
 from __future__ import annotations
 
 import importlib.util
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -35,7 +36,7 @@ def test_blend_level_bakes_like_the_generated_gltf(tmp_path: Path, name: str) ->
     gen = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(gen)
     getattr(gen, name)().write(tmp_path / "levels" / name)
-    (tmp_path / "textures").symlink_to(REPO / "assets_src" / "textures")
+    shutil.copytree(REPO / "assets_src" / "textures", tmp_path / "textures")  # a link out of the tree is refused
     ref, ref_arrays = bake_file(tmp_path / "levels" / name / f"{name}.gltf", BuildWarnings(), check_level=True)
     job = next(j for j in level_discover.discover(REPO / "assets_src") if j.name == name)
     meta, arrays = level_bake.bake(job, BuildWarnings())

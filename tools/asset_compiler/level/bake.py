@@ -39,14 +39,15 @@ class _Textures:
         if not isinstance(texture_ref, dict):
             return None
         textures = self.doc.get("textures", [])
+        textures = textures if isinstance(textures, list) else []
         index = texture_ref.get("index")
-        if not isinstance(index, int) or not 0 <= index < len(textures):
+        if not level_gltf.is_index(index, textures) or not isinstance(textures[index], dict):
             raise SourceError(self.path, None, f"node {node}: material {material}: texture {index!r} does not exist")
         source = textures[index].get("source")
         images = self.doc.get("images", [])
-        if not isinstance(source, int) or not 0 <= source < len(images):
+        if not level_gltf.is_index(source, images if isinstance(images, list) else []):
             raise SourceError(self.path, None, f"node {node}: material {material}: texture {index} has no image")
-        image = level_gltf.image_file(self.path, self.doc, source)
+        image = level_gltf.image_file(self.path, self.doc, source, self.src_root)
         if image is None:
             self.warnings.warn(
                 self.path, None, f"material {material}: image {source} is embedded; put it in a file to bake it"
@@ -90,24 +91,31 @@ def material_entry(doc: dict[str, Any], index: int | None, textures: _Textures, 
             "alpha_cutoff": 0.5,
         }
     materials = doc.get("materials", [])
-    if not 0 <= index < len(materials):
+    if not isinstance(materials, list) or not 0 <= index < len(materials) or not isinstance(materials[index], dict):
         raise SourceError(textures.path, None, f"node {node}: material {index} does not exist")
     m = materials[index]
-    name = str(m.get("name", f"material_{index}"))
-    pbr = m.get("pbrMetallicRoughness", {})
+    name = m.get("name", f"material_{index}")
+    name = name[: level_gltf.MAX_NAME] if isinstance(name, str) else f"material_{index}"
+    f = level_gltf.Fields(textures.path, f"material {name}")
+    pbr = f.obj(m.get("pbrMetallicRoughness"), "pbrMetallicRoughness", {})
     normal = m.get("normalTexture")
+    double_sided = m.get("doubleSided", False)
+    if not isinstance(double_sided, bool):
+        raise f.fail("doubleSided", "must be true or false")
     return {
         "name": name,
-        "base_color": rounded(pbr.get("baseColorFactor", [1.0, 1.0, 1.0, 1.0])),
+        "base_color": f.numbers(pbr.get("baseColorFactor", [1.0, 1.0, 1.0, 1.0]), "baseColorFactor", 4, 0.0, 1.0),
         "base_color_texture": textures.pack_for(pbr.get("baseColorTexture"), node, name),
         "normal_texture": textures.pack_for(normal, node, name),
-        "normal_scale": rounded(normal.get("scale", 1.0)) if isinstance(normal, dict) else 1.0,
-        "metallic": rounded(pbr.get("metallicFactor", 1.0)),
-        "roughness": rounded(pbr.get("roughnessFactor", 1.0)),
-        "emissive": rounded(m.get("emissiveFactor", [0.0, 0.0, 0.0])),
-        "double_sided": bool(m.get("doubleSided", False)),
-        "alpha_mode": str(m.get("alphaMode", "OPAQUE")),
-        "alpha_cutoff": rounded(m.get("alphaCutoff", 0.5)),
+        "normal_scale": f.number(normal.get("scale", 1.0), "normalTexture.scale", -1e6, 1e6)
+        if isinstance(normal, dict)
+        else 1.0,
+        "metallic": f.number(pbr.get("metallicFactor", 1.0), "metallicFactor", 0.0, 1.0),
+        "roughness": f.number(pbr.get("roughnessFactor", 1.0), "roughnessFactor", 0.0, 1.0),
+        "emissive": f.numbers(m.get("emissiveFactor", [0.0, 0.0, 0.0]), "emissiveFactor", 3, 0.0, 1e6),
+        "double_sided": double_sided,
+        "alpha_mode": f.choice(m.get("alphaMode", "OPAQUE"), "alphaMode", ("OPAQUE", "MASK", "BLEND")),
+        "alpha_cutoff": f.number(m.get("alphaCutoff", 0.5), "alphaCutoff", 0.0, 1e6),
     }
 
 
@@ -170,6 +178,8 @@ def bake_file(
         if not isinstance(mesh_index, int) or not 0 <= mesh_index < len(doc.get("meshes", [])):
             raise SourceError(path, None, f"node {node.name}: mesh {mesh_index!r} does not exist")
         owner, owner_path = owner_of(node, entity_nodes)
+        if owner >= 0 and abs(np.linalg.det(by_path[owner_path].world[:3, :3])) < 1e-18:
+            raise SourceError(path, None, f"node {by_path[owner_path].name}: an entity's transform must not flatten it")
         matrix = node.world if owner < 0 else np.linalg.inv(by_path[owner_path].world) @ node.world
         visible = inherited_flag(node, by_path, "visible", True)
         solid = owner < 0 and inherited_flag(node, by_path, "collision", True)
@@ -198,6 +208,12 @@ def bake_file(
     if check_level:
         check_level_rules(str(path), entities, bool(collision.polygons or collision.chains))
     geometry = merge_batches(list(batches.values()))
+    for what, array in (("vertex positions", geometry.positions), ("collision", collision.segments())):
+        if len(array) and (not np.isfinite(array).all() or np.abs(array).max() > level_gltf.MAX_COORDINATE):
+            raise SourceError(path, None, f"{what} out of range (over {level_gltf.MAX_COORDINATE:g} m, or not finite)")
+    for what, array in (("normals", geometry.normals), ("tangents", geometry.tangents), ("uvs", geometry.uvs)):
+        if len(array) and not np.isfinite(array).all():
+            raise SourceError(path, None, f"{what} are not finite numbers")
     grid = occupancy_grid(collision, float(settings["cell"]))
     lights = level_gltf.lights(path, doc, placed)
     cameras = level_gltf.cameras(path, doc, placed)

@@ -30,6 +30,8 @@ GLB_BIN = b"BIN\x00"
 COLOR_SLOTS = ("baseColorTexture", "emissiveTexture")
 MAX_PLACED_NODES = 100_000  # a node listed as the child of many parents is placed once per path
 MAX_GLTF_BYTES = 256 << 20  # a .gltf or .glb file, and each external buffer it names
+MAX_NAME = 1024  # characters of a node's name (the level pack keeps node names)
+MAX_COORDINATE = 1e9  # metres: a transform or a position beyond this is not a level (float32 overflows)
 
 
 def read_gltf(path: Path) -> dict[str, Any]:
@@ -161,16 +163,23 @@ def image_usages(doc: dict[str, Any]) -> dict[int, str]:
     return usage
 
 
-def image_file(path: Path, doc: dict[str, Any], index: int) -> Path | None:
-    """The file of image ``index``; None when it is embedded (bufferView or data URI)."""
+def image_file(path: Path, doc: dict[str, Any], index: int, root: Path | None = None) -> Path | None:
+    """The file of image ``index``; None when it is embedded (bufferView or data URI).
+
+    It must resolve inside ``root`` (default: the file's source root), or it is a
+    SourceError: a relative URI from the file's folder, or an absolute path (what a
+    ``.blend`` level's export points at) inside the root."""
     images = doc.get("images", [])
     if not isinstance(images, list) or not 0 <= index < len(images) or not isinstance(images[index], dict):
         return None
     uri = external_uri(images[index].get("uri"))
     if uri is None:
         return None
+    root = source_root(path) if root is None else Path(root)
     try:
-        return resolve_source(source_root(path), path.parent, uri)
+        if uri.startswith("/"):
+            return resolve_source(root, "/", uri.lstrip("/"))
+        return resolve_source(root, path.parent, uri)
     except PathRefused as exc:
         raise SourceError(path, None, f"image {index}: uri {exc}") from None
 
@@ -261,11 +270,16 @@ def scene_nodes(path: Path, doc: dict[str, Any]) -> list[SceneNode]:
         if len(out) >= MAX_PLACED_NODES:
             raise LimitError(path, None, f"the scene places more than {MAX_PLACED_NODES} nodes")
         node = nodes[index]
-        name = str(node.get("name", f"node_{index}"))
+        name = node.get("name", f"node_{index}")
+        name = name if isinstance(name, str) else f"node_{index}"
+        if len(name) > MAX_NAME:
+            raise LimitError(path, None, f"node {index}: its name is {len(name)} characters, at most {MAX_NAME}")
         try:
             world = parent @ node_matrix(node)
         except ValueError as exc:
             raise SourceError(path, None, f"node {name}: {exc}") from None
+        if not np.isfinite(world).all() or np.abs(world).max() > MAX_COORDINATE:
+            raise SourceError(path, None, f"node {name}: its transform is out of range (over {MAX_COORDINATE:g})")
         here = trail + (index,)
         out.append(SceneNode(index, name, world, here, node))
         for child in reversed(node.get("children", [])):
@@ -273,8 +287,12 @@ def scene_nodes(path: Path, doc: dict[str, Any]) -> list[SceneNode]:
     return out
 
 
-def _is_index(value: Any, table: list[Any]) -> bool:
+def is_index(value: Any, table: list[Any]) -> bool:
+    """Whether ``value`` is an integer index into ``table`` (not a bool, not negative)."""
     return isinstance(value, int) and not isinstance(value, bool) and 0 <= value < len(table)
+
+
+_is_index = is_index
 
 
 def _list(path: Path, obj: dict[str, Any], key: str, where: str) -> list[Any]:
@@ -295,72 +313,120 @@ def rounded(values: Any, digits: int = 6) -> Any:
     return 0.0 if value == 0 else value
 
 
+class Fields:
+    """Checked glTF values: a wrong type or range is one SourceError naming the object."""
+
+    def __init__(self, path: Path, where: str) -> None:
+        self.path, self.where = path, where
+
+    def fail(self, key: str, message: str) -> SourceError:
+        return SourceError(self.path, None, f"{self.where}: {key} {message}")
+
+    def obj(self, value: Any, key: str, default: Any = None) -> dict[str, Any]:
+        value = {} if value is None and default is not None else value
+        if not isinstance(value, dict):
+            raise self.fail(key, f"must be an object, not {type(value).__name__}")
+        return value
+
+    def number(
+        self, value: Any, key: str, lo: float | None = None, hi: float | None = None, above: float | None = None
+    ) -> float:
+        if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
+            raise self.fail(key, f"must be a finite number, not {value!r:.40}")
+        if (lo is not None and value < lo) or (hi is not None and value > hi) or (above is not None and value <= above):
+            bounds = f"> {above:g}" if above is not None else f"{lo if lo is not None else '-inf'}..{hi}"
+            raise self.fail(key, f"= {value!r} is out of range ({bounds})")
+        return rounded(value)
+
+    def numbers(self, value: Any, key: str, n: int, lo: float | None = None, hi: float | None = None) -> list[float]:
+        if not isinstance(value, list) or len(value) != n:
+            raise self.fail(key, f"must be {n} numbers")
+        return [self.number(v, f"{key}[{i}]", lo, hi) for i, v in enumerate(value)]
+
+    def choice(self, value: Any, key: str, options: tuple[str, ...]) -> str:
+        if not isinstance(value, str) or value not in options:
+            raise self.fail(key, f"{value!r:.40} is not {', '.join(options[:-1])} or {options[-1]}")
+        return value
+
+
+def _extension(obj: dict[str, Any], name: str) -> Any:
+    extensions = obj.get("extensions")
+    return extensions.get(name) if isinstance(extensions, dict) else None
+
+
 def lights(path: Path, doc: dict[str, Any], placed: list[SceneNode]) -> list[dict[str, Any]]:
     """KHR_lights_punctual lights at their nodes: world position and direction (-Z)."""
-    table = doc.get("extensions", {}).get("KHR_lights_punctual", {}).get("lights", [])
+    top = _extension(doc, "KHR_lights_punctual")
+    table = top.get("lights", []) if isinstance(top, dict) else []
+    if not isinstance(table, list):
+        raise SourceError(path, None, "KHR_lights_punctual: 'lights' must be an array")
     out = []
     for node in placed:
-        ref = node.data.get("extensions", {}).get("KHR_lights_punctual")
+        ref = _extension(node.data, "KHR_lights_punctual")
         if ref is None:
             continue
         index = ref.get("light") if isinstance(ref, dict) else None
-        if not isinstance(index, int) or not 0 <= index < len(table):
+        if not _is_index(index, table) or not isinstance(table[index], dict):
             raise SourceError(path, None, f"node {node.name}: light {index!r} does not exist")
         light = table[index]
         kind = light.get("type")
         if kind not in ("directional", "point", "spot"):
             raise SourceError(path, None, f"node {node.name}: light type {kind!r} is not directional, point or spot")
+        f = Fields(path, f"node {node.name}: light {index}")
         direction = -node.world[:3, 2]
         direction = direction / max(np.linalg.norm(direction), 1e-12)
+        extras = node.data.get("extras", {})
+        extras = extras if isinstance(extras, dict) else {}
         entry: dict[str, Any] = {
             "name": node.name,
             "type": kind,
-            "color": rounded(light.get("color", [1.0, 1.0, 1.0])),
-            "intensity": rounded(light.get("intensity", 1.0)),
+            "color": f.numbers(light.get("color", [1.0, 1.0, 1.0]), "color", 3, 0.0),
+            "intensity": f.number(light.get("intensity", 1.0), "intensity", 0.0, 1e9),
             "position": rounded(node.world[:3, 3]),
             "direction": rounded(direction),
-            "range": rounded(light["range"]) if "range" in light else None,
-            "shadow": bool(node.data.get("extras", {}).get("shadow", kind == "directional"))
-            if isinstance(node.data.get("extras", {}), dict)
-            else kind == "directional",
+            "range": f.number(light["range"], "range", above=0.0, hi=1e6) if "range" in light else None,
+            "shadow": bool(extras.get("shadow", kind == "directional")),
         }
         if kind == "spot":
-            spot = light.get("spot", {})
-            entry["inner_cone"] = rounded(spot.get("innerConeAngle", 0.0))
-            entry["outer_cone"] = rounded(spot.get("outerConeAngle", math.pi / 4))
+            spot = f.obj(light.get("spot"), "spot", {})
+            entry["inner_cone"] = f.number(spot.get("innerConeAngle", 0.0), "spot.innerConeAngle", 0.0, math.pi / 2)
+            entry["outer_cone"] = f.number(
+                spot.get("outerConeAngle", math.pi / 4), "spot.outerConeAngle", 0.0, math.pi / 2
+            )
         out.append(entry)
     return out
 
 
 def cameras(path: Path, doc: dict[str, Any], placed: list[SceneNode]) -> list[dict[str, Any]]:
     """Every camera node (perspective and orthographic), world position and orientation."""
-    table = doc.get("cameras", [])
+    table = _list(path, doc, "cameras", "the file")
     out = []
     for node in placed:
         index = node.data.get("camera")
         if index is None:
             continue
-        if not isinstance(index, int) or not 0 <= index < len(table):
+        if not _is_index(index, table) or not isinstance(table[index], dict):
             raise SourceError(path, None, f"node {node.name}: camera {index!r} does not exist")
         camera = table[index]
         kind = camera.get("type")
+        f = Fields(path, f"node {node.name}: camera {index}")
         t, q, _ = decompose(node.world)
         entry: dict[str, Any] = {"name": node.name, "type": kind, "position": rounded(t), "rotation": rounded(q)}
         if kind == "perspective":
-            p = camera.get("perspective", {})
+            p = f.obj(camera.get("perspective"), "perspective", {})
             entry.update(
-                yfov=rounded(p.get("yfov", 0.8)),
-                znear=rounded(p.get("znear", 0.1)),
-                zfar=rounded(p["zfar"]) if "zfar" in p else None,
-                aspect=rounded(p["aspectRatio"]) if "aspectRatio" in p else None,
+                yfov=f.number(p.get("yfov", 0.8), "yfov", above=0.0, hi=math.pi),
+                znear=f.number(p.get("znear", 0.1), "znear", above=0.0, hi=1e9),
+                zfar=f.number(p["zfar"], "zfar", above=0.0, hi=1e9) if "zfar" in p else None,
+                aspect=f.number(p["aspectRatio"], "aspectRatio", above=0.0, hi=1e6) if "aspectRatio" in p else None,
             )
         elif kind == "orthographic":
-            o = camera.get("orthographic", {})
+            o = f.obj(camera.get("orthographic"), "orthographic", {})
             entry.update(
-                xmag=rounded(o.get("xmag", 1.0)),
-                ymag=rounded(o.get("ymag", 1.0)),
-                znear=rounded(o.get("znear", 0.0)),
-                zfar=rounded(o.get("zfar", 100.0)),
+                xmag=f.number(o.get("xmag", 1.0), "xmag", -1e9, 1e9),
+                ymag=f.number(o.get("ymag", 1.0), "ymag", -1e9, 1e9),
+                znear=f.number(o.get("znear", 0.0), "znear", 0.0, 1e9),
+                zfar=f.number(o.get("zfar", 100.0), "zfar", above=0.0, hi=1e9),
             )
         else:
             raise SourceError(path, None, f"node {node.name}: camera type {kind!r} is not perspective or orthographic")

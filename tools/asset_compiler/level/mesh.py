@@ -114,7 +114,13 @@ def _unit(v: np.ndarray) -> np.ndarray:
 
 
 def transform_mesh(mesh: RenderMesh, matrix: np.ndarray) -> RenderMesh:
-    """Apply a 4x4 (normals by the inverse transpose; winding kept right when mirrored)."""
+    """Apply a 4x4 (normals by the inverse transpose; winding kept right when mirrored).
+
+    A transform that flattens the mesh (a zero scale: a common way to hide an object)
+    leaves no surface: the result is empty, not a singular-matrix error."""
+    det = float(np.linalg.det(matrix[:3, :3]))
+    if not np.isfinite(det) or abs(det) < 1e-18:
+        return RenderMesh(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 2)), np.zeros((0, 3), np.int64))
     positions = mesh.positions @ matrix[:3, :3].T + matrix[:3, 3]
     normal_matrix = np.linalg.inv(matrix[:3, :3]).T
     normals = _unit(mesh.normals @ normal_matrix.T)

@@ -13,9 +13,7 @@ from tools.asset_compiler.level import schema
 def test_every_entity_type_and_property_is_the_schemas() -> None:
     assert tuple(ENTITY_PROPERTIES) == schema.ENTITY_TYPES
     for spec in schema.ENTITY_LIST:
-        expected = {
-            f.name: PropertyRule(f.kind, tuple(f.choices), f.maximum, f.required) for f in spec.fields
-        }
+        expected = {f.name: PropertyRule(f.kind, tuple(f.choices), f.maximum, f.required) for f in spec.fields}
         assert ENTITY_PROPERTIES[spec.name] == expected, spec.name
 
 

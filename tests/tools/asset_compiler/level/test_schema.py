@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import ast
 import importlib.util
+import shutil
 from pathlib import Path
 
 import pytest
@@ -58,8 +59,8 @@ def _level(tmp_path: Path, edit=None) -> Path:
         edit(lv)
     folder = tmp_path / "src" / "levels" / "small"
     lv.write(folder)
-    if not (tmp_path / "src" / "textures").exists():
-        (tmp_path / "src" / "textures").symlink_to(REPO / "assets_src" / "textures")
+    if not (tmp_path / "src" / "textures").exists():  # a copy: a link out of the tree is refused (docs/limits.md)
+        shutil.copytree(REPO / "assets_src" / "textures", tmp_path / "src" / "textures")
     return folder / "small.gltf"
 
 
