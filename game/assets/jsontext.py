@@ -12,8 +12,8 @@ import json
 import re
 from typing import Any
 
-MAX_DEPTH = 64  # arrays and objects nested deeper than this are refused
-MAX_INT_DIGITS = 18  # fits an int64: anything longer is not a count, an index or a size
+from game.assets.limits import MAX_INT_DIGITS  # fits an int64: anything longer is not a count, an index or a size
+from game.assets.limits import MAX_JSON_DEPTH as MAX_DEPTH  # arrays and objects nested deeper are refused
 
 
 class JsonProblem(ValueError):

@@ -14,6 +14,7 @@ corrupt or truncated pack raises :class:`PackError` naming the file, never garba
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import mmap
@@ -28,16 +29,24 @@ import xxhash
 
 from game.assets.fileio import PackError, atomic_write_bytes  # noqa: F401  (re-exported)
 from game.assets.jsontext import JsonProblem, parse_json
+from game.assets.limits import (  # noqa: F401  (MAX_SECTIONS re-exported by its old home)
+    MAX_DIMS,
+    MAX_JSON_DEPTH,
+    MAX_META_BYTES,
+    MAX_SECTIONS,
+    NAME_BYTES,
+    over_limits,
+)
+from game.errors import LimitError
 
 MAGIC = b"SWPAK\r\n\x1a"
 FORMAT_VERSION = 1
 ALIGN = 64
 HEADER_SIZE = 64
 ENTRY_SIZE = 96
-NAME_SIZE = 36
-MAX_DIMS = 4
-MAX_SECTIONS = 1 << 16
-MAX_META = 64 << 20
+# the limits the writer and the reader share (game/assets/limits.py), by their old names here
+NAME_SIZE = NAME_BYTES
+MAX_META = MAX_META_BYTES
 
 # magic, version, flags, file_size, section_count, table_offset, meta_offset,
 # meta_size, meta_hash, table_hash -> header_hash (of bytes 0..56) at byte 56
@@ -80,23 +89,31 @@ def _dtype_code(array: np.ndarray, name: str) -> int:
     return code
 
 
-def encode_pack(meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> bytes:
+def encode_pack(
+    meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray], source: str | os.PathLike[str] | None = None
+) -> bytes:
     """Serialize metadata and named arrays into pack bytes (deterministic).
 
     Sections are written in sorted name order so the same inputs give the same bytes.
+    What :func:`parse_pack` would refuse is refused here first: a pack over a limit of
+    ``game.assets.limits`` raises :class:`LimitError` naming ``source`` (the source
+    file, or the pack), before anything is allocated or written, so a build keeps the
+    previous good pack instead of replacing it with one the game cannot open. NaN or
+    infinity in the metadata is a baker's bug: ``ValueError``.
     """
+    where = str(source) if source is not None else "pack"
     names = sorted(arrays)
-    if len(names) > MAX_SECTIONS:
-        raise ValueError("too many sections")
-    meta_bytes = json.dumps(meta, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode(
-        "utf-8"
-    )
+    try:
+        meta_text = json.dumps(meta, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False)
+    except RecursionError:
+        raise LimitError(where, None, f"pack metadata: nested over {MAX_JSON_DEPTH} levels") from None
+    meta_bytes = meta_text.encode("utf-8")
     table_offset = HEADER_SIZE
     meta_offset = table_offset + ENTRY_SIZE * len(names)
     data_offset = _align(meta_offset + len(meta_bytes))
 
-    entries: list[bytes] = []
-    blobs: list[tuple[int, bytes]] = []
+    prepared: list[tuple[bytes, int, np.ndarray]] = []
+    sizes: list[tuple[str, int]] = []
     cursor = data_offset
     for name in names:
         raw_name = name.encode("utf-8")
@@ -106,19 +123,34 @@ def encode_pack(meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> by
         if array.ndim > MAX_DIMS:
             raise ValueError(f"section {name!r}: at most {MAX_DIMS} dimensions")
         code = _dtype_code(array, name)
-        data = np.ascontiguousarray(array, dtype=DTYPES[code]).tobytes()
-        shape = list(array.shape) + [0] * (MAX_DIMS - array.ndim)
-        entries.append(_ENTRY.pack(raw_name, code, array.ndim, 0, _hash(data), cursor, len(data), *shape))
-        blobs.append((cursor, data))
-        cursor = _align(cursor + len(data))
+        nbytes = array.size * DTYPES[code].itemsize
+        prepared.append((raw_name, code, array))
+        sizes.append((name, nbytes))
+        cursor = _align(cursor + nbytes)
     file_size = cursor
+    problem = over_limits(len(names), len(meta_bytes), sizes, file_size)
+    if problem:
+        raise LimitError(where, None, f"cannot be packed: {problem}")
+    try:
+        parse_json(meta_text)  # the reader's own JSON rules: depth, integer digits
+    except JsonProblem as exc:
+        raise LimitError(where, None, f"pack metadata: {exc.message}") from None
 
+    entries: list[bytes] = []
     out = bytearray(file_size)
+    cursor = data_offset
+    for raw_name, code, array in prepared:
+        nbytes = array.size * DTYPES[code].itemsize
+        # copied straight into place (little-endian, C order): no second copy of each section
+        np.frombuffer(out, dtype=DTYPES[code], count=array.size, offset=cursor).reshape(array.shape)[...] = array
+        shape = list(array.shape) + [0] * (MAX_DIMS - array.ndim)
+        digest = _hash(memoryview(out)[cursor : cursor + nbytes])
+        entries.append(_ENTRY.pack(raw_name, code, array.ndim, 0, digest, cursor, nbytes, *shape))
+        cursor = _align(cursor + nbytes)
+
     table = b"".join(entries)
     out[table_offset:meta_offset] = table
     out[meta_offset : meta_offset + len(meta_bytes)] = meta_bytes
-    for offset, data in blobs:
-        out[offset : offset + len(data)] = data
     header = _HEADER.pack(
         MAGIC,
         FORMAT_VERSION,
@@ -138,7 +170,7 @@ def encode_pack(meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> by
 
 def write_pack(path: str | os.PathLike[str], meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> bytes:
     """Encode and atomically write a pack; returns the bytes written."""
-    data = encode_pack(meta, arrays)
+    data = encode_pack(meta, arrays, source=path)
     atomic_write_bytes(path, data)
     return data
 
@@ -197,10 +229,8 @@ class Pack(Mapping[str, np.ndarray]):
         self._views.clear()
         self._buffer = None
         if self._mmap is not None:
-            try:
+            with contextlib.suppress(BufferError):  # a caller still holds a view; the map is freed with it
                 self._mmap.close()
-            except BufferError:
-                pass  # a caller still holds a view; the map is freed with it
             self._mmap = None
 
     def __enter__(self) -> Pack:
@@ -239,12 +269,13 @@ def parse_pack(path: Path, buf: Any, verify: bool = True) -> tuple[dict, dict[st
     if file_size != size:
         what = "truncated" if size < file_size else "has trailing bytes"
         raise _fail(path, f"{what}: header says {file_size} bytes, file has {size}")
-    if count > MAX_SECTIONS:
-        raise _fail(path, f"section count {count} is implausible")
+    problem = over_limits(count, meta_size, (), size)
+    if problem:
+        raise _fail(path, problem)
     table_end = table_offset + count * ENTRY_SIZE
     if table_offset != HEADER_SIZE or meta_offset != table_end:
         raise _fail(path, "table or metadata offset out of place")
-    if meta_size > MAX_META or meta_offset + meta_size > size:
+    if meta_offset + meta_size > size:
         raise _fail(path, "metadata runs past the end of the file")
     if _hash(view[table_offset:table_end]) != table_hash:
         raise _fail(path, "section table checksum mismatch")
@@ -294,6 +325,9 @@ def _parse_table(
         shape = dims[:ndim]
         if math.prod(shape) * dtype.itemsize != nbytes:
             raise _fail(path, f"{where}: size {nbytes} does not match its shape {shape}")
+        problem = over_limits(0, 0, ((name, nbytes),), 0)
+        if problem:
+            raise _fail(path, problem)
         if offset % ALIGN:
             raise _fail(path, f"{where}: misaligned offset {offset}")
         if offset > size or nbytes > size - offset:
@@ -331,10 +365,8 @@ def open_pack(path: str | os.PathLike[str], verify: bool = True) -> Pack:
     try:
         meta, sections = parse_pack(path, mapped, verify=verify)
     except BaseException:
-        try:
+        with contextlib.suppress(BufferError):  # a view made while checking is still referenced; freed with it
             mapped.close()
-        except BufferError:
-            pass  # a view made while checking is still referenced; freed with it
         raise
     return Pack(path, mapped, meta, sections, mapped)
 

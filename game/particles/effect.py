@@ -30,6 +30,13 @@ SPACES = ("world", "local")
 FLIPBOOK_MODES = ("fps", "lifetime")
 TRIGGERS = ("birth", "death", "collision")
 MAX_PARTICLES_LIMIT = 1_000_000
+# Source limits (docs/particles.md): the loader refuses more before any table is sampled,
+# so an effect never bakes into a pack that the game's reader would refuse.
+MAX_EFFECT_BYTES = 16 << 20  # the .particle.json file, checked before it is read
+MAX_CURVE_KEYS = 1024  # keys of one curve (sampled into LUT_SIZE = 256 entries)
+MAX_GRADIENT_STOPS = 1024  # stops of one colour gradient
+MAX_BURSTS = 1024  # bursts of one emitter
+MAX_EMITTERS = 256  # emitters of one effect, sub-emitters included
 
 Vec3 = tuple[float, float, float]
 RGBA = tuple[float, float, float, float]
@@ -331,6 +338,8 @@ class _Reader:
             return Curve.constant(_check_number(self, key, value, lo, None, None))
         if not isinstance(value, list) or not value:
             raise self.fail(key, "must be a number or a non-empty list of [t, value] keys")
+        if len(value) > MAX_CURVE_KEYS:
+            raise self.fail(key, f"{len(value)} keys, over the limit of {MAX_CURVE_KEYS}")
         keys: list[tuple[float, float]] = []
         for i, item in enumerate(value):
             where = f"{key}[{i}]"
@@ -349,6 +358,8 @@ class _Reader:
             return Gradient()
         if not isinstance(value, list) or not value:
             raise self.fail(key, "must be a non-empty list of {t, color} stops")
+        if len(value) > MAX_GRADIENT_STOPS:
+            raise self.fail(key, f"{len(value)} stops, over the limit of {MAX_GRADIENT_STOPS}")
         stops = []
         for i, item in enumerate(value):
             r = _Reader(self.path, self.at(f"{key}[{i}]"), item)
@@ -405,10 +416,14 @@ def _read_color_range(r: _Reader, key: str) -> ColorRange:
     raise r.fail(key, "must be [r, g, b, a] or {min, max}")
 
 
-def _read_emitter(path: str, where: str, data: Any, depth: int = 0) -> Emitter:
+def _read_emitter(path: str, where: str, data: Any, depth: int = 0, count: list[int] | None = None) -> Emitter:
     r = _Reader(path, where, data)
     if depth > 8:
         raise r.fail("children", "sub-emitters nest deeper than 8 levels")
+    count = [0] if count is None else count  # emitters read so far, in the whole effect
+    count[0] += 1
+    if count[0] > MAX_EMITTERS:
+        raise r.fail("name", f"more than {MAX_EMITTERS} emitters (with sub-emitters) in one effect")
     e = Emitter()
     e.name = r.string("name", "emitter") or "emitter"
     e.seed = r.integer("seed", 0, 0, 2**32 - 1)
@@ -426,6 +441,8 @@ def _read_emitter(path: str, where: str, data: Any, depth: int = 0) -> Emitter:
     bursts = [] if bursts is None else bursts
     if not isinstance(bursts, list):
         raise em.fail("bursts", "must be a list")
+    if len(bursts) > MAX_BURSTS:
+        raise em.fail("bursts", f"{len(bursts)} bursts, over the limit of {MAX_BURSTS}")
     for i, item in enumerate(bursts):
         b = _Reader(path, em.at(f"bursts[{i}]"), item)
         e.emission.bursts.append(
@@ -563,7 +580,8 @@ def _read_emitter(path: str, where: str, data: Any, depth: int = 0) -> Emitter:
         trigger = c.choice("trigger", "death", TRIGGERS)
         if c.get("emitter") is None:
             raise c.fail("emitter", "required")
-        e.children.append(SubEmitter(trigger, _read_emitter(path, c.at("emitter"), c.data["emitter"], depth + 1)))
+        child = _read_emitter(path, c.at("emitter"), c.data["emitter"], depth + 1, count)
+        e.children.append(SubEmitter(trigger, child))
         c.done()
     r.done()
     return e
@@ -581,9 +599,13 @@ def effect_from_dict(data: Any, path: str = "<effect>") -> Effect:
     emitters = r.get("emitters")
     if not isinstance(emitters, list) or not emitters:
         raise r.fail("emitters", "must be a non-empty list")
-    effect = Effect(name, [_read_emitter(path, f"emitters[{i}]", e) for i, e in enumerate(emitters)])
+    if len(emitters) > MAX_EMITTERS:
+        raise r.fail("emitters", f"{len(emitters)} emitters, over the limit of {MAX_EMITTERS}")
+    count = [0]
+    effect = Effect(name, [_read_emitter(path, f"emitters[{i}]", e, 0, count) for i, e in enumerate(emitters)])
+    walked = effect.walk()
     seen: set[str] = set()
-    for where, emitter in effect.walk():
+    for where, emitter in walked:
         if emitter.name in seen:
             raise EffectError(path, f"{where}.name", f"duplicate emitter name {emitter.name!r}")
         seen.add(emitter.name)
@@ -595,6 +617,10 @@ def load_effect(path: str | os.PathLike[str]) -> Effect:
     """Read and validate a ``.particle.json`` file."""
     path = Path(path)
     try:
+        size = path.stat().st_size
+        if size > MAX_EFFECT_BYTES:
+            limit = f"{MAX_EFFECT_BYTES >> 20} MiB"
+            raise EffectError(str(path), "", f"{size} bytes, over the limit of {limit} for an effect file")
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise EffectError(str(path), "", exc.strerror or str(exc)) from None

@@ -7,7 +7,7 @@ import pytest
 
 from game.assets.jsontext import MAX_DEPTH, JsonProblem, parse_json
 from game.assets.pack import encode_pack, load_pack_bytes
-from game.errors import PackError
+from game.errors import LimitError, PackError
 from game.particles.effect import load_effect
 from game.particles.errors import EffectError
 
@@ -49,8 +49,10 @@ def test_hostile_particle_json_is_one_line(tmp_path, name):
     assert str(info.value).startswith(str(path)) and "\n" not in str(info.value)
 
 
-def test_pack_with_hostile_metadata_is_refused():
+def test_pack_with_hostile_metadata_is_refused(monkeypatch):
     import json as stdlib_json
+
+    import game.assets.pack as pack_module
 
     good = encode_pack({"kind": "model", "x": 1}, {"a": np.zeros(4, np.float32)})
     deep: dict = {"kind": "model"}
@@ -58,7 +60,11 @@ def test_pack_with_hostile_metadata_is_refused():
     for _ in range(MAX_DEPTH + 2):
         node["n"] = {}
         node = node["n"]
-    bad = encode_pack(deep, {"a": np.zeros(4, np.float32)})
+    with pytest.raises(LimitError, match="nested more than"):  # our writer refuses it ...
+        encode_pack(deep, {"a": np.zeros(4, np.float32)}, source="deep.particle.json")
+    with monkeypatch.context() as patched:  # ... so make it as a writer without that check would
+        patched.setattr(pack_module, "parse_json", lambda text: None)
+        bad = encode_pack(deep, {"a": np.zeros(4, np.float32)})
     assert load_pack_bytes(good).meta["x"] == 1
     with pytest.raises(PackError, match="metadata is not valid JSON"):
         load_pack_bytes(bad)
