@@ -6,20 +6,28 @@ Kept free of numpy so that light tools (and the compiler's discovery) start fast
 from __future__ import annotations
 
 import os
+import re
 import tempfile
 from pathlib import Path
 
 from game.errors import PackError
 
-__all__ = ["PACK_SUFFIX", "PackError", "atomic_write_bytes"]
+__all__ = ["PACK_SUFFIX", "PackError", "atomic_write_bytes", "fsync_path", "temporary_target"]
 
 PACK_SUFFIX = ".swpak"  # every pack, of every kind: ``<asset root>/<kind folder>/<name>.swpak``
 
+# atomic_write_bytes' temporaries: ".<target name>.<8 random characters of mkstemp>.tmp", beside the target
+_TEMPORARY = re.compile(r"\.(?P<target>.+)\.[a-z0-9_]{8}\.tmp")
 
-def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
+
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes, durable: bool = True) -> None:
     """Write a file so readers see the old bytes or the new, never a partial file.
 
     Never rewrite a mapped pack in place: truncating a mapped file kills readers (SIGBUS).
+    ``durable=False`` skips the fsync: for a caller that syncs many files at once
+    (:func:`fsync_path`) before it records them, as the build does, instead of waiting
+    on the disk once per file. A failed write (a full disk) removes its temporary and
+    leaves the old file as it was.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -28,13 +36,33 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
             handle.flush()
-            os.fsync(handle.fileno())
+            if durable:
+                os.fsync(handle.fileno())
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def fsync_path(path: str | os.PathLike[str]) -> None:
+    """Flush a written file (or a folder's entries) to the disk."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def temporary_target(name: str) -> str | None:
+    """The file name whose :func:`atomic_write_bytes` temporary ``name`` is, or None.
+
+    A writer killed between creating its temporary and renaming it leaves the temporary
+    behind; this lets a later run recognize its own leftovers and nothing else.
+    """
+    match = _TEMPORARY.fullmatch(name)
+    return match["target"] if match else None
 
 
 def _umask() -> int:

@@ -17,7 +17,6 @@ import os
 import sys
 import traceback
 from collections.abc import Callable, Sequence
-from importlib import metadata
 from typing import Any, TypeVar
 
 import click
@@ -32,6 +31,8 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 def package_version() -> str:
     """The installed distribution's version (the one place it is written is pyproject.toml)."""
+    from importlib import metadata  # ~20 ms of imports: only for --version
+
     try:
         return metadata.version("sweetwater")
     except metadata.PackageNotFoundError:  # running from a checkout that was never installed
@@ -56,8 +57,19 @@ def common_options(prog_name: str) -> Callable[[F], F]:
             callback=_set_debug,
             help="Show tracebacks instead of one-line errors.",
         )(f)
-        return click.version_option(
-            package_version(), "--version", prog_name=prog_name, message="%(prog)s %(version)s"
+
+        def show_version(ctx: click.Context, _param: click.Parameter, value: bool) -> None:
+            if value and not ctx.resilient_parsing:
+                click.echo(f"{prog_name} {package_version()}")  # looked up only when asked: start-up stays light
+                ctx.exit()
+
+        return click.option(
+            "--version",
+            is_flag=True,
+            expose_value=False,
+            is_eager=True,
+            callback=show_version,
+            help="Show the version and exit.",
         )(f)
 
     return decorate

@@ -55,6 +55,12 @@ def cli() -> None:
 @click.option(
     "--check-determinism", is_flag=True, help="Build twice from scratch into temporary folders and compare every byte."
 )
+@click.option(
+    "--json",
+    "as_json",
+    is_flag=True,
+    help="End stdout with one JSON line: built, from_cache, up_to_date, failed, not_built, seconds (for CI).",
+)
 def build(
     src: Path,
     out: Path,
@@ -65,6 +71,7 @@ def build(
     quiet: bool,
     watch: bool,
     check_determinism: bool,
+    as_json: bool,
 ) -> None:
     """Bake every asset under SRC into OUT (incremental: unchanged sources are skipped)."""
     if check_determinism:
@@ -78,25 +85,37 @@ def build(
         click.echo("deterministic: two clean builds gave identical bytes")
         return
     if not watch:
-        _build_once(src, out, jobs, force, dry_run, verbose, quiet)
+        _build_once(src, out, jobs, force, dry_run, verbose, quiet, as_json=as_json)
         return
     from tools.asset_compiler.watch import report_failure, watch_sources
 
     try:
-        _build_once(src, out, jobs, force, dry_run, verbose, quiet, exit_on_error=False)
+        _build_once(src, out, jobs, force, dry_run, verbose, quiet, exit_on_error=False, as_json=as_json)
     except Exception as exc:  # noqa: BLE001 - watch mode reports and goes on watching
         report_failure(exc)
     click.echo(f"watching {src} (Ctrl+C to stop); bad sources are reported and watching goes on", err=True)
-    watch_sources(src, lambda: _build_once(src, out, jobs, False, False, verbose, quiet, exit_on_error=False))
+    watch_sources(
+        src, lambda: _build_once(src, out, jobs, False, False, verbose, quiet, exit_on_error=False, as_json=as_json)
+    )
 
 
 def _build_once(
-    src: Path, out: Path, jobs: int, force: bool, dry_run: bool, verbose: bool, quiet: bool, exit_on_error: bool = True
+    src: Path,
+    out: Path,
+    jobs: int,
+    force: bool,
+    dry_run: bool,
+    verbose: bool,
+    quiet: bool,
+    exit_on_error: bool = True,
+    as_json: bool = False,
 ) -> bool:
+    from tools.asset_compiler import COMPILER_VERSION
     from tools.asset_compiler.build import build as run_build
-    from tools.asset_compiler.jobs import discover_all
+    from tools.asset_compiler.build import discover_jobs, load_state
 
-    discovered = discover_all(src) if src.is_dir() else None
+    state = load_state(out, COMPILER_VERSION)
+    discovered = discover_jobs(src, state) if src.is_dir() else None
     total = len(discovered or ())
     show_bar = not quiet and not verbose and sys.stderr.isatty() and total > 1
     bar = click.progressbar(length=total, label="baking", file=sys.stderr) if show_bar else None
@@ -110,10 +129,14 @@ def _build_once(
     if bar is not None:
         bar.__enter__()
     try:
-        report = run_build(src, out, jobs=jobs, force=force, dry_run=dry_run, progress=progress, discovered=discovered)
+        report = run_build(
+            src, out, jobs=jobs, force=force, dry_run=dry_run, progress=progress, discovered=discovered, state=state
+        )
     finally:
         if bar is not None:
             bar.__exit__(None, None, None)
+    for line in report.notes:
+        click.echo(f"{PROG}: {line}", err=True)
     for result in report.results:
         for line in result.warnings:
             click.echo(line, err=True)
@@ -123,8 +146,12 @@ def _build_once(
             click.echo(f"up to date {result.job.output}")
         elif result.status == "would-build":
             click.echo(f"would build {result.job.output}")
+    for line in report.problems:
+        click.echo(line, err=True)
     if not quiet or not report.ok:
-        click.echo(report.summary(), err=not report.ok)
+        click.echo(report.summary(), err=not report.ok or as_json)
+    if as_json:
+        click.echo(json.dumps(report.as_json(), sort_keys=True))
     if not report.ok and exit_on_error:
         raise SystemExit(1)
     return report.ok

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import os
 
-from game.errors import SourceError
+from game.errors import SourceError, SweetwaterError
 
-__all__ = ["BuildWarnings", "SourceError"]
+__all__ = ["BuildError", "BuildWarnings", "SourceError"]
 
 
 class BuildWarnings:
@@ -18,3 +18,8 @@ class BuildWarnings:
     def warn(self, path: str | os.PathLike[str], line: int | None, message: str) -> None:
         where = f"{path}:{line}" if line is not None else f"{path}"
         self.lines.append(f"{where}: warning: {message}")
+
+
+class BuildError(SweetwaterError):
+    """A build that cannot start or finish as a whole (its output folder is locked or
+    unusable): one line, exit 1. A bad source is a :class:`SourceError` of its job instead."""

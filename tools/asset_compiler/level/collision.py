@@ -1,7 +1,9 @@
 """Collision for the 2.5D play plane: sections of the level at z = 0, and a grid.
 
-Each collision mesh is cut by the plane z = 0 (trimesh's mesh/plane intersection);
-the cut's segments are chained into closed polygons (solid cross-sections, turned
+Each collision mesh is cut by the plane z = 0 (:func:`mesh_plane`, numpy: the cases
+and tolerances of trimesh's mesh/plane intersection, without importing trimesh and its
+scipy and networkx, a second and a half of every level bake's start-up); the cut's
+segments are chained into closed polygons (solid cross-sections, turned
 counter-clockwise) and open chains (single-sided geometry). A uniform occupancy grid
 over the plane marks the cells that any polygon covers or any chain crosses.
 """
@@ -11,9 +13,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import trimesh
 
 KEY_SCALE = 1e4  # endpoints closer than 0.1 mm are the same point
+ON_PLANE = 1e-8  # a vertex this close to the plane is on it (trimesh's tol.merge)
+PARALLEL = 1e-12  # an edge whose direction has less z than this does not cross (trimesh's tol.zero)
 
 
 @dataclass
@@ -36,11 +39,72 @@ def section_at_plane(positions: np.ndarray, faces: np.ndarray, z: float = 0.0) -
     """The cut of one mesh by the plane at depth ``z``, chained into loops and chains."""
     if len(faces) == 0:
         return Section()
-    mesh = trimesh.Trimesh(vertices=positions, faces=faces, process=False)
-    lines = trimesh.intersections.mesh_plane(mesh, plane_normal=[0.0, 0.0, 1.0], plane_origin=[0.0, 0.0, z])
+    lines = mesh_plane(positions, faces, z)
     if len(lines) == 0:
         return Section()
-    return chain_segments(np.asarray(lines)[:, :, :2])
+    return chain_segments(lines[:, :, :2])
+
+
+def _cross_edges(positions: np.ndarray, a: np.ndarray, b: np.ndarray, z: float) -> tuple[np.ndarray, np.ndarray]:
+    """Where the lines through edges a -> b (vertex indices) meet the plane, for every edge,
+    and which edges do (those not parallel to it); as trimesh computes it."""
+    start = positions[a]
+    delta = positions[b] - start
+    length = np.linalg.norm(delta, axis=1, keepdims=True)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        direction = np.where(length > 0, delta / length, 0.0)
+        slope = direction[:, 2]
+        valid = np.abs(slope) > PARALLEL
+        t = np.where(valid, (z - start[:, 2]) / slope, 0.0)
+    return start + t[:, None] * direction, valid
+
+
+def mesh_plane(positions: np.ndarray, faces: np.ndarray, z: float = 0.0) -> np.ndarray:
+    """The (m, 2, 3) segments where the triangles cross the plane at depth ``z``.
+
+    Per triangle, by the sides of the plane its vertices lie on (within ON_PLANE):
+    one vertex alone on one side gives the segment between its two edges' crossings;
+    one vertex on the plane and the others on either side, that vertex and the
+    opposite edge's crossing; an edge on the plane with the third vertex above (only
+    above, so a face lying on the plane is not cut twice), that edge.
+    """
+    positions = np.asarray(positions, dtype=np.float64)
+    faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    dots = positions[:, 2] - z
+    side = np.zeros(len(positions), dtype=np.int8)
+    side[dots < -ON_PLANE] = -1
+    side[dots > ON_PLANE] = 1
+    signs = side[faces]
+    ordered = np.sort(signs, axis=1)
+    negative, zero, positive = (ordered == -1).sum(axis=1), (ordered == 0).sum(axis=1), (ordered == 1).sum(axis=1)
+    parts = []
+
+    basic = (zero == 0) & (negative > 0) & (positive > 0)  # one vertex alone on its side
+    if basic.any():
+        s, f = signs[basic], faces[basic]
+        alone = np.where(s.sum(axis=1, keepdims=True) > 0, s == -1, s == 1)  # the vertex of the minority side
+        first = np.argmax(alone, axis=1)
+        rows = np.arange(len(f))
+        apex, after, before = f[rows, first], f[rows, (first + 1) % 3], f[rows, (first + 2) % 3]
+        a, valid_a = _cross_edges(positions, apex, after, z)
+        b, valid_b = _cross_edges(positions, apex, before, z)
+        valid = valid_a & valid_b
+        parts.append(np.stack([a[valid], b[valid]], axis=1))
+
+    one_vertex = (zero == 1) & (negative == 1) & (positive == 1)
+    if one_vertex.any():
+        s, f = signs[one_vertex], faces[one_vertex]
+        on = f[s == 0]
+        through = f[s != 0].reshape(-1, 2)
+        point, valid = _cross_edges(positions, through[:, 0], through[:, 1], z)
+        parts.append(np.stack([positions[on[valid]], point[valid]], axis=1))
+
+    one_edge = (zero == 2) & (positive == 1)
+    if one_edge.any():
+        s, f = signs[one_edge], faces[one_edge]
+        parts.append(positions[f[s == 0].reshape(-1, 2)])
+
+    return np.concatenate(parts) if parts else np.zeros((0, 2, 3))
 
 
 def chain_segments(segments: np.ndarray) -> Section:
@@ -141,7 +205,7 @@ def occupancy_grid(section: Section, cell: float, margin: float = 1.0, samples: 
     fine = inside.reshape(rows * samples, cols * samples)
     grid = fine.reshape(rows, samples, cols, samples).any(axis=(1, 3))
     for chain in section.chains:
-        for a, b in zip(chain[:-1], chain[1:]):
+        for a, b in zip(chain[:-1], chain[1:], strict=True):
             steps = max(2, int(np.ceil(np.linalg.norm(b - a) / (cell * 0.25))) + 1)
             t = np.linspace(0.0, 1.0, steps)[:, None]
             p = a[None, :] * (1 - t) + b[None, :] * t

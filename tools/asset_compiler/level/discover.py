@@ -3,7 +3,8 @@
 The pack has the geometry (cleaned, with tangents, merged by material into batches),
 materials that name their texture packs, lights, cameras, entities and the collision
 of the play plane z = 0 (docs/levels.md). Import-light (no numpy, trimesh or pymeshlab
-at import) so that a no-op build is quick; the bake is :mod:`tools.asset_compiler.level.bake`.
+at import; the glTF is parsed only when it changed, :mod:`tools.asset_compiler.level.references`)
+so that a no-op build is quick; the bake is :mod:`tools.asset_compiler.level.bake`.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from pathlib import Path
 from game.assets.fileio import PACK_SUFFIX
 from tools.asset_compiler.errors import SourceError
 from tools.asset_compiler.jobs import BuildJob
+from tools.asset_compiler.level.references import gltf_references
 from tools.asset_compiler.level.settings import DEFAULT_SETTINGS
 from tools.asset_compiler.sources import GLTF_SUFFIXES
 
@@ -34,21 +36,13 @@ def discover(src_root: Path) -> list[BuildJob]:
     jobs = []
     if not root.is_dir():
         return jobs
-    from tools.asset_compiler.level import gltf as level_gltf  # numpy at its top: only when there are levels
-
     for folder in sorted(p for p in root.iterdir() if p.is_dir()):
         gltf = level_file(folder)
         inputs = [gltf]
-        try:
-            doc = level_gltf.read_gltf(gltf)
-        except SourceError:
-            doc = None  # bake() reports it with the real message
-        if doc is not None:
-            inputs += [p for p in level_gltf.buffer_files(gltf, doc) if p.is_file()]
-            for index in sorted(level_gltf.image_usages(doc)):
-                image = level_gltf.image_file(gltf, doc, index)
-                if image is not None and image.is_file():
-                    inputs.append(image)
+        references = gltf_references(gltf)  # None: bake() reports the bad file with the real message
+        if references is not None:
+            inputs += [p for p in references.buffers if p.is_file()]
+            inputs += [image for image, _ in references.images if image.is_file()]
         unique = sorted(set(inputs), key=lambda p: (p != gltf, str(p)))
         output = f"levels/{folder.name}{PACK_SUFFIX}"
         jobs.append(BuildJob(KIND, folder.name, output, tuple(unique), dict(DEFAULT_SETTINGS)))

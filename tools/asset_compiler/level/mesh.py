@@ -13,7 +13,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pymeshlab
 
 from tools.asset_compiler.level.settings import WELD_DISTANCE
 
@@ -65,6 +64,8 @@ def clean_render_mesh(
     positions, normals, uvs, faces = weld_attributes(
         positions, np.asarray(normals, np.float64) if has_normals else None, np.asarray(uvs, np.float64), faces, weld
     )
+    import pymeshlab  # 0.2 s to import: only when a mesh is cleaned, not when the module is
+
     mesh = pymeshlab.Mesh(
         vertex_matrix=positions,
         face_matrix=faces.astype(np.int32),
@@ -94,6 +95,8 @@ def clean_collision_mesh(
     positions: np.ndarray, faces: np.ndarray, weld: float = WELD_DISTANCE
 ) -> tuple[np.ndarray, np.ndarray]:
     """Positions only: merge close vertices (explicit threshold), drop bad faces."""
+    import pymeshlab
+
     ms = pymeshlab.MeshSet()
     ms.add_mesh(
         pymeshlab.Mesh(

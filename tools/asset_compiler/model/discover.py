@@ -6,6 +6,7 @@ Import-light (no numpy) so that a no-op build is quick; the bake is
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from game.assets.fileio import PACK_SUFFIX
@@ -21,12 +22,18 @@ def discover(src_root: Path) -> list[BuildJob]:
     models = Path(src_root) / "models"
     if not models.is_dir():
         return jobs
-    for folder in sorted(p for p in models.iterdir() if p.is_dir()):
-        meshes = sorted(folder.glob("*.md5mesh"))
+    with os.scandir(models) as listing:
+        names = sorted(entry.name for entry in listing if entry.is_dir())
+    for name in names:
+        folder = models / name
+        with os.scandir(folder) as listing:  # one listing per folder: a no-op build of 300 models lists 300
+            files = sorted(entry.name for entry in listing if entry.is_file())
+        meshes = [folder / f for f in files if f.endswith(".md5mesh")]
         if not meshes:
             continue
-        inputs = meshes + sorted(folder.glob("*.md5anim")) + sorted(folder.glob("*.anim.toml"))
-        inputs += sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
+        inputs = meshes + [folder / f for f in files if f.endswith(".md5anim")]
+        inputs += [folder / f for f in files if f.endswith(".anim.toml")]
+        inputs += [folder / f for f in files if os.path.splitext(f)[1].lower() in IMAGE_SUFFIXES]
         jobs.append(
             BuildJob(
                 kind=KIND,

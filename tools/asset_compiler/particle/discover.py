@@ -8,26 +8,37 @@ The bake is :mod:`tools.asset_compiler.particle.bake`.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from game.assets.fileio import PACK_SUFFIX
 from tools.asset_compiler.jobs import BuildJob
+from tools.asset_compiler.scans import from_names, relative_names, remembered
 
 KIND = "particle"
 SUFFIX = ".particle.json"
+SCAN = "particle-textures/1"
 
 
 def _texture_inputs(path: Path) -> list[Path]:
-    """Texture files the effect names (none when the JSON is bad: bake reports that)."""
-    from game.particles.effect import load_effect
-    from game.particles.errors import EffectError
-    from game.particles.textures import texture_paths
+    """Texture files the effect names (none when the JSON is bad: bake reports that).
 
-    try:
-        effect = load_effect(path)
-    except EffectError:
-        return []
-    return sorted({p for _, p in texture_paths(effect, path.parent).values() if p.is_file()})
+    Reading the effect needs the particle runtime (numpy, Pillow): the names are
+    remembered by the file's stat between builds, so a no-op build reads no effect.
+    """
+
+    def scan() -> list[str]:
+        from game.particles.effect import load_effect
+        from game.particles.errors import EffectError
+        from game.particles.textures import texture_paths
+
+        try:
+            effect = load_effect(path)
+        except EffectError:
+            return []
+        return relative_names([p for _, p in texture_paths(effect, path.parent).values()], path.parent)
+
+    return sorted({p for p in from_names(remembered(SCAN, path, scan), path.parent) if p.is_file()})
 
 
 def discover(src_root: Path) -> list[BuildJob]:
@@ -36,8 +47,11 @@ def discover(src_root: Path) -> list[BuildJob]:
     if not folder.is_dir():
         return []
     jobs = []
-    for path in sorted(folder.glob("*" + SUFFIX)):
-        name = path.name[: -len(SUFFIX)]
+    with os.scandir(folder) as listing:
+        files = sorted(entry.name for entry in listing if entry.name.endswith(SUFFIX) and entry.is_file())
+    for file in files:
+        path = folder / file
+        name = file[: -len(SUFFIX)]
         jobs.append(
             BuildJob(
                 kind=KIND,

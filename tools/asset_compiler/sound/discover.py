@@ -5,6 +5,7 @@ Import-light (no numpy); the bake (the WAV reader) is :mod:`tools.asset_compiler
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from game.assets.fileio import PACK_SUFFIX
@@ -19,6 +20,8 @@ def discover(src_root: Path) -> list[BuildJob]:
     folder = Path(src_root) / FOLDER
     if not folder.is_dir():
         return []
+    with os.scandir(folder) as listing:
+        files = sorted(entry.name for entry in listing if entry.name.endswith(".wav") and entry.is_file())
     return [
         BuildJob(
             kind=KIND,
@@ -27,6 +30,5 @@ def discover(src_root: Path) -> list[BuildJob]:
             inputs=(path,),
             settings={"source": str(path)},
         )
-        for path in sorted(folder.glob("*.wav"))
-        if path.is_file()
+        for path in (folder / file for file in files)
     ]

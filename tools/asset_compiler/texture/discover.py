@@ -10,15 +10,18 @@ Import-light (no numpy or Pillow); the bake is :mod:`tools.asset_compiler.textur
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from game.assets.fileio import PACK_SUFFIX
-from tools.asset_compiler.errors import SourceError
 from tools.asset_compiler.jobs import BuildJob
+from tools.asset_compiler.level.references import gltf_references
+from tools.asset_compiler.scans import remembered
 from tools.asset_compiler.sources import GLTF_SUFFIXES, IMAGE_SUFFIXES, output_for_image
 from tools.asset_compiler.texture.settings import SETTINGS_FILE, read_settings_file, settings_for
 
 KIND = "texture"
+SCAN = "texture-settings/1"
 
 
 def discover(src_root: Path) -> list[BuildJob]:
@@ -26,7 +29,8 @@ def discover(src_root: Path) -> list[BuildJob]:
     src_root = Path(src_root)
     jobs: list[BuildJob] = []
     tex_root = src_root / "textures"
-    file_settings = read_settings_file(tex_root / SETTINGS_FILE)
+    settings_file = tex_root / SETTINGS_FILE  # parsed (tomllib) only when it changed
+    file_settings = remembered(SCAN, settings_file, lambda: read_settings_file(settings_file))
     if tex_root.is_dir():
         for image in sorted(p for p in tex_root.rglob("*") if p.suffix.lower() in IMAGE_SUFFIXES):
             name = image.relative_to(tex_root).with_suffix("").as_posix()
@@ -50,15 +54,17 @@ def _level_images(src_root: Path) -> list[tuple[Path, str]]:
     levels = src_root / "levels"
     if not levels.is_dir():
         return out
-    from tools.asset_compiler.level import gltf as level_gltf  # numpy at its top: only when there are levels
-
-    for gltf in sorted(p for p in levels.glob("*/*") if p.suffix.lower() in GLTF_SUFFIXES):
-        try:
-            doc = level_gltf.read_gltf(gltf)
-        except SourceError:
+    with os.scandir(levels) as listing:
+        folders = sorted(entry.name for entry in listing if entry.is_dir())
+    gltfs = []
+    for folder in folders:
+        with os.scandir(levels / folder) as listing:
+            gltfs += [levels / folder / e.name for e in listing if os.path.splitext(e.name)[1].lower() in GLTF_SUFFIXES]
+    for gltf in sorted(gltfs):
+        references = gltf_references(gltf)
+        if references is None:
             continue  # the level job reports it
-        for index, usage in sorted(level_gltf.image_usages(doc).items()):
-            image = level_gltf.image_file(gltf, doc, index)
-            if image is not None and image.is_file() and image.suffix.lower() in IMAGE_SUFFIXES:
+        for image, usage in references.images:
+            if image.suffix.lower() in IMAGE_SUFFIXES and image.is_file():
                 out.append((image, usage))
     return out

@@ -13,7 +13,6 @@ Names ending ``_n`` are normal maps and ``_h`` height maps unless the file says 
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -40,6 +39,8 @@ def read_settings_file(path: Path) -> dict[str, dict[str, Any]]:
     """The parsed textures.toml (empty when absent); any mistake is a SourceError."""
     if not path.is_file():
         return {}
+    import tomllib  # here, not at the top: discovery remembers the result and a no-op build never parses
+
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
