@@ -220,6 +220,7 @@ def run() -> dict:
                 _touch_one(src, round_)
                 touched.append(measure(build_args(src, out, "-j", "2"), env))
             figures[f"{count} models: one touched, wall s"] = round(median(touched, "wall"), 3)
+            figures[f"{count} models: one touched, CPU s"] = round(median(touched, "cpu"), 3)
             figures[f"{count} models: one touched, peak MiB"] = round(median(touched, "peak_mib"), 1)
             shutil.rmtree(src)
             shutil.rmtree(out)
