@@ -29,14 +29,7 @@ import xxhash
 
 from game.assets.fileio import PackError, atomic_write_bytes  # noqa: F401  (re-exported)
 from game.assets.jsontext import JsonProblem, parse_json
-from game.assets.limits import (  # noqa: F401  (MAX_SECTIONS re-exported by its old home)
-    MAX_DIMS,
-    MAX_JSON_DEPTH,
-    MAX_META_BYTES,
-    MAX_SECTIONS,
-    NAME_BYTES,
-    over_limits,
-)
+from game.assets.limits import MAX_DIMS, MAX_JSON_DEPTH, MAX_META_BYTES, NAME_BYTES, over_limits
 from game.errors import LimitError
 
 MAGIC = b"SWPAK\r\n\x1a"
