@@ -47,10 +47,9 @@ def check_assets(assets: Path) -> None:
     from game.anim.model import load_model
     from game.assets.level import load_level
 
-    for name in LEVELS:
-        path = assets / "levels" / f"{name}{PACK_SUFFIX}"
-        if path.exists():
-            load_level(path).close()
+    levels = assets / "levels"
+    for path in sorted(levels.glob(f"*{PACK_SUFFIX}")) if levels.is_dir() else []:
+        load_level(path).close()
     for name in ("soldier", "guard"):
         path = assets / "models" / f"{name}{PACK_SUFFIX}"
         if path.exists():

@@ -19,9 +19,12 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-MAX_IMAGE_BYTES = 256 << 20  # the file itself
-MAX_IMAGE_SIDE = 16384  # texels on a side
-MAX_IMAGE_PIXELS = 12288 * 12288  # 144 Mpixel: 576 MiB decoded to RGBA8
+from game.assets.limits import (  # the one table of limits (docs/limits.md)
+    MAX_IMAGE_BYTES,
+    MAX_IMAGE_PIXELS,
+    MAX_IMAGE_SIDE,
+)
+
 DECODED_BYTES_PER_PIXEL = 4  # every image is baked as RGBA8
 
 

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from game.assets.limits import MAX_CELL_COUNT, MAX_PROPERTY  # the one table of limits (docs/limits.md)
 from game.assets.names import check_pack_name
 from game.assets.pack import Pack, PackError, open_pack
 from game.assets.schema import Fields
@@ -257,20 +258,20 @@ class PropertyRule:
 ENTITY_PROPERTIES: dict[str, dict[str, PropertyRule]] = {
     "player_start": {"facing": PropertyRule("choice", FACINGS)},
     "guard": {
-        "patrol": PropertyRule("distance"),
+        "patrol": PropertyRule("distance", maximum=MAX_PROPERTY),
         "facing": PropertyRule("choice", FACINGS),
         "weapon": PropertyRule("choice", WEAPONS),
     },
     "pickup": {"item": PropertyRule("choice", ITEMS, required=True), "amount": PropertyRule("count", maximum=999)},
-    "door": {"key": PropertyRule("choice", KEYS), "open_height": PropertyRule("distance")},
+    "door": {"key": PropertyRule("choice", KEYS), "open_height": PropertyRule("distance", maximum=MAX_PROPERTY)},
     "elevator": {
-        "travel": PropertyRule("distance", required=True),
-        "speed": PropertyRule("positive"),
-        "wait": PropertyRule("distance"),
+        "travel": PropertyRule("distance", maximum=MAX_PROPERTY, required=True),
+        "speed": PropertyRule("positive", maximum=MAX_PROPERTY),
+        "wait": PropertyRule("distance", maximum=MAX_PROPERTY),
     },
     "exit": {"next": PropertyRule("text")},
     "checkpoint": {},
-    "crate": {"mass": PropertyRule("positive")},
+    "crate": {"mass": PropertyRule("positive", maximum=MAX_PROPERTY)},
 }
 ENTITY_TYPES = tuple(ENTITY_PROPERTIES)
 
@@ -279,7 +280,6 @@ ENTITY_TYPES = tuple(ENTITY_PROPERTIES)
 
 LIGHT_TYPES = ("directional", "point", "spot")
 CAMERA_TYPES = ("perspective", "orthographic")
-MAX_CELL_COUNT = 1 << 26  # collision grid cells
 MATERIAL_DEFAULTS: dict[str, Any] = {
     "base_color": [1.0, 1.0, 1.0, 1.0],
     "base_color_texture": None,

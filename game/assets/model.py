@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from game.assets.limits import MAX_FADE, MAX_FRAME_RATE, MAX_JOINTS  # the one table of limits (docs/limits.md)
 from game.assets.pack import Pack, PackError, open_pack
 from game.assets.schema import Fields
 
@@ -210,11 +211,8 @@ def _stack(pieces: list[np.ndarray], empty: tuple[int, ...]) -> np.ndarray:
 
 # ---------------------------------------------------------------- reader
 
-MAX_JOINTS = 1 << 16  # skin joints are u2
-MAX_FRAME_RATE = 1000.0
-MAX_FADE = 60.0  # seconds
 MESH_SHAPES: dict[str, tuple[int | None, ...]] = {
-    key: (None,) if width is None else (None, None if width == "K" else width)
+    key: (None,) if width is None else (None, width if isinstance(width, int) else None)  # "K": any width
     for key, (_, width) in MESH_ARRAYS.items()
 }
 

@@ -18,9 +18,8 @@ import os
 from pathlib import Path
 
 from game.assets.fileio import PACK_SUFFIX
+from game.assets.limits import MAX_PACK_NAME as MAX_NAME_LENGTH  # the one table of limits (docs/limits.md)
 from game.errors import PackError
-
-MAX_NAME_LENGTH = 1024
 
 
 def pack_name_problem(name: object) -> str | None:

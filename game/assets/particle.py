@@ -16,12 +16,12 @@ from typing import Any
 
 import numpy as np
 
+from game.assets.limits import MAX_LUT_SIZE
+from game.assets.limits import MAX_SPRITE_SIZE as MAX_TEXTURE_SIZE  # the one table of limits (docs/limits.md)
 from game.assets.pack import Pack, PackError
 
 KIND = "particle"
 VERSION = 1
-MAX_TEXTURE_SIZE = 4096  # sprite texels on a side (the compiler refuses larger sources)
-MAX_LUT_SIZE = 1 << 16
 # every emitter's tables: name -> the shape of one row (rate is over [0, duration] s, the rest over life)
 TABLES: dict[str, tuple[int, ...]] = {
     "rate": (),

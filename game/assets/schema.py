@@ -13,18 +13,18 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal, overload
 
 import numpy as np
 
+from game.assets.limits import MAX_COUNT
+from game.assets.limits import MAX_META_NAME as MAX_NAME  # the one table of limits (docs/limits.md)
 from game.errors import PackError
 
 if TYPE_CHECKING:
     from game.assets.pack import Pack
 
 _MISSING = object()
-MAX_NAME = 256  # characters in any name a pack's metadata holds (joints, meshes, entities ...)
-MAX_COUNT = 1 << 31  # counts and offsets: a section can't hold more rows than this
 
 
 class Fields:
@@ -103,6 +103,14 @@ class Fields:
             raise self.fail(where, f"must be one of {', '.join(options)}, not {_show(value)}")
         return value
 
+    @overload
+    def vector(self, value: Any, where: str, n: Literal[2]) -> tuple[float, float]: ...
+    @overload
+    def vector(self, value: Any, where: str, n: Literal[3]) -> tuple[float, float, float]: ...
+    @overload
+    def vector(self, value: Any, where: str, n: Literal[4]) -> tuple[float, float, float, float]: ...
+    @overload
+    def vector(self, value: Any, where: str, n: int) -> tuple[float, ...]: ...
     def vector(self, value: Any, where: str, n: int) -> tuple[float, ...]:
         """``n`` finite numbers."""
         if not isinstance(value, list) or len(value) != n:

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from game.assets.limits import MAX_TEXTURE_SIDE as MAX_SIZE  # the one table of limits (docs/limits.md)
 from game.assets.pack import Pack, PackError, open_pack
 from game.assets.schema import Fields
 
@@ -118,7 +119,6 @@ def texture_pack(
     return meta, {mip_section(i): level for i, level in enumerate(levels)}
 
 
-MAX_SIZE = 16384  # texels on a side: what GL_MAX_TEXTURE_SIZE is on current GPUs
 USAGES = ("color", "normal")
 
 
@@ -148,7 +148,7 @@ def read_texture(pack: Pack) -> TextureData:
         raise PackError(f"{path}: texture has no levels")
     if len(sizes) > MAX_SIZE.bit_length():
         raise f.fail("levels", f"{len(sizes)} levels; a {MAX_SIZE} texture has at most {MAX_SIZE.bit_length()}")
-    levels = []
+    levels: list[TextureLevel] = []
     for index, size in enumerate(sizes):
         where = f"levels[{index}]"
         if not isinstance(size, list) or len(size) != 2:

@@ -11,11 +11,10 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
 from typing import Any
 
-MAX_DEPTH = 32  # tables and arrays nested deeper than this are refused
-MAX_INT = (1 << 63) - 1  # an int64: anything larger is not a count, an index or a size
+from game.assets.limits import MAX_TOML_DEPTH as MAX_DEPTH  # the one table of limits (docs/limits.md)
+from game.assets.limits import MAX_TOML_INT as MAX_INT
 
 
 class TomlProblem(ValueError):
@@ -33,6 +32,8 @@ _AT_END = re.compile(r"\s*\(at end of document\)")
 
 def parse_toml(text: str) -> dict[str, Any]:
     """The table of ``text``; TomlProblem for bad TOML, deep nesting, huge or non-finite numbers."""
+    import tomllib  # here, not at the top: a no-op build imports this module and parses no TOML
+
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -11,8 +11,9 @@ import os
 import shutil
 from pathlib import Path
 
+from game.assets.limits import MAX_USER_FILE_BYTES  # the one table of limits (docs/limits.md)
+
 APP = "sweetwater"
-MAX_USER_FILE_BYTES = 1 << 20  # settings and saves are a few KiB; anything larger is not ours
 # what a hostile or damaged file can make a parser raise (deep nesting, 5000-digit integers, inf)
 PARSE_ERRORS = (ValueError, RecursionError, OverflowError, UnicodeDecodeError)
 

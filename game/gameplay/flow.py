@@ -114,12 +114,14 @@ class GameFlow:
         try:
             level = load_level(self.asset_root / "levels" / f"{name}{PACK_SUFFIX}")
         except SweetwaterError as exc:
-            return self._refuse_level(name, exc)
+            self._refuse_level(name, exc)
+            return None
         try:
             world = GameWorld(level, self._models(), seed=self.seed, inventory=inventory, level_name=name)
         except SweetwaterError as exc:
             level.close()
-            return self._refuse_level(name, exc)
+            self._refuse_level(name, exc)
+            return None
         assert world.player is not None  # GameWorld raises when a level has no player_start
         self.problem = None
         if checkpoint is not None:

@@ -18,6 +18,8 @@ from pathlib import Path
 from typing import Any, Literal, overload
 
 from game.assets.jsontext import JsonProblem, parse_json
+from game.assets.limits import MAX_BURSTS, MAX_CURVE_KEYS, MAX_EFFECT_BYTES, MAX_EMITTERS, MAX_GRADIENT_STOPS
+from game.assets.limits import MAX_PARTICLES as MAX_PARTICLES_LIMIT  # the one table of limits (docs/limits.md)
 from game.assets.pack import atomic_write_bytes
 from game.particles.curves import Curve, Gradient
 from game.particles.errors import EffectError
@@ -30,8 +32,8 @@ SORTS = ("none", "distance", "oldest_first", "youngest_first")
 SPACES = ("world", "local")
 FLIPBOOK_MODES = ("fps", "lifetime")
 TRIGGERS = ("birth", "death", "collision")
-MAX_PARTICLES_LIMIT = 1_000_000
-MAX_EFFECT_BYTES = 16 << 20  # a .particle.json (the editor writes a few KiB)
+# The source limits (MAX_* above, game/assets/limits.py): the loader refuses more before any
+# table is sampled, so an effect never bakes into a pack that the game's reader would refuse.
 
 Vec3 = tuple[float, float, float]
 RGBA = tuple[float, float, float, float]
@@ -351,6 +353,8 @@ class _Reader:
             return Curve.constant(_check_number(self, key, value, lo, None, None))
         if not isinstance(value, list) or not value:
             raise self.fail(key, "must be a number or a non-empty list of [t, value] keys")
+        if len(value) > MAX_CURVE_KEYS:
+            raise self.fail(key, f"{len(value)} keys, over the limit of {MAX_CURVE_KEYS}")
         keys: list[tuple[float, float]] = []
         for i, item in enumerate(value):
             where = f"{key}[{i}]"
@@ -369,6 +373,8 @@ class _Reader:
             return Gradient()
         if not isinstance(value, list) or not value:
             raise self.fail(key, "must be a non-empty list of {t, color} stops")
+        if len(value) > MAX_GRADIENT_STOPS:
+            raise self.fail(key, f"{len(value)} stops, over the limit of {MAX_GRADIENT_STOPS}")
         stops: list[tuple[float, tuple[float, float, float, float]]] = []
         for i, item in enumerate(value):
             r = _Reader(self.path, self.at(f"{key}[{i}]"), item)
@@ -437,10 +443,14 @@ def _read_color_range(r: _Reader, key: str) -> ColorRange:
     raise r.fail(key, "must be [r, g, b, a] or {min, max}")
 
 
-def _read_emitter(path: str, where: str, data: Any, depth: int = 0) -> Emitter:
+def _read_emitter(path: str, where: str, data: Any, depth: int = 0, count: list[int] | None = None) -> Emitter:
     r = _Reader(path, where, data)
     if depth > 8:
         raise r.fail("children", "sub-emitters nest deeper than 8 levels")
+    count = [0] if count is None else count  # emitters read so far, in the whole effect
+    count[0] += 1
+    if count[0] > MAX_EMITTERS:
+        raise r.fail("name", f"more than {MAX_EMITTERS} emitters (with sub-emitters) in one effect")
     e = Emitter()
     e.name = r.string("name", "emitter") or "emitter"
     e.seed = r.integer("seed", 0, 0, 2**32 - 1)
@@ -458,6 +468,8 @@ def _read_emitter(path: str, where: str, data: Any, depth: int = 0) -> Emitter:
     bursts = [] if bursts is None else bursts
     if not isinstance(bursts, list):
         raise em.fail("bursts", "must be a list")
+    if len(bursts) > MAX_BURSTS:
+        raise em.fail("bursts", f"{len(bursts)} bursts, over the limit of {MAX_BURSTS}")
     for i, item in enumerate(bursts):
         b = _Reader(path, em.at(f"bursts[{i}]"), item)
         e.emission.bursts.append(
@@ -595,7 +607,8 @@ def _read_emitter(path: str, where: str, data: Any, depth: int = 0) -> Emitter:
         trigger = c.choice("trigger", "death", TRIGGERS)
         if c.get("emitter") is None:
             raise c.fail("emitter", "required")
-        e.children.append(SubEmitter(trigger, _read_emitter(path, c.at("emitter"), c.data["emitter"], depth + 1)))
+        child = _read_emitter(path, c.at("emitter"), c.data["emitter"], depth + 1, count)
+        e.children.append(SubEmitter(trigger, child))
         c.done()
     r.done()
     return e
@@ -613,9 +626,13 @@ def effect_from_dict(data: Any, path: str = "<effect>") -> Effect:
     emitters = r.get("emitters")
     if not isinstance(emitters, list) or not emitters:
         raise r.fail("emitters", "must be a non-empty list")
-    effect = Effect(name, [_read_emitter(path, f"emitters[{i}]", e) for i, e in enumerate(emitters)])
+    if len(emitters) > MAX_EMITTERS:
+        raise r.fail("emitters", f"{len(emitters)} emitters, over the limit of {MAX_EMITTERS}")
+    count = [0]
+    effect = Effect(name, [_read_emitter(path, f"emitters[{i}]", e, 0, count) for i, e in enumerate(emitters)])
+    walked = effect.walk()
     seen: set[str] = set()
-    for where, emitter in effect.walk():
+    for where, emitter in walked:
         if emitter.name in seen:
             raise EffectError(path, f"{where}.name", f"duplicate emitter name {emitter.name!r}")
         seen.add(emitter.name)

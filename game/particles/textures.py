@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from game.assets.images import ImageProblem, decode_errors, open_image
+from game.assets.limits import MAX_SPRITE_SIZE as MAX_TEXTURE_SIZE
 from game.assets.names import PathRefused, resolve_source
-from game.assets.particle import MAX_TEXTURE_SIZE
 from game.particles.effect import Effect
 from game.particles.errors import EffectError
 

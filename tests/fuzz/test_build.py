@@ -4,6 +4,7 @@ and leaves its old pack byte for byte, or succeeds and its pack validates)."""
 
 from __future__ import annotations
 
+import json
 import shutil
 import tempfile
 from pathlib import Path
@@ -26,6 +27,7 @@ def _make_src(root: Path) -> None:
     shutil.copytree(ASSETS_REAL / "simplecube", root / "models" / "cube")
     (root / "models" / "cube" / "cube.anim.toml").write_text("[model]\nscale = 0.5\n")
     shutil.copytree(BOX, root / "levels" / "box")
+    _add_player_start(root / "levels" / "box" / "BoxTextured.gltf")
     particles = root / "particles"
     (particles / "textures").mkdir(parents=True)
     shutil.copy(REPO / "assets_src" / "particles" / "bullet_impact.particle.json", particles)
@@ -37,6 +39,14 @@ def _make_src(root: Path) -> None:
     (root / "textures" / "textures.toml").write_text("[puff]\nmax_size = 16\n")
     (root / "sounds").mkdir()
     shutil.copy(REPO / "assets_src" / "sounds" / "dry_fire.wav", root / "sounds")
+
+
+def _add_player_start(gltf: Path) -> None:
+    """A level needs one player_start (the level schema): a node on top of the box."""
+    doc = json.loads(gltf.read_text())
+    doc["nodes"].append({"name": "PlayerStart", "translation": [0.0, 0.6, 0.0], "extras": {"entity": "player_start"}})
+    doc["scenes"][doc.get("scene", 0)]["nodes"].append(len(doc["nodes"]) - 1)
+    gltf.write_text(json.dumps(doc))
 
 
 @pytest.fixture(scope="session")

@@ -20,13 +20,12 @@ version; an unchanged hash means the output is up to date and is not rewritten.
 from __future__ import annotations
 
 import importlib
-import os
-import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from tools.asset_compiler.errors import BuildWarnings, SourceError
+from tools.asset_compiler.sources import SourceFolder
 
 
 @dataclass(frozen=True)
@@ -91,15 +90,12 @@ def discover_all(src_root: Path) -> list[BuildJob]:
     jobs: list[BuildJob] = []
     for kind in sorted(IMPORTERS):
         jobs.extend(discover_kind(kind, src_root))
-    top = Path(src_root).resolve()
+    folder = SourceFolder(src_root)
     for job in jobs:
         for path in job.inputs:
-            if not Path(path).resolve().is_relative_to(top):
-                raise SourceError(
-                    path, None, f"resolves outside the source folder {top} (a link?); refusing to read it"
-                )
-            if not stat.S_ISREG(os.stat(path).st_mode):  # a FIFO or a device would block the hashing
-                raise SourceError(path, None, "is not a regular file; refusing to read it")
+            problem = folder.problem(path)
+            if problem:
+                raise SourceError(path, None, problem)
     seen: dict[str, BuildJob] = {}
     for job in sorted(jobs, key=lambda job: (job.output, str(job.inputs[:1]))):
         if job.output in seen:

@@ -18,6 +18,54 @@ GLTF_SUFFIXES = (".gltf", ".glb")  # glTF scene files
 LEVEL_SUFFIXES = (*GLTF_SUFFIXES, ".blend")  # a level's one scene file (.blend: exported through Blender)
 
 
+class SourceFolder:
+    """Whether a source file is one the build may read: a regular file inside the source
+    folder once symlinks are followed (a mod's tree may link to any file on the machine,
+    or hold a FIFO that would block the hashing).
+
+    Cheap enough for every input of every no-op build: the path is normalized as text and
+    each folder on it is lstat-ed once per build (a model's files share theirs); only a
+    path through a link, or one with a ``..``, is resolved with ``realpath``.
+    """
+
+    def __init__(self, root: str | os.PathLike[str]) -> None:
+        self.cwd = os.getcwd()
+        self.base = os.path.normpath(os.path.join(self.cwd, root))
+        self.real = os.path.realpath(self.base)
+        self._linked: dict[str, bool] = {}  # folder -> it or a folder above it (inside base) is a link
+
+    def _through_link(self, folder: str) -> bool:
+        known = self._linked.get(folder)
+        if known is None:
+            if len(folder) <= len(self.base):
+                known = False
+            else:
+                known = os.path.islink(folder) or self._through_link(os.path.dirname(folder))
+            self._linked[folder] = known
+        return known
+
+    def problem(self, path: str | os.PathLike[str]) -> str | None:
+        """Why the build must not read ``path`` (one phrase), or None."""
+        raw = os.fspath(path)
+        full = os.path.normpath(os.path.join(self.cwd, raw))
+        inside = full.startswith(self.base.rstrip(os.sep) + os.sep)
+        try:
+            if inside and ".." not in Path(raw).parts:  # the common case: text, and one lstat
+                info = os.lstat(full)
+                linked = stat.S_ISLNK(info.st_mode) or self._through_link(os.path.dirname(full))
+            else:
+                linked = True  # ".." after a link climbs from where the link points, not from the text
+            if linked:
+                if not Path(os.path.realpath(raw)).is_relative_to(self.real):
+                    return f"resolves outside the source folder {self.real} (a link?); refusing to read it"
+                info = os.stat(raw)
+        except OSError as exc:
+            return exc.strerror or str(exc)
+        if not stat.S_ISREG(info.st_mode):  # a FIFO or a device would block the hashing
+            return "is not a regular file; refusing to read it"
+        return None
+
+
 def output_for_image(src_root: Path, image: Path, level_folder: Path | None = None) -> str | None:
     """The pack a source image bakes to, or None if it is outside the texture roots.
 

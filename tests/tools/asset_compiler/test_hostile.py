@@ -262,6 +262,30 @@ def test_a_source_file_linked_from_outside_is_never_read(tmp_path: Path) -> None
     assert not (tmp_path / "out" / "models").exists()
 
 
+def test_a_source_folder_linked_from_outside_is_never_read(tmp_path: Path) -> None:
+    """A linked folder (not only a linked file), a path climbing through a link with ``..``,
+    a FIFO: each refused; files inside, and links that stay inside, are read."""
+    from tools.asset_compiler.sources import SourceFolder
+
+    src, elsewhere = tmp_path / "src", tmp_path / "elsewhere"
+    (src / "models" / "ok").mkdir(parents=True)
+    elsewhere.mkdir()
+    (elsewhere / "m.md5mesh").write_text("x")
+    (src / "models" / "ok" / "m.md5mesh").write_text("x")
+    os.symlink(elsewhere, src / "models" / "linked")
+    os.symlink(src / "models" / "ok", src / "models" / "alias")
+    os.symlink(elsewhere / "sub", src / "models" / "up")
+    (elsewhere / "sub").mkdir()
+    os.mkfifo(src / "models" / "ok" / "pipe.md5mesh")
+    folder = SourceFolder(src)
+    assert folder.problem(src / "models" / "ok" / "m.md5mesh") is None
+    assert folder.problem(src / "models" / "alias" / "m.md5mesh") is None
+    assert "resolves outside" in (folder.problem(src / "models" / "linked" / "m.md5mesh") or "")
+    assert "resolves outside" in (folder.problem(f"{src}/models/up/../m.md5mesh") or "")
+    assert "not a regular file" in (folder.problem(src / "models" / "ok" / "pipe.md5mesh") or "")
+    assert "resolves outside" in (folder.problem(tmp_path / "elsewhere" / "m.md5mesh") or "")
+
+
 def test_a_bake_the_game_would_refuse_fails_and_keeps_the_old_pack(tmp_path: Path, monkeypatch) -> None:
     """The build checks each bake with the game's reader before writing (jobs.bake_job)."""
     from tests.tools.asset_compiler.model.md5_samples import ANIM, MESH

@@ -5,7 +5,8 @@ or one .blend that the bake exports through Blender (:mod:`tools.asset_compiler.
 The pack has the geometry (cleaned, with tangents, merged by material into batches),
 materials that name their texture packs, lights, cameras, entities and the collision
 of the play plane z = 0 (docs/levels.md). Import-light (no numpy, trimesh or pymeshlab
-at import) so that a no-op build is quick; the bake is :mod:`tools.asset_compiler.level.bake`.
+at import; the glTF is parsed only when it changed, :mod:`tools.asset_compiler.level.references`)
+so that a no-op build is quick; the bake is :mod:`tools.asset_compiler.level.bake`.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from pathlib import Path
 from game.assets.fileio import PACK_SUFFIX
 from tools.asset_compiler.errors import SourceError
 from tools.asset_compiler.jobs import BuildJob
+from tools.asset_compiler.level.references import gltf_references
 from tools.asset_compiler.level.settings import DEFAULT_SETTINGS
 from tools.asset_compiler.sources import LEVEL_SUFFIXES
 
@@ -36,25 +38,14 @@ def discover(src_root: Path) -> list[BuildJob]:
     jobs: list[BuildJob] = []
     if not root.is_dir():
         return jobs
-    from tools.asset_compiler.level import gltf as level_gltf  # numpy at its top: only when there are levels
-
     for folder in sorted(p for p in root.iterdir() if p.is_dir()):
         gltf = level_file(folder)
         inputs = [gltf]
-        try:
-            # a .blend is its own input: what it uses is known only to Blender, at bake time
-            doc = None if gltf.suffix.lower() == ".blend" else level_gltf.read_gltf(gltf)
-        except SourceError:
-            doc = None  # bake() reports it with the real message
-        if doc is not None:
-            inputs += [p for p in level_gltf.buffer_files(gltf, doc) if p.is_file()]
-            for index in sorted(level_gltf.image_usages(doc)):
-                try:
-                    image = level_gltf.image_file(gltf, doc, index)
-                except SourceError:
-                    continue  # outside the source root: the bake reports it
-                if image is not None and image.is_file():
-                    inputs.append(image)
+        # a .blend is its own input: what it uses is known only to Blender, at bake time
+        references = None if gltf.suffix.lower() == ".blend" else gltf_references(gltf)
+        if references is not None:  # None: bake() reports the bad file with the real message
+            inputs += [p for p in references.buffers if p.is_file()]
+            inputs += [image for image, _ in references.images if image.is_file()]
         unique = sorted(set(inputs), key=lambda p: (p != gltf, str(p)))
         output = f"levels/{folder.name}{PACK_SUFFIX}"
         jobs.append(BuildJob(KIND, folder.name, output, tuple(unique), dict(DEFAULT_SETTINGS)))

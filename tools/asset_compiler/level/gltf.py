@@ -13,12 +13,18 @@ import struct
 import urllib.parse
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeGuard
 
 import numpy as np
 
 from game.anim.quat import matrix_to_quat, qnormalize, quat_to_matrix
 from game.assets.jsontext import JsonProblem, parse_json
+from game.assets.limits import (  # the one table of limits (docs/limits.md)
+    MAX_COORDINATE,
+    MAX_GLTF_BYTES,
+    MAX_PLACED_NODES,
+)
+from game.assets.limits import MAX_GLTF_NAME as MAX_NAME
 from game.assets.names import PathRefused, resolve_source
 from game.errors import LimitError
 from tools.asset_compiler.errors import SourceError
@@ -28,10 +34,6 @@ GLB_MAGIC = b"glTF"
 GLB_JSON = b"JSON"
 GLB_BIN = b"BIN\x00"
 COLOR_SLOTS = ("baseColorTexture", "emissiveTexture")
-MAX_PLACED_NODES = 100_000  # a node listed as the child of many parents is placed once per path
-MAX_GLTF_BYTES = 256 << 20  # a .gltf or .glb file, and each external buffer it names
-MAX_NAME = 1024  # characters of a node's name (the level pack keeps node names)
-MAX_COORDINATE = 1e9  # metres: a transform or a position beyond this is not a level (float32 overflows)
 
 
 def read_gltf(path: Path) -> dict[str, Any]:
@@ -287,7 +289,7 @@ def scene_nodes(path: Path, doc: dict[str, Any]) -> list[SceneNode]:
     return out
 
 
-def is_index(value: Any, table: list[Any]) -> bool:
+def is_index(value: Any, table: list[Any]) -> TypeGuard[int]:
     """Whether ``value`` is an integer index into ``table`` (not a bool, not negative)."""
     return isinstance(value, int) and not isinstance(value, bool) and 0 <= value < len(table)
 

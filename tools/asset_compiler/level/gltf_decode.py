@@ -27,6 +27,7 @@ from typing import Any, TypeGuard
 
 import numpy as np
 
+from game.assets.limits import MAX_ACCESSOR_BYTES, MAX_DATA_URI_CHARS  # the one table of limits (docs/limits.md)
 from game.assets.names import PathRefused, resolve_source
 from game.errors import LimitError
 from tools.asset_compiler.errors import BuildWarnings, SourceError
@@ -97,9 +98,7 @@ QUANTIZED_TARGETS: dict[str, set[tuple[str, int, bool]]] = {
 MORPHED = ("POSITION", "NORMAL", "TANGENT", "TEXCOORD_0")  # what the bake uses of a target
 
 # an accessor with no bufferView is zeros the file does not pay for: cap what it may ask
-MAX_ACCESSOR_BYTES = 256 << 20
 # a buffer embedded as base64 text: about 48 MiB of data; larger ones belong in a .bin file
-MAX_DATA_URI_CHARS = 64 << 20
 
 
 # ---------------------------------------------------------------- small checked readers

@@ -1,11 +1,12 @@
 """Mesh clean-up for level geometry (tangents: tools/asset_compiler/tangents.py).
 
 Render meshes keep their UV seams and hard edges: vertices are welded only where
-position (within the weld distance), normal and UV all agree, then pymeshlab removes
-duplicate and zero-area faces and unreferenced vertices, and computes normals where
-the source had none. Collision meshes are positions only, so pymeshlab merges close
-vertices there with the same explicit threshold (its default, 1% of the bounding
-box, would swallow thin geometry) and the plane sections come out closed.
+position (within the weld distance), normal and UV all agree, then duplicate and
+zero-area faces and unreferenced vertices are removed, and normals are computed (angle
+weighted) where the source had none. Collision meshes are positions only, so close
+vertices are merged there with the same explicit threshold, and the plane sections
+come out closed. numpy only: these are what MeshLab's filters of the same names do, and
+importing pymeshlab took 0.2 s of a 1 KB level's bake (issue 14, "Builds").
 """
 
 from __future__ import annotations
@@ -13,7 +14,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pymeshlab
 
 from tools.asset_compiler.level.settings import WELD_DISTANCE
 
@@ -57,7 +57,7 @@ def clean_render_mesh(
     weld: float = WELD_DISTANCE,
 ) -> RenderMesh:
     """Weld, drop duplicate/degenerate faces and unused vertices, fill in missing normals."""
-    positions = np.asarray(positions, dtype=np.float64)
+    positions = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
     faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
     if uvs is None:
         uvs = np.zeros((len(positions), 2))
@@ -65,47 +65,116 @@ def clean_render_mesh(
     positions, normals, uvs, faces = weld_attributes(
         positions, np.asarray(normals, np.float64) if has_normals else None, np.asarray(uvs, np.float64), faces, weld
     )
-    mesh = pymeshlab.Mesh(
-        vertex_matrix=positions,
-        face_matrix=faces.astype(np.int32),
-        v_normals_matrix=normals if has_normals else np.zeros((0, 3)),
-        v_tex_coords_matrix=uvs,
-        v_scalar_array=np.arange(len(positions), dtype=np.float64),  # which source vertex each one is
-    )
-    ms = pymeshlab.MeshSet()
-    ms.add_mesh(mesh)
-    ms.meshing_remove_duplicate_faces()
-    ms.meshing_remove_null_faces()
-    ms.meshing_remove_unreferenced_vertices()
-    if not has_normals:
-        ms.compute_normal_per_vertex(weightmode="By Angle")
-    out = ms.current_mesh()
-    # pymeshlab's Mesh() recomputes vertex normals from the faces: take the file's back
-    kept = np.rint(out.vertex_scalar_array()).astype(np.int64)
-    n = normals[kept] if has_normals and normals is not None else out.vertex_normal_matrix()
+    faces = drop_bad_faces(positions, faces)
+    kept, faces = drop_unreferenced(len(positions), faces)
+    positions, uvs = positions[kept], uvs[kept]
+    n = normals[kept] if has_normals and normals is not None else angle_weighted_normals(positions, faces)
     length = np.linalg.norm(n, axis=1, keepdims=True)
     n = np.where(length > 1e-12, n / np.maximum(length, 1e-12), [0.0, 1.0, 0.0])
-    return RenderMesh(
-        out.vertex_matrix().copy(), n, out.vertex_tex_coord_matrix().copy(), out.face_matrix().astype(np.int64)
-    )
+    return RenderMesh(positions, n, uvs, faces)
 
 
 def clean_collision_mesh(
     positions: np.ndarray, faces: np.ndarray, weld: float = WELD_DISTANCE
 ) -> tuple[np.ndarray, np.ndarray]:
     """Positions only: merge close vertices (explicit threshold), drop bad faces."""
-    ms = pymeshlab.MeshSet()
-    ms.add_mesh(
-        pymeshlab.Mesh(
-            vertex_matrix=np.asarray(positions, np.float64), face_matrix=np.asarray(faces, np.int32).reshape(-1, 3)
-        )
-    )
-    ms.meshing_merge_close_vertices(threshold=pymeshlab.PureValue(weld))
-    ms.meshing_remove_duplicate_faces()
-    ms.meshing_remove_null_faces()
-    ms.meshing_remove_unreferenced_vertices()
-    out = ms.current_mesh()
-    return out.vertex_matrix().copy(), out.face_matrix().astype(np.int64)
+    positions = np.asarray(positions, np.float64).reshape(-1, 3)
+    faces = np.asarray(faces, np.int64).reshape(-1, 3)
+    representative = merge_close_vertices(positions, weld)
+    faces = drop_bad_faces(positions, representative[faces])
+    kept, faces = drop_unreferenced(len(positions), faces)
+    return positions[kept], faces
+
+
+def drop_bad_faces(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """The faces without the zero-area ones (a repeated vertex, or three in a line) and
+    without repeats of a face already kept (the same three vertices, in any order)."""
+    if len(faces) == 0:
+        return faces.reshape(0, 3)
+    a, b, c = (positions[faces[:, i]] for i in range(3))
+    area = np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    faces = faces[area > 0.0]
+    _, first = np.unique(np.sort(faces, axis=1), axis=0, return_index=True)
+    return faces[np.sort(first)]
+
+
+def drop_unreferenced(count: int, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(indices of the vertices some face uses, in their order; the faces renumbered to them)."""
+    used = np.zeros(count, bool)
+    used[faces.reshape(-1)] = True
+    kept = np.flatnonzero(used)
+    remap = np.full(count, -1, np.int64)
+    remap[kept] = np.arange(len(kept))
+    return kept, remap[faces].reshape(-1, 3)
+
+
+def angle_weighted_normals(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Vertex normals: each face's unit normal weighted by its corner's angle (unnormalized)."""
+    out = np.zeros_like(positions)
+    if len(faces) == 0:
+        return out
+    corners = positions[faces]  # (m, 3 corners, xyz)
+    face_normal = _unit(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]))
+    for i in range(3):
+        e1 = _unit(corners[:, (i + 1) % 3] - corners[:, i])
+        e2 = _unit(corners[:, (i + 2) % 3] - corners[:, i])
+        angle = np.arccos(np.clip(np.einsum("ij,ij->i", e1, e2), -1.0, 1.0))
+        np.add.at(out, faces[:, i], face_normal * angle[:, None])
+    return out
+
+
+def merge_close_vertices(positions: np.ndarray, radius: float) -> np.ndarray:
+    """For each vertex, the vertex it merges into (itself if none), as MeshLab's "merge close
+    vertices" does. Neighbours are found in a grid of ``radius`` cells, so it is linear in
+    the vertex count, with no spatial library."""
+    n = len(positions)
+    label = np.arange(n)
+    if n < 2 or not radius > 0:
+        return label
+    cells = np.floor(positions / radius).astype(np.int64)
+    cells -= cells.min(axis=0)
+    span = cells.max(axis=0) + 3
+    if float(np.prod(span.astype(np.float64))) >= 2.0**62:  # coordinates too far apart to key: no merging
+        return label
+    key = (cells[:, 0] * span[1] + cells[:, 1]) * span[2] + cells[:, 2]
+    order = np.argsort(key, kind="stable")
+    cell_keys, cell_start, cell_count = np.unique(key[order], return_index=True, return_counts=True)
+    pairs_i, pairs_j = [], []
+    # the cell itself and half of its 26 neighbours: each pair of cells is looked at once
+    offsets = [(dx, dy, dz) for dx in (-1, 0, 1) for dy in (-1, 0, 1) for dz in (-1, 0, 1)][13:]
+    for dx, dy, dz in offsets:
+        other = key + (dx * span[1] + dy) * span[2] + dz
+        at = np.minimum(np.searchsorted(cell_keys, other), len(cell_keys) - 1)
+        found = cell_keys[at] == other
+        counts = np.where(found, cell_count[at], 0)
+        if not counts.any():
+            continue
+        ends = np.cumsum(counts)
+        i = np.repeat(np.arange(n), counts)
+        j = order[np.repeat(cell_start[at], counts) + np.arange(ends[-1]) - np.repeat(ends - counts, counts)]
+        close = np.linalg.norm(positions[i] - positions[j], axis=1) <= radius
+        if (dx, dy, dz) == (0, 0, 0):
+            close &= i < j
+        pairs_i.append(i[close])
+        pairs_j.append(j[close])
+    i, j = (np.concatenate(pairs_i), np.concatenate(pairs_j)) if pairs_i else (label[:0], label[:0])
+    # MeshLab's rule, in vertex order: a vertex still standing takes every standing vertex
+    # within the radius (not transitively: a chain of close points is not one point)
+    if len(i) == 0:
+        return label
+    a, b = np.concatenate([i, j]), np.concatenate([j, i])
+    by_first = np.argsort(a, kind="stable")
+    a, b = a[by_first], b[by_first]
+    centres, starts = np.unique(a, return_index=True)
+    ends = np.append(starts[1:], len(a))
+    standing = np.ones(n, bool)
+    for centre, start, end in zip(centres.tolist(), starts.tolist(), ends.tolist(), strict=True):
+        if standing[centre]:
+            near = b[start:end]
+            near = near[standing[near]]
+            label[near] = centre
+            standing[near] = False
+    return label
 
 
 def _unit(v: np.ndarray) -> np.ndarray:

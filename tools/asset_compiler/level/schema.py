@@ -19,6 +19,10 @@ from typing import Any
 
 # how far (metres) an entity may stand off the play plane z = 0 and still be on it
 PLANE_TOLERANCE = 0.01
+# the largest number of metres, seconds or kilograms an entity property may hold: a
+# speed of 1e300 is finite but overflows the game's physics. game/assets/limits.py
+# MAX_PROPERTY (this module imports nothing outside the standard library; a test keeps them equal)
+PROPERTY_MAX = 1e6
 
 
 @dataclass(frozen=True)
@@ -127,7 +131,15 @@ ENTITY_LIST: tuple[EntityType, ...] = (
         "guard",
         "walks `patrol` metres each way from its start",
         (
-            Field("patrol", "distance", 4.0, "metres walked each way from the start", unit="metres", soft_max=30.0),
+            Field(
+                "patrol",
+                "distance",
+                4.0,
+                "metres walked each way from the start",
+                unit="metres",
+                soft_max=30.0,
+                maximum=PROPERTY_MAX,
+            ),
             Field("facing", "choice", "left", "which way the guard looks at the start", FACINGS),
             Field("weapon", "choice", "rifle", "what the guard shoots with", WEAPONS),
         ),
@@ -147,7 +159,15 @@ ENTITY_LIST: tuple[EntityType, ...] = (
         "opens for the keycard of `key`",
         (
             Field("key", "choice", "none", "the keycard that opens it (none: opens for anyone)", KEYS),
-            Field("open_height", "distance", 2.5, "how far the panel slides up", unit="metres", soft_max=10.0),
+            Field(
+                "open_height",
+                "distance",
+                2.5,
+                "how far the panel slides up",
+                unit="metres",
+                soft_max=10.0,
+                maximum=PROPERTY_MAX,
+            ),
         ),
         "Door",
     ),
@@ -155,9 +175,17 @@ ENTITY_LIST: tuple[EntityType, ...] = (
         "elevator",
         "rises `travel` metres from where it is placed",
         (
-            Field("travel", "distance", None, "metres it rises from where it is placed", unit="metres", soft_max=30.0),
-            Field("speed", "positive", 2.0, "metres per second", soft_max=10.0),
-            Field("wait", "distance", 1.5, "seconds it waits at each end", soft_max=10.0),
+            Field(
+                "travel",
+                "distance",
+                None,
+                "metres it rises from where it is placed",
+                unit="metres",
+                soft_max=30.0,
+                maximum=PROPERTY_MAX,
+            ),
+            Field("speed", "positive", 2.0, "metres per second", soft_max=10.0, maximum=PROPERTY_MAX),
+            Field("wait", "distance", 1.5, "seconds it waits at each end", soft_max=10.0, maximum=PROPERTY_MAX),
         ),
         "Elevator",
     ),
@@ -171,7 +199,7 @@ ENTITY_LIST: tuple[EntityType, ...] = (
     EntityType(
         "crate",
         "a movable box",
-        (Field("mass", "positive", 20.0, "kilograms", soft_max=200.0),),
+        (Field("mass", "positive", 20.0, "kilograms", soft_max=200.0, maximum=PROPERTY_MAX),),
         "Crate",
     ),
 )

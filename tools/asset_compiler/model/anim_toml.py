@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from game.assets.limits import MAX_ANIM_TOML_BYTES as MAX_TOML_BYTES  # the one table of limits (docs/limits.md)
 from game.assets.tomltext import TomlProblem, parse_toml
 from tools.asset_compiler.errors import SourceError
 from tools.asset_compiler.sources import read_source_bytes
@@ -31,7 +32,6 @@ ANIM_KEYS = {"priority", "loop", "prioritized", "fade"}
 MODEL_KEYS = {"scale", "hidden"}
 
 
-MAX_TOML_BYTES = 1 << 20
 MIN_SCALE, MAX_SCALE = 1e-6, 1e6  # source units per metre: anything else overflows or vanishes
 
 

@@ -340,5 +340,5 @@ def load_rgba(path: Path) -> np.ndarray:
             return np.asarray(image, dtype=np.uint8).copy()
     except ImageProblem as exc:
         raise (LimitError if exc.limit else SourceError)(path, None, f"cannot read image: {exc}") from None
-    except (FileNotFoundError, *decode_errors()) as exc:
+    except (FileNotFoundError, *decode_errors()) as exc:  # type: ignore[misc]  # a tuple built at run time
         raise SourceError(path, None, f"cannot read image: {exc}") from None

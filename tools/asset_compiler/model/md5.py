@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from game.assets.limits import MAX_MD5_BYTES  # the one table of limits (docs/limits.md)
 from tools.asset_compiler.errors import SourceError
 from tools.asset_compiler.sources import read_source_bytes
 
@@ -30,7 +31,6 @@ _TOKEN = re.compile(r'//[^\n]*|("[^"\n]*"|[(){}]|(?:[^\s(){}"/]|/(?!/))+|"|/)')
 _INT_TOKEN = re.compile(r"[+-]?\d+\Z")
 BIAS_TOLERANCE = 1e-3
 MAX_FLAGS = 63
-MAX_MD5_BYTES = 256 << 20  # a .md5mesh or .md5anim file (docs/limits.md)
 
 
 def _no_warn(path: str, line: int | None, message: str) -> None:

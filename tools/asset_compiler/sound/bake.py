@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from game.assets.limits import MAX_WAV_BYTES  # the one table of limits (docs/limits.md)
 from game.assets.sound import CHANNELS, MAX_RATE, MIN_RATE, SoundData, sound_pack
 from game.errors import LimitError
 from tools.asset_compiler.errors import BuildWarnings, SourceError
@@ -20,8 +21,6 @@ from tools.asset_compiler.jobs import BakeResult, BuildJob
 from tools.asset_compiler.sources import read_source_bytes
 
 PCM, IEEE_FLOAT, EXTENSIBLE = 1, 3, 0xFFFE
-
-MAX_WAV_BYTES = 256 << 20  # a sound source (docs/limits.md)
 
 
 def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:

@@ -32,12 +32,17 @@ def _refuse(path: Path, exc: BaseException) -> SourceError:
     return SourceError(path, None, f"cannot read image: {exc}")
 
 
+def _read_errors() -> tuple[type[BaseException], ...]:
+    """What reading a source image may raise: a missing file, a refused header, a corrupt body."""
+    return (FileNotFoundError, ImageProblem, *decode_errors())
+
+
 def load_rgba(path: Path) -> np.ndarray:
     """An image file as (H, W, 4) u1 RGBA, top row first (size checked on the header first)."""
     try:
         with open_image(path) as image:
             return np.asarray(image.convert("RGBA"), dtype=np.uint8).copy()
-    except (FileNotFoundError, ImageProblem, *decode_errors()) as exc:
+    except _read_errors() as exc:
         raise _refuse(path, exc) from None
 
 
@@ -47,7 +52,7 @@ def load_height(path: Path) -> np.ndarray:
         with open_image(path) as image:
             image.load()
             return _height_rows(image)
-    except (FileNotFoundError, ImageProblem, *decode_errors()) as exc:
+    except _read_errors() as exc:
         raise _refuse(path, exc) from None
 
 
@@ -124,7 +129,7 @@ def _chain(
             chain = StripChain(width, height, usage, srgb, start, encoder)
             for _, rgba in _top_strips(image, kind, float(settings.get("strength", 2.0))):
                 chain.add(rgba)
-    except (FileNotFoundError, ImageProblem, *decode_errors()) as exc:
+    except _read_errors() as exc:
         raise _refuse(source, exc) from None
     return chain, usage, opaque
 

@@ -272,6 +272,8 @@ class StripChain:
         """The kept levels below the top as RGBA8, largest first (once, after every strip)."""
         out: list[np.ndarray] = []
         level, self._level1 = self._level1, None
+        if level is None:  # a 1x1 source has no level below the top
+            return out
         for index in range(1, len(self.sizes)):
             if index > 1:
                 level = self._next(level)

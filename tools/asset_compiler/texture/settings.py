@@ -16,6 +16,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from game.assets.limits import (
+    MAX_TEXTURE_SETTINGS_BYTES as MAX_SETTINGS_BYTES,  # the one table of limits (docs/limits.md)
+)
 from game.assets.tomltext import TomlProblem, parse_toml
 from tools.asset_compiler.errors import SourceError
 from tools.asset_compiler.sources import read_source_bytes
@@ -25,7 +28,6 @@ COMPRESSIONS = ("auto", "rgba8", "bc1", "bc3", "bc5")
 DEFAULTS: dict[str, Any] = {"compression": "auto", "max_size": 2048, "strength": 2.0}
 KEYS = {"kind", "compression", "max_size", "srgb", "strength"}
 SETTINGS_FILE = "textures.toml"
-MAX_SETTINGS_BYTES = 1 << 20
 
 
 def kind_from_name(stem: str) -> str:

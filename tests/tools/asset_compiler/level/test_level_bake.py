@@ -194,7 +194,7 @@ def _node(doc: dict, name: str) -> dict:
         ),
         (
             lambda d: _node(d, "Guard").update(extras={"entity": "guard", "patrol": "far"}),
-            "node Guard: guard patrol = 'far': expected a number of metres >= 0",
+            "node Guard: guard patrol = 'far': expected a number of metres >= 0 and <= 1e+06",
         ),
         (
             lambda d: _node(d, "Guard").update(extras={"entity": "guard", "patroll": 3}),

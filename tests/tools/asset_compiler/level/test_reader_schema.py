@@ -25,3 +25,13 @@ def test_the_reader_accepts_exactly_what_the_schema_accepts(value) -> None:
         for field in spec.fields:
             rule = ENTITY_PROPERTIES[spec.name][field.name]
             assert (rule.problem(value) is None) == (field.check(value) is None), (spec.name, field.name, value)
+
+
+def test_the_schemas_property_bound_is_the_limits_table() -> None:
+    """schema.py imports nothing outside the standard library (the add-on carries it), so it
+    keeps the number itself: it must be game/assets/limits.py's."""
+    from game.assets.limits import MAX_PROPERTY
+
+    assert schema.PROPERTY_MAX == MAX_PROPERTY
+    numbers = [f for spec in schema.ENTITY_LIST for f in spec.fields if f.kind in ("distance", "positive")]
+    assert numbers and all(f.maximum == MAX_PROPERTY for f in numbers)
