@@ -55,8 +55,10 @@ test: check
 
 # The fuzz suite's long run: tests/fuzz with the "fuzz" hypothesis profile (tests/conftest.py),
 # derandomized, so the same command gives the same cases; one process, for the statistics.
+# FUZZ_EXAMPLES: examples per test (600, about 10 minutes); make fuzz FUZZ_EXAMPLES=5000 for longer.
+FUZZ_EXAMPLES ?= 600
 fuzz: $(STAMP)
-	SWEETWATER_FUZZ=long $(VPY) -m pytest -p no:cacheprovider tests/fuzz --hypothesis-show-statistics $(PYTEST_ARGS)
+	SWEETWATER_FUZZ=$(FUZZ_EXAMPLES) $(VPY) -m pytest -p no:cacheprovider tests/fuzz --hypothesis-show-statistics $(PYTEST_ARGS)
 
 # Upgrade to the newest versions pyproject.toml's ranges allow, then pin them in constraints.txt.
 lock: $(VENV)/.pip

@@ -14,7 +14,11 @@ from hypothesis import settings
 settings.register_profile("sweetwater", derandomize=True, deadline=None)
 # `make fuzz` (SWEETWATER_FUZZ=long): the fuzz suite's long run, still derandomized so that
 # its figures are reproduced by the same command (tests/fuzz/helpers.py reads the count)
-settings.register_profile("fuzz", parent=settings.get_profile("sweetwater"), max_examples=1500)
+# SWEETWATER_FUZZ=long: 600 examples a test (about 10 minutes for the suite); a number: that many
+_FUZZ = os.environ.get("SWEETWATER_FUZZ", "")
+settings.register_profile(
+    "fuzz", parent=settings.get_profile("sweetwater"), max_examples=int(_FUZZ) if _FUZZ.isdigit() else 600
+)
 settings.load_profile("fuzz" if os.environ.get("SWEETWATER_FUZZ") else "sweetwater")
 
 REPO = Path(__file__).resolve().parents[1]

@@ -9,12 +9,15 @@ import copy
 import io
 import tempfile
 from pathlib import Path
+from typing import Any
+from unittest import mock
 
 import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
 from game.assets.pack import DTYPES, MAX_DIMS, encode_pack
+from game.errors import LimitError
 from tests.fuzz.exercise import use_file
 from tests.fuzz.helpers import EXPECTED, examples, mutate_tree, within
 from tools.asset_compiler.validate import validate_file
@@ -80,6 +83,17 @@ def _no_traceback(argv: list[str]) -> None:
     assert "internal error" not in err.getvalue() and "Traceback" not in err.getvalue(), err.getvalue()
 
 
+def _hostile_encode(meta: Any, arrays: dict[str, np.ndarray]) -> bytes:
+    """The pack bytes, as a hostile tool would write them: our writer refuses metadata that
+    breaks the reader's JSON rules (a 19-digit integer, deep nesting), and a crafted pack
+    need not come from our writer, so those are written anyway for the reader to refuse."""
+    try:
+        return encode_pack(meta, arrays)
+    except LimitError:
+        with mock.patch("game.assets.pack.parse_json"):  # skip only the writer's own JSON check
+            return encode_pack(meta, arrays)
+
+
 @examples(40)
 @given(data=st.data())
 def test_a_mutated_pack_is_refused_in_one_line_or_plays(good_packs, data) -> None:
@@ -92,9 +106,9 @@ def test_a_mutated_pack_is_refused_in_one_line_or_plays(good_packs, data) -> Non
     if how in ("arrays", "both"):
         arrays = mutate_arrays(data, arrays)
     try:
-        blob = bytearray(encode_pack(meta, arrays))
-    except (TypeError, ValueError):
-        return  # the writer refuses it (not JSON, or not storable): nothing reaches a reader
+        blob = bytearray(_hostile_encode(meta, arrays))
+    except (TypeError, ValueError, LimitError):
+        return  # the writer refuses it (not JSON, not storable, over a size limit): nothing reaches a reader
     if how == "bytes":
         for _ in range(data.draw(st.integers(1, 4), label="flips")):
             blob[data.draw(st.integers(0, len(blob) - 1), label="byte")] ^= data.draw(st.integers(1, 255))
