@@ -11,8 +11,6 @@ Shell completion is click's: ``eval "$(_SWEETWATER_COMPLETE=bash_source sweetwat
 
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
 import os
 import sys
 import traceback
@@ -137,6 +135,9 @@ def display_problem() -> str | None:
         if os.environ.get("WAYLAND_DISPLAY"):
             return None
         return "no display (DISPLAY is not set; run under a desktop session or Xvfb)"
+    import ctypes  # here, not at the top: every command line imports this module, few open a window
+    import ctypes.util
+
     name = ctypes.util.find_library("X11")
     if name is None:
         return None  # can't check without Xlib: let the window library try

@@ -31,6 +31,7 @@ class SourceFolder:
     def __init__(self, root: str | os.PathLike[str]) -> None:
         self.cwd = os.getcwd()
         self.base = os.path.normpath(os.path.join(self.cwd, root))
+        self.prefix = self.base.rstrip(os.sep) + os.sep
         self.real = os.path.realpath(self.base)
         self._linked: dict[str, bool] = {}  # folder -> it or a folder above it (inside base) is a link
 
@@ -47,10 +48,14 @@ class SourceFolder:
     def problem(self, path: str | os.PathLike[str]) -> str | None:
         """Why the build must not read ``path`` (one phrase), or None."""
         raw = os.fspath(path)
-        full = os.path.normpath(os.path.join(self.cwd, raw))
-        inside = full.startswith(self.base.rstrip(os.sep) + os.sep)
+        climbs = ".." in raw and ".." in raw.split(os.sep)
+        if climbs:
+            full = os.path.normpath(os.path.join(self.cwd, raw))
+        else:  # string work only: a "." or "//" in it can't lead out, and links are lstat-ed below
+            full = raw if raw.startswith(os.sep) else os.path.join(self.cwd, raw)
+        inside = full.startswith(self.prefix)
         try:
-            if inside and ".." not in Path(raw).parts:  # the common case: text, and one lstat
+            if inside and not climbs:  # the common case: text, and one lstat
                 info = os.lstat(full)
                 linked = stat.S_ISLNK(info.st_mode) or self._through_link(os.path.dirname(full))
             else:
