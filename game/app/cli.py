@@ -126,14 +126,15 @@ def command(verbose: int, quiet: bool, **values: object) -> int:
     from game.engine.log import setup_logging
 
     setup_logging(console_level=log_level(verbose, quiet))
+    if not options.headless:  # first: without a window the packs don't matter
+        problem = display_problem()
+        if problem is not None:
+            raise SweetwaterError(f"{problem}; use --headless (--demo: a bot plays)")
     check_assets(options.assets)
     if options.headless:
         from game.app.headless import run_headless
 
         return run_headless(options)
-    problem = display_problem()
-    if problem is not None:
-        raise SweetwaterError(f"{problem}; use --headless (--demo: a bot plays)")
     from game.app.window import WindowApp
 
     return WindowApp(options).run()
