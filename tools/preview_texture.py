@@ -161,6 +161,11 @@ class PreviewTexture:
         for tag in self.shown_by:
             self.dpg.configure_item(tag, texture_tag=self._raw_tag)
 
+    @property
+    def shown_tag(self) -> str:
+        """The Dear PyGui texture to show: the static one, or the raw one it fell back to."""
+        return self._raw_tag if self.ctx is not None and not self.direct else self.tag
+
     def present(self) -> None:
         """After drawing a frame into :attr:`target`: show it (fallback: read it back)."""
         if self.ctx is None:

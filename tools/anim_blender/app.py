@@ -9,6 +9,8 @@ preview (``viewport.py``). Callbacks run on the main thread
 
 from __future__ import annotations
 
+import os
+import shlex
 import sys
 import time
 from collections.abc import Callable
@@ -28,9 +30,12 @@ from game.engine.cli import (
     verbosity_options,
 )
 from game.engine.userfiles import DEFAULT_ASSETS, default_assets
+from tools.anim_blender.budget import PreviewBudget
 from tools.anim_blender.document import AnimDocument, DocumentError
+from tools.anim_blender.folder_dialog import FolderDialog
 from tools.anim_blender.layout import build_model_panels, build_window, srgb255
 from tools.anim_blender.mix import Mix
+from tools.anim_blender.mix_memory import MixChoice, MixMemory
 from tools.anim_blender.viewport import Viewport
 from tools.editor_loop import EditorLoop
 from tools.editor_prompts import UnsavedChangesPrompt
@@ -38,12 +43,20 @@ from tools.editor_prompts import UnsavedChangesPrompt
 DEFAULT_OUT = DEFAULT_ASSETS  # under the working folder, like the game's --assets
 ERROR_COLOUR = (255, 110, 100, 255)
 OK_COLOUR = (170, 220, 170, 255)
+# per-animation widgets whose values a user types or drags: Ctrl+Z / Ctrl+Y end their
+# editing first, so the field cannot write its stale text back over the undo
+VALUE_FIELDS = ("prio", "fade", "time", "speed")
+TEXT_FIELDS = ("joint_filter", "open_dialog:path", "save_as_dialog:path")
+FIRST_DRAW_FRAMES = 2  # frames drawn after opening before the (slow) first upload
+CHAR_PX = 7  # Dear PyGui's default font: pixels a character
 
 
 class AnimBlender(EditorLoop):
     """The window: an animation table, a joint tree, the preview and the mix panel."""
 
-    def __init__(self, out_root: str | Path = DEFAULT_OUT, preview_size=(512, 512)) -> None:
+    def __init__(
+        self, out_root: str | Path = DEFAULT_OUT, preview_size=(512, 512), memory: MixMemory | None = None
+    ) -> None:
         self.out_root = Path(out_root)
         self.doc: AnimDocument | None = None
         self.mix: Mix | None = None
@@ -63,6 +76,17 @@ class AnimBlender(EditorLoop):
         self._fps_t0, self._fps_frames, self.fps = time.perf_counter(), 0, 0.0
         self._drag_last: tuple[float, float] | None = None
         self._drag_mode: str | None = None
+        self.budget = PreviewBudget()
+        self.memory = memory if memory is not None else MixMemory()
+        self._released_field: str | None = None  # a field whose editing Ctrl+Z/Y ended
+        self._frames_since_load = 0
+        self._preview_shown = False  # the image shows the drawn preview, not a placeholder
+        self._drew_last = False
+        self._counted_last = True
+        self.open_dialog = FolderDialog("open_dialog", "Open a model folder", "Open", self._open_chosen)
+        self.save_as_dialog = FolderDialog(
+            "save_as_dialog", "Save as a new model folder", "Save as", self._save_as_chosen, must_exist=False
+        )
 
     # ------------------------------------------------------------------ building
     def build(self) -> None:
@@ -242,10 +266,56 @@ class AnimBlender(EditorLoop):
         if self._ctrl_down():
             action()
 
+    def _typing(self) -> bool:
+        """A text field has the keyboard, or a dialog is up: single keys are text."""
+        if any(dpg.does_item_exist(t) and dpg.is_item_active(t) for t in TEXT_FIELDS):
+            return True
+        return any(dpg.is_item_shown(t) for t in ("open_dialog", "save_as_dialog", "discard_prompt"))
+
     def plain_key(self, action: Callable[[], Any]) -> None:
-        """Single-key shortcuts, except while typing in the filter or with Ctrl held."""
-        if not self._ctrl_down() and not dpg.is_item_active("joint_filter"):
+        """Single-key shortcuts, except while typing (the filter, a dialog) or with Ctrl held."""
+        if not self._ctrl_down() and not self._typing():
             action()
+
+    def active_field(self) -> str | None:
+        """The per-animation value field being edited (has the keyboard), if any."""
+        if self.doc is None:
+            return None
+        for name in self.doc.animation_names:
+            for kind in VALUE_FIELDS:
+                tag = f"{kind}:{name}"
+                if dpg.does_item_exist(tag) and dpg.is_item_active(tag):
+                    return tag
+        return None
+
+    def history_key(self, action: Callable[[], Any]) -> None:
+        """Ctrl+Z / Ctrl+Y: one document step per press, also while a just-edited field
+        still has the keyboard. The field's editing ends first (its own text undo and its
+        stale text are dropped, :meth:`_drop_field_jobs`), then the widgets show the
+        document's values again."""
+        if not self._ctrl_down():
+            return
+        field = self.active_field()
+        if field is not None:
+            self._released_field = field
+            # focusing another panel ends the field's editing (Dear PyGui has no other way)
+            dpg.focus_item("right" if field.split(":", 1)[0] in ("prio", "fade") else "left")
+        action()
+
+    def _drop_field_jobs(self, jobs: list | None) -> list | None:
+        """Callbacks to run this frame: a value field's own reaction to Ctrl+Z / Ctrl+Y
+        (its text undo) and anything a released field sends before it lets go are dropped."""
+        if not jobs:
+            return jobs
+        aliases = [dpg.get_item_alias(j[1]) if isinstance(j[1], int) else str(j[1]) for j in jobs]
+        history = self._ctrl_down() and any(a in ("key_z", "key_y") for a in aliases)
+
+        def dropped(alias: str) -> bool:
+            if alias == self._released_field:
+                return True
+            return history and alias.split(":", 1)[0] in VALUE_FIELDS
+
+        return [j for j, a in zip(jobs, aliases, strict=True) if not dropped(a)]
 
     # ------------------------------------------------------------------ files
     def guard(self, action: Callable[[], None], what: str) -> None:
@@ -256,22 +326,60 @@ class AnimBlender(EditorLoop):
         self.prompt.resolve(choice)
 
     def request_quit(self) -> None:
+        self.remember_mix()
         self.guard(dpg.stop_dearpygui, "closing")
 
     def ask_open(self) -> None:
-        dpg.show_item("open_dialog")
+        """File > Open: the folder dialog, in the current model's folder."""
+        self.open_dialog.show(self.doc.folder if self.doc is not None else None)
 
-    def on_open_dialog(self, sender, app_data) -> None:
-        path = app_data.get("file_path_name") if isinstance(app_data, dict) else None
-        if path:
-            self.open_model(path)
+    def _open_chosen(self, folder: Path) -> str | None:
+        """The dialog's Open: a bad folder keeps the dialog up with its error line."""
+        if self.doc is not None and self.doc.dirty:
+            self.open_dialog.hide()  # the unsaved-changes prompt asks next
+            self.open_model(folder)
+            return None
+        return None if self.load(folder) else self.status
+
+    def ask_save_as(self) -> None:
+        """File > Save as: a new model folder beside this one (name_copy to start with)."""
+        if self.doc is None:
+            self.set_status("open a model folder first", error=True)
+            return
+        self.save_as_dialog.show(self.doc.folder.with_name(f"{self.doc.folder.name}_copy"))
+
+    def _save_as_chosen(self, folder: Path) -> str | None:
+        """Copy the model's sources into ``folder``, save the edits there, open it and
+        build its pack (named after the new folder); the original stays as it was saved."""
+        doc = self.doc
+        if doc is None:
+            return "no model open"
+        try:
+            doc.save_as(folder)
+        except DocumentError as exc:
+            return str(exc)
+        choice = self.mix_choice()
+        if not self.load(folder, choice):
+            return self.status
+        return None if self.save() else self.status
+
+    def revert(self) -> None:
+        """Back to the last saved settings: one undo step, so Ctrl+Z brings the edits back."""
+        if self.doc is None:
+            return
+        if self.doc.revert():
+            self.set_status("reverted to the saved settings (Ctrl+Z brings the edits back)")
+        else:
+            self.set_status("nothing to revert: no unsaved changes")
+        self.refresh()
 
     def open_model(self, folder: str | Path) -> None:
         """Open a model folder, asking first when the current one has unsaved changes."""
         self.guard(lambda: self.load(folder), "opening another model")
 
-    def load(self, folder: str | Path) -> bool:
-        """Open a model folder now; a bad one shows its error and keeps the current model."""
+    def load(self, folder: str | Path, choice: MixChoice | None = None) -> bool:
+        """Open a model folder now; a bad one shows its error and keeps the current model.
+        The mix is ``choice``, else the one this model was last previewed with, else idle."""
         from game.assets.model import load_model
         from game.assets.pack import PackError, encode_pack, load_pack_bytes
 
@@ -287,18 +395,67 @@ class AnimBlender(EditorLoop):
         except Exception as exc:  # a compiler bug must not close the editor: report it
             self.set_status(f"{folder}: cannot open: internal error: {type(exc).__name__}: {exc}", error=True)
             return False
+        self.remember_mix()
         self.doc = doc
         self.mix = Mix(model, doc.settings)
         self._applied_revision = doc.revision
         self.viewport.set_model(model)
+        self._show_placeholder("preview_loading")
+        self._frames_since_load = 0
         names = doc.animation_names
         self.selected = next((n for n in names if doc.settings[n].priority > 0), names[0])
         self._build_model_panels()
-        first = "idle" if "idle" in names else names[0]
-        self.set_in_mix(first, True)
+        choice = choice or self.memory.get(doc.folder, names)
+        if choice is None:
+            self.set_in_mix("idle" if "idle" in names else names[0], True)
+        else:
+            self.apply_mix_choice(choice)
         warn = f" ({len(doc.warnings)} warnings: {doc.warnings[0]})" if doc.warnings else ""
         self.set_status(f"opened {doc.folder}: {len(doc.joint_names)} joints, {len(names)} animations{warn}")
         return True
+
+    # ------------------------------------------------------------------ the mix, remembered
+    def mix_choice(self) -> MixChoice | None:
+        """The current mix: the animations in it (in the order they joined), speeds, pauses."""
+        if self.mix is None:
+            return None
+        tracks = self.mix.tracks
+        order = {i.name: i.order for i in self.mix.animator.instances}
+        active = sorted((n for n in self.mix.names if tracks[n].active), key=lambda n: order.get(n, 1 << 30))
+        speeds = {n: tracks[n].speed for n in self.mix.names if tracks[n].speed != 1.0}
+        return MixChoice(active, speeds, [n for n in self.mix.names if tracks[n].paused])
+
+    def apply_mix_choice(self, choice: MixChoice) -> None:
+        for name, speed in choice.speeds.items():
+            self.mix.set_speed(name, speed)
+            dpg.set_value(f"speed:{name}", speed)
+        for name in choice.paused:
+            self.mix.set_paused(name, True)
+            dpg.configure_item(f"play:{name}", label="play")
+        for name in choice.active:
+            self.set_in_mix(name, True)
+
+    def remember_mix(self) -> None:
+        """Keep the open model's mix for the next time it is opened (this session or later)."""
+        choice = self.mix_choice()
+        if self.doc is not None and choice is not None and choice.active:
+            self.memory.remember(self.doc.folder, choice)
+
+    # ------------------------------------------------------------------ the preview image
+    def _show_placeholder(self, tag: str) -> None:
+        """Show a placeholder (no model, loading) instead of the preview texture."""
+        self._preview_shown = False
+        if dpg.does_item_exist("preview_image"):
+            dpg.configure_item("preview_image", texture_tag=tag, uv_min=(0.0, 0.0), uv_max=(1.0, 1.0))
+
+    def _show_preview(self) -> None:
+        """The preview has drawn: show its texture (the part drawn at the budget's scale)."""
+        out = self.viewport.output
+        if out is None:
+            return
+        uv_min, uv_max = self.viewport.shown_uv()
+        dpg.configure_item("preview_image", texture_tag=out.shown_tag, uv_min=uv_min, uv_max=uv_max)
+        self._preview_shown = True
 
     def save(self) -> bool:
         if self.doc is None:
@@ -315,28 +472,74 @@ class AnimBlender(EditorLoop):
 
     # ------------------------------------------------------------------ frame loop
     def frame(self) -> None:
-        """One editor frame: callbacks, settings to the mix, playback, preview, draw."""
-        dpg.run_callbacks(dpg.get_callback_queue())
+        """One editor frame: callbacks, settings to the mix, playback, preview (within the
+        frame budget), draw."""
+        dpg.run_callbacks(self._drop_field_jobs(dpg.get_callback_queue()))
         now = time.perf_counter()
-        dt, self._last_time = min(now - self._last_time, 0.1), now
+        frame_s, self._last_time = now - self._last_time, now
+        dt = min(frame_s, 0.1)
         if self._frames > 0:
+            self.budget.record(frame_s * 1e3, self._drew_last, now, counted=self._counted_last)
             self.viewport.attach()
+        if self._released_field is not None and not dpg.is_item_active(self._released_field):
+            self._released_field = None
+            self.refresh()  # the field shows the document's value again
         if self.viewport.error and not self._preview_error_shown:
             self._preview_error_shown = True
             self.set_status(self.viewport.error, error=True)
+        drew = False
         if self.mix is not None and self.doc is not None:
             if self._applied_revision != self.doc.revision:
                 self._applied_revision = self.doc.revision
                 self.mix.apply_settings(self.doc.settings)
             self.mix.advance(dt)
-            self.viewport.render(self.mix)  # straight into the widget's texture
+            # the panels are drawn (laid out) before the first upload, which takes a while
+            if self._frames_since_load >= FIRST_DRAW_FRAMES and self.budget.due(now):
+                self.viewport.scale = self.budget.scale
+                drew = self.viewport.render(self.mix) is True  # straight into the widget's texture
+                if drew:
+                    self._show_preview()
             self._update_tracks()
+        self._frames_since_load += 1
+        self._drew_last, self._counted_last = drew, not self.viewport.last_uploaded
         dpg.render_dearpygui_frame()
         self._frames += 1
         self._fps_frames += 1
         elapsed = time.perf_counter() - self._fps_t0
         if elapsed > 0.5:
             self.fps, self._fps_t0, self._fps_frames = self._fps_frames / elapsed, time.perf_counter(), 0
+
+    # ------------------------------------------------------------------ the command box
+    def command_args(self) -> list[str]:
+        """The mix as a ``sweetwater-assets preview`` command line (arguments)."""
+        pack = _display_path(self.out_root / "models" / f"{self.doc.name}.swpak")
+        args = ["sweetwater-assets", "preview", pack]
+        for spec in self.mix.cli_specs():
+            args += ["--anim", spec]
+        return args + ["-o", f"{self.doc.name}.png"]
+
+    def command_text(self, columns: int) -> str:
+        """The command for the box: one argument a line, long words (the pack's path)
+        broken after a ``/`` with a backslash-newline, which the shell joins again."""
+        args = [shlex.quote(a) for a in self.command_args()]
+        lines = [f"{args[0]} {args[1]}"]
+        rest, i = [], 2
+        while i < len(args):
+            if args[i] == "--anim" or args[i] == "-o":
+                rest.append(f"{args[i]} {args[i + 1]}")
+                i += 2
+            else:
+                rest.append(args[i])
+                i += 1
+        lines += ["\\\n".join(_break_word("  " + word, columns - 2)) for word in rest]
+        return " \\\n".join(lines)
+
+    def copy_command(self) -> None:
+        """The copy button: the command on one line, to paste into a shell."""
+        if self.doc is None or self.mix is None:
+            return
+        dpg.set_clipboard_text(shlex.join(self.command_args()))
+        self.set_status("copied the command line")
 
     def _update_tracks(self) -> None:
         mix = self.mix
@@ -349,13 +552,46 @@ class AnimBlender(EditorLoop):
             dpg.set_value(f"weight:{name}", w)
             dpg.configure_item(f"weight:{name}", overlay=f"weight {w:.2f}")
         if not dpg.is_item_active("cli_command"):
-            pack = self.out_root / "models" / f"{self.doc.name}.swpak"
-            lines = [f"sweetwater-assets preview {pack}"] + [f"  --anim {spec}" for spec in mix.cli_specs()]
-            dpg.set_value("cli_command", " \\\n".join(lines + [f"  -o {self.doc.name}.png"]))
-        dpg.set_value(
-            "stats",
-            f"{self.fps:.0f} fps   preview {self.viewport.render_ms:.1f} ms   {len(mix.animator.instances)} playing",
-        )
+            width = dpg.get_item_rect_size("cli_command")[0] or 330
+            dpg.set_value("cli_command", self.command_text(max(24, int(width) // CHAR_PX - 3)))
+        dpg.set_value("stats", self.stats_line())
+
+    def stats_line(self) -> str:
+        """Frame rate, the preview's cost and scale, and what the mix is doing."""
+        mix = self.mix
+        running = [i for i in mix.animator.instances if i.stopping is None]
+        paused = sum(1 for i in running if i.paused)
+        if not running:
+            doing = "nothing in the mix"
+        elif not mix.playing:
+            doing = f"{len(running)} in the mix, all paused"
+        elif paused:
+            doing = f"{len(running) - paused} playing, {paused} paused"
+        else:
+            doing = f"{len(running)} playing"
+        scale = f" at {self.viewport.drawn_scale:.0%}" if self.viewport.drawn_scale < 1 else ""
+        return f"{self.fps:.0f} fps   preview {self.viewport.render_ms:.1f} ms{scale}   {doing}"
+
+
+def _display_path(path: Path) -> str:
+    """A path as short as it is exact: relative to the working folder when under it."""
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path.resolve()) if not path.is_absolute() else os.path.normpath(path)
+
+
+def _break_word(text: str, columns: int) -> list[str]:
+    """``text`` in pieces of at most ``columns`` characters, broken after a ``/`` where it
+    can be (continuation pieces start at column 0: a shell joins them into one word)."""
+    pieces = []
+    while len(text) > columns:
+        cut = text.rfind("/", 0, columns - 1) + 1
+        if cut <= 2:
+            cut = columns - 1
+        pieces.append(text[:cut])
+        text = text[cut:]
+    return pieces + [text]
 
 
 PROG = "sweetwater-anim"

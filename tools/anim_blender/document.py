@@ -1,7 +1,8 @@
 """The edited model: per-animation settings with undo/redo, saved into anim.toml.
 
-A document is one model source folder (``<name>.md5mesh``, its ``.md5anim`` files, an
-optional ``<name>.anim.toml``). Opening bakes the folder once with the compiler's own
+A document is one model source folder (one ``.md5mesh``, its ``.md5anim`` files, an
+optional anim.toml named after the mesh or the folder: the compiler's rule,
+:func:`tools.asset_compiler.model.anim_toml.anim_toml_path`). Opening bakes the folder once with the compiler's own
 code, so the joints, clips and the settings the game would get are exactly the bake's.
 Edits change an immutable snapshot of every animation's settings; undo and redo hold
 whole snapshots (a model has a few dozen animations at most). Saving rewrites only the
@@ -20,7 +21,7 @@ from typing import Any
 import tomlkit
 
 from tools.asset_compiler.errors import BuildWarnings, SourceError
-from tools.asset_compiler.model.anim_toml import parse_anim_toml
+from tools.asset_compiler.model.anim_toml import anim_toml_path, parse_anim_toml
 
 MAX_UNDO = 500
 MAX_FADE = 10.0
@@ -62,11 +63,17 @@ class AnimDocument:
     """One model folder being edited."""
 
     def __init__(
-        self, folder: Path, meta: dict[str, Any], arrays: dict[str, Any], toml_text: str | None, warnings: list[str]
+        self,
+        folder: Path,
+        meta: dict[str, Any],
+        arrays: dict[str, Any],
+        toml_text: str | None,
+        warnings: list[str],
+        toml_path: Path | None = None,
     ) -> None:
         self.folder = folder
-        self.name = folder.name
-        self.toml_path = folder / f"{folder.name}.anim.toml"
+        self.name = folder.name  # the pack's name, as the compiler's build names it
+        self.toml_path = toml_path if toml_path is not None else folder / f"{folder.name}.anim.toml"
         self.meta = meta
         self.arrays = arrays
         self.warnings = warnings
@@ -117,9 +124,9 @@ class AnimDocument:
             raise DocumentError(f"{folder}: cannot bake: {exc}") from None
         if not meta["animations"]:
             raise DocumentError(f"{folder}: no .md5anim files beside the mesh")
-        toml_path = folder / f"{folder.name}.anim.toml"
+        toml_path = anim_toml_path(folder, next(folder.glob("*.md5mesh")))  # the bake checked both
         text = toml_path.read_text(encoding="utf-8") if toml_path.exists() else None
-        return cls(folder, meta, arrays, text, list(warnings.lines))
+        return cls(folder, meta, arrays, text, list(warnings.lines), toml_path)
 
     # ------------------------------------------------------------------ state
     @property
@@ -213,6 +220,17 @@ class AnimDocument:
         self.revision += 1
         return label
 
+    def revert(self) -> bool:
+        """Back to the saved settings, as one undoable step; False when there is nothing to revert."""
+        if not self.dirty:
+            return False
+        self.undo_stack.append(("revert", self.settings))
+        del self.undo_stack[:-MAX_UNDO]
+        self.redo_stack.clear()
+        self.settings = dict(self.saved)
+        self.revision += 1
+        return True
+
     def redo(self) -> str | None:
         if not self.redo_stack:
             return None
@@ -278,6 +296,39 @@ class AnimDocument:
         self.toml_text = text
         self.saved = dict(self.settings)
         return self.rebuild_pack(out_root)
+
+    def save_as(self, folder: str | os.PathLike[str]) -> Path:
+        """Copy this model's source files into a new ``folder`` and write the edited
+        anim.toml there (named after the .md5mesh, the compiler's rule); this document
+        and its folder are left as they are. Returns the new folder's anim.toml."""
+        import shutil
+
+        folder = Path(folder).resolve()
+        if folder == self.folder:
+            raise DocumentError(f"{folder}: that is this model's folder (use Save)")
+        if folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
+            raise DocumentError(f"{folder}: already exists (choose a new folder name)")
+        mesh = next(self.folder.glob("*.md5mesh"))
+        text = self.render_toml()
+        try:
+            parse_check = folder.parent / f".{folder.name}.anim.toml.tmp"
+            folder.parent.mkdir(parents=True, exist_ok=True)
+            parse_check.write_text(text, encoding="utf-8")
+            try:
+                parse_anim_toml(parse_check)
+            except SourceError as exc:
+                raise DocumentError(f"not saved, the result would not parse: {exc}") from None
+            finally:
+                parse_check.unlink()
+            folder.mkdir(parents=True, exist_ok=True)
+            for source in sorted(self.folder.iterdir()):
+                if source.is_file() and not source.name.endswith((".anim.toml", ".tmp")):
+                    shutil.copy2(source, folder / source.name)
+            toml_path = folder / f"{mesh.stem}.anim.toml"
+            toml_path.write_text(text, encoding="utf-8")
+        except OSError as exc:
+            raise DocumentError(f"{folder}: cannot write: {exc}") from None
+        return toml_path
 
     def rebuild_pack(self, out_root: str | os.PathLike[str]) -> Path:
         """Bake this model into ``out_root/models/<name>.swpak`` as the compiler's build does."""

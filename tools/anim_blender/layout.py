@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import dearpygui.dearpygui as dpg
+import numpy as np
 
 from tools.preview_texture import UV_MAX, UV_MIN, PreviewTexture
 from tools.window_theme import bind_flat_backgrounds
@@ -20,6 +21,13 @@ if TYPE_CHECKING:
 LEFT_WIDTH = 440
 TRACK_WIDTH = 210
 VIEWPORT_SIZE = (1320, 860)
+# the Animations table's columns: fixed widths from the first frame (fitting them to
+# their contents showed one-character columns until the table had been drawn once)
+ANIM_COLUMNS = (("mix", 30), ("animation", 124), ("priority", 84), ("loop", 30), ("fade (s)", 84))
+PLACEHOLDER_TEXT = {
+    "preview_none": ("No model open", "File > Open (O), or: sweetwater-anim MODEL_DIR"),
+    "preview_loading": ("Loading the model...", "the preview starts in a moment"),
+}
 
 
 def srgb255(linear_rgb) -> tuple[int, int, int, int]:
@@ -28,6 +36,27 @@ def srgb255(linear_rgb) -> tuple[int, int, int, int]:
 
     r, g, b = (int(round(float(c) * 255)) for c in linear_to_srgb(linear_rgb))
     return (r, g, b, 255)
+
+
+def placeholder_pixels(size: tuple[int, int], title: str, line: str) -> np.ndarray:
+    """(W*H*4,) float RGBA of the preview's background colour with two centred lines:
+    what the preview shows before it has drawn (never the noise the direct texture is
+    found by, tools/preview_texture.py)."""
+    from PIL import Image, ImageDraw
+
+    from game.gameplay.hud import font
+    from game.render.context import linear_to_srgb
+    from tools.anim_blender.viewport import CLEAR
+
+    w, h = size
+    background = tuple(int(round(float(c) * 255)) for c in linear_to_srgb(CLEAR[:3]))
+    image = Image.new("RGBA", (w, h), background + (255,))
+    draw = ImageDraw.Draw(image)
+    for text, size_px, colour, dy in ((title, 22, (200, 204, 212), -16), (line, 13, (150, 154, 164), 16)):
+        f = font(max(8, int(size_px * min(w, h) / 512)))
+        tw = draw.textlength(text, font=f)
+        draw.text(((w - tw) / 2, h / 2 + dy * min(w, h) / 512 - size_px / 2), text, font=f, fill=colour + (255,))
+    return (np.asarray(image, np.float32) / 255.0).reshape(-1)
 
 
 def build_window(editor: AnimBlender) -> None:
@@ -39,16 +68,10 @@ def build_window(editor: AnimBlender) -> None:
     )
     w, h = editor.viewport.size
     with dpg.texture_registry() as registry:
-        editor.viewport.output = PreviewTexture(dpg, "preview_tex", (w, h), registry, shown_by=("preview_image",))
-    dpg.add_file_dialog(
-        show=False,
-        callback=editor.on_open_dialog,
-        tag="open_dialog",
-        width=640,
-        height=420,
-        directory_selector=True,
-        label="Open a model folder",
-    )
+        # the image shows a placeholder until the preview has drawn a frame (app.py)
+        editor.viewport.output = PreviewTexture(dpg, "preview_tex", (w, h), registry)
+        for tag, (title, line) in PLACEHOLDER_TEXT.items():
+            dpg.add_static_texture(w, h, placeholder_pixels((w, h), title, line), tag=tag)
     # A plain window sized to the viewport, without a background (the viewport's clear
     # colour shows): a primary window always fills its background, which costs
     # llvmpipe about 10 ms a frame at this size; panels likewise (tools/window_theme.py).
@@ -70,6 +93,10 @@ def build_window(editor: AnimBlender) -> None:
             with dpg.menu(label="File"):
                 dpg.add_menu_item(label="Open model folder...  O", tag="menu_open", callback=editor.ask_open)
                 dpg.add_menu_item(label="Save  Ctrl+S", tag="menu_save", callback=editor.save)
+                dpg.add_menu_item(
+                    label="Save as a new model folder...", tag="menu_save_as", callback=editor.ask_save_as
+                )
+                dpg.add_menu_item(label="Revert to saved", tag="menu_revert", callback=editor.revert)
                 dpg.add_menu_item(label="Quit", tag="menu_quit", callback=editor.request_quit)
             with dpg.menu(label="Edit"):
                 dpg.add_menu_item(label="Undo  Ctrl+Z", tag="menu_undo", callback=editor.undo)
@@ -91,7 +118,7 @@ def build_window(editor: AnimBlender) -> None:
                 with dpg.child_window(tag="joint_panel", border=False):
                     pass
             with dpg.group():
-                dpg.add_image("preview_tex", tag="preview_image", width=w, height=h, uv_min=UV_MIN, uv_max=UV_MAX)
+                dpg.add_image("preview_none", tag="preview_image", width=w, height=h, uv_min=UV_MIN, uv_max=UV_MAX)
                 with dpg.group(horizontal=True):
                     dpg.add_button(label="pause", tag="play_all", width=70, callback=editor.toggle_play)
                     dpg.add_button(label="restart", tag="restart", callback=editor.restart)
@@ -119,9 +146,13 @@ def build_window(editor: AnimBlender) -> None:
                 )
                 dpg.add_group(tag="mix_panel")
                 dpg.add_separator()
-                dpg.add_text("The same mix from the baked pack:", color=(150, 150, 160, 255))
-                dpg.add_input_text(tag="cli_command", readonly=True, multiline=True, width=-1, height=90)
+                with dpg.group(horizontal=True):
+                    dpg.add_text("The same mix from the baked pack:", color=(150, 150, 160, 255))
+                    dpg.add_button(label="copy", tag="cli_copy", small=True, callback=editor.copy_command)
+                dpg.add_input_text(tag="cli_command", readonly=True, multiline=True, width=-1, height=150)
     editor.prompt.build(width=460, height=130, pos=(430, 300))
+    editor.open_dialog.build()
+    editor.save_as_dialog.build()
     with dpg.handler_registry(tag="handlers"):
         dpg.add_mouse_drag_handler(
             button=dpg.mvMouseButton_Left, tag="drag_left", callback=lambda s, a: editor.on_drag("orbit", a)
@@ -132,8 +163,8 @@ def build_window(editor: AnimBlender) -> None:
         dpg.add_mouse_release_handler(callback=editor.end_drag)
         dpg.add_mouse_wheel_handler(callback=editor.on_wheel, tag="wheel")
         dpg.add_key_press_handler(dpg.mvKey_S, tag="key_s", callback=lambda: editor.ctrl_key(editor.save))
-        dpg.add_key_press_handler(dpg.mvKey_Z, tag="key_z", callback=lambda: editor.ctrl_key(editor.undo))
-        dpg.add_key_press_handler(dpg.mvKey_Y, tag="key_y", callback=lambda: editor.ctrl_key(editor.redo))
+        dpg.add_key_press_handler(dpg.mvKey_Z, tag="key_z", callback=lambda: editor.history_key(editor.undo))
+        dpg.add_key_press_handler(dpg.mvKey_Y, tag="key_y", callback=lambda: editor.history_key(editor.redo))
         dpg.add_key_press_handler(
             dpg.mvKey_Spacebar, tag="key_space", callback=lambda: editor.plain_key(editor.toggle_play)
         )
@@ -159,8 +190,8 @@ def build_model_panels(editor: AnimBlender) -> None:
         height=min(34 + 24 * len(doc.clips), 330),
         scrollY=True,
     ):
-        for label in ("mix", "animation", "priority", "loop", "fade (s)"):
-            dpg.add_table_column(label=label)
+        for label, width in ANIM_COLUMNS:
+            dpg.add_table_column(label=label, width_fixed=True, init_width_or_weight=width)
         for name in doc.animation_names:
             with dpg.table_row():
                 dpg.add_checkbox(tag=f"mix:{name}", user_data=name, callback=editor.on_mix)

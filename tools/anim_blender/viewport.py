@@ -7,6 +7,10 @@ back or uploaded, and llvmpipe's threads rasterize while this thread builds the 
 the window's frame. The scene is the game's model preview (meshes, textures, a checker
 floor, a shadowed key light) seen through the orbit camera, plus a skeleton overlay
 coloured by the driving animation.
+
+``scale`` < 1 draws into the lower-left part of the texture only (``shown_uv`` is that
+part, for the image widget, which scales it up): the window's frame budget
+(tools/anim_blender/budget.py) lowers it when the preview is slow to draw.
 """
 
 from __future__ import annotations
@@ -40,6 +44,9 @@ class Viewport:
         self.show_shadows = True
         self.render_ms = 0.0
         self.renders = 0  # frames actually drawn (the preview redraws on change)
+        self.scale = 1.0  # fraction of the size to draw at (the frame budget's choice)
+        self.drawn_scale = 1.0  # the scale of the frame the texture holds
+        self.last_uploaded = False  # the last render uploaded a model (slow; not a frame cost)
         self._drawn_key: tuple | None = None
         self._floor = None  # tools.anim_blender.floor.SplitFloor
         self._model = None
@@ -93,6 +100,7 @@ class Viewport:
             c.target,
             self.show_skeleton,
             self.show_shadows,
+            self.scale,
         )
 
     def render(self, mix: Mix) -> bool | None:
@@ -112,6 +120,7 @@ class Viewport:
         from game.render.renderer import DrawItem
 
         t0 = time.perf_counter()
+        self.last_uploaded = self.preview is None
         if self.preview is None:
             self._upload()
         preview = self.preview
@@ -128,7 +137,8 @@ class Viewport:
         centre = ((lo[0] + hi[0]) / 2, (lo[2] + hi[2]) / 2)
         items = self._floor.items(centre, radius * FLOOR_RADII / 2, floor_y, scene if self.show_shadows else None)
         items += [
-            DrawItem(mesh, material, palette=palette) for mesh, material in zip(preview.gpu_meshes, preview.materials)
+            DrawItem(mesh, material, palette=palette)
+            for mesh, material in zip(preview.gpu_meshes, preview.materials, strict=True)
         ]
         lights = [
             DirectionalLight(
@@ -145,6 +155,9 @@ class Viewport:
             debug.depth_test = False
             debug.skeleton(joints, self._model.skeleton.parents, colour=mix.joint_colours(), axes=False)
         camera = self.camera.camera(self.size[0] / self.size[1])
+        drawn = self.drawn_size()
+        for fbo in (self.target.scene_fbo, self.target.colour_only_fbo):
+            fbo.viewport = (0, 0, *drawn)
         preview.renderer.render(
             self.target, camera, items, lights, ambient=AMBIENT, scene_bounds=scene, debug=debug, clear_colour=CLEAR
         )
@@ -153,14 +166,33 @@ class Viewport:
         elif self.ctx.screen is not None:
             self.ctx.screen.use()
         self.renders += 1
+        self.drawn_scale = self.scale
         self.render_ms = (time.perf_counter() - t0) * 1e3
         return True
 
+    def drawn_size(self, scale: float | None = None) -> tuple[int, int]:
+        """Pixels drawn at ``scale`` (default: the current one)."""
+        s = self.scale if scale is None else scale
+        return (max(1, int(round(self.size[0] * s))), max(1, int(round(self.size[1] * s))))
+
+    def shown_uv(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(uv_min, uv_max) of the drawn part, GL rows bottom-up shown top-down."""
+        w, h = self.drawn_size(self.drawn_scale)
+        return (0.0, h / self.size[1]), (w / self.size[0], 0.0)
+
     def image(self) -> np.ndarray:
-        """The last frame as (H, W, 4) uint8, top row first (for tests and screenshots)."""
+        """The last frame as the widget shows it: (H, W, 4) uint8, top row first, the drawn
+        part scaled to the full size (for tests and screenshots)."""
         if self.target is None:
             return np.zeros((self.size[1], self.size[0], 4), np.uint8)
-        return self.target.read()
+        full = self.target.read()
+        w, h = self.drawn_size(self.drawn_scale)
+        if (w, h) == self.size:
+            return full
+        from PIL import Image
+
+        part = np.ascontiguousarray(full[self.size[1] - h :, :w])
+        return np.asarray(Image.fromarray(part).resize(self.size, Image.BILINEAR))
 
 
 def shadow_bounds(bounds: np.ndarray, joint_positions: np.ndarray, light_direction, floor_y: float) -> np.ndarray:

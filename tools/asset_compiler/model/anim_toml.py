@@ -13,6 +13,10 @@ Format (docs/anim-toml.md)::
     fade = 0.15               # cross-fade seconds; default 0
 
 Every mistake is a SourceError with the line it is on.
+
+The file is named after the model's ``.md5mesh`` (``soldier.md5mesh`` ->
+``soldier.anim.toml``), so a copied or renamed folder keeps working; a file named
+after the folder is read too (:func:`anim_toml_path`).
 """
 
 from __future__ import annotations
@@ -51,6 +55,39 @@ class ModelSettings:
         return find_line(self.text, table, key)
 
 
+def anim_toml_path(folder: str | Path, mesh: str | Path) -> Path:
+    """The model folder's anim.toml (it may not exist yet: then where a new one goes).
+
+    It is named after the .md5mesh, or after the folder; the pack is named after the
+    folder either way. Any other ``*.anim.toml`` is a SourceError that says exactly
+    what to rename, since a wrongly named file would otherwise be silently ignored.
+    """
+    folder, mesh = Path(folder), Path(mesh)
+    by_mesh = folder / f"{mesh.stem}.anim.toml"
+    by_folder = folder / f"{folder.name}.anim.toml"
+    found = sorted(folder.glob("*.anim.toml"))
+    named = [p for p in found if p.name in (by_mesh.name, by_folder.name)]
+    others = [p for p in found if p not in named]
+    if len(named) > 1:
+        raise SourceError(
+            named[0], None, f"two anim.toml files for {mesh.name}: keep one of {named[0].name} and {named[1].name}"
+        )
+    if others and named:
+        raise SourceError(
+            others[0], None, f"not read: this model's settings are in {named[0].name}; remove {others[0].name}"
+        )
+    if others:
+        target = by_mesh.name
+        extra = f" (and remove {', '.join(p.name for p in others[1:])})" if len(others) > 1 else ""
+        raise SourceError(others[0], None, f"not read: rename {others[0].name} to {target}, after {mesh.name}{extra}")
+    return named[0] if named else by_mesh
+
+
+def _quoted_or_bare(escaped: str) -> str:
+    """A regex for one TOML key part: ``"part"``, ``'part'`` or ``part``."""
+    return '(?:"' + escaped + "\"|'" + escaped + "'|" + escaped + ")"
+
+
 def find_line(text: str, table: str, key: str | None = None) -> int | None:
     """Line of ``[table]`` (or of ``key = ...`` inside it) in TOML text, 1-based.
 
@@ -59,9 +96,7 @@ def find_line(text: str, table: str, key: str | None = None) -> int | None:
     """
     parts = table.split(".")
     header = re.compile(
-        r"^\s*\[\s*"
-        + r"\s*\.\s*".join(r'(?:"%s"|\'%s\'|%s)' % (re.escape(p), re.escape(p), re.escape(p)) for p in parts)
-        + r"\s*\]\s*(#.*)?$"
+        r"^\s*\[\s*" + r"\s*\.\s*".join(_quoted_or_bare(re.escape(p)) for p in parts) + r"\s*\]\s*(#.*)?$"
     )
     lines = text.splitlines()
     start = None
@@ -73,7 +108,7 @@ def find_line(text: str, table: str, key: str | None = None) -> int | None:
         return None
     if key is None:
         return start
-    key_re = re.compile(r"^\s*(?:\"%s\"|%s)\s*=" % (re.escape(key), re.escape(key)))
+    key_re = re.compile(r"^\s*(?:\"" + re.escape(key) + r"\"|" + re.escape(key) + r")\s*=")
     for number in range(start + 1, len(lines) + 1):
         line = lines[number - 1]
         if re.match(r"^\s*\[", line):
@@ -149,7 +184,7 @@ def parse_anim_toml(path: str | Path) -> ModelSettings:
 
 def _key_line(text: str, key: str) -> int | None:
     for number, line in enumerate(text.splitlines(), 1):
-        if re.match(r"^\s*%s\s*[=.]" % re.escape(key), line):
+        if re.match(r"^\s*" + re.escape(key) + r"\s*[=.]", line):
             return number
     return None
 

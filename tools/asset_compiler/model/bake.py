@@ -19,7 +19,7 @@ from game.anim.skinning import CpuSkin
 from tools.asset_compiler import COMPILER_VERSION
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BakeResult
-from tools.asset_compiler.model.anim_toml import ModelSettings, parse_anim_toml, resolve_joints
+from tools.asset_compiler.model.anim_toml import ModelSettings, anim_toml_path, parse_anim_toml, resolve_joints
 from tools.asset_compiler.model.md5 import Md5Anim, Md5Model, parse_md5anim, parse_md5mesh
 from tools.asset_compiler.tangents import vertex_normals, vertex_tangents
 
@@ -56,10 +56,7 @@ def bake_folder(folder: Path, warnings: BuildWarnings | None = None) -> BakeResu
     meshes = sorted(folder.glob("*.md5mesh"))
     if len(meshes) != 1:
         raise SourceError(folder, None, f"a model folder needs exactly one .md5mesh, found {len(meshes)}")
-    toml_path = folder / f"{folder.name}.anim.toml"
-    others = [p for p in folder.glob("*.anim.toml") if p != toml_path]
-    if others:
-        raise SourceError(others[0], None, f"anim.toml must be named {toml_path.name}")
+    toml_path = anim_toml_path(folder, meshes[0])
     settings = parse_anim_toml(toml_path) if toml_path.exists() else ModelSettings()
     model = parse_md5mesh(meshes[0], warn=warnings.warn)
     anims = {p.name[: -len(".md5anim")]: parse_md5anim(p, warn=warnings.warn) for p in sorted(folder.glob("*.md5anim"))}
