@@ -4,7 +4,11 @@
   the level pack open alone;
 - a frame of level 1 with 10 guards and 5k live particles at 1280x720: CPU milliseconds
   for the update (world + particles + camera) plus render submission in Python (target
-  <= 8 ms), beside the total frame time on this machine's rasterizer (llvmpipe here).
+  <= 8 ms), beside the total frame time on this machine's rasterizer (llvmpipe here);
+- the windowed game's frame rate at 960x540 (issue 17 item 16: >= 20 frames/s on a
+  software renderer), the low quality tier beside full quality in the same run, each
+  played the way the window plays: fixed 60 Hz steps for the time that passed, one
+  drawn frame with the HUD and the stats line, presented to a window-sized framebuffer.
 
     .venv/bin/python -m bench game
 """
@@ -105,6 +109,64 @@ def bench_frame(figures: dict, assets: Path, models: dict) -> None:
     figures["frame_total_ms_on_" + ctx.info.get("GL_RENDERER", "?").split(" ")[0]] = med(total_ms)
 
 
+def bench_window_quality(figures: dict, assets: Path, seconds: float = 6.0) -> None:
+    """Frames a second at 960x540, full quality and the low tier (game/render/quality.py)."""
+    import os
+
+    from game.app.session import Session
+    from game.engine.events import PlayerInput
+    from game.physics.world import STEP
+    from game.render.context import RenderTarget, create_headless_context
+    from game.render.present import ScaledOutput
+    from game.render.quality import TIERS
+
+    ctx = create_headless_context()
+    size = (960, 540)
+    window = ctx.framebuffer([ctx.texture(size, 4)])  # stands in for the window's framebuffer
+    renderer = ctx.info.get("GL_RENDERER", "?").split(" ")[0]
+    rates = {}
+    for name in ("full", "low"):
+        quality = TIERS[name]
+        session = Session(ctx, assets, 1, "title", quality=quality)
+        session.show_stats = True
+        session.flow.start_level("cellblock")
+        for _ in range(150):  # past the intro: the cell door blast, its fire and smoke
+            session.step(PlayerInput())
+        render_size = quality.render_size(size)
+        target = RenderTarget(ctx, render_size)
+        output = ScaledOutput(ctx, size) if render_size != size else None
+        frames, accumulator, t_start, cpu_start = 0, 0.0, None, None
+        last = time.perf_counter()
+        while True:
+            now = time.perf_counter()
+            accumulator = min(accumulator + now - last, 5 * STEP)  # the window's loop (game/app/window.py)
+            last = now
+            while accumulator >= STEP:
+                session.step(PlayerInput())
+                accumulator -= STEP
+            session.render(target, accumulator / STEP, output=output)
+            (output or target).present(window)
+            ctx.finish()
+            frames += 1
+            if t_start is None and frames == 3:  # warmed up: programs compiled, textures uploaded
+                t_start, cpu_start, frames = time.perf_counter(), os.times(), 0
+            elif t_start is not None and time.perf_counter() - t_start >= seconds and frames >= 3:
+                break
+        wall = time.perf_counter() - t_start
+        cpu = os.times()
+        cpu_s = (cpu.user + cpu.system) - (cpu_start.user + cpu_start.system)
+        rates[name] = frames / wall
+        figures[f"window_960x540_{name}_fps_on_{renderer}"] = frames / wall
+        figures[f"window_960x540_{name}_cpu_ms_per_frame (all threads)"] = cpu_s / frames * 1e3
+        figures[f"window_960x540_{name}_3d_pixels"] = f"{render_size[0]}x{render_size[1]}"
+        target.release()
+        if output is not None:
+            output.release()
+    figures["window_960x540_low_vs_full_speedup"] = rates["low"] / rates["full"]
+    figures["window_960x540_low_fps (target >= 20)"] = rates["low"]
+    figures["load_average_1min (2 cores here: above 2 the numbers are shared)"] = os.getloadavg()[0]
+
+
 def run() -> dict:
     from game.assets.model import load_model
 
@@ -114,6 +176,7 @@ def run() -> dict:
     bench_load(figures, assets, models)
     try:
         bench_frame(figures, assets, models)
+        bench_window_quality(figures, assets)
     except Exception as exc:  # no EGL here: the load figures still stand
         figures["frame"] = f"skipped: {exc}"
     return figures

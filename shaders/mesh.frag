@@ -19,9 +19,13 @@ out vec4 f_colour;
 
 // MATTE (Material.matte): Lambert only, no normal map and no specular: a compile-time
 // switch, since a software rasterizer pays for both sides of a runtime branch.
+// ALPHA_TEST (Material.alpha_cutoff > 0): the cutout's discard, compiled in only for
+// such materials, since any discard turns off early depth testing.
 void main() {
     vec4 base = texture(u_base_texture, v_uv) * u_base_colour;
-    if (u_alpha_cutoff > 0.0 && base.a < u_alpha_cutoff) discard;
+#ifdef ALPHA_TEST
+    if (base.a < u_alpha_cutoff) discard;
+#endif
     vec3 N = normalize(v_world_normal);
     if (!gl_FrontFacing) N = -N;
 #ifdef MATTE

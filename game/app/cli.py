@@ -85,6 +85,14 @@ def _epilog() -> str:
 @click.option("--seed", type=int, default=1, show_default=True, help="Random seed (same seed and inputs, same run).")
 @click.option("--fullscreen", is_flag=True, help="Fullscreen window.")
 @click.option("--debug-view", is_flag=True, help="Start with the debug view on.")
+@click.option(
+    "--quality",
+    type=click.Choice(("auto", "full", "low")),
+    default="auto",
+    show_default=True,
+    help="Rendering quality. auto: low on a software renderer (no GPU: 3D at half size or less, "
+    "small shadow maps, hard-edged particles), else full. Headless runs draw full unless told.",
+)
 @verbosity_options
 @common_options(PROG)
 def command(verbose: int, quiet: bool, **values: object) -> int:

@@ -23,7 +23,11 @@ def run_headless(args: GameOptions) -> int:
 
     size = args.size or (1280, 720)
     ctx = create_headless_context()
-    session = Session(ctx, args.assets, args.seed, "title", args.debug_view)
+    from game.render.quality import TIERS
+
+    # nothing waits for a headless frame: full quality unless asked (the window picks by renderer)
+    quality = TIERS["low" if args.quality == "low" else "full"]
+    session = Session(ctx, args.assets, args.seed, "title", args.debug_view, quality=quality)
     out = args.screenshots
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)

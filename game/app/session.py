@@ -6,12 +6,14 @@ the HUD; the window and the headless runner both drive one.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
 from game.physics.world import STEP
 
 LEVELS = ("cellblock", "hangar")
+STATS_EVERY = 0.5  # seconds between updates of the stats line
 
 
 @dataclass
@@ -29,19 +31,25 @@ class GameOptions:
     seed: int = 1
     fullscreen: bool = False
     debug_view: bool = False
+    quality: str = "auto"  # game.render.quality.CHOICES
 
 
 class Session:
     """The flow, its current view and the HUD overlay on one GL context."""
 
-    def __init__(self, ctx, assets: Path, seed: int, start_screen: str, debug_view: bool = False) -> None:
+    def __init__(self, ctx, assets: Path, seed: int, start_screen: str, debug_view: bool = False, quality=None) -> None:
+        """quality: a game.render.quality.Quality (default: full)."""
         from game.gameplay.flow import GameFlow
         from game.gameplay.hud import HudOverlay
+        from game.render.quality import FULL
         from game.render.renderer import Renderer
 
         self.ctx = ctx
         self.assets = assets
-        self.renderer = Renderer(ctx)
+        self.quality = quality or FULL
+        self.renderer = Renderer(
+            ctx, shadow_resolution=self.quality.shadow_resolution, shadow_filter=self.quality.shadow_filter
+        )
         self.view = None
         self.debug_view = debug_view
         from game.gameplay import progress
@@ -53,16 +61,19 @@ class Session:
             on_world=self._new_world,
             load_progress=progress.load_progress,
             save_progress=progress.save_progress,
+            has_save=lambda: progress.progress_path().exists(),
         )
         self.hud = HudOverlay(ctx)
         self.show_stats = False
+        self.fps = 0.0  # frames a second, measured by the window (the stats line shows it)
+        self._stats, self._stats_at = "", 0.0
         self.audio = None
         self.soundscape = None
 
     def _new_world(self, world) -> None:
         from game.gameplay.view import GameView
 
-        self.view = GameView(self.ctx, world, self.assets, renderer=self.renderer)
+        self.view = GameView(self.ctx, world, self.assets, renderer=self.renderer, quality=self.quality)
         self.view.debug = self.debug_view
         if self.audio is not None:
             self.soundscape.attach(world)
@@ -83,7 +94,10 @@ class Session:
             if self.soundscape is not None:
                 self.soundscape.step(dt, self.view.follow)
 
-    def render(self, target, alpha: float):
+    def render(self, target, alpha: float, output=None):
+        """Draw the frame into ``target`` with the HUD over it; with ``output`` (a
+        game.render.present.ScaledOutput of the window's size) the 3D frame in ``target``
+        is scaled up into it and the HUD is drawn at the output's size."""
         stats = None
         if self.view is not None and self.flow.world is not None:
             self.view.debug = self.debug_view
@@ -91,12 +105,27 @@ class Session:
         else:
             target.clear((0.01, 0.012, 0.02, 1.0))
             target.resolve(self.renderer.library)
-        text = ""
-        if self.show_stats and stats is not None:
-            text = (
-                f"{stats.draw_calls} draws  {stats.triangles} tris  "
-                f"cpu {stats.cpu_ms:.1f} ms  python {stats.python_ms:.1f} ms"
-            )
-        self.hud.update(self.flow.hud_state(text), target.size)
-        self.hud.composite(target, self.renderer.library)
+        text = self._stats_line(stats, target.size) if self.show_stats and stats is not None else ""
+        self.hud.update(self.flow.hud_state(text), output.size if output is not None else target.size)
+        if output is None:
+            self.hud.composite(target, self.renderer.library)
+        else:
+            output.compose(self.renderer.library, target, self.hud.texture)
         return stats
+
+    def _stats_line(self, stats, size: tuple[int, int]) -> str:
+        """The stats line, new twice a second: each new text redraws and uploads the HUD."""
+        now = time.perf_counter()
+        if now - self._stats_at >= STATS_EVERY or not self._stats:
+            self._stats, self._stats_at = self.stats_text(stats, size), now
+        return self._stats
+
+    def stats_text(self, stats, size: tuple[int, int]) -> str:
+        """The stats line: frame rate first, then what the frame cost."""
+        text = (
+            f"{self.fps:.0f} fps  {stats.draw_calls} draws  {stats.triangles / 1000:.1f}k tris  "
+            f"cpu {stats.cpu_ms:.1f} ms"
+        )
+        if self.quality.name != "full":
+            text += f"  3D {size[0]}x{size[1]} ({self.quality.name})"
+        return text

@@ -3,12 +3,18 @@
 Simulation steps are fixed (1/60 s) and consumed from an accumulator of real time;
 each drawn frame is interpolated between the last two steps by the leftover fraction,
 so the game runs the same at 30, 60 or 144 frames a second.
+
+The window never opens larger than the screen (a ``--size`` that does not fit is
+scaled down, keeping its shape), and the quality tier follows the GL renderer
+(game/render/quality.py): on a software rasterizer the 3D frame is drawn smaller and
+scaled up under a window-sized HUD (game/render/present.py).
 """
 
 from __future__ import annotations
 
 import logging
 import time
+from collections import deque
 from pathlib import Path
 
 from game.app.session import GameOptions, Session
@@ -17,6 +23,32 @@ from game.physics.world import STEP
 
 log = logging.getLogger(__name__)
 MAX_STEPS_PER_FRAME = 5  # after a long stall, slow down instead of spiralling
+SCREEN_MARGIN = (0, 64)  # room the window manager takes (title bar, panel), in pixels
+FPS_WINDOW = 1.0  # seconds of frames the stats line's frame rate is counted over
+
+
+def fit_to_screen(
+    size: tuple[int, int], screen: tuple[int, int], margin: tuple[int, int] = SCREEN_MARGIN
+) -> tuple[int, int]:
+    """``size`` scaled down to fit the screen (less ``margin``), keeping its shape; as is
+    when it fits."""
+    room = (max(1, screen[0] - margin[0]), max(1, screen[1] - margin[1]))
+    factor = min(room[0] / size[0], room[1] / size[1], 1.0)
+    if factor >= 1.0:
+        return (int(size[0]), int(size[1]))
+    return (max(1, int(size[0] * factor)), max(1, int(size[1] * factor)))
+
+
+def screen_size() -> tuple[int, int] | None:
+    """The default screen's size in pixels (None when pyglet cannot say)."""
+    import pyglet
+
+    try:
+        screen = pyglet.display.get_display().get_default_screen()
+    except Exception as exc:  # no screen information: the size is used as asked
+        log.info("screen size unknown: %s", exc)
+        return None
+    return (int(screen.width), int(screen.height))
 
 
 class WindowApp:
@@ -29,7 +61,8 @@ class WindowApp:
         self.args = args
         self.settings = load_settings()
         self._save_settings = save_settings
-        size = args.size or tuple(self.settings.video.resolution)
+        self.screen = screen_size()
+        size = self._fitted(args.size or tuple(self.settings.video.resolution), "--size" if args.size else "settings")
         self._resolution = tuple(self.settings.video.resolution)  # what Settings showed at start
         config = pyglet.gl.Config(
             major_version=3, minor_version=3, forward_compatible=True, double_buffer=True, depth_size=24
@@ -44,8 +77,19 @@ class WindowApp:
             fullscreen=args.fullscreen or self.settings.video.fullscreen,
         )
         self.ctx = wrap_window_context()
+        from game.render.quality import choose_quality
+
+        renderer = self.ctx.info.get("GL_RENDERER", "?")
+        self.quality, line = choose_quality(renderer, args.quality)
+        # one line, shown by default when the tier was lowered for this machine
+        log.log(logging.WARNING if self.quality.name != "full" else logging.INFO, "%s", line)
         self.session = Session(
-            self.ctx, args.assets, args.seed, "title", args.debug_view or self.settings.gameplay.debug_view
+            self.ctx,
+            args.assets,
+            args.seed,
+            "title",
+            args.debug_view or self.settings.gameplay.debug_view,
+            quality=self.quality,
         )
         self.session.show_stats = self.settings.gameplay.show_fps
         self.session.flow.settings = self.settings
@@ -67,10 +111,12 @@ class WindowApp:
             log.info("no gamepads: %s", exc)
         self.audio = self._open_audio()
         self.target = None
+        self.output = None  # game.render.present.ScaledOutput when the 3D frame is smaller
         self._RenderTarget = RenderTarget
         self.accumulator = 0.0
         self.last = time.perf_counter()
         self.frame_times: list[float] = []
+        self._frame_starts: deque[float] = deque()
 
     def _open_audio(self):
         try:
@@ -83,7 +129,23 @@ class WindowApp:
         self.session.attach_audio(audio)
         return audio
 
+    def _fitted(self, size: tuple[int, int], what: str) -> tuple[int, int]:
+        """``size`` fitted to the screen, with one logged line when it had to shrink."""
+        if self.screen is None:
+            return tuple(size)
+        fitted = fit_to_screen(size, self.screen)
+        if fitted != tuple(size):
+            log.warning(
+                "%s %dx%d does not fit the %dx%d screen: the window is %dx%d",
+                what,
+                *size,
+                *self.screen,
+                *fitted,
+            )
+        return fitted
+
     def apply_settings(self) -> None:
+        self.session.show_stats = self.settings.gameplay.show_fps  # at once, no restart
         if self.audio is not None:
             a = self.settings.audio
             self.audio.set_volumes(a.master, a.music, a.effects)
@@ -93,7 +155,7 @@ class WindowApp:
             log.warning("key bindings not applied: %s", exc)
         resolution = tuple(self.settings.video.resolution)
         if resolution != self._resolution and not self.window.fullscreen:  # only a change the player made
-            self.window.set_size(*resolution)
+            self.window.set_size(*self._fitted(resolution, "resolution"))
         self._resolution = resolution
         self.window.set_fullscreen(self.settings.video.fullscreen)
         self._save_settings(self.settings)
@@ -137,7 +199,7 @@ class WindowApp:
             from game.render.context import save_png
 
             path = Path.home() / f"sweetwater-{time.strftime('%Y%m%d-%H%M%S')}.png"
-            save_png(self.target.read(), path)
+            save_png((self.output or self.target).read(), path)
             flow.messages.add(f"Screenshot saved: {path.name}", flow.world.time if flow.world else 0.0)
         elif flow.screen == "playing":
             if action is not Action.PAUSE:
@@ -168,14 +230,35 @@ class WindowApp:
             self.handle_actions(snapshot)
             self.session.step(to_player_input(snapshot), STEP)
             self.accumulator -= STEP
-        size = self.window.get_framebuffer_size()
-        if self.target is None or self.target.size != tuple(size):
+        size = tuple(self.window.get_framebuffer_size())
+        render_size = self.quality.render_size(size)
+        if self.target is None or self.target.size != render_size:
             if self.target is not None:
                 self.target.release()
-            self.target = self._RenderTarget(self.ctx, size)
-        self.session.render(self.target, self.accumulator / STEP)
-        self.target.present(self.ctx.screen)
+            self.target = self._RenderTarget(self.ctx, render_size)
+        if render_size != size and (self.output is None or self.output.size != size):
+            from game.render.present import ScaledOutput
+
+            if self.output is not None:
+                self.output.release()
+            self.output = ScaledOutput(self.ctx, size)
+        elif render_size == size and self.output is not None:
+            self.output.release()
+            self.output = None
+        self.session.fps = self._frame_rate(now)
+        self.session.render(self.target, self.accumulator / STEP, output=self.output)
+        (self.output or self.target).present(self.ctx.screen)
         self.frame_times.append(time.perf_counter() - now)
+        self._frame_starts.append(now)
+
+    def _frame_rate(self, now: float) -> float:
+        """Frames drawn over the last second (the stats line's fps)."""
+        starts = self._frame_starts
+        while starts and now - starts[0] > FPS_WINDOW:
+            starts.popleft()
+        if len(starts) < 2:
+            return 0.0
+        return (len(starts) - 1) / max(starts[-1] - starts[0], 1e-6)
 
     def on_close(self) -> None:
         if self.audio is not None:

@@ -40,7 +40,12 @@ REBINDABLE = (
     "aim_left",
     "aim_right",
     "use_health",
+    "pause",
+    "debug_view",
+    "screenshot",
 )
+FIXED_KEYS = {"pause": ("ESCAPE",)}  # kept when rebinding: Esc always pauses (and backs out of menus)
+SETTINGS_ROWS = 6  # resolution, fullscreen, three volumes, show stats; then the key list
 PICKUP_NAMES = {
     "health": "a health pack",
     "ammo": "ammo",
@@ -48,6 +53,11 @@ PICKUP_NAMES = {
     "keycard_red": "the red keycard",
     "keycard_blue": "the blue keycard",
 }
+
+
+def key_label(action: str) -> str:
+    """A key-list row's name: "Move left", "Debug view"."""
+    return action.replace("_", " ").capitalize()
 
 
 class GameFlow:
@@ -61,7 +71,9 @@ class GameFlow:
         load_progress: Callable[[], Progress | None] | None = None,
         save_progress: Callable[[Progress], None] | None = None,
         on_world: Callable[[GameWorld], None] | None = None,
+        has_save: Callable[[], bool] | None = None,
     ) -> None:
+        """has_save: is there a saved game (default: load_progress gives one)."""
         self.asset_root = Path(asset_root)
         self.seed = seed
         self.screen = start_screen
@@ -72,6 +84,7 @@ class GameFlow:
         self.load_progress = load_progress or (lambda: None)
         self.save_progress = save_progress or (lambda progress: None)
         self.on_world = on_world or (lambda world: None)
+        self.has_save = has_save or (lambda: self.load_progress() is not None)
         self.models: dict[str, Any] = {}
         self.quit_requested = False
         self.settings_return = "title"
@@ -80,6 +93,7 @@ class GameFlow:
         self.on_settings_changed: Callable[[], None] | None = None
         self.awaiting_key: str | None = None  # an action being rebound: the next key wins
         self.guards_down_before = 0
+        self._save_exists: bool | None = None  # cached: hud_state asks every frame
 
     # -- levels ------------------------------------------------------------------
     def _models(self) -> dict[str, Any]:
@@ -123,6 +137,22 @@ class GameFlow:
         self.guards_down_before = 0
         return self.start_level(LEVELS[0])
 
+    def can_continue(self) -> bool:
+        """Is there a saved game to continue (checked once, then kept up to date by saves)?"""
+        if self._save_exists is None:
+            try:
+                self._save_exists = bool(self.has_save())
+            except (OSError, ValueError) as exc:  # an unreadable save: nothing to continue
+                log.warning("saved game unreadable: %s", exc)
+                self._save_exists = False
+        return self._save_exists
+
+    def disabled_items(self) -> tuple[int, ...]:
+        """Menu rows that do nothing now (shown dimmed, skipped by up and down)."""
+        if self.screen == "title" and not self.can_continue():
+            return (MENUS["title"].index("Continue"),)
+        return ()
+
     def continue_game(self) -> GameWorld:
         saved = self.load_progress()
         if saved is None or saved.level not in LEVELS:
@@ -143,6 +173,7 @@ class GameFlow:
         self.progress.lives = player.lives
         try:
             self.save_progress(self.progress)
+            self._save_exists = True
         except OSError as exc:
             log.warning("could not save progress: %s", exc)
 
@@ -216,8 +247,13 @@ class GameFlow:
 
     def menu_move(self, step: int) -> None:
         items = self.menu_items()
-        if items:
-            self.menu_index = (self.menu_index + step) % len(items)
+        disabled = self.disabled_items()
+        if not items or len(disabled) >= len(items):
+            return
+        index = (self.menu_index + step) % len(items)
+        while index in disabled:
+            index = (index + step) % len(items)
+        self.menu_index = index
 
     # -- the settings screen ------------------------------------------------------------
     def settings_items(self) -> tuple[str, ...]:
@@ -236,7 +272,7 @@ class GameFlow:
         for action in REBINDABLE:
             keys = st.controls.keys.get(action, [])
             shown = "press a key..." if self.awaiting_key == action else (" / ".join(keys) or "-")
-            items.append(f"{action.replace('_', ' ').capitalize()}: {shown}")
+            items.append(f"{key_label(action)}: {shown}")
         items.append("Back")
         return tuple(items)
 
@@ -277,9 +313,10 @@ class GameFlow:
         from game.engine.events import Action, BindingConflict
 
         mapper = self.settings.controls.mapper()
+        kept = FIXED_KEYS.get(action, ())
         try:
             for old in mapper.bindings(Action(action)):
-                if not old.startswith(("PAD_", "MOUSE_")):
+                if not old.startswith(("PAD_", "MOUSE_")) and old not in kept:
                     mapper.unbind(Action(action), old)
             mapper.bind(Action(action), name, steal=True)
         except (BindingConflict, ValueError) as exc:
@@ -301,13 +338,17 @@ class GameFlow:
             return
         index = self.menu_index if index is None else index
         choice = items[index]
+        if index in self.disabled_items():
+            if choice == "Continue":
+                self.messages.add("No saved game yet: choose New game", self.world.time if self.world else 0.0)
+            return
         if self.screen == "settings":
             if choice == "Back":
                 self.menu_back()
-            elif index <= 5:
+            elif index < SETTINGS_ROWS:
                 self.menu_adjust(1)
             else:
-                self.awaiting_key = REBINDABLE[index - 6]
+                self.awaiting_key = REBINDABLE[index - SETTINGS_ROWS]
             return
         if choice == "New game":
             self.new_game()
@@ -329,6 +370,7 @@ class GameFlow:
         elif choice in ("Quit to title", "Back to title"):
             self._save()
             self.screen, self.menu_index, self.world = "title", 0, None
+            self._save_exists = None  # look again: the save may not have been written
         elif choice == "Try again":
             self.start_level(
                 self.progress.level, Inventory.from_dict(self.progress.inventory) if self.progress.inventory else None
@@ -342,6 +384,7 @@ class GameFlow:
             screen=self.screen,
             menu=self.menu_items(),
             menu_index=self.menu_index,
+            disabled=self.disabled_items(),
             messages=self.messages.current(now),
             stats=stats,
             subtitle=self.subtitle

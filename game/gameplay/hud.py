@@ -45,6 +45,7 @@ class HudState:
     screen: str = "playing"  # playing | title | paused | settings | game_over | complete | ending
     menu: tuple[str, ...] = ()
     menu_index: int = 0
+    disabled: tuple[int, ...] = ()  # menu rows that do nothing now (dimmed)
     subtitle: str = ""
 
 
@@ -82,10 +83,29 @@ def draw_hud(state: HudState, size: tuple[int, int]) -> Image.Image:
             _shadowed(d, ((w - tw) / 2, y), text, f, (255, 240, 200, 255))
             y += int(30 * s)
     if state.stats:
-        _shadowed(d, (w - int(330 * s), int(12 * s)), state.stats, font(int(14 * s)), (200, 255, 200, 255))
+        _draw_stats(d, state.stats, w, s)
     if state.screen != "playing":
         _draw_screen(image, d, state, w, h, s)
     return image
+
+
+STATS_MIN_FONT = 10  # pixels: the stats line stays readable in a small window
+
+
+def _draw_stats(d: ImageDraw.ImageDraw, text: str, w: int, s: float) -> None:
+    """The stats line at the top right, right-aligned and always whole: the font shrinks
+    (to STATS_MIN_FONT) when the window is narrow, and the line is cut at a word only if
+    even that does not fit."""
+    pad = max(6, int(12 * s))
+    room = w - 2 * pad
+    size = max(STATS_MIN_FONT, int(14 * s))
+    f = font(size)
+    while d.textlength(text, font=f) > room and size > STATS_MIN_FONT:
+        size -= 1
+        f = font(size)
+    while d.textlength(text, font=f) > room and " " in text:
+        text = text.rsplit(" ", 1)[0].rstrip()
+    _shadowed(d, (w - pad - d.textlength(text, font=f), pad), text, f, (200, 255, 200, 255))
 
 
 def _shadowed(d: ImageDraw.ImageDraw, xy, text: str, f, colour) -> None:
@@ -175,7 +195,10 @@ def _draw_screen(image: Image.Image, d: ImageDraw.ImageDraw, st: HudState, w: in
         selected = i == st.menu_index
         text = f"\u25b6  {item}  \u25c0" if selected else item
         iw = d.textlength(text, font=mf)
-        d.text(((w - iw) / 2, y), text, font=mf, fill=(255, 210, 90, 255) if selected else (170, 175, 185, 255))
+        colour = (255, 210, 90, 255) if selected else (170, 175, 185, 255)
+        if i in st.disabled:
+            colour = (88, 92, 100, 255)  # dimmed: nothing to continue yet
+        d.text(((w - iw) / 2, y), text, font=mf, fill=colour)
         y += spacing
 
 

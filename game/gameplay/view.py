@@ -22,8 +22,9 @@ from game.particles import ParticleSystem
 from game.particles.library import EffectLibrary
 from game.particles.render_adapter import ParticleDrawer
 from game.render import primitives
-from game.render.camera import Camera
+from game.render.camera import Camera, frustum_planes, sphere_in_frustum
 from game.render.debug import DebugLines
+from game.render.lights import lights_in_view
 from game.render.materials import Material
 from game.render.meshes import upload_arrays, upload_mesh
 from game.render.renderer import DrawItem, FrameStats, Renderer
@@ -36,6 +37,7 @@ CAMERA_DISTANCE = 13.0
 CAMERA_HEIGHT = 1.2  # the eye above the point looked at: a slight downward view
 CAMERA_AIM = 1.9  # the point looked at, above the player's feet
 FOV_Y = 42.0
+CHARACTER_CULL_RADIUS = 4.0  # metres round a character's middle: its body, weapon and shadow
 LOOK_AHEAD = 2.2
 RELOAD_CHECK_STEPS = 60  # look for rebuilt effect packs once a second
 EFFECT_FOR_EVENT = {
@@ -142,10 +144,15 @@ class CharacterMeshes:
 class GameView:
     """Draws a GameWorld: level, props, characters, bullets, particles, debug lines."""
 
-    def __init__(self, ctx, world: GameWorld, asset_root: str | Path, renderer: Renderer | None = None) -> None:
+    def __init__(
+        self, ctx, world: GameWorld, asset_root: str | Path, renderer: Renderer | None = None, quality=None
+    ) -> None:
+        """quality: a game.render.quality.Quality (default: full)."""
         from game.gameplay.level import draw_items, render_lights
+        from game.render.quality import FULL
 
         self.ctx = ctx
+        self.quality = quality or FULL
         self.world = world
         self.asset_root = Path(asset_root)
         self.renderer = renderer or Renderer(ctx)
@@ -155,7 +162,7 @@ class GameView:
         self.bounds = np.asarray(level.meta.get("bounds", [[-1, -1, -4], [80, 20, 4]]), dtype=np.float32)
         # entity-bound level geometry follows its entity (doors, elevators, crates)
         self.entity_items: list[tuple[Any, DrawItem, np.ndarray, tuple[float, float]]] = []
-        for batch, item in zip(level.batches, self.level_items):
+        for batch, item in zip(level.batches, self.level_items, strict=False):
             if batch.entity >= 0:
                 node = level.entities[batch.entity]
                 live = world.find(node.name)
@@ -180,9 +187,19 @@ class GameView:
         self.bullet_material = Material(base_colour=(4.0, 3.2, 1.5, 1.0), specular=0.0)
         self.debug = False
         self.last_stats = FrameStats()
+        self._sample_textures(self.quality.anisotropy)
         self._ambient_started = False
         self._steps = 0
         world.listeners.append(self.on_event)
+
+    def _sample_textures(self, anisotropy: float) -> None:
+        """Set the level's and the characters' texture sampling (the quality tier's)."""
+        materials = [item.material for item in self.level_items]
+        materials += [m for meshes in self.characters.values() for _, m in meshes.meshes]
+        for material in materials:
+            for texture in (material.base_texture, material.normal_texture):
+                if texture is not None and texture.anisotropy != anisotropy:
+                    texture.anisotropy = anisotropy
 
     def _upload(self, mesh: dict, name: str):
         return upload_arrays(
@@ -240,7 +257,9 @@ class GameView:
             self.play_effect("steam", (float(x), 2.2, -2.5))
 
     # -- drawing -----------------------------------------------------------------------
-    def draw_items(self, alpha: float) -> list[DrawItem]:
+    def draw_items(self, alpha: float, planes: np.ndarray | None = None) -> list[DrawItem]:
+        """What to draw this frame; ``planes`` (game.render.camera.frustum_planes): leave
+        out the characters that can neither be seen nor cast a shadow into the view."""
         items = list(self.level_items)
         for entity, item, base, (nx, ny) in self.entity_items:
             if not entity.alive:
@@ -256,7 +275,7 @@ class GameView:
             m[0, 3] += dx
             m[1, 3] += dy
             item.transform = m
-        items.extend(self._character_items(alpha))
+        items.extend(self._character_items(alpha, planes))
         for pickup in self.world.of_kind(Pickup):
             x, y = pickup.position
             bob = 0.12 * math.sin(pickup.spin * 3.0)
@@ -273,17 +292,24 @@ class GameView:
             )
         return items
 
-    def _character_items(self, alpha: float) -> list[DrawItem]:
+    def _character_items(self, alpha: float, planes: np.ndarray | None = None) -> list[DrawItem]:
         items = []
         groups: dict[str, list[Character]] = {}
         for entity in self.world.of_kind(Character):
-            if entity.animator is not None and entity.model_name in self.characters:
-                groups.setdefault(entity.model_name, []).append(entity)
+            if entity.animator is None or entity.model_name not in self.characters:
+                continue
+            if planes is not None:
+                x, y = entity.interpolated(alpha)
+                # far off screen: no skinning, no vertices (a software renderer shades them on
+                # the main thread, twice with the shadow pass)
+                if not sphere_in_frustum(planes, (x, y + 1.0, 0.0), CHARACTER_CULL_RADIUS):
+                    continue
+            groups.setdefault(entity.model_name, []).append(entity)
         for name, chars in groups.items():
             meshes = self.characters[name]
             mats = evaluate_animators([c.animator for c in chars])
             palettes = (mats @ meshes.model.skeleton.inverse_bind).astype(np.float32)
-            for char, palette in zip(chars, palettes):
+            for char, palette in zip(chars, palettes, strict=True):
                 x, y = char.interpolated(alpha)
                 yaw = -FACING_YAW if char.facing > 0 else math.pi + FACING_YAW
                 transform = yaw_matrix(x, y, 0.0, yaw)
@@ -328,12 +354,16 @@ class GameView:
     def render(self, target, alpha: float = 1.0) -> FrameStats:
         self.follow.aspect = target.size[0] / target.size[1]
         camera = self.camera()
+        view_proj = camera.view_proj()
         batches = self.drawer.convert(self.particles.render_batches(camera.position))
+        if not self.quality.soft_particles:
+            for batch in batches:
+                batch.soft_distance = 0.0  # a hard depth test: no depth-buffer reads per sprite
         stats = self.renderer.render(
             target,
             camera,
-            self.draw_items(alpha),
-            self.lights,
+            self.draw_items(alpha, frustum_planes(view_proj)),
+            lights_in_view(self.lights, view_proj),
             ambient=(0.05, 0.055, 0.07),
             scene_bounds=self.bounds,
             particles=batches,

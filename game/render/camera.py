@@ -113,3 +113,17 @@ class Camera:
                 for sx in (-1, 1):
                     pts.append([sx * t * self.aspect * d, sy * t * d, -d, 1.0])
         return (inv_view @ np.array(pts).T).T[:, :3]
+
+
+def frustum_planes(view_proj: np.ndarray) -> np.ndarray:
+    """(6, 4) planes (nx, ny, nz, d) of a view frustum, normals inward and unit length:
+    a point p is inside when n . p + d >= 0 for all six."""
+    m = np.asarray(view_proj, np.float64)
+    planes = np.array([m[3] + m[0], m[3] - m[0], m[3] + m[1], m[3] - m[1], m[3] + m[2], m[3] - m[2]])
+    return planes / np.maximum(np.linalg.norm(planes[:, :3], axis=1, keepdims=True), 1e-12)
+
+
+def sphere_in_frustum(planes: np.ndarray, centre, radius: float) -> bool:
+    """Does the sphere meet the frustum (conservatively: near a corner it may say yes)?"""
+    c = np.asarray(centre, np.float64)
+    return bool(np.all(planes[:, :3] @ c + planes[:, 3] >= -float(radius)))

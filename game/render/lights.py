@@ -86,3 +86,21 @@ def pack_lights(
         data[base + MAX_SHADOWS * 16 + slot * 4 : base + MAX_SHADOWS * 16 + slot * 4 + 4] = rect
         data[base + MAX_SHADOWS * 20 + slot * 4 : base + MAX_SHADOWS * 20 + slot * 4 + 4] = params
     return data.tobytes()
+
+
+def lights_in_view(lights: list[Light], view_proj: np.ndarray) -> list[Light]:
+    """The lights that can light something the camera sees: directional ones, and the
+    point and spot lights whose range (a sphere) meets the view frustum. The rest add
+    nothing to any visible pixel (their attenuation is windowed to zero at the range)
+    but cost every shaded pixel its loop iteration, which a software rasterizer pays."""
+    from game.render.camera import frustum_planes, sphere_in_frustum
+
+    planes = frustum_planes(view_proj)
+    kept = []
+    for light in lights:
+        if isinstance(light, DirectionalLight):
+            kept.append(light)
+            continue
+        if sphere_in_frustum(planes, light.position, light.range):
+            kept.append(light)
+    return kept

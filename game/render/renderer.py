@@ -143,7 +143,8 @@ class Renderer:
     # -- programs and vertex arrays ------------------------------------------------
     def _program(self, material: Material, mesh: GpuMesh, depth_only: bool) -> moderngl.Program:
         shadowed = depth_only or (self._shadowed and material.receive_shadows)
-        key = (material.shader, mesh.influences, depth_only, material.matte and not depth_only, shadowed)
+        cutout = material.alpha_cutoff > 0.0
+        key = (material.shader, mesh.influences, depth_only, material.matte and not depth_only, shadowed, cutout)
         prog = self._programs.get(key)
         if prog is None:
             prog = self._programs[key] = self._load_program(material, mesh, depth_only, shadowed)
@@ -158,6 +159,10 @@ class Renderer:
             defines["NO_SHADOWS"] = None  # no shadowed light this frame: no lookups compiled in
         if material.matte and not depth_only:
             defines["MATTE"] = None
+        if material.alpha_cutoff > 0.0:
+            # compiled in only where used: a discard anywhere in a shader turns off the
+            # rasterizer's early depth test, so hidden pixels (and shadow texels) get shaded
+            defines["ALPHA_TEST"] = None
         frag = "depth.frag" if depth_only else f"{material.shader}.frag"
         prog = self.library.program(f"{material.shader}.vert", frag, defines=defines)
         # texture units and the light block binding never change: set them once
@@ -396,7 +401,8 @@ class Renderer:
         ctx = self.ctx
         td = time.thread_time()
         self.atlas.fbo.use()
-        self.atlas.fbo.clear(depth=1.0)
+        for slot in range(len(view_projs)):  # only the slots in use: lookups stay inside their slot
+            self.atlas.fbo.clear(depth=1.0, viewport=self.atlas.slot_viewport(slot))
         self._driver += time.thread_time() - td
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
