@@ -252,9 +252,10 @@ class WindowApp:
         self._frame_starts.append(now)
 
     def _frame_rate(self, now: float) -> float:
-        """Frames drawn over the last second (the stats line's fps)."""
+        """Frames drawn over the last second, or over the last two frames when they took
+        longer (the stats line's fps)."""
         starts = self._frame_starts
-        while starts and now - starts[0] > FPS_WINDOW:
+        while len(starts) > 2 and now - starts[0] > FPS_WINDOW:
             starts.popleft()
         if len(starts) < 2:
             return 0.0

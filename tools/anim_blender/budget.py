@@ -38,6 +38,11 @@ class PreviewBudget:
     draws_at_scale: int = 0
     history: list[tuple[float, bool]] = field(default_factory=list)  # (frame ms, drew), the last 240
 
+    @classmethod
+    def unlimited(cls) -> PreviewBudget:
+        """Draw every frame at full size (screenshots, which want every frame drawn)."""
+        return cls(frame_ms=float("inf"), share=1.0, slow_ms=float("inf"))
+
     @property
     def scale(self) -> float:
         return SCALES[self.scale_index]

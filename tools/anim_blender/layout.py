@@ -147,7 +147,7 @@ def build_window(editor: AnimBlender) -> None:
                 dpg.add_group(tag="mix_panel")
                 dpg.add_separator()
                 with dpg.group(horizontal=True):
-                    dpg.add_text("The same mix from the baked pack:", color=(150, 150, 160, 255))
+                    dpg.add_text("From the baked pack:", color=(150, 150, 160, 255))
                     dpg.add_button(label="copy", tag="cli_copy", small=True, callback=editor.copy_command)
                 dpg.add_input_text(tag="cli_command", readonly=True, multiline=True, width=-1, height=150)
     editor.prompt.build(width=460, height=130, pos=(430, 300))

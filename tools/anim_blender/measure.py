@@ -2,9 +2,11 @@
 
 Needs an X display (``Xvfb :99 &`` then ``DISPLAY=:99``). Opens the model (default: the
 soldier, copied to a temporary folder so nothing is written beside the sources), plays
-run + fire and reports frames per second of the whole editor loop with the preview
-redrawn every frame, then with the mix paused (the preview is not redrawn), which is the
-Dear PyGui window's own cost: the baseline measured in the same process.
+run + fire and reports frames per second of the whole editor loop as it runs (the
+preview within its frame budget, tools/anim_blender/budget.py), then with the preview
+redrawn every frame at full size, then with the mix paused (the
+preview is not redrawn), which is the Dear PyGui window's own cost: the baselines
+measured in the same process.
 """
 
 from __future__ import annotations
@@ -60,12 +62,14 @@ def command(model_dir: Path | None, seconds: float, size: int, mix: str, verbose
     import dearpygui.dearpygui as dpg
 
     from tools.anim_blender.app import AnimBlender
+    from tools.anim_blender.budget import PreviewBudget
+    from tools.anim_blender.mix_memory import MixMemory
 
     source = model_dir or DEFAULT_MODEL
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp) / source.name
         shutil.copytree(source, folder)
-        editor = AnimBlender(Path(tmp) / "out", (size, size))
+        editor = AnimBlender(Path(tmp) / "out", (size, size), memory=MixMemory(Path(tmp) / "mixes.json"))
         editor.build()
         editor.show()
         try:
@@ -76,13 +80,19 @@ def command(model_dir: Path | None, seconds: float, size: int, mix: str, verbose
             for _ in range(10):
                 editor.frame()
             fps, renders, ms = measure(editor, seconds)
+            scale = editor.budget.scale
+            editor.budget = PreviewBudget.unlimited()
+            editor.frame()
+            every_fps, every_renders, every_ms = measure(editor, seconds)
             editor.toggle_play()
             idle_fps, _, _ = measure(editor, min(seconds, 2.0))
         finally:
             dpg.destroy_context()
     click.echo(
-        f"playing {mix}: {fps:.1f} frames/s, preview {size}x{size} redrawn "
-        f"{renders:.1f}/s ({ms:.1f} ms each); paused (window only): {idle_fps:.1f} frames/s"
+        f"playing {mix}: {fps:.1f} frames/s with the frame budget (preview {renders:.1f}/s at "
+        f"{scale:.0%} of {size}x{size}, {ms:.1f} ms each); every frame at full size: {every_fps:.1f} "
+        f"frames/s ({every_renders:.1f} previews/s, {every_ms:.1f} ms each); paused (window only): "
+        f"{idle_fps:.1f} frames/s"
     )
     return 0
 

@@ -55,13 +55,16 @@ def command(out_dir: Path | None, verbose: int, quiet: bool) -> int:
 
     from game.render.context import save_png
     from tools.anim_blender.app import AnimBlender
+    from tools.anim_blender.budget import PreviewBudget
+    from tools.anim_blender.mix_memory import MixMemory
 
     out = out_dir or ROOT / "docs" / "anim_blender"
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp) / "soldier"
         shutil.copytree(ROOT / "assets_src" / "models" / "soldier", folder)
-        editor = AnimBlender(Path(tmp) / "out")
+        editor = AnimBlender(Path(tmp) / "out", memory=MixMemory(Path(tmp) / "mixes.json"))
+        editor.budget = PreviewBudget.unlimited()  # every frame drawn, at full size
         editor.build()
         editor.show()
         try:
@@ -106,6 +109,14 @@ def command(out_dir: Path | None, verbose: int, quiet: bool) -> int:
             _settle(editor)
             editor.resolve_prompt("cancel")
             editor.undo()
+            # the Open dialog, in the model's folder's parent after one click on ".."
+            _settle(editor)  # the prompt's popup closes first
+            editor.ask_open()
+            editor.open_dialog.go(folder.parent)
+            _settle(editor, 4)
+            dpg.output_frame_buffer(file=str(out / "open_dialog.png"))
+            _settle(editor)
+            editor.open_dialog.hide()
             # a bad file: the error line in the window, the model stays open
             bad = Path(tmp) / "broken"
             shutil.copytree(folder, bad)
@@ -118,11 +129,12 @@ def command(out_dir: Path | None, verbose: int, quiet: bool) -> int:
             _settle(editor)
         finally:
             dpg.destroy_context()
-    for name in ("editor.png", "unsaved_prompt.png", "error.png"):  # the frame buffer's PNG, recompressed
+    # the frame buffer's PNGs, recompressed
+    for name in ("editor.png", "unsaved_prompt.png", "open_dialog.png", "error.png"):
         path = out / name
         if path.exists():
             save_png(np.asarray(Image.open(path).convert("RGB")), path)
-    click.echo(f"wrote {out}/editor.png, crossfade.png, unsaved_prompt.png, error.png")
+    click.echo(f"wrote {out}/editor.png, crossfade.png, unsaved_prompt.png, open_dialog.png, error.png")
     return 0
 
 
