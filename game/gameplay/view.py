@@ -187,19 +187,26 @@ class GameView:
         self.bullet_material = Material(base_colour=(4.0, 3.2, 1.5, 1.0), specular=0.0)
         self.debug = False
         self.last_stats = FrameStats()
-        self._sample_textures(self.quality.anisotropy)
+        self._sample_textures(self.quality.anisotropy, self.quality.trilinear)
         self._ambient_started = False
         self._steps = 0
         world.listeners.append(self.on_event)
 
-    def _sample_textures(self, anisotropy: float) -> None:
+    def _sample_textures(self, anisotropy: float, trilinear: bool) -> None:
         """Set the level's and the characters' texture sampling (the quality tier's)."""
+        import moderngl
+
         materials = [item.material for item in self.level_items]
         materials += [m for meshes in self.characters.values() for _, m in meshes.meshes]
+        minify = moderngl.LINEAR_MIPMAP_LINEAR if trilinear else moderngl.LINEAR_MIPMAP_NEAREST
         for material in materials:
             for texture in (material.base_texture, material.normal_texture):
-                if texture is not None and texture.anisotropy != anisotropy:
+                if texture is None:
+                    continue
+                if texture.anisotropy != anisotropy:
                     texture.anisotropy = anisotropy
+                if texture.filter[0] in (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR_MIPMAP_NEAREST):
+                    texture.filter = (minify, texture.filter[1])  # mipmapped ones only
 
     def _upload(self, mesh: dict, name: str):
         return upload_arrays(

@@ -5,12 +5,16 @@ it has) shades every pixel on the CPU: the windowed game ran at 1-2 s a frame at
 1280x720 there, in slow motion, and nothing said why. So the game reads GL_RENDERER,
 and on a software renderer picks the ``low`` tier:
 
-- the 3D frame is drawn at half the window's size or less (at most 480x270 pixels:
-  the fill cost follows the pixels) and scaled up; the HUD stays at the window's size,
-  so text stays sharp;
+- the 3D frame is drawn at half the window's size or less (at most 90k pixels, 400x225
+  at 16:9: the fill cost follows the pixels) and scaled up; the HUD stays at the
+  window's size, so text stays sharp;
 - shadow maps of 512 texels a side, one hardware-filtered tap (not 9);
 - particles with a hard depth test (no soft fade, which reads the depth buffer);
-- textures sampled without anisotropic filtering.
+- textures sampled from the nearest mip level, without anisotropic filtering.
+
+Measured on llvmpipe, 2 cores, CPU time a frame at 960x540 over all threads, the
+tiers interleaved: 90 ms with the 3D frame at 480x270 and trilinear sampling, 82 with
+the nearest mip level, 65 at 400x225 (full quality: 550-750 ms).
 
 The choice is said in one line (:func:`choose_quality`); ``--quality full`` or
 ``low`` overrides it.
@@ -34,6 +38,7 @@ class Quality:
     shadow_filter: str  # game.render.renderer.SHADOW_FILTERS
     soft_particles: bool
     anisotropy: float  # texture sampling (1: none)
+    trilinear: bool = True  # blend two mip levels (False: the nearest level, bilinear in it)
 
     def render_size(self, size: tuple[int, int]) -> tuple[int, int]:
         """The 3D frame's size for a window of ``size``."""
@@ -54,7 +59,7 @@ class Quality:
 
 
 FULL = Quality("full", 1.0, None, 1024, "pcf3x3", True, 8.0)
-LOW = Quality("low", 0.5, 480 * 270, 512, "pcf2x2", False, 1.0)
+LOW = Quality("low", 0.5, 400 * 225, 512, "pcf2x2", False, 1.0, trilinear=False)
 TIERS = {"full": FULL, "low": LOW}
 
 

@@ -157,7 +157,7 @@ def test_a_size_larger_than_the_screen_fits_it_and_llvmpipe_picks_low_quality(bu
     assert "--size 1920x1080 does not fit the 1600x1000 screen: the window is 1600x900" in result.stderr
     # Xvfb's GL is Mesa llvmpipe: the low tier, said in one line
     assert seen["quality"] == "low" and seen["output"] == [1600, 900], seen
-    assert seen["target"][0] * seen["target"][1] <= 480 * 270 and seen["target"][0] < 1600
+    assert seen["target"][0] * seen["target"][1] <= 400 * 225 + 500 and seen["target"][0] < 1600
     assert seen["frame_std"] > 5, "the frame shows the level"
     lines = [line for line in result.stderr.splitlines() if "quality low" in line]
     assert len(lines) == 1 and "software renderer llvmpipe" in lines[0], result.stderr[-2000:]

@@ -38,11 +38,11 @@ def test_asking_overrides_the_choice() -> None:
         choose_quality("llvmpipe", "ultra")
 
 
-def test_the_low_tier_draws_at_most_480x270() -> None:
-    assert LOW.render_size((960, 540)) == (480, 270)
-    assert LOW.render_size((640, 360)) == (320, 180)
+def test_the_low_tier_draws_at_most_90k_pixels() -> None:
+    assert LOW.render_size((960, 540)) == (400, 225)
+    assert LOW.render_size((640, 360)) == (320, 180)  # half size: under the pixel limit
     w, h = LOW.render_size((1920, 1080))
-    assert w * h <= 480 * 270 + 500 and abs(w / h - 16 / 9) < 0.01
+    assert w * h <= 400 * 225 + 500 and abs(w / h - 16 / 9) < 0.01
     assert FULL.render_size((1920, 1080)) == (1920, 1080)
     assert not LOW.soft_particles and LOW.shadow_resolution < FULL.shadow_resolution
 
