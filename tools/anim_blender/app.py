@@ -47,6 +47,7 @@ OK_COLOUR = (170, 220, 170, 255)
 # editing first, so the field cannot write its stale text back over the undo
 VALUE_FIELDS = ("prio", "fade", "time", "speed")
 TEXT_FIELDS = ("joint_filter", "open_dialog:path", "save_as_dialog:path")
+MODALS = ("open_dialog", "save_as_dialog", "discard_prompt")
 FIRST_DRAW_FRAMES = 2  # frames drawn after opening before the (slow) first upload
 CHAR_PX = 7  # Dear PyGui's default font: pixels a character
 
@@ -270,7 +271,7 @@ class AnimBlender(EditorLoop):
         """A text field has the keyboard, or a dialog is up: single keys are text."""
         if any(dpg.does_item_exist(t) and dpg.is_item_active(t) for t in TEXT_FIELDS):
             return True
-        return any(dpg.is_item_shown(t) for t in ("open_dialog", "save_as_dialog", "discard_prompt"))
+        return any(dpg.is_item_shown(t) for t in MODALS)
 
     def plain_key(self, action: Callable[[], Any]) -> None:
         """Single-key shortcuts, except while typing (the filter, a dialog) or with Ctrl held."""
@@ -293,8 +294,8 @@ class AnimBlender(EditorLoop):
         still has the keyboard. The field's editing ends first (its own text undo and its
         stale text are dropped, :meth:`_drop_field_jobs`), then the widgets show the
         document's values again."""
-        if not self._ctrl_down():
-            return
+        if not self._ctrl_down() or any(dpg.is_item_shown(t) for t in MODALS):
+            return  # a dialog is up: its text field's own undo, not the document's
         field = self.active_field()
         if field is not None:
             self._released_field = field

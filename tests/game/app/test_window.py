@@ -31,7 +31,7 @@ def drive(dt):
     elif frames >= 34:
         flow = app.session.flow
         print(json.dumps({"frames": frames, "moved": flow.world.player.position[0] - start,
-                          "screen": flow.screen, "size": list(app.target.size)}))
+                          "screen": flow.screen, "size": list((app.output or app.target).size)}))
         app.on_close()
         pyglet.app.exit()
 pyglet.clock.schedule_interval(drive, 0.01)
