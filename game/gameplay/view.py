@@ -316,7 +316,7 @@ class GameView:
             meshes = self.characters[name]
             mats = evaluate_animators([c.animator for c in chars])
             palettes = (mats @ meshes.model.skeleton.inverse_bind).astype(np.float32)
-            for char, palette in zip(chars, palettes, strict=True):
+            for char, palette in zip(chars, palettes, strict=False):
                 x, y = char.interpolated(alpha)
                 yaw = -FACING_YAW if char.facing > 0 else math.pi + FACING_YAW
                 transform = yaw_matrix(x, y, 0.0, yaw)

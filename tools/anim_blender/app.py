@@ -381,7 +381,7 @@ class AnimBlender(EditorLoop):
     def load(self, folder: str | Path, choice: MixChoice | None = None) -> bool:
         """Open a model folder now; a bad one shows its error and keeps the current model.
         The mix is ``choice``, else the one this model was last previewed with, else idle."""
-        from game.assets.model import load_model
+        from game.anim.model import load_model
         from game.assets.pack import PackError, encode_pack, load_pack_bytes
 
         try:

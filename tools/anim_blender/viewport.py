@@ -138,7 +138,7 @@ class Viewport:
         items = self._floor.items(centre, radius * FLOOR_RADII / 2, floor_y, scene if self.show_shadows else None)
         items += [
             DrawItem(mesh, material, palette=palette)
-            for mesh, material in zip(preview.gpu_meshes, preview.materials, strict=True)
+            for mesh, material in zip(preview.gpu_meshes, preview.materials, strict=False)
         ]
         lights = [
             DirectionalLight(

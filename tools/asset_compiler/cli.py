@@ -96,7 +96,8 @@ def _build_once(
     from tools.asset_compiler.build import build as run_build
     from tools.asset_compiler.jobs import discover_all
 
-    total = len(discover_all(src)) if src.is_dir() else 0
+    discovered = discover_all(src) if src.is_dir() else None
+    total = len(discovered or ())
     show_bar = not quiet and not verbose and sys.stderr.isatty() and total > 1
     bar = click.progressbar(length=total, label="baking", file=sys.stderr) if show_bar else None
 
@@ -109,7 +110,7 @@ def _build_once(
     if bar is not None:
         bar.__enter__()
     try:
-        report = run_build(src, out, jobs=jobs, force=force, dry_run=dry_run, progress=progress)
+        report = run_build(src, out, jobs=jobs, force=force, dry_run=dry_run, progress=progress, discovered=discovered)
     finally:
         if bar is not None:
             bar.__exit__(None, None, None)
@@ -134,6 +135,7 @@ def _build_once(
 @click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
 def inspect(pack: Path, as_json: bool) -> None:
     """Show a pack's sections, skeleton, meshes and animations."""
+    from game.assets.model import SKELETON_PARENTS
     from game.assets.pack import open_pack
 
     with open_pack(pack) as opened:
@@ -143,7 +145,7 @@ def inspect(pack: Path, as_json: bool) -> None:
         ]
         info = {"path": str(pack), "size": opened.file_size, "meta": opened.meta, "sections": sections}
         if opened.kind == "model":
-            info["parents"] = opened["skeleton.parents"].tolist()
+            info["parents"] = opened[SKELETON_PARENTS].tolist()
     if as_json:
         click.echo(json.dumps(info, indent=2, sort_keys=True))
         return
@@ -189,7 +191,7 @@ def inspect(pack: Path, as_json: bool) -> None:
 @click.argument("packs", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
 def validate(packs: tuple[Path, ...]) -> None:
     """Check packs' structure and every checksum; exit 1 where any pack is bad."""
-    from game.assets.model import load_model
+    from game.assets.model import read_model
     from game.assets.pack import open_pack
 
     bad = 0
@@ -197,7 +199,7 @@ def validate(packs: tuple[Path, ...]) -> None:
         try:
             with open_pack(path, verify=True) as pack:
                 if pack.kind == "model":
-                    load_model(pack)
+                    read_model(pack)
                 kind = pack.kind
             click.echo(f"{path}: ok ({kind})")
         except PackError as exc:
@@ -267,7 +269,7 @@ def _refuse_overwriting_a_pack(out: Path, pack: Path) -> None:
 
 def _posed_model(pack: Path, anims: tuple[str, ...]):
     """Load a model pack and pose it by NAME@SECONDS specs (usage errors exit 2)."""
-    from game.assets.model import load_model
+    from game.anim.model import load_model
     from tools.asset_compiler.export import parse_anim_spec, pose_animator
 
     try:

@@ -1,4 +1,10 @@
-"""The level bake proper: a glTF level -> (meta, arrays) for its pack (see level_bake)."""
+"""The level bake: a glTF level -> (meta, arrays) for its pack (layout: game.assets.level).
+
+glTF is already Y up in metres, the game's frame, so no axis change is applied. The
+steps (docs/levels.md): read the scene (gltf), decode and clean the geometry (geometry,
+mesh), tangents (tools/asset_compiler/tangents.py), merge batches by material, cut the
+collision at the play plane (collision), check entities (entities).
+"""
 
 from __future__ import annotations
 
@@ -7,15 +13,17 @@ from typing import Any
 
 import numpy as np
 
+from game.assets.level import Collision, level_pack
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BakeResult, BuildJob
 from tools.asset_compiler.level import gltf as level_gltf
 from tools.asset_compiler.level.collision import Section, occupancy_grid, section_at_plane
-from tools.asset_compiler.level.discover import DEFAULT_SETTINGS, KIND
+from tools.asset_compiler.level.entities import check_level as check_level_rules
 from tools.asset_compiler.level.entities import entity_from_extras
 from tools.asset_compiler.level.geometry import Batch, inherited_flag, load_primitives, merge_batches, owner_of, place
 from tools.asset_compiler.level.mesh import clean_collision_mesh
-from tools.asset_compiler.texture.discover import IMAGE_SUFFIXES, output_for_image
+from tools.asset_compiler.level.settings import DEFAULT_SETTINGS
+from tools.asset_compiler.sources import IMAGE_SUFFIXES, output_for_image
 
 rounded = level_gltf.rounded
 
@@ -23,8 +31,8 @@ rounded = level_gltf.rounded
 class _Textures:
     """Image index -> texture pack name, with the error for a missing file."""
 
-    def __init__(self, path: Path, doc: dict[str, Any], src_root: Path, warnings: BuildWarnings) -> None:
-        self.path, self.doc, self.src_root, self.warnings = path, doc, src_root, warnings
+    def __init__(self, path: Path, doc: dict[str, Any], src_root: Path, warnings: BuildWarnings, folder: Path) -> None:
+        self.path, self.doc, self.src_root, self.warnings, self.folder = path, doc, src_root, warnings, folder
         self.used: set[str] = set()
 
     def pack_for(self, texture_ref: Any, node: str, material: str) -> str | None:
@@ -52,7 +60,7 @@ class _Textures:
             raise SourceError(
                 self.path, None, f"node {node}: material {material}: texture {image.name} is not PNG, TGA or JPEG"
             )
-        output = output_for_image(self.src_root, image, self.path.parent)
+        output = output_for_image(self.src_root, image, self.folder)
         if output is None:
             raise SourceError(
                 self.path,
@@ -103,23 +111,39 @@ def material_entry(doc: dict[str, Any], index: int | None, textures: _Textures, 
     }
 
 
-def bake_job(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
+def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
+    """The registry's entry point: the job's glTF file (its first input) and settings."""
     path = Path(job.inputs[0])
     settings = {**DEFAULT_SETTINGS, **job.settings}
-    return bake_file(path, warnings, name=job.name, settings=settings)
+    if path.suffix.lower() == ".blend":
+        from tools.asset_compiler.level.blend import bake_blend
+
+        return bake_blend(path, warnings, name=job.name, settings=settings)
+    return bake_file(path, warnings, name=job.name, settings=settings, check_level=True)
 
 
 def bake_file(
-    path: Path, warnings: BuildWarnings, name: str | None = None, settings: dict[str, Any] | None = None
+    path: Path,
+    warnings: BuildWarnings,
+    name: str | None = None,
+    settings: dict[str, Any] | None = None,
+    check_level: bool = False,
+    folder: Path | None = None,
 ) -> BakeResult:
-    """Bake one glTF file (any location: textures are named relative to its folders)."""
+    """Bake one glTF file (any location: textures are named relative to its folders).
+
+    ``check_level``: apply the level-wide rules (one player start, ...) that a build
+    needs but a third-party test scene does not meet. ``folder``: the level folder the
+    file stands for (default: its own), for a glTF exported elsewhere from a .blend.
+    """
     settings = {**DEFAULT_SETTINGS, **(settings or {})}
     path = Path(path)
-    src_root = path.parent.parent.parent
-    doc = level_gltf.read_gltf(path)
+    folder = Path(folder) if folder is not None else path.parent
+    src_root = folder.parent.parent
+    doc, glb_bin = level_gltf.read_gltf_file(path)
     placed = level_gltf.scene_nodes(path, doc)
     by_path = {node.path: node for node in placed}
-    textures = _Textures(path, doc, src_root, warnings)
+    textures = _Textures(path, doc, src_root, warnings, folder)
 
     entities: list[dict[str, Any]] = []
     entity_nodes: dict[tuple[int, ...], int] = {}
@@ -132,7 +156,7 @@ def bake_file(
         entity_nodes[node.path] = len(entities)
         entities.append(entity)
 
-    primitives = load_primitives(path, doc)
+    meshes = load_primitives(path, doc, warnings, glb_bin)
     materials: list[dict[str, Any]] = []
     material_slot: dict[int | None, int] = {}
     batches: dict[tuple[int, int], Batch] = {}
@@ -150,7 +174,7 @@ def bake_file(
         visible = inherited_flag(node, by_path, "visible", True)
         solid = owner < 0 and inherited_flag(node, by_path, "collision", True)
         collide_parts = []
-        for primitive in primitives.get(mesh_index, []):
+        for primitive in meshes.for_node(node):
             placed_mesh = place(primitive, matrix)
             if placed_mesh.empty:
                 continue
@@ -167,15 +191,14 @@ def bake_file(
         if collide_parts:
             positions = np.concatenate([p.positions for p in collide_parts])
             offsets = np.cumsum([0] + [len(p.positions) for p in collide_parts[:-1]])
-            faces = np.concatenate([p.faces + o for p, o in zip(collide_parts, offsets)])
+            faces = np.concatenate([p.faces + o for p, o in zip(collide_parts, offsets, strict=True)])
             positions, faces = clean_collision_mesh(positions, faces, weld)
             collision.extend(section_at_plane(positions, faces, plane_z))
 
+    if check_level:
+        check_level_rules(str(path), entities, bool(collision.polygons or collision.chains))
     geometry = merge_batches(list(batches.values()))
     grid = occupancy_grid(collision, float(settings["cell"]))
-    segments = collision.segments()
-    polygon_points, polygon_ranges = _ranges(collision.polygons)
-    chain_points, chain_ranges = _ranges(collision.chains)
     lights = level_gltf.lights(path, doc, placed)
     cameras = level_gltf.cameras(path, doc, placed)
     bounds = (
@@ -183,57 +206,27 @@ def bake_file(
         if len(geometry.positions)
         else None
     )
-    meta = {
-        "kind": KIND,
-        "name": name or path.parent.name,
-        "source": path.name,
-        "frame": "y_up_metres",
-        "uv_origin": "top_left",
-        "materials": materials,
-        "textures": sorted(textures.used),
-        "lights": lights,
-        "cameras": cameras,
-        "entities": entities,
-        "bounds": bounds,
-        "collision": {
-            "plane_z": plane_z,
-            "cell": float(settings["cell"]),
-            "grid_origin": rounded(grid.origin),
-            "grid_size": [int(grid.occupancy.shape[1]), int(grid.occupancy.shape[0])],
-            "polygons": len(collision.polygons),
-            "open_chains": len(collision.chains),
-            "weld": weld,
-        },
-        "stats": {
-            "vertices": int(len(geometry.positions)),
-            "triangles": int(len(geometry.indices) // 3),
-            "batches": int(len(geometry.batches)),
-        },
-    }
-    arrays = {
-        "vertex.position": geometry.positions,
-        "vertex.normal": geometry.normals,
-        "vertex.tangent": geometry.tangents,
-        "vertex.uv": geometry.uvs,
-        "index": geometry.indices,
-        "batches": geometry.batches,
-        "collision.segments": segments,
-        "collision.polygon_points": polygon_points,
-        "collision.polygon_ranges": polygon_ranges,
-        "collision.chain_points": chain_points,
-        "collision.chain_ranges": chain_ranges,
-        "collision.grid": grid.occupancy,
-    }
-    return meta, arrays
-
-
-def _ranges(loops: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-    """Concatenated points and (start, count) rows."""
-    if not loops:
-        return np.zeros((0, 2), "<f4"), np.zeros((0, 2), "<i4")
-    counts = np.array([len(l) for l in loops])
-    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    return (np.concatenate(loops).astype("<f4"), np.column_stack([starts, counts]).astype("<i4"))
+    return level_pack(
+        name=name or folder.name,
+        source=path.name,
+        materials=materials,
+        textures=sorted(textures.used),
+        lights=lights,
+        cameras=cameras,
+        entities=entities,
+        bounds=bounds,
+        geometry=geometry,
+        collision=Collision(
+            plane_z=plane_z,
+            segments=collision.segments(),
+            polygons=tuple(collision.polygons),
+            chains=tuple(collision.chains),
+            grid=grid.occupancy,
+            grid_origin=rounded(grid.origin),
+            cell=float(settings["cell"]),
+        ),
+        weld=weld,
+    )
 
 
 def _grow_bounds(entity: dict[str, Any], positions: np.ndarray) -> None:

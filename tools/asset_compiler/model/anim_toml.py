@@ -83,11 +83,6 @@ def anim_toml_path(folder: str | Path, mesh: str | Path) -> Path:
     return named[0] if named else by_mesh
 
 
-def _quoted_or_bare(escaped: str) -> str:
-    """A regex for one TOML key part: ``"part"``, ``'part'`` or ``part``."""
-    return '(?:"' + escaped + "\"|'" + escaped + "'|" + escaped + ")"
-
-
 def find_line(text: str, table: str, key: str | None = None) -> int | None:
     """Line of ``[table]`` (or of ``key = ...`` inside it) in TOML text, 1-based.
 
@@ -96,7 +91,9 @@ def find_line(text: str, table: str, key: str | None = None) -> int | None:
     """
     parts = table.split(".")
     header = re.compile(
-        r"^\s*\[\s*" + r"\s*\.\s*".join(_quoted_or_bare(re.escape(p)) for p in parts) + r"\s*\]\s*(#.*)?$"
+        r"^\s*\[\s*"
+        + r"\s*\.\s*".join("(?:\"{0}\"|'{0}'|{0})".format(re.escape(p)) for p in parts)
+        + r"\s*\]\s*(#.*)?$"
     )
     lines = text.splitlines()
     start = None
@@ -108,7 +105,7 @@ def find_line(text: str, table: str, key: str | None = None) -> int | None:
         return None
     if key is None:
         return start
-    key_re = re.compile(r"^\s*(?:\"" + re.escape(key) + r"\"|" + re.escape(key) + r")\s*=")
+    key_re = re.compile(r"^\s*(?:\"{0}\"|{0})\s*=".format(re.escape(key)))
     for number in range(start + 1, len(lines) + 1):
         line = lines[number - 1]
         if re.match(r"^\s*\[", line):
