@@ -45,7 +45,7 @@ def placeholder_pixels(size: tuple[int, int], title: str, line: str) -> np.ndarr
     from PIL import Image, ImageDraw
 
     from game.gameplay.hud import font
-    from game.render.context import linear_to_srgb
+    from game.color import linear_to_srgb
     from tools.anim_blender.viewport import CLEAR
 
     w, h = size

@@ -78,7 +78,7 @@ def grab(tag: str) -> np.ndarray:
 
 
 def background() -> np.ndarray:
-    from game.render.context import linear_to_srgb
+    from game.color import linear_to_srgb
     from tools.anim_blender.viewport import CLEAR
 
     return np.round(linear_to_srgb(CLEAR[:3]) * 255).astype(int)
