@@ -6,8 +6,10 @@ that was 50-150 ms, and the panels ran at 6-10 frames a second. So the preview d
 only as often, and at as many pixels, as the budget allows:
 
 - while a frame with a draw still fits ``frame_ms`` it draws every frame; otherwise
-  its share of the wall-clock time stays at most ``share``: after a draw that cost
-  ``p`` ms more than a frame without one, the next waits ``p * (1 / share - 1)`` ms;
+  it skips as many frames as bring the average frame time back to ``frame_ms`` (a draw
+  frame of 39 ms and others of 12: every other frame); when the window alone is slower
+  than ``frame_ms`` (a loaded machine), the preview keeps at most ``share`` of the
+  wall-clock time; it draws at least 4 times a second;
 - when a frame with a draw takes longer than ``slow_ms`` it draws at the next lower
   scale (fewer pixels: 1, 0.75, 0.5, 0.375, 0.25 a side), and back up when the
   predicted cost at the higher scale fits ``frame_ms``.
@@ -24,6 +26,7 @@ from dataclasses import dataclass, field
 SCALES = (1.0, 0.75, 0.5, 0.375, 0.25)
 SMOOTHING = 0.25  # weight of the newest frame in the moving averages
 SETTLE_DRAWS = 3  # draws at a scale before it may change again
+MAX_WAIT_MS = 250.0  # the preview draws at least 4 times a second
 
 
 @dataclass
@@ -64,10 +67,7 @@ class PreviewBudget:
         extra = max(frame_ms - self.ui_ms, 0.5)
         self.preview_ms = extra if self.draws_at_scale == 0 else self.preview_ms + SMOOTHING * (extra - self.preview_ms)
         self.draws_at_scale += 1
-        if self.ui_ms + self.preview_ms <= self.frame_ms:
-            self.next_draw = now  # a frame with a draw still meets the goal: draw every frame
-        else:
-            self.next_draw = now + self.preview_ms * (1.0 / self.share - 1.0) / 1000.0
+        self.next_draw = now + self.wait_ms() / 1000.0
         if self.draws_at_scale < SETTLE_DRAWS:
             return
         if self.ui_ms + self.preview_ms > self.slow_ms and self.scale_index < len(SCALES) - 1:
@@ -77,6 +77,18 @@ class PreviewBudget:
             predicted = self.preview_ms * (up / self.scale) ** 2
             if self.ui_ms + predicted < self.frame_ms:
                 self._rescale(self.scale_index - 1)
+
+    def wait_ms(self) -> float:
+        """How long after a draw the next may come: none while a frame with a draw meets
+        ``frame_ms``; else long enough that the frames in between bring the average frame
+        back to ``frame_ms``; when the window alone is slower than that, the preview keeps
+        at most ``share`` of the time."""
+        ui, cost, goal = self.ui_ms, self.preview_ms, self.frame_ms
+        if ui + cost <= goal:
+            return 0.0
+        if ui < goal:
+            return min(ui * (ui + cost - goal) / (goal - ui), MAX_WAIT_MS)
+        return min(cost * (1.0 / self.share - 1.0), MAX_WAIT_MS)
 
     def _rescale(self, index: int) -> None:
         ratio = (SCALES[index] / self.scale) ** 2
