@@ -44,8 +44,8 @@ def placeholder_pixels(size: tuple[int, int], title: str, line: str) -> np.ndarr
     found by, tools/preview_texture.py)."""
     from PIL import Image, ImageDraw
 
-    from game.gameplay.hud import font
     from game.color import linear_to_srgb
+    from game.gameplay.hud import font
     from tools.anim_blender.viewport import CLEAR
 
     w, h = size
