@@ -9,8 +9,13 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from game.physics.world import STEP
+
+if TYPE_CHECKING:  # imported lazily below: the session starts before the renderer and audio load
+    from game.gameplay.soundscape import Soundscape
+    from game.gameplay.view import GameView
 
 LEVELS = ("cellblock", "hangar")
 STATS_EVERY = 0.5  # seconds between updates of the stats line
@@ -50,7 +55,7 @@ class Session:
         self.renderer = Renderer(
             ctx, shadow_resolution=self.quality.shadow_resolution, shadow_filter=self.quality.shadow_filter
         )
-        self.view = None
+        self.view: GameView | None = None
         self.debug_view = debug_view
         from game.gameplay import progress
 
@@ -68,14 +73,14 @@ class Session:
         self.fps = 0.0  # frames a second, measured by the window (the stats line shows it)
         self._stats, self._stats_at = "", 0.0
         self.audio = None
-        self.soundscape = None
+        self.soundscape: Soundscape | None = None
 
     def _new_world(self, world) -> None:
         from game.gameplay.view import GameView
 
         self.view = GameView(self.ctx, world, self.assets, renderer=self.renderer, quality=self.quality)
         self.view.debug = self.debug_view
-        if self.audio is not None:
+        if self.soundscape is not None:  # set with self.audio
             self.soundscape.attach(world)
 
     def attach_audio(self, audio) -> None:

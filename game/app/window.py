@@ -16,10 +16,14 @@ import logging
 import time
 from collections import deque
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from game.app.session import GameOptions, Session
 from game.engine.events import Action, Group, InputSnapshot, attach_controller, attach_window, to_player_input
 from game.physics.world import STEP
+
+if TYPE_CHECKING:
+    from game.render.present import ScaledOutput
 
 log = logging.getLogger(__name__)
 MAX_STEPS_PER_FRAME = 5  # after a long stall, slow down instead of spiralling
@@ -62,9 +66,10 @@ class WindowApp:
         self.settings = load_settings()
         self._save_settings = save_settings
         self.screen = screen_size()
-        size = self._fitted(args.size or tuple(self.settings.video.resolution), "--size" if args.size else "settings")
+        w, h = args.size or self.settings.video.resolution
+        size = self._fitted((int(w), int(h)), "--size" if args.size else "settings")
         self._resolution = tuple(self.settings.video.resolution)  # what Settings showed at start
-        config = pyglet.gl.Config(
+        config = pyglet.gl.Config(  # type: ignore[abstract]  # the platform's concrete Config at run time
             major_version=3, minor_version=3, forward_compatible=True, double_buffer=True, depth_size=24
         )
         self.window = pyglet.window.Window(
@@ -110,8 +115,8 @@ class WindowApp:
         except Exception as exc:  # no joystick support on this machine: keyboard only
             log.info("no gamepads: %s", exc)
         self.audio = self._open_audio()
-        self.target = None
-        self.output = None  # game.render.present.ScaledOutput when the 3D frame is smaller
+        self.target: RenderTarget | None = None
+        self.output: ScaledOutput | None = None  # when the 3D frame is drawn smaller than the window
         self._RenderTarget = RenderTarget
         self.accumulator = 0.0
         self.last = time.perf_counter()
@@ -132,9 +137,9 @@ class WindowApp:
     def _fitted(self, size: tuple[int, int], what: str) -> tuple[int, int]:
         """``size`` fitted to the screen, with one logged line when it had to shrink."""
         if self.screen is None:
-            return tuple(size)
+            return size
         fitted = fit_to_screen(size, self.screen)
-        if fitted != tuple(size):
+        if fitted != size:
             log.warning(
                 "%s %dx%d does not fit the %dx%d screen: the window is %dx%d",
                 what,
@@ -153,7 +158,8 @@ class WindowApp:
             self.mapper.set_bindings(*self.settings.controls.bindings())
         except ValueError as exc:
             log.warning("key bindings not applied: %s", exc)
-        resolution = tuple(self.settings.video.resolution)
+        rw, rh = self.settings.video.resolution
+        resolution = (int(rw), int(rh))
         if resolution != self._resolution and not self.window.fullscreen:  # only a change the player made
             self.window.set_size(*self._fitted(resolution, "resolution"))
         self._resolution = resolution

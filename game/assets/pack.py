@@ -27,7 +27,8 @@ from typing import Any
 import numpy as np
 import xxhash
 
-from game.assets.fileio import PackError, atomic_write_bytes  # noqa: F401  (re-exported)
+from game.assets.fileio import PackError as PackError  # re-exported: the kinds' modules import it from here
+from game.assets.fileio import atomic_write_bytes as atomic_write_bytes  # re-exported
 from game.assets.jsontext import JsonProblem, parse_json
 
 MAGIC = b"SWPAK\r\n\x1a"
@@ -213,7 +214,7 @@ def _fail(path: Path, message: str) -> PackError:
     return PackError(f"{path}: {message}")
 
 
-def parse_pack(path: Path, buf: Any, verify: bool = True) -> tuple[dict, dict[str, SectionInfo]]:
+def parse_pack(path: Path, buf: Any, verify: bool = True) -> tuple[dict[str, Any], dict[str, SectionInfo]]:
     """Check the structure of pack bytes and return (metadata, sections).
 
     ``verify`` also checks every section's CRC and that all padding is zero, so that

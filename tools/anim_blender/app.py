@@ -104,6 +104,18 @@ class AnimBlender(EditorLoop):
             dpg.set_value("status", text)
             dpg.configure_item("status", color=ERROR_COLOUR if error else OK_COLOUR)
 
+    @property
+    def document(self) -> AnimDocument:
+        """The open document, for what runs only with one open (edits, mix widgets' callbacks)."""
+        assert self.doc is not None, "no model open"
+        return self.doc
+
+    @property
+    def active_mix(self) -> Mix:
+        """The open model's mix (made with the document), for what runs only with one open."""
+        assert self.mix is not None, "no model open"
+        return self.mix
+
     def refresh(self) -> None:
         """Put the document's settings into the widgets (after edits, undo, redo, open)."""
         doc = self.doc
@@ -114,7 +126,7 @@ class AnimBlender(EditorLoop):
             dpg.set_value(f"loop:{name}", s.loop)
             dpg.set_value(f"fade:{name}", s.fade)
             dpg.set_value(f"sel:{name}", name == self.selected)
-            dpg.set_value(f"mix:{name}", self.mix.tracks[name].active)
+            dpg.set_value(f"mix:{name}", self.active_mix.tracks[name].active)
         chosen = doc.settings[self.selected].prioritized if self.selected else frozenset()
         for j in range(len(doc.joint_names)):
             dpg.set_value(f"joint:{j}", j in chosen)
@@ -140,13 +152,13 @@ class AnimBlender(EditorLoop):
         return True
 
     def on_priority(self, sender, value, name) -> None:
-        self.edit(lambda: self.doc.set_priority(name, int(value)))
+        self.edit(lambda: self.document.set_priority(name, int(value)))
 
     def on_loop(self, sender, value, name) -> None:
-        self.edit(lambda: self.doc.set_loop(name, bool(value)))
+        self.edit(lambda: self.document.set_loop(name, bool(value)))
 
     def on_fade(self, sender, value, name) -> None:
-        self.edit(lambda: self.doc.set_fade(name, float(value), merge=True))
+        self.edit(lambda: self.document.set_fade(name, float(value), merge=True))
 
     def on_select(self, sender, value, name) -> None:
         self.select(name)
@@ -160,21 +172,24 @@ class AnimBlender(EditorLoop):
             self.set_status("select an animation first (click its name)", error=True)
             self.refresh()
             return
-        self.edit(lambda: self.doc.set_joint(self.selected, int(joint), bool(value)))
+        selected = self.selected
+        self.edit(lambda: self.document.set_joint(selected, int(joint), bool(value)))
 
     def on_subtree(self, sender, value, joint) -> None:
         """Toggle the joint and everything below it: all on, unless all are on already."""
         if self.selected is None:
             self.set_status("select an animation first (click its name)", error=True)
             return
-        below = self.doc.subtree(int(joint))
-        on = not all(j in self.doc.settings[self.selected].prioritized for j in below)
-        self.edit(lambda: self.doc.set_subtree(self.selected, int(joint), on))
+        selected = self.selected
+        below = self.document.subtree(int(joint))
+        on = not all(j in self.document.settings[selected].prioritized for j in below)
+        self.edit(lambda: self.document.set_subtree(selected, int(joint), on))
 
     def set_all(self, on: bool) -> None:
         if self.selected is None or self.doc is None:
             return
-        self.edit(lambda: self.doc.set_joints(self.selected, list(range(len(self.doc.joint_names))), on))
+        selected = self.selected
+        self.edit(lambda: self.document.set_joints(selected, list(range(len(self.document.joint_names))), on))
 
     def on_filter(self, sender, text) -> None:
         self.filter_joints(str(text))
@@ -210,16 +225,16 @@ class AnimBlender(EditorLoop):
         dpg.configure_item(f"track:{name}", show=on)
 
     def on_track_play(self, sender, value, name) -> None:
-        paused = not self.mix.tracks[name].paused
-        self.mix.set_paused(name, paused)
+        paused = not self.active_mix.tracks[name].paused
+        self.active_mix.set_paused(name, paused)
         dpg.configure_item(f"play:{name}", label="play" if paused else "pause")
 
     def on_scrub(self, sender, value, name) -> None:
         self.set_in_mix(name, True)
-        self.mix.scrub(name, float(value))
+        self.active_mix.scrub(name, float(value))
 
     def on_speed(self, sender, value, name) -> None:
-        self.mix.set_speed(name, float(value))
+        self.active_mix.set_speed(name, float(value))
 
     def toggle_play(self) -> None:
         if self.mix is None:
@@ -319,7 +334,7 @@ class AnimBlender(EditorLoop):
         return [j for j, a in zip(jobs, aliases, strict=True) if not dropped(a)]
 
     # ------------------------------------------------------------------ files
-    def guard(self, action: Callable[[], None], what: str) -> None:
+    def guard(self, action: Callable[[], object], what: str) -> None:
         """Run ``action`` now, or after asking when there are unsaved changes."""
         self.prompt.guard(action, what)
 
@@ -427,11 +442,12 @@ class AnimBlender(EditorLoop):
         return MixChoice(active, speeds, [n for n in self.mix.names if tracks[n].paused])
 
     def apply_mix_choice(self, choice: MixChoice) -> None:
+        mix = self.active_mix
         for name, speed in choice.speeds.items():
-            self.mix.set_speed(name, speed)
+            mix.set_speed(name, speed)
             dpg.set_value(f"speed:{name}", speed)
         for name in choice.paused:
-            self.mix.set_paused(name, True)
+            mix.set_paused(name, True)
             dpg.configure_item(f"play:{name}", label="play")
         for name in choice.active:
             self.set_in_mix(name, True)
@@ -513,11 +529,12 @@ class AnimBlender(EditorLoop):
     # ------------------------------------------------------------------ the command box
     def command_args(self) -> list[str]:
         """The mix as a ``sweetwater-assets preview`` command line (arguments)."""
-        pack = _display_path(self.out_root / "models" / f"{self.doc.name}.swpak")
+        name = self.document.name
+        pack = _display_path(self.out_root / "models" / f"{name}.swpak")
         args = ["sweetwater-assets", "preview", pack]
-        for spec in self.mix.cli_specs():
+        for spec in self.active_mix.cli_specs():
             args += ["--anim", spec]
-        return args + ["-o", f"{self.doc.name}.png"]
+        return args + ["-o", f"{name}.png"]
 
     def command_text(self, columns: int) -> str:
         """The command for the box: one argument a line, long words (the pack's path)
@@ -543,7 +560,7 @@ class AnimBlender(EditorLoop):
         self.set_status("copied the command line")
 
     def _update_tracks(self) -> None:
-        mix = self.mix
+        mix = self.active_mix
         for name in mix.names:
             if not mix.tracks[name].active:
                 continue
@@ -559,7 +576,7 @@ class AnimBlender(EditorLoop):
 
     def stats_line(self) -> str:
         """Frame rate, the preview's cost and scale, and what the mix is doing."""
-        mix = self.mix
+        mix = self.active_mix
         running = [i for i in mix.animator.instances if i.stopping is None]
         paused = sum(1 for i in running if i.paused)
         if not running:

@@ -49,7 +49,7 @@ def placeholder_pixels(size: tuple[int, int], title: str, line: str) -> np.ndarr
     from tools.anim_blender.viewport import CLEAR
 
     w, h = size
-    background = tuple(int(round(float(c) * 255)) for c in linear_to_srgb(CLEAR[:3]))
+    background = tuple(int(round(float(c) * 255)) for c in linear_to_srgb(np.asarray(CLEAR[:3])))
     image = Image.new("RGBA", (w, h), background + (255,))
     draw = ImageDraw.Draw(image)
     for text, size_px, colour, dy in ((title, 22, (200, 204, 212), -16), (line, 13, (150, 154, 164), 16)):
@@ -229,7 +229,7 @@ def build_model_panels(editor: AnimBlender) -> None:
         with dpg.group(parent="mix_panel", tag=f"track:{name}", show=False):
             dpg.add_separator()
             with dpg.group(horizontal=True):
-                dpg.add_text(name, tag=f"track_name:{name}", color=srgb255(editor.mix.colour_of(name)))
+                dpg.add_text(name, tag=f"track_name:{name}", color=srgb255(editor.active_mix.colour_of(name)))
                 dpg.add_button(
                     label="pause", tag=f"play:{name}", user_data=name, small=True, callback=editor.on_track_play
                 )
