@@ -1,8 +1,13 @@
 """The particle editor window (Dear PyGui): effect tree, inspector, curve and gradient
-editors, a live preview with transport and timeline, files, undo/redo, autosave.
+editors, a live preview with transport, timeline and a shape gizmo, files, undo/redo,
+autosave.
 
 Everything an edit does goes through :class:`EffectDocument` (validated, undoable); the
-window only turns widget values into document edits and back.
+window only turns widget values into document edits and back. Typed values (a text
+field, a number typed into a slider, a hex colour) are edits only once the field is
+left (Enter, Tab, a click elsewhere): one edit and one undo step, not one per key. The
+preview (preview.py) runs within a budget, so the panels stay responsive whatever it
+costs.
 """
 
 from __future__ import annotations
@@ -15,6 +20,7 @@ from typing import Any
 
 import click
 import dearpygui.dearpygui as dpg
+import numpy as np
 from click.shell_completion import CompletionItem
 
 from game.engine.cli import (
@@ -29,16 +35,23 @@ from game.engine.cli import (
 from game.particles.errors import EffectError
 from tools.editor_loop import EditorLoop
 from tools.editor_prompts import UnsavedChangesPrompt
+from tools.particle_editor import gizmo
 from tools.particle_editor.autosave import Recovery, resolved, summary
 from tools.particle_editor.document import PRESETS, EditError, EffectDocument
 from tools.particle_editor.preview import BACKGROUNDS, LivePreview
+from tools.particle_editor.recent import load_recent, remember
 from tools.particle_editor.schema import SECTIONS
-from tools.preview_texture import UV_MAX, UV_MIN, PreviewTexture
+from tools.preview_texture import UV_MAX, UV_MIN
 from tools.window_theme import bind_flat_backgrounds
 
 AUTOSAVE_SECONDS = 10.0
+TEXTURE_POLL_SECONDS = 1.0
 TIMELINE_SECONDS = 6.0
 VIEWPORT_SIZE = (1360, 860)
+TREE_WIDTH, INSPECTOR_WIDTH = 270, 520
+STATUS_INFO, STATUS_ERROR = (160, 200, 160), (255, 120, 100)
+RESOLUTIONS = {"auto": None, "100%": 1.0, "75%": 0.75, "50%": 0.5, "35%": 0.35}
+GIZMO_COLOUR, HANDLE_COLOUR, HANDLE_HOT = (90, 200, 255, 200), (255, 220, 90, 255), (255, 255, 255, 255)
 
 
 def _c255(c) -> list[float]:
@@ -46,32 +59,59 @@ def _c255(c) -> list[float]:
 
 
 def _c01(value) -> list[float]:
-    """A colour widget's value as 0..1 floats (Dear PyGui reports 0..255 or 0..1)."""
+    """A colour widget's value as 0..1 floats (Dear PyGui reports 0..255 or 0..1), to 4
+    decimals: every 8-bit step stays distinct and files do not fill with noise."""
     v = [float(x) for x in list(value)[:4]]
     if len(v) == 3:
         v.append(255.0 if max(v) > 1.0 else 1.0)
-    return [x / 255.0 for x in v] if max(v) > 1.0 else v
+    v = [x / 255.0 for x in v] if max(v) > 1.0 else v
+    return [round(x, 4) for x in v]
+
+
+def f32(x: Any) -> float:
+    """A widget's float in its shortest form: Dear PyGui hands over float32 values as
+    doubles (0.3 arrives as 0.30000001192092896), which files should never show."""
+    x = float(x)
+    single = np.float32(x)
+    return float(str(single)) if float(single) == x else x
+
+
+def _keyed(value: float, places: int = 4) -> float:
+    """A dragged curve key's coordinate, to a precision an artist can see."""
+    return round(float(value), places)
 
 
 class ParticleEditor(EditorLoop):
-    def __init__(self, document: EffectDocument | None = None, preview_size=(512, 384)) -> None:
+    def __init__(self, document: EffectDocument | None = None, preview_size=(512, 384), threaded: bool = True) -> None:
         self.doc = document or EffectDocument.from_preset("fire")
         self.selected = "emitters[0]"
-        self.preview = LivePreview(preview_size)
+        self.preview = LivePreview(preview_size, threaded=threaded)
         self.status = ""
+        self.status_error = False
         self.prompt = UnsavedChangesPrompt(
-            is_dirty=lambda: self.doc.dirty,
+            is_dirty=lambda: self.doc.dirty and not self.doc.pristine,
             name=lambda: self.doc.path.name if self.doc.path else str(self.doc.doc.get("name", "effect")),
             save=self.save,
             on_discard=lambda: self.doc.discard_autosave(),
         )
+        self.recent: list[Path] = []
+        self.show_gizmo = True
         self._last_autosave = time.monotonic()
+        self._last_texture_poll = time.monotonic()
         self._frames = 0
         self._fps_t0, self._fps_frames, self.fps = time.perf_counter(), 0, 0.0
+        self.frame_times: list[float] = []  # seconds per UI frame, the latest last (measure.py)
         self._built_revision = -1
         self._preview_revision = -1
+        self._texture_revision = 0  # bumps when a sprite file changed on disk
+        self._pending: dict[str, Callable[[], Any]] = {}  # typed values, applied when the field is left
         self._recovery: Recovery | None = None  # the autosave the recovery dialog offers
         self._recoveries: list[Recovery] = []  # more to offer after it
+        self._drag_from: tuple[float, float] | None = None
+        self._handle: gizmo.Handle | None = None  # the gizmo handle being dragged
+        self._hot_handle: gizmo.Handle | None = None
+        self._display = (0, 0)
+        self._frame_start: float | None = None
 
     # ------------------------------------------------------------------ building
     def build(self) -> None:
@@ -83,7 +123,7 @@ class ParticleEditor(EditorLoop):
         bind_flat_backgrounds(dpg)  # panels without fills: half the window's cost on llvmpipe
         w, h = self.preview.size
         with dpg.texture_registry() as registry:
-            self.preview.output = PreviewTexture(dpg, "preview_tex", (w, h), registry, shown_by=("preview_image",))
+            self.preview.bind(dpg, registry, "preview_image")
         with dpg.file_dialog(
             show=False,
             callback=self._on_file_dialog,
@@ -118,6 +158,8 @@ class ParticleEditor(EditorLoop):
                                 callback=lambda s, a, u: self.guard(lambda: self.new_from_preset(u)),
                             )
                     dpg.add_menu_item(label="Open...", tag="menu_open", callback=lambda: self.guard(self._ask_open))
+                    dpg.add_menu(label="Open recent", tag="menu_recent")
+                    dpg.add_menu_item(label="Reload", tag="menu_reload", callback=lambda: self.reload())
                     dpg.add_menu_item(label="Save", tag="menu_save", callback=lambda: self.save())
                     dpg.add_menu_item(label="Save as...", tag="menu_save_as", callback=lambda: self._ask_save())
                     dpg.add_menu_item(label="Quit", tag="menu_quit", callback=lambda: self.guard(dpg.stop_dearpygui))
@@ -125,12 +167,11 @@ class ParticleEditor(EditorLoop):
                     dpg.add_menu_item(label="Undo", tag="menu_undo", callback=lambda: self.undo())
                     dpg.add_menu_item(label="Redo", tag="menu_redo", callback=lambda: self.redo())
             with dpg.group(horizontal=True):
-                with dpg.child_window(width=270, tag="tree_panel"):
+                with dpg.child_window(width=TREE_WIDTH, tag="tree_panel"):
                     dpg.add_input_text(
                         label="effect",
                         tag="effect_name",
-                        on_enter=True,
-                        callback=lambda s, a: self.edit(lambda: self.doc.set_effect_name(a)),
+                        callback=lambda s, a: self._input(s, lambda: self.edit(lambda: self.doc.set_effect_name(a))),
                     )
                     dpg.add_listbox([], tag="tree", num_items=14, width=-1, callback=self._on_tree)
                     with dpg.group(horizontal=True):
@@ -151,76 +192,101 @@ class ParticleEditor(EditorLoop):
                     dpg.add_input_text(
                         label="rename",
                         tag="rename",
-                        on_enter=True,
-                        callback=lambda s, a: self.edit(lambda: self.doc.rename_emitter(self.selected, a)),
+                        callback=lambda s, a: self._input(
+                            s, lambda: self.edit(lambda: self.doc.rename_emitter(self.selected, a))
+                        ),
                     )
-                with dpg.child_window(width=540, tag="preview_panel"):
-                    dpg.add_image("preview_tex", tag="preview_image", uv_min=UV_MIN, uv_max=UV_MAX)
-                    with dpg.group(horizontal=True):
-                        dpg.add_button(label="pause", tag="play", callback=self._toggle_play)
-                        dpg.add_button(label="restart", tag="restart", callback=lambda: self.preview.restart())
+                with dpg.child_window(width=self._preview_width(VIEWPORT_SIZE[0]), tag="preview_panel"):
+                    with dpg.drawlist(width=w, height=h, tag="preview_draw"):
+                        dpg.draw_image(
+                            self.preview.texture_tag(),
+                            (0, 0),
+                            (w, h),
+                            uv_min=UV_MIN,
+                            uv_max=UV_MAX,
+                            tag="preview_image",
+                        )
+                        dpg.add_draw_layer(tag="gizmo_layer")
+                    with dpg.group(tag="preview_controls"):
+                        with dpg.group(horizontal=True):
+                            dpg.add_button(label="pause", tag="play", callback=self._toggle_play)
+                            dpg.add_button(label="restart", tag="restart", callback=lambda: self.preview.restart())
+                            dpg.add_slider_float(
+                                label="speed",
+                                tag="speed",
+                                default_value=1.0,
+                                min_value=0.05,
+                                max_value=3.0,
+                                width=150,
+                                callback=lambda s, a: setattr(self.preview, "speed", a),
+                            )
                         dpg.add_slider_float(
-                            label="speed",
-                            tag="speed",
-                            default_value=1.0,
-                            min_value=0.05,
-                            max_value=3.0,
-                            width=150,
-                            callback=lambda s, a: setattr(self.preview, "speed", a),
+                            label="time",
+                            tag="timeline",
+                            min_value=0.0,
+                            max_value=TIMELINE_SECONDS,
+                            width=420,
+                            callback=self._on_timeline,
                         )
-                    dpg.add_slider_float(
-                        label="time",
-                        tag="timeline",
-                        min_value=0.0,
-                        max_value=TIMELINE_SECONDS,
-                        width=420,
-                        callback=self._on_timeline,
-                    )
-                    with dpg.group(horizontal=True):
-                        dpg.add_slider_float(
-                            label="yaw",
-                            tag="yaw",
-                            default_value=0.0,
-                            min_value=-180,
-                            max_value=180,
-                            width=110,
-                            callback=lambda s, a: setattr(self.preview, "yaw", a),
-                        )
-                        dpg.add_slider_float(
-                            label="pitch",
-                            tag="pitch",
-                            default_value=12.0,
-                            min_value=-10,
-                            max_value=80,
-                            width=90,
-                            callback=lambda s, a: setattr(self.preview, "pitch", a),
-                        )
-                        dpg.add_slider_float(
-                            label="dist",
-                            tag="distance",
-                            default_value=3.6,
-                            min_value=0.5,
-                            max_value=20,
-                            width=90,
-                            callback=lambda s, a: setattr(self.preview, "distance", a),
-                        )
-                    with dpg.group(horizontal=True):
-                        dpg.add_combo(
-                            list(BACKGROUNDS),
-                            default_value="night",
-                            label="background",
-                            width=90,
-                            tag="background",
-                            callback=lambda s, a: setattr(self.preview.scene, "background", BACKGROUNDS[a]),
-                        )
-                        dpg.add_checkbox(
-                            label="floor",
-                            default_value=True,
-                            tag="floor",
-                            callback=lambda s, a: setattr(self.preview.scene, "floor", a),
-                        )
-                    dpg.add_text("", tag="stats")
-                    dpg.add_text("", tag="status", color=(255, 120, 100), wrap=520)
+                        with dpg.group(horizontal=True):
+                            dpg.add_slider_float(
+                                label="yaw",
+                                tag="yaw",
+                                default_value=0.0,
+                                min_value=-180,
+                                max_value=180,
+                                width=110,
+                                callback=lambda s, a: setattr(self.preview, "yaw", a),
+                            )
+                            dpg.add_slider_float(
+                                label="pitch",
+                                tag="pitch",
+                                default_value=12.0,
+                                min_value=-10,
+                                max_value=80,
+                                width=90,
+                                callback=lambda s, a: setattr(self.preview, "pitch", a),
+                            )
+                            dpg.add_slider_float(
+                                label="dist",
+                                tag="distance",
+                                default_value=3.6,
+                                min_value=0.5,
+                                max_value=20,
+                                width=90,
+                                callback=lambda s, a: setattr(self.preview, "distance", a),
+                            )
+                        with dpg.group(horizontal=True):
+                            dpg.add_combo(
+                                list(BACKGROUNDS),
+                                default_value="night",
+                                label="background",
+                                width=80,
+                                tag="background",
+                                callback=lambda s, a: setattr(self.preview.scene, "background", BACKGROUNDS[a]),
+                            )
+                            dpg.add_checkbox(
+                                label="floor",
+                                default_value=True,
+                                tag="floor",
+                                callback=lambda s, a: setattr(self.preview.scene, "floor", a),
+                            )
+                            dpg.add_checkbox(
+                                label="shape",
+                                default_value=True,
+                                tag="show_gizmo",
+                                callback=lambda s, a: setattr(self, "show_gizmo", bool(a)),
+                            )
+                            dpg.add_combo(
+                                list(RESOLUTIONS),
+                                default_value="auto",
+                                label="resolution",
+                                width=70,
+                                tag="resolution",
+                                callback=lambda s, a: self.preview.set_scale(RESOLUTIONS[a]),
+                            )
+                        dpg.add_text("", tag="stats")
+                        dpg.add_text("", tag="status", color=STATUS_INFO, wrap=520)
                 with dpg.child_window(tag="inspector", width=-1):
                     pass
         self.prompt.build(width=420, height=130, pos=(470, 300))
@@ -245,18 +311,44 @@ class ParticleEditor(EditorLoop):
                 dpg.add_button(label="Restore", tag="recover_restore", callback=lambda: self._recover(True))
                 dpg.add_button(label="Discard", tag="recover_discard", callback=lambda: self._recover(False))
         with dpg.handler_registry(tag="editor_handlers"):
+            dpg.add_mouse_click_handler(button=dpg.mvMouseButton_Left, callback=self._on_press, tag="preview_press")
             dpg.add_mouse_drag_handler(button=dpg.mvMouseButton_Left, callback=self._on_drag, tag="orbit_drag")
             dpg.add_mouse_release_handler(button=dpg.mvMouseButton_Left, callback=self._end_drag)
             dpg.add_mouse_wheel_handler(callback=self._on_wheel, tag="orbit_wheel")
-            dpg.add_key_press_handler(dpg.mvKey_Z, callback=lambda: self._shortcut(self.undo))
-            dpg.add_key_press_handler(dpg.mvKey_Y, callback=lambda: self._shortcut(self.redo))
+            dpg.add_key_press_handler(dpg.mvKey_Z, callback=lambda: self._shortcut(self.undo, text_too=False))
+            dpg.add_key_press_handler(dpg.mvKey_Y, callback=lambda: self._shortcut(self.redo, text_too=False))
             dpg.add_key_press_handler(dpg.mvKey_S, callback=lambda: self._shortcut(self.save))
-        self._drag_from: tuple[float, float] | None = None
         dpg.set_viewport_resize_callback(self.on_resize)
         dpg.set_exit_callback(lambda: self.guard(dpg.stop_dearpygui))
+        self.recent = load_recent()
+        self._build_recent_menu()
         self.refresh(full=True)
         self._check_recovery()
         self._offer_untitled()
+
+    @staticmethod
+    def _preview_width(viewport_width: int) -> int:
+        return max(320, viewport_width - TREE_WIDTH - INSPECTOR_WIDTH - 40)
+
+    def on_resize(self) -> None:
+        """The viewport's size changed: the window follows it, the preview pane takes
+        what the tree and the inspector leave, and the preview fills the pane."""
+        super().on_resize()
+        dpg.configure_item("preview_panel", width=self._preview_width(dpg.get_viewport_client_width()))
+
+    def _layout_preview(self) -> None:
+        """Size the preview to fill its pane above the controls (square pixels: the
+        camera's aspect is the pane's), and tell the preview to render at that size."""
+        pane_w, pane_h = dpg.get_item_rect_size("preview_panel")
+        controls_h = dpg.get_item_rect_size("preview_controls")[1]
+        if pane_w <= 0 or pane_h <= 0 or controls_h <= 0:
+            return
+        size = (max(64, int(pane_w) - 16), max(64, int(pane_h - controls_h) - 24))
+        if size != self._display:
+            self._display = size
+            dpg.configure_item("preview_draw", width=size[0], height=size[1])
+            dpg.configure_item("preview_image", pmax=size)
+            self.preview.request_display(size)
 
     # ------------------------------------------------------------------ document plumbing
     def edit(self, action: Callable[[], Any], rebuild: bool = False) -> bool:
@@ -264,7 +356,7 @@ class ParticleEditor(EditorLoop):
         try:
             action()
         except EditError as exc:
-            self.set_status(str(exc))
+            self.set_status(str(exc), error=True)
             self.refresh(full=True)
             return False
         self.set_status("")
@@ -274,10 +366,47 @@ class ParticleEditor(EditorLoop):
     def set_field(self, field: str, value: Any, merge: str | None = None) -> bool:
         return self.edit(lambda: self.doc.set(self.selected, field, value, merge))
 
-    def set_status(self, text: str) -> None:
-        self.status = text
+    def _typing(self, sender: str | int | None) -> bool:
+        """Whether a widget's change is being typed (the field is active with no mouse
+        button held): it becomes an edit only when the field is left."""
+        if sender is None or not dpg.does_item_exist(sender) or not dpg.is_item_active(sender):
+            return False
+        return not (
+            dpg.is_mouse_button_down(dpg.mvMouseButton_Left) or dpg.is_mouse_button_down(dpg.mvMouseButton_Right)
+        )
+
+    def _input(self, sender, apply: Callable[[], Any]) -> None:
+        """Apply a widget's change now (a drag, a click), or keep it until the field is
+        left when it is being typed (Enter, Tab or a click elsewhere commits it)."""
+        if self._typing(sender):
+            self._pending[sender] = apply
+            return
+        self._pending.pop(sender, None)
+        apply()
+
+    def commit_typed(self, force: bool = False) -> None:
+        """Apply the typed values of the fields that were left (all of them with force)."""
+        for tag in list(self._pending):
+            if force or not dpg.does_item_exist(tag) or not dpg.is_item_active(tag):
+                apply = self._pending.pop(tag)
+                if dpg.does_item_exist(tag):
+                    apply()
+
+    def set_status(self, text: str, error: bool = False) -> None:
+        """Show one line under the preview: errors in red, everything else quietly."""
+        self.status, self.status_error = text, error
         if dpg.does_item_exist("status"):
             dpg.set_value("status", text)
+            dpg.configure_item("status", color=STATUS_ERROR if error else STATUS_INFO)
+
+    def title(self) -> str:
+        """The window title: the file's full path (or the effect's name), * when unsaved."""
+        if self.doc.path is not None:
+            name = str(Path(self.doc.path).resolve())
+        else:
+            name = f"{self.doc.doc.get('name', 'effect')} (not saved yet)"
+        dirty = self.doc.dirty and not self.doc.pristine
+        return f"Sweet Water particles - {name}{' *' if dirty else ''}"
 
     def refresh(self, full: bool = False) -> None:
         """Bring the tree (always) and the inspector (when full) up to date with the document."""
@@ -287,10 +416,11 @@ class ParticleEditor(EditorLoop):
         labels = [f"{'    ' * depth}{name}" for _, depth, name in self.doc.emitter_paths()]
         dpg.configure_item("tree", items=labels)
         dpg.set_value("tree", labels[paths.index(self.selected)])
-        dpg.set_value("effect_name", self.doc.doc.get("name", ""))
-        dpg.set_value("rename", self.doc.emitter_dict(self.selected)["name"])
-        title = (self.doc.path.name if self.doc.path else "unsaved") + (" *" if self.doc.dirty else "")
-        dpg.set_viewport_title(f"Sweet Water particles - {title}")
+        if "effect_name" not in self._pending:
+            dpg.set_value("effect_name", self.doc.doc.get("name", ""))
+        if "rename" not in self._pending:
+            dpg.set_value("rename", self.doc.emitter_dict(self.selected)["name"])
+        dpg.set_viewport_title(self.title())
         if full or self._built_revision < 0:
             self.build_inspector()
 
@@ -301,6 +431,7 @@ class ParticleEditor(EditorLoop):
             self.select(paths[labels.index(label)])
 
     def select(self, path: str) -> None:
+        self.commit_typed(force=True)
         self.selected = path
         self.refresh(full=True)
 
@@ -322,24 +453,38 @@ class ParticleEditor(EditorLoop):
             elif op in ("up", "down"):
                 self.selected = self.doc.move_emitter(path, -1 if op == "up" else 1)
 
+        self.commit_typed(force=True)
         self.edit(act, rebuild=True)
 
     def undo(self) -> None:
+        self.commit_typed(force=True)
         label = self.doc.undo()
         self.set_status(f"undid {label}" if label else "nothing to undo")
         self.refresh(full=True)
 
     def redo(self) -> None:
+        self.commit_typed(force=True)
         label = self.doc.redo()
         self.set_status(f"redid {label}" if label else "nothing to redo")
         self.refresh(full=True)
 
     # ------------------------------------------------------------------ inspector
     def build_inspector(self) -> None:
+        self._pending.clear()  # the fields they belonged to are rebuilt from the document
+        opened = {}
+        for title, _ in SECTIONS:
+            tag = f"section:{title}"
+            if dpg.does_item_exist(tag):
+                opened[title] = dpg.get_value(tag)
         dpg.delete_item("inspector", children_only=True)
         self._built_revision = self.doc.revision
         for title, rows in SECTIONS:
-            with dpg.collapsing_header(label=title, parent="inspector", default_open=title in ("Emission", "Start")):
+            with dpg.collapsing_header(
+                label=title,
+                parent="inspector",
+                tag=f"section:{title}",
+                default_open=opened.get(title, title in ("Emission", "Start")),
+            ):
                 for field, label, kind, opts in rows:
                     getattr(self, f"_w_{kind}")(field, label, opts, self.doc.get(self.selected, field))
 
@@ -356,7 +501,7 @@ class ParticleEditor(EditorLoop):
             max_value=opts.get("max", 1e6),
             clamped=True,
             width=160,
-            callback=lambda s, a: self.set_field(field, float(a), merge=field),
+            callback=lambda s, a: self._input(s, lambda: self.set_field(field, f32(a), merge=field)),
         )
 
     def _w_int(self, field, label, opts, value) -> None:
@@ -369,8 +514,7 @@ class ParticleEditor(EditorLoop):
             max_value=opts.get("max", 1 << 30),
             min_clamped=True,
             max_clamped=True,
-            on_enter=True,
-            callback=lambda s, a: self.set_field(field, int(a)),
+            callback=lambda s, a: self._input(s, lambda: self.set_field(field, int(a))),
         )
 
     def _w_bool(self, field, label, opts, value) -> None:
@@ -397,8 +541,7 @@ class ParticleEditor(EditorLoop):
             tag=self._tag(field),
             default_value=value or "",
             width=200,
-            on_enter=True,
-            callback=lambda s, a: self.set_field(field, a or None),
+            callback=lambda s, a: self._input(s, lambda: self.set_field(field, a or None)),
         )
 
     def _w_vec3(self, field, label, opts, value) -> None:
@@ -409,15 +552,15 @@ class ParticleEditor(EditorLoop):
             default_value=list(value),
             speed=0.01,
             width=200,
-            callback=lambda s, a: self.set_field(field, [float(x) for x in a[:3]], merge=field),
+            callback=lambda s, a: self._input(s, lambda: self.set_field(field, [f32(x) for x in a[:3]], merge=field)),
         )
 
     def _w_range(self, field, label, opts, value) -> None:
         lo, hi = (value, value) if not isinstance(value, dict) else (value["min"], value["max"])
 
         def changed(sender, app_data) -> None:
-            a, b = (float(x) for x in app_data[:2])
-            self.set_field(field, {"min": a, "max": max(a, b)}, merge=field)
+            a, b = (f32(x) for x in app_data[:2])
+            self._input(sender, lambda: self.set_field(field, {"min": a, "max": max(a, b)}, merge=field))
 
         dpg.add_drag_floatx(
             label=label + " min/max",
@@ -435,10 +578,15 @@ class ParticleEditor(EditorLoop):
 
         def changed(which: str):
             def cb(sender, app_data) -> None:
-                current = self.doc.get(self.selected, field)
-                pair = dict(current) if isinstance(current, dict) else {"min": current, "max": current}
-                pair[which] = _c01(app_data)
-                self.set_field(field, pair, merge=field + which)
+                colour = _c01(app_data)
+
+                def apply() -> None:
+                    current = self.doc.get(self.selected, field)
+                    pair = dict(current) if isinstance(current, dict) else {"min": current, "max": current}
+                    pair[which] = colour
+                    self.set_field(field, pair, merge=field + which)
+
+                self._input(sender, apply)
 
             return cb
 
@@ -495,7 +643,7 @@ class ParticleEditor(EditorLoop):
         x, y = dpg.get_value(sender)[:2]
         lo = keys[index - 1][0] if index > 0 else 0.0
         hi = keys[index + 1][0] if index + 1 < len(keys) else t_max
-        keys[index] = [min(max(float(x), lo), hi), float(y)]
+        keys[index] = [_keyed(min(max(float(x), lo), hi)), _keyed(y)]
         if self.set_field(field, keys, merge=f"{field}.k{index}"):
             dpg.set_value(
                 self._tag(field, ".line"),
@@ -510,13 +658,13 @@ class ParticleEditor(EditorLoop):
         t = edges[i] + width / 2
         from game.particles.curves import Curve
 
-        keys.insert(i, [t, float(Curve([tuple(k) for k in keys]).evaluate(t))])
+        keys.insert(i, [_keyed(t), _keyed(float(Curve([tuple(k) for k in keys]).evaluate(t)))])
         self.edit(lambda: self.doc.set(self.selected, field, keys), rebuild=True)
 
     def _del_key(self, field: str) -> None:
         keys = [list(k) for k in self.doc.get(self.selected, field)]
         if len(keys) <= 1:
-            self.set_status(f"{field}: a curve keeps at least one key")
+            self.set_status(f"{field}: a curve keeps at least one key", error=True)
             return
         index = min(int(dpg.get_value(self._tag(field, ".sel"))), len(keys) - 1)
         del keys[index]
@@ -537,7 +685,7 @@ class ParticleEditor(EditorLoop):
                     clamped=True,
                     speed=0.005,
                     width=70,
-                    callback=lambda s, a, u: self._edit_stop(field, u, "t", float(a)),
+                    callback=lambda s, a, u: self._input(s, lambda: self._edit_stop(field, u, "t", f32(a))),
                     user_data=i,
                 )
                 dpg.add_color_edit(
@@ -546,7 +694,7 @@ class ParticleEditor(EditorLoop):
                     alpha_bar=True,
                     no_inputs=True,
                     user_data=i,
-                    callback=lambda s, a, u: self._edit_stop(field, u, "color", _c01(a)),
+                    callback=lambda s, a, u: self._input(s, lambda: self._edit_stop(field, u, "color", _c01(a))),
                 )
                 dpg.add_button(
                     label="x",
@@ -583,13 +731,13 @@ class ParticleEditor(EditorLoop):
         edges = [0.0] + [s["t"] for s in stops] + [1.0]
         width, i = max((edges[k + 1] - edges[k], k) for k in range(len(edges) - 1))
         neighbour = stops[min(i, len(stops) - 1)]["color"]
-        stops.insert(i, {"t": edges[i] + width / 2, "color": list(neighbour)})
+        stops.insert(i, {"t": _keyed(edges[i] + width / 2), "color": list(neighbour)})
         self.edit(lambda: self.doc.set(self.selected, field, stops), rebuild=True)
 
     def _del_stop(self, field: str, index: int) -> None:
         stops = self.doc.get(self.selected, field)
         if len(stops) <= 1:
-            self.set_status(f"{field}: a gradient keeps at least one stop")
+            self.set_status(f"{field}: a gradient keeps at least one stop", error=True)
             return
         del stops[index]
         self.edit(lambda: self.doc.set(self.selected, field, stops), rebuild=True)
@@ -600,14 +748,13 @@ class ParticleEditor(EditorLoop):
             with dpg.group(horizontal=True):
                 for name, kind, _ in opts["fields"]:
                     tag = self._tag(field, f".{i}.{name}")
-                    cb = (lambda n: lambda s, a, u: self._edit_record(field, u, n, a))(name)
+                    cb = (lambda n: lambda s, a, u: self._input(s, lambda: self._edit_record(field, u, n, a)))(name)
                     if kind == "int":
                         dpg.add_input_int(
                             label=name,
                             tag=tag,
                             default_value=int(record[name]),
                             width=80,
-                            on_enter=True,
                             user_data=i,
                             callback=cb,
                         )
@@ -646,7 +793,11 @@ class ParticleEditor(EditorLoop):
 
     def _edit_record(self, field: str, index: int, name: str, value) -> None:
         records = self.doc.get(self.selected, field)
-        records[index][name] = [float(x) for x in value[:3]] if isinstance(value, (list, tuple)) else value
+        if isinstance(value, (list, tuple)):
+            value = [f32(x) for x in value[:3]]
+        elif isinstance(value, float):
+            value = f32(value)
+        records[index][name] = value
         self.set_field(field, records, merge=f"{field}.{index}.{name}")
 
     def _records_op(self, field: str, op: str, index, opts) -> None:
@@ -657,11 +808,82 @@ class ParticleEditor(EditorLoop):
             del records[index]
         self.edit(lambda: self.doc.set(self.selected, field, records), rebuild=True)
 
+    # ------------------------------------------------------------------ the shape gizmo
+    def _projector(self) -> gizmo.Projector:
+        emitter = self._emitter()
+        return gizmo.Projector(self.preview.view_proj(), self._display, emitter.start.direction)
+
+    def _emitter(self):
+        return dict(self.doc.effect.walk())[self.selected]
+
+    def _mouse_in_preview(self) -> tuple[float, float] | None:
+        if not dpg.does_item_exist("preview_draw") or self._display == (0, 0):
+            return None
+        x, y = dpg.get_mouse_pos(local=False)
+        x0, y0 = dpg.get_item_rect_min("preview_draw")
+        return (x - x0, y - y0)
+
+    def _draw_gizmo(self) -> None:
+        dpg.delete_item("gizmo_layer", children_only=True)
+        if not self.show_gizmo or self._display == (0, 0):
+            return
+        emitter = self._emitter()
+        lines, handles = gizmo.outline(emitter)
+        projector = self._projector()
+        for line in lines:
+            pts, front = projector.screen(line)
+            if front.all():
+                dpg.draw_polyline(pts.tolist(), color=GIZMO_COLOUR, thickness=1.5, parent="gizmo_layer")
+        if handles:
+            pts, front = projector.screen(np.stack([h.point for h in handles]))
+            for handle, p, ok in zip(handles, pts, front, strict=True):
+                if ok:
+                    hot = handle is self._handle or (self._handle is None and handle == self._hot_handle)
+                    dpg.draw_circle(
+                        p.tolist(),
+                        6 if hot else 4.5,
+                        color=HANDLE_HOT if hot else HANDLE_COLOUR,
+                        fill=HANDLE_COLOUR,
+                        parent="gizmo_layer",
+                    )
+
+    def handle_at(self, mouse: tuple[float, float]) -> gizmo.Handle | None:
+        """The gizmo handle under ``mouse`` (pixels in the preview), if any."""
+        if not self.show_gizmo:
+            return None
+        return gizmo.pick(gizmo.outline(self._emitter())[1], self._projector(), mouse)
+
+    def drag_handle(self, handle: gizmo.Handle, mouse: tuple[float, float]) -> None:
+        """Set the handle's field so the handle sits under ``mouse`` (one undo step a drag)."""
+        emitter = self._emitter()
+        value = round(gizmo.drag_value(handle, self._projector(), mouse, emitter), 3)
+        if handle.index is not None:
+            vector = list(self.doc.get(self.selected, handle.field))
+            vector[handle.index] = max(value, 0.0)
+            value = vector
+        if self.set_field(handle.field, value, merge=f"gizmo:{handle.field}"):
+            tag = self._tag(handle.field)
+            if dpg.does_item_exist(tag):
+                dpg.set_value(tag, value)
+
     # ------------------------------------------------------------------ camera and keys
+    def _on_press(self) -> None:
+        """A press on a gizmo handle starts resizing the shape instead of orbiting."""
+        mouse = self._mouse_in_preview()
+        if mouse is None or not dpg.is_item_hovered("preview_draw"):
+            return
+        self._handle = self.handle_at(mouse)
+
     def _on_drag(self, sender, app_data) -> None:
-        """Orbit while dragging on the preview (app_data: button, dx, dy since the press)."""
+        """Drag a gizmo handle, or orbit while dragging on the preview (app_data: button,
+        dx, dy since the press)."""
+        if self._handle is not None:
+            mouse = self._mouse_in_preview()
+            if mouse is not None:
+                self.drag_handle(self._handle, mouse)
+            return
         if self._drag_from is None:
-            if not dpg.is_item_hovered("preview_image"):
+            if not dpg.is_item_hovered("preview_draw"):
                 return
             self._drag_from = (self.preview.yaw, self.preview.pitch)
         yaw, pitch = self._drag_from
@@ -672,15 +894,21 @@ class ParticleEditor(EditorLoop):
 
     def _end_drag(self) -> None:
         self._drag_from = None
+        self._handle = None
+        self.doc.end_merge()  # the next drag is an undo step of its own
 
     def _on_wheel(self, sender, app_data) -> None:
-        if dpg.is_item_hovered("preview_image"):
+        if dpg.is_item_hovered("preview_draw"):
             self.preview.distance = max(0.5, min(20.0, self.preview.distance * (0.9 ** float(app_data))))
             dpg.set_value("distance", self.preview.distance)
 
-    def _shortcut(self, action: Callable[[], Any]) -> None:
-        if dpg.is_key_down(dpg.mvKey_LControl) or dpg.is_key_down(dpg.mvKey_RControl):
-            action()
+    def _shortcut(self, action: Callable[[], Any], text_too: bool = True) -> None:
+        """Ctrl+key; undo and redo are the text field's own while one is being typed in."""
+        if not (dpg.is_key_down(dpg.mvKey_LControl) or dpg.is_key_down(dpg.mvKey_RControl)):
+            return
+        if not text_too and any(dpg.does_item_exist(t) and dpg.is_item_active(t) for t in self._pending):
+            return
+        action()
 
     # ------------------------------------------------------------------ transport
     def _toggle_play(self) -> None:
@@ -695,6 +923,7 @@ class ParticleEditor(EditorLoop):
     # ------------------------------------------------------------------ files
     def guard(self, action: Callable[[], None], what: str | None = None) -> None:
         """Run ``action`` now, or after asking when there are unsaved changes."""
+        self.commit_typed(force=True)
         self.prompt.guard(action, what)
 
     def _resolve_prompt(self, choice: str) -> None:
@@ -707,11 +936,40 @@ class ParticleEditor(EditorLoop):
         try:
             document = EffectDocument.open(path)
         except EffectError as exc:
-            self.set_status(str(exc))
+            self.set_status(str(exc), error=True)
             return False
         self.set_document(document)
+        self._remember(document.path)
         self._check_recovery()
         return True
+
+    def reload(self) -> None:
+        """File > Reload: read the file again (asking first when there are unsaved edits)."""
+        if self.doc.path is None:
+            self.set_status("nothing to reload: the effect was never saved", error=True)
+            return
+        path = self.doc.path
+        self.guard(lambda: self.open_file(path) and self.set_status(f"reloaded {path}"))
+
+    def _remember(self, path: Path | None) -> None:
+        if path is not None:
+            self.recent = remember(path)
+            self._build_recent_menu()
+
+    def _build_recent_menu(self) -> None:
+        if not dpg.does_item_exist("menu_recent"):
+            return
+        dpg.delete_item("menu_recent", children_only=True)
+        if not self.recent:
+            dpg.add_menu_item(label="(none yet)", parent="menu_recent", enabled=False)
+        for i, path in enumerate(self.recent):
+            dpg.add_menu_item(
+                label=str(path),
+                tag=f"recent_{i}",
+                parent="menu_recent",
+                user_data=str(path),
+                callback=lambda s, a, u: self.guard(lambda: self.open_file(u)),
+            )
 
     def set_document(self, document: EffectDocument) -> None:
         self.doc = document
@@ -726,20 +984,25 @@ class ParticleEditor(EditorLoop):
         self.refresh(full=True)
 
     def save(self, path: str | Path | None = None) -> bool:
+        self.commit_typed(force=True)
         if path is None and self.doc.path is None:
             self._ask_save()
             return False
         try:
             written = self.doc.save(path)
         except (EditError, OSError) as exc:
-            self.set_status(f"save failed: {exc}")
+            self.set_status(f"save failed: {exc}", error=True)
             return False
         self.set_status(f"saved {written}")
+        self._remember(written)
         self.refresh()
         return True
 
     def _ask_open(self) -> None:
-        dpg.configure_item("file_dialog", label="Open effect", user_data="open", default_filename="")
+        start = str(self.doc.path.resolve().parent) if self.doc.path else str(Path.cwd())
+        dpg.configure_item(
+            "file_dialog", label="Open effect", user_data="open", default_filename="", default_path=start
+        )
         dpg.show_item("file_dialog")
 
     def _ask_save(self) -> None:
@@ -819,7 +1082,7 @@ class ParticleEditor(EditorLoop):
                 self.guard(take)
             return
         elif self.doc.path is None or resolved(self.doc.path) != recovery.source:
-            self.set_status(f"not restored: the autosave belongs to {recovery.source}")  # never into another file
+            self.set_status(f"not restored: the autosave belongs to {recovery.source}", error=True)
         else:
             self.doc.restore(recovery)
             self.set_status(f"restored the autosave of {recovery.source}")
@@ -828,43 +1091,72 @@ class ParticleEditor(EditorLoop):
 
     # ------------------------------------------------------------------ frame loop
     def frame(self) -> None:
-        """One editor frame: callbacks, playback, preview, stats, autosave, draw."""
+        """One editor frame: callbacks, typed values, playback, preview, stats, autosave, draw."""
+        t_frame = time.perf_counter()
         dpg.run_callbacks(dpg.get_callback_queue())
+        self.commit_typed()
         if self._frames > 0:
             self.preview.attach()
-            if self.preview.error:
-                self.set_status(self.preview.error)
-        if self._preview_revision != self.doc.revision:
-            self._preview_revision = self.doc.revision
-            self.preview.set_effect(self.doc.compiled())
-        # draw the current state, then step the simulation while llvmpipe rasterizes
-        # its particles, then composite them (straight into the widget's texture)
-        drawn = self.preview.render(finish=False)
-        self.preview.advance()
-        if drawn:
-            self.preview.finish()
-        player = self.preview.player
-        if player is not None:
-            if self.preview.playing:
-                dpg.set_value("timeline", player.time % TIMELINE_SECONDS)
-            dpg.set_value(
-                "stats",
-                f"{player.system.count} particles   sim {self.preview.sim_ms:.2f} ms   "
-                f"draw {self.preview.render_ms:.1f} ms   {self.fps:.0f} fps   t={player.time:.2f}s",
-            )
+            if self.preview.error and self.status != self.preview.error:
+                self.set_status(self.preview.error, error=True)
+            self._layout_preview()
         now = time.monotonic()
+        if now - self._last_texture_poll > TEXTURE_POLL_SECONDS:
+            self._last_texture_poll = now
+            if self.doc.textures_changed():
+                self._texture_revision += 1
+                self.set_status("sprite textures changed on disk: reloaded")
+        revision = (self.doc.revision, self._texture_revision, id(self.doc))
+        if self._preview_revision != revision:
+            fresh = self._preview_revision == -1 or self._preview_revision[2] != id(self.doc)
+            self._preview_revision = revision
+            self.preview.set_effect(self.doc.compiled(), keep_time=not fresh)
+        self.preview.advance()
+        self.preview.update()
+        if self.preview.player is not None:
+            self._update_stats()
+        self._hot_handle = None
+        mouse = self._mouse_in_preview()
+        if mouse is not None and self._handle is None and dpg.is_item_hovered("preview_draw"):
+            self._hot_handle = self.handle_at(mouse)
+        self._draw_gizmo()
         if now - self._last_autosave > AUTOSAVE_SECONDS:
             self._last_autosave = now
             try:
                 self.doc.autosave()
             except OSError as exc:
-                self.set_status(f"autosave failed: {exc}")
+                self.set_status(f"autosave failed: {exc}", error=True)
         dpg.render_dearpygui_frame()
         self._frames += 1
         self._fps_frames += 1
-        elapsed = time.perf_counter() - self._fps_t0
+        end = time.perf_counter()
+        self.frame_times.append(end - t_frame)
+        if self._frame_start is not None:
+            self.preview.note_ui_frame(t_frame - self._frame_start)  # the whole loop, start to start
+        self._frame_start = t_frame
+        del self.frame_times[:-600]
+        elapsed = end - self._fps_t0
         if elapsed > 0.5:
-            self.fps, self._fps_t0, self._fps_frames = self._fps_frames / elapsed, time.perf_counter(), 0
+            self.fps, self._fps_t0, self._fps_frames = self._fps_frames / elapsed, end, 0
+
+    def _update_stats(self) -> None:
+        preview, stats = self.preview, self.preview.stats
+        if preview.playing and not stats.catching_up:
+            dpg.set_value("timeline", stats.time % TIMELINE_SECONDS)
+        state = "catching up   " if stats.catching_up else ""
+        slow = f"   slow motion x{stats.sim_rate:.2f}" if preview.playing and stats.sim_rate < 0.9 else ""
+        w, h = preview.size
+        dpg.set_value(
+            "stats",
+            f"{state}{stats.count} particles   step {stats.step_ms:.1f} ms   draw {preview.render_ms:.1f} ms\n"
+            f"UI {self.fps:.0f} fps   preview {preview.fps:.0f} fps at {w}x{h}   t={stats.time:.2f}s{slow}",
+        )
+
+    def run(self) -> None:
+        try:
+            super().run()
+        finally:
+            self.preview.close()
 
 
 PROG = "sweetwater-particles"
@@ -874,6 +1166,22 @@ def _complete_effect(ctx: click.Context, param: click.Parameter, incomplete: str
     """Shell completion for EFFECT: the presets, then the shell's own file names."""
     presets = [CompletionItem(name) for name in PRESETS if name.startswith(incomplete)]
     return [*presets, CompletionItem(incomplete, type="file")]
+
+
+def starting_document(effect: str | None) -> tuple[EffectDocument, str]:
+    """The document to start with and the error line to show: a file or preset named on
+    the command line, else the fire preset; one that does not open leaves the fire
+    preset, untouched and not marked unsaved (there is nothing to lose), and says why."""
+    if effect is None:
+        return EffectDocument.from_preset("fire"), ""
+    if effect in PRESETS:
+        return EffectDocument.from_preset(effect), ""
+    try:
+        return EffectDocument.open(effect), ""
+    except EffectError as exc:
+        document = EffectDocument.from_preset("fire")
+        document.dirty = False
+        return document, str(exc)
 
 
 @click.command(
@@ -898,20 +1206,13 @@ def command(effect: str | None, verbose: int, quiet: bool) -> int:
     """
     console_logging(verbose, quiet)
     require_display()  # before any GLFW call: no display is one line, not an abort
-    document = None
-    error = ""
-    if effect is not None:
-        if effect in PRESETS:
-            document = EffectDocument.from_preset(effect)
-        else:
-            try:
-                document = EffectDocument.open(effect)
-            except EffectError as exc:
-                error = str(exc)  # shown in the window; start from a preset instead
+    document, error = starting_document(effect)
     editor = ParticleEditor(document)
     editor.build()
+    if document.path is not None:
+        editor._remember(document.path)
     if error:
-        editor.set_status(error)
+        editor.set_status(error, error=True)
     editor.run()
     return 0
 

@@ -3,15 +3,17 @@
 The document is kept as the canonical JSON dict of the effect. An edit changes a copy,
 validates it with the runtime's own loader and only then replaces the document, so
 the document is always a valid effect (a bad value is refused with the loader's
-one-line message). Undo and redo hold whole documents (effects are small). Autosaves
-go to a cache folder, never beside the sources, one per resolved path (autosave.py).
+one-line message). Undo and redo hold whole documents (effects are small). Saving
+writes what the artist set, patched into the file's own text (sourcetext.py): no
+defaults filled in, shortest numbers, the file's layout and key order, so a diff is
+just the edit. Autosaves go to a cache folder, never beside the sources, one per
+resolved path (autosave.py).
 """
 
 from __future__ import annotations
 
 import copy
 import itertools
-import json
 import os
 import re
 import time
@@ -24,6 +26,7 @@ from game.particles.effect import Effect, Emitter, effect_from_dict, effect_to_d
 from game.particles.errors import EffectError
 from game.particles.textures import load_effect_textures
 from tools.particle_editor.autosave import AutosaveStore, Recovery, autosave_dir, content_hash, file_hash
+from tools.particle_editor.sourcetext import ListOf, Node, SourceSyntaxError, authored, dumps, fresh, parse, patch
 
 __all__ = ["PRESETS", "EditError", "EffectDocument", "Recovery", "autosave_dir"]
 
@@ -34,8 +37,58 @@ _INDEX = re.compile(r"^(\w+)\[(\d+)\]$")
 _UNTITLED = itertools.count(1)  # numbers this session's never-saved documents
 
 
-def _canonical(doc: dict) -> str:
-    return json.dumps(doc, indent=2, sort_keys=True) + "\n"
+def _defaults() -> dict[str, Any]:
+    """The canonical defaults a file may leave out (sourcetext.authored): the emitter's,
+    with names and triggers always written and list elements described by ListOf."""
+    emitter = emitter_to_dict(Emitter())
+    emitter["name"] = None  # always written: the tree shows it
+    emitter["emission"]["bursts"] = ListOf()
+    emitter["forces"]["attractors"] = ListOf()
+    emitter["children"] = ListOf({"trigger": None, "emitter": emitter})
+    return {"version": None, "name": None, "emitters": ListOf(emitter)}
+
+
+DEFAULTS = _defaults()
+
+
+class SourceText:
+    """The text a document's file said when it was opened or last saved, and what it
+    means: saving patches the edits into it (sourcetext.py)."""
+
+    def __init__(self, text: str) -> None:
+        from game.assets.jsontext import parse_json
+
+        self.text = text
+        self.root: Node = parse(text)
+        self.data = parse_json(text)
+        self.canonical = effect_to_dict(effect_from_dict(self.data))
+
+    @classmethod
+    def maybe(cls, text: str | None) -> SourceText | None:
+        """None when there is no text or it is not one this can patch (a fresh file then)."""
+        if text is None:
+            return None
+        try:
+            return cls(text)
+        except (SourceSyntaxError, EffectError, ValueError):
+            return None
+
+    def render(self, doc: dict) -> str:
+        """The text that says ``doc``: this text with only the differences patched in."""
+        return patch(self.text, self.root, authored(self.data, self.canonical, doc, DEFAULTS))
+
+
+def fresh_text(doc: dict) -> str:
+    """A new file for ``doc``: the presets' layout, no defaults."""
+    return dumps(fresh(doc, DEFAULTS)) + "\n"
+
+
+def _preset_source(name: str) -> SourceText | None:
+    """A preset's text: an effect started from it saves in its layout."""
+    try:
+        return SourceText.maybe((PRESETS_DIR / f"{name}.particle.json").read_text(encoding="utf-8"))
+    except OSError:
+        return None
 
 
 class EditError(Exception):
@@ -50,8 +103,10 @@ class EffectDocument:
         dirty: bool = False,
         store: AutosaveStore | None = None,
         source_hash: str | None = None,
+        source: SourceText | None = None,
     ) -> None:
         self.doc: dict[str, Any] = effect_to_dict(effect)
+        self.source = source  # the file's text, that saving patches
         self.effect = effect
         self.path = path
         self.dirty = dirty
@@ -75,7 +130,12 @@ class EffectDocument:
         from game.particles.effect import load_effect
 
         path = Path(path)
-        return cls(load_effect(path), path, store=store, source_hash=file_hash(path))
+        effect = load_effect(path)
+        try:
+            text = path.read_bytes().decode("utf-8")
+        except (OSError, UnicodeDecodeError):
+            text = None
+        return cls(effect, path, store=store, source_hash=file_hash(path), source=SourceText.maybe(text))
 
     @classmethod
     def from_preset(cls, name: str, store: AutosaveStore | None = None) -> EffectDocument:
@@ -86,7 +146,7 @@ class EffectDocument:
 
         effect = load_effect(PRESETS_DIR / f"{name}.particle.json")
         effect.name = f"new_{name}"
-        doc = cls(effect, None, dirty=True, store=store)
+        doc = cls(effect, None, dirty=True, store=store, source=_preset_source(name))
         doc.texture_base = PRESETS_DIR
         doc.preset = name
         return doc
@@ -106,7 +166,10 @@ class EffectDocument:
         return self.texture_base or PRESETS_DIR
 
     def text(self) -> str:
-        return _canonical(self.doc)
+        """What saving writes: the source text with the edits patched in (or a fresh file)."""
+        if self.source is not None:
+            return self.source.render(self.doc)
+        return fresh_text(self.doc)
 
     def save(self, path: str | os.PathLike[str] | None = None) -> Path:
         """Atomic save (to ``path`` if given: save as). Clears the autosave."""
@@ -115,10 +178,12 @@ class EffectDocument:
             raise EditError("no file name yet: use save as")
         if not target.name.endswith(".particle.json"):
             target = target.with_name(target.name.split(".")[0] + ".particle.json")
-        data = self.text().encode("utf-8")
+        text = self.text()
+        data = text.encode("utf-8")
         atomic_write_bytes(target, data)
         self.discard_autosave()  # the one of the old key (untitled, or the old path on save as)
         self.path, self.dirty, self.source_hash = target, False, content_hash(data)
+        self.source = SourceText.maybe(text)
         return target
 
     def autosave_path(self) -> Path:
@@ -180,7 +245,8 @@ class EffectDocument:
     def from_recovery(cls, recovery: Recovery, store: AutosaveStore | None = None) -> EffectDocument:
         """A never-saved document recovered from its autosave (which it takes over:
         the old one is removed once this one's own is written)."""
-        doc = cls(effect_from_dict(recovery.document, str(recovery.file)), None, dirty=True, store=store)
+        source = _preset_source(recovery.preset) if recovery.preset in PRESETS else None
+        doc = cls(effect_from_dict(recovery.document, str(recovery.file)), None, dirty=True, store=store, source=source)
         doc.texture_base = PRESETS_DIR
         doc.preset = recovery.preset
         doc.edited_at = recovery.edited_at
@@ -359,10 +425,30 @@ class EffectDocument:
     def rename_emitter(self, path: str, name: str) -> None:
         self.set(path, "name", name)
 
+    def end_merge(self) -> None:
+        """The end of a drag: the next edit of the same field is an undo step of its own."""
+        self._merge_key = None
+
     # ------------------------------------------------------------------ preview
+    def texture_stamps(self) -> tuple:
+        """(name, modification time, size) of each texture file the effect names: what
+        :meth:`compiled` re-reads them on (an artist re-exporting a sprite sees it)."""
+        stamps = []
+        for name in sorted({e.render.texture for _, e in self.effect.walk() if e.render.texture}):
+            try:
+                st = (self.base_dir / name).stat()
+                stamps.append((name, st.st_mtime_ns, st.st_size))
+            except OSError:
+                stamps.append((name, None, None))
+        return tuple(stamps)
+
+    def textures_changed(self) -> bool:
+        """Whether a texture file changed since :meth:`compiled` last read them."""
+        return self._textures_key is not None and self.texture_stamps() != self._textures_key
+
     def compiled(self) -> CompiledEffect:
-        """The effect compiled with its textures (re-read only when the names change)."""
-        key = tuple(sorted({e.render.texture for _, e in self.effect.walk() if e.render.texture}))
+        """The effect compiled with its textures (re-read when the names or the files change)."""
+        key = self.texture_stamps()
         if key != self._textures_key:
             try:
                 self._textures = load_effect_textures(self.effect, self.base_dir, str(self.path or "<unsaved>"))

@@ -30,6 +30,20 @@ def click(tag: str, app_data=None) -> None:
     callback(*(tag, app_data, user_data)[:count])
 
 
+def wait_for_preview(editor, frames: int = 2, timeout: float = 60.0) -> None:
+    """Run the editor until the preview has shown ``frames`` new frames of the current
+    document (the preview paces itself to the UI, so under load that takes a while)."""
+    import time
+
+    for _ in range(3):
+        editor.frame()
+    editor.preview.settle()
+    shown, deadline = editor.preview.frames_shown, time.monotonic() + timeout
+    while editor.preview.frames_shown < shown + frames:
+        assert time.monotonic() < deadline, "the preview showed no frame"
+        editor.frame()
+
+
 def test_editor_session(display, tmp_path: Path) -> None:
     env = dict(os.environ, DISPLAY=display, XDG_CACHE_HOME=str(tmp_path / "cache"))
     root = Path(__file__).resolve().parents[3]
@@ -57,6 +71,7 @@ def session(tmp_path: Path) -> None:
     try:
         for _ in range(5):
             editor.frame()
+        editor.preview.settle()
         assert editor.preview.error is None, editor.preview.error
         assert editor.preview.player.system.count > 0
         # inspector edit, as a drag would report it
@@ -88,6 +103,7 @@ def session(tmp_path: Path) -> None:
         assert len(editor.doc.emitter_paths()) == 2
         # timeline scrubbing equals playing
         click("timeline", 0.5)
+        editor.preview.settle()  # seeks run on the preview's own thread
         assert not editor.preview.playing and abs(editor.preview.player.time - 0.5) < 1e-9
         for _ in range(3):
             editor.frame()
@@ -121,8 +137,7 @@ def session(tmp_path: Path) -> None:
         # screenshot shows particles
         click("play")
         shot = tmp_path / "editor.png"
-        for _ in range(20):
-            editor.frame()
+        wait_for_preview(editor, frames=3)
         dpg.output_frame_buffer(file=str(shot))
         for _ in range(3):
             editor.frame()
@@ -130,7 +145,7 @@ def session(tmp_path: Path) -> None:
 
         image = np.asarray(Image.open(shot).convert("RGB")).astype(int)
         pixels = editor.preview.image()
-        assert pixels.shape == (240, 320, 4)
+        assert pixels.shape == (*editor.preview.size[::-1], 4)
         assert (pixels[..., :3].max(axis=2) > 0.3 * 255).sum() > 100, "the preview should show smoke"
         assert image.shape[0] > 400 and image.std() > 10
         if os.environ.get("SWEETWATER_EDITOR_SHOT"):
