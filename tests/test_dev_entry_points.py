@@ -16,10 +16,16 @@ ENTRY_POINTS = {
     "tools.anim_blender.measure": "python -m tools.anim_blender.measure",
     "tools.anim_blender.screenshots": "python -m tools.anim_blender.screenshots",
     "tools.particle_editor.measure": "python -m tools.particle_editor.measure",
+    "tools.particle_editor.screenshots": "python -m tools.particle_editor.screenshots",
     "game.gameplay.level": "python -m game.gameplay.level",
     "bench.__main__": "python -m bench",
 }
-GUI = ("tools.anim_blender.measure", "tools.anim_blender.screenshots", "tools.particle_editor.measure")
+GUI = (
+    "tools.anim_blender.measure",
+    "tools.anim_blender.screenshots",
+    "tools.particle_editor.measure",
+    "tools.particle_editor.screenshots",
+)
 
 
 def _main(module: str):

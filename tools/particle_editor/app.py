@@ -838,7 +838,8 @@ class ParticleEditor(EditorLoop):
             pts, front = projector.screen(np.stack([h.point for h in handles]))
             for handle, p, ok in zip(handles, pts, front, strict=True):
                 if ok:
-                    hot = handle is self._handle or (self._handle is None and handle == self._hot_handle)
+                    active = self._handle if self._handle is not None else self._hot_handle
+                    hot = active is not None and handle.key == active.key
                     dpg.draw_circle(
                         p.tolist(),
                         6 if hot else 4.5,
@@ -1149,7 +1150,9 @@ class ParticleEditor(EditorLoop):
         dpg.set_value(
             "stats",
             f"{state}{stats.count} particles   step {stats.step_ms:.1f} ms   draw {preview.render_ms:.1f} ms\n"
-            f"UI {self.fps:.0f} fps   preview {preview.fps:.0f} fps at {w}x{h}   t={stats.time:.2f}s{slow}",
+            f"UI {self.fps:.0f} fps   "
+            + (f"preview {preview.fps:.0f} fps" if preview.playing else "preview paused")
+            + f" at {w}x{h}   t={stats.time:.2f}s{slow}",
         )
 
     def run(self) -> None:

@@ -22,7 +22,7 @@ CONE_LENGTH = 0.6  # metres of the cone's rim lines
 HANDLE_PICK_PX = 9.0
 
 
-@dataclass
+@dataclass(eq=False)
 class Handle:
     """A draggable point: ``field`` (an emitter field, with ``index`` into a vector) set
     from the mouse by ``kind``: ``axis`` (distance along ``axis`` x ``factor``) or ``angle``."""
@@ -33,6 +33,11 @@ class Handle:
     axis: tuple[float, float, float] = (1.0, 0.0, 0.0)
     factor: float = 1.0
     index: int | None = None
+
+    @property
+    def key(self) -> tuple:
+        """What it edits: the same handle from one frame's outline to the next."""
+        return (self.field, self.index, self.kind)
 
 
 def _circle(radius: float, plane: str, arc: tuple[float, float] = (0.0, 2 * math.pi)) -> np.ndarray:

@@ -118,6 +118,7 @@ class _Catchup:
 
     player: EffectPlayer
     target: int  # steps
+    serial: int = 0  # the effect asked for
 
     @property
     def done(self) -> bool:
@@ -167,6 +168,9 @@ class Simulation:
         self._serial = 0
         self._job: _Catchup | None = None
         self._stale = False
+        self._asked = 0  # effects asked for (set_effect calls)
+        self._showing = 0  # the one the player shown is of
+        self._latest = 0  # the latest one applied (what a catch-up started after it runs)
         self._commands: list[tuple] = []
         self._lock = threading.RLock()  # held while stepping, applying commands or packing batches
         self._wake = threading.Event()
@@ -192,7 +196,8 @@ class Simulation:
         self._wake.set()
 
     def set_effect(self, compiled, keep_time: bool = True) -> None:
-        self._command("effect", compiled, keep_time)
+        self._asked += 1
+        self._command("effect", compiled, keep_time, self._asked)
 
     def seek(self, t: float) -> None:
         self._command("seek", float(t))
@@ -207,7 +212,8 @@ class Simulation:
 
     @property
     def catching_up(self) -> bool:
-        return self._job is not None or any(c[0] == "effect" for c in self._commands)
+        """Whether the player shown is not yet of the latest effect asked for."""
+        return self._showing < self._asked
 
     # ------------------------------------------------------------------ the worker's side
     def _apply(self) -> None:
@@ -215,11 +221,11 @@ class Simulation:
             command = self._commands.pop(0)
             kind = command[0]
             if kind == "effect":
-                _, compiled, keep_time = command
-                self.compiled = compiled
+                _, compiled, keep_time, serial = command
+                self.compiled, self._latest = compiled, serial
                 if self.player is None or not keep_time:
                     self._job, self._stale = None, False
-                    self.player = EffectPlayer(compiled, seed=0)
+                    self.player, self._showing = EffectPlayer(compiled, seed=0), serial
                 elif self._job is not None:
                     self._stale = True  # the running catch-up finishes first: no restart per keystroke
                 else:
@@ -229,14 +235,14 @@ class Simulation:
             elif kind == "restart":
                 self._job, self._stale = None, False
                 if self.compiled is not None and (self.player is None or self.player.compiled is not self.compiled):
-                    self.player = EffectPlayer(self.compiled, seed=0)
+                    self.player, self._showing = EffectPlayer(self.compiled, seed=0), self._latest
                 elif self.player is not None:
                     self.player.seek(0.0)
 
     def _start_job(self, t: float) -> None:
         player = EffectPlayer(self.compiled, seed=0)
         dt = player.system.dt
-        self._job = _Catchup(player, round(resume_time(self.compiled.effect, t, dt) / dt))
+        self._job = _Catchup(player, round(resume_time(self.compiled.effect, t, dt) / dt), self._latest)
         self._stale = False
 
     def _seek(self, t: float) -> None:
@@ -249,7 +255,7 @@ class Simulation:
             self.player.seek(t)
 
     def _take_job(self) -> None:
-        self.player, self._job = self._job.player, None
+        self.player, self._showing, self._job = self._job.player, self._job.serial, None
         if self._stale:
             self._start_job(self.player.time)
 
@@ -439,6 +445,7 @@ class LivePreview:
         self._size_asked: tuple[tuple[int, int], float] | None = None
         self._stage = "idle"  # idle -> asked (batches) -> drawn (particles rasterizing) -> finished -> shown
         self._drawn_serial = 0
+        self._drawn_key: tuple | None = None
         self._fence = None
         self._next_draw = 0.0
         self._interval = 0.0  # seconds between preview frames the pacing asks for
@@ -690,10 +697,13 @@ class LivePreview:
             return False
         self._resize(now)
         if self._stage in ("idle", "asked"):
-            if self._next is None and now >= self._next_draw and now >= self._last_start + self._interval:
+            key = self._state_key()
+            if self._stage == "idle" and key is not None and key == self._drawn_key:
+                pass  # paused and nothing moved: the frame shown is still right
+            elif self._next is None and now >= self._next_draw and now >= self._last_start + self._interval:
                 frame = self._frame_source()
                 if frame is not None:
-                    self._last_start = now
+                    self._drawn_key, self._last_start = key, now
                     if self.side is not None:
                         self._issue(frame, now)
                     else:
@@ -707,6 +717,23 @@ class LivePreview:
             self._count_frame(now)
         self._drop_old()
         return shown
+
+    def _state_key(self) -> tuple | None:
+        """What the picture depends on while paused (None while playing: every frame is
+        new); while it stays the same nothing is drawn."""
+        if self.sim.playing or self.sim.catching_up:
+            return None
+        scene = self.scene
+        return (
+            self.sim.stats.time,
+            self.sim._showing,
+            self.eye(),
+            self.target,
+            tuple(scene.background),
+            scene.floor,
+            scene.particle_scale,
+            self._surface.size if self._surface else None,
+        )
 
     def _frame_source(self) -> _Frame | None:
         """The batches to draw next, or None while the simulation thread packs them."""

@@ -40,7 +40,12 @@ def wait_for_preview(editor, frames: int = 2, timeout: float = 60.0) -> None:
     editor.preview.settle()
     shown, deadline = editor.preview.frames_shown, time.monotonic() + timeout
     while editor.preview.frames_shown < shown + frames:
-        assert time.monotonic() < deadline, "the preview showed no frame"
+        p = editor.preview
+        assert time.monotonic() < deadline, (
+            f"the preview showed no frame: stage {p._stage}, player {p.player is not None}, ctx {p.ctx is not None}, "
+            f"surface {p._surface is not None}, enabled {p.enabled}, next {p._next is not None}, "
+            f"interval {p._interval:.2f}, playing {p.playing}, catching up {p.catching_up}, size {p.size}"
+        )
         editor.frame()
 
 
