@@ -470,7 +470,9 @@ class ParticleEditor(EditorLoop):
 
     # ------------------------------------------------------------------ inspector
     def build_inspector(self) -> None:
-        self._pending.clear()  # the fields they belonged to are rebuilt from the document
+        pending, self._pending = self._pending, {}
+        for apply in pending.values():  # a value typed into a field being rebuilt is kept
+            apply()
         opened = {}
         for title, _ in SECTIONS:
             tag = f"section:{title}"
@@ -1098,8 +1100,9 @@ class ParticleEditor(EditorLoop):
         self.commit_typed()
         if self._frames > 0:
             self.preview.attach()
-            if self.preview.error and self.status != self.preview.error:
-                self.set_status(self.preview.error, error=True)
+            error = self.preview.error or self.preview.sim.error
+            if error and self.status != error:
+                self.set_status(error, error=True)
             self._layout_preview()
         now = time.monotonic()
         if now - self._last_texture_poll > TEXTURE_POLL_SECONDS:

@@ -31,6 +31,7 @@ within a budget, so that the UI never waits on it.
 
 from __future__ import annotations
 
+import logging
 import math
 import threading
 import time
@@ -42,6 +43,8 @@ from game.particles.effect import Effect, Emitter
 from game.particles.player import EffectPlayer
 from game.particles.preview import PreviewScene
 from game.render.particles import check_scale
+
+log = logging.getLogger(__name__)
 
 BACKGROUNDS = {
     "night": (0.008, 0.01, 0.016, 1.0),
@@ -180,6 +183,7 @@ class Simulation:
         self._bucket = _Bucket(SIM_SHARE)
         self._rate_t0, self._rate_sum = time.perf_counter(), 0.0
         self._thread: threading.Thread | None = None
+        self.error: str | None = None  # why the simulation thread stopped, if it did
 
     @property
     def share(self) -> float:
@@ -337,7 +341,12 @@ class Simulation:
 
     def _run(self) -> None:
         while not self._stop:
-            self.work()
+            try:
+                self.work()
+            except Exception as exc:  # a bug must not freeze the preview silently: say it and stop
+                self.error = f"preview simulation stopped: {exc}"
+                log.exception("the preview's simulation thread failed")
+                return
             dt = self.player.system.dt if self.player is not None else 1 / 60
             busy = (self._job is not None or self._commands) and self._bucket.left > 0
             if not busy:
