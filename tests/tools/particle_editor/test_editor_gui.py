@@ -50,7 +50,12 @@ def wait_for_preview(editor, frames: int = 2, timeout: float = 60.0) -> None:
 
 
 def test_editor_session(display, tmp_path: Path) -> None:
-    env = dict(os.environ, DISPLAY=display, XDG_CACHE_HOME=str(tmp_path / "cache"))
+    env = dict(
+        os.environ,
+        DISPLAY=display,
+        XDG_CACHE_HOME=str(tmp_path / "cache"),
+        SWEETWATER_CONFIG_DIR=str(tmp_path / "config"),  # recent files
+    )
     root = Path(__file__).resolve().parents[3]
     result = subprocess.run(
         [sys.executable, "-m", "tests.tools.particle_editor.test_editor_gui", str(tmp_path)],

@@ -25,7 +25,9 @@ MODULE = "tests.tools.particle_editor.test_recovery_gui"
 
 
 def _editor(display: str, cache: Path, *args: str) -> subprocess.CompletedProcess:
-    env = dict(os.environ, DISPLAY=display, XDG_CACHE_HOME=str(cache))
+    env = dict(
+        os.environ, DISPLAY=display, XDG_CACHE_HOME=str(cache), SWEETWATER_CONFIG_DIR=str(cache.parent / "config")
+    )
     root = Path(__file__).resolve().parents[3]
     return subprocess.run(
         [sys.executable, "-m", MODULE, *args], cwd=root, env=env, capture_output=True, text=True, timeout=120
