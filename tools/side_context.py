@@ -121,7 +121,8 @@ class SideContext:
             from game.render.context import GL_REQUIRED, bind_some_framebuffer
 
             # a named libgl: never moderngl's default context (that is Dear PyGui's)
-            self.ctx = moderngl.create_context(require=GL_REQUIRED, libgl=find_library("GL"))
+            # moderngl-stubs type each **settings value as a dict; the loader takes the library's name
+            self.ctx = moderngl.create_context(require=GL_REQUIRED, libgl=find_library("GL"))  # type: ignore[arg-type]
             bind_some_framebuffer(self.ctx)
         finally:
             self.leave()

@@ -14,7 +14,8 @@ from pathlib import Path
 
 import click
 
-from game.app.session import LEVELS, GameOptions
+from game.app.session import GameOptions
+from game.assets.fileio import PACK_SUFFIX
 from game.engine.cli import (
     CONTEXT_SETTINGS,
     SizeType,
@@ -32,12 +33,22 @@ PROG = "sweetwater"
 
 
 def check_assets(assets: Path) -> None:
-    needed = [assets / "levels" / "cellblock.swpak", assets / "models" / "soldier.swpak"]
+    needed = [assets / "levels" / f"cellblock{PACK_SUFFIX}", assets / "models" / f"soldier{PACK_SUFFIX}"]
     missing = [str(p) for p in needed if not p.exists()]
     if missing:
         raise SweetwaterError(
             f"baked assets missing ({', '.join(missing)}); run: sweetwater-assets build assets_src -o {assets}"
         )
+
+
+def check_level(assets: Path, level: str | None) -> None:
+    """A --level must name a baked level pack (a designer's new level works as well)."""
+    if level is None or (assets / "levels" / f"{level}.swpak").is_file():
+        return
+    found = sorted(p.stem for p in (assets / "levels").glob("*.swpak")) if (assets / "levels").is_dir() else []
+    raise click.BadParameter(
+        f"no level {level!r} in {assets / 'levels'} (baked: {', '.join(found) or 'none'})", param_hint="'--level'"
+    )
 
 
 def _epilog() -> str:
@@ -78,7 +89,11 @@ def _epilog() -> str:
     show_default=True,
     help="Seconds of game time between screenshots.",
 )
-@click.option("--level", type=click.Choice(LEVELS), help="Start in this level.")
+@click.option(
+    "--level",
+    metavar="[cellblock|hangar|...]",
+    help="Start in this level (any baked one: cellblock, hangar, yours).",
+)
 @click.option(
     "--size", type=SizeType((64, 64)), default=None, help="Render size WxH (default: the settings', or 1280x720)."
 )
@@ -90,6 +105,7 @@ def _epilog() -> str:
 def command(verbose: int, quiet: bool, **values: object) -> int:
     """Sweet Water: escape the prison ship."""
     options = GameOptions(**values)  # type: ignore[arg-type]  # click has checked each value's type
+    check_level(options.assets, options.level)
     from game.engine.log import setup_logging
 
     setup_logging(console_level=log_level(verbose, quiet))

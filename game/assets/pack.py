@@ -14,6 +14,7 @@ corrupt or truncated pack raises :class:`PackError` naming the file, never garba
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import mmap
@@ -26,7 +27,8 @@ from typing import Any
 import numpy as np
 import xxhash
 
-from game.assets.fileio import PackError, atomic_write_bytes  # noqa: F401  (re-exported)
+from game.assets.fileio import PackError as PackError  # re-exported: the kinds' modules import it from here
+from game.assets.fileio import atomic_write_bytes as atomic_write_bytes  # re-exported
 from game.assets.jsontext import JsonProblem, parse_json
 
 MAGIC = b"SWPAK\r\n\x1a"
@@ -197,10 +199,8 @@ class Pack(Mapping[str, np.ndarray]):
         self._views.clear()
         self._buffer = None
         if self._mmap is not None:
-            try:
+            with contextlib.suppress(BufferError):  # a caller still holds a view; the map is freed with it
                 self._mmap.close()
-            except BufferError:
-                pass  # a caller still holds a view; the map is freed with it
             self._mmap = None
 
     def __enter__(self) -> Pack:
@@ -214,7 +214,7 @@ def _fail(path: Path, message: str) -> PackError:
     return PackError(f"{path}: {message}")
 
 
-def parse_pack(path: Path, buf: Any, verify: bool = True) -> tuple[dict, dict[str, SectionInfo]]:
+def parse_pack(path: Path, buf: Any, verify: bool = True) -> tuple[dict[str, Any], dict[str, SectionInfo]]:
     """Check the structure of pack bytes and return (metadata, sections).
 
     ``verify`` also checks every section's CRC and that all padding is zero, so that
@@ -331,10 +331,8 @@ def open_pack(path: str | os.PathLike[str], verify: bool = True) -> Pack:
     try:
         meta, sections = parse_pack(path, mapped, verify=verify)
     except BaseException:
-        try:
+        with contextlib.suppress(BufferError):  # a view made while checking is still referenced; freed with it
             mapped.close()
-        except BufferError:
-            pass  # a view made while checking is still referenced; freed with it
         raise
     return Pack(path, mapped, meta, sections, mapped)
 

@@ -12,6 +12,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from game.assets.fileio import PACK_SUFFIX
 from game.engine.events import PlayerInput
 from game.gameplay.hud import HudState, MessageLog
 from game.gameplay.inventory import Inventory
@@ -59,7 +60,7 @@ class GameFlow:
         seed: int = 1,
         start_screen: str = "title",
         load_progress: Callable[[], Progress | None] | None = None,
-        save_progress: Callable[[Progress], None] | None = None,
+        save_progress: Callable[[Progress], object] | None = None,
         on_world: Callable[[GameWorld], None] | None = None,
     ) -> None:
         self.asset_root = Path(asset_root)
@@ -84,10 +85,10 @@ class GameFlow:
     # -- levels ------------------------------------------------------------------
     def _models(self) -> dict[str, Any]:
         if not self.models:
-            from game.assets.model import load_model
+            from game.anim.model import load_model
 
             for name in ("soldier", "guard"):
-                path = self.asset_root / "models" / f"{name}.swpak"
+                path = self.asset_root / "models" / f"{name}{PACK_SUFFIX}"
                 if path.exists():
                     self.models[name] = load_model(path)
                 else:
@@ -101,10 +102,11 @@ class GameFlow:
         checkpoint: tuple[float, float] | None = None,
         lives: int | None = None,
     ) -> GameWorld:
-        from game.gameplay.level import load_level
+        from game.assets.level import load_level
 
-        level = load_level(self.asset_root / "levels" / f"{name}.swpak")
+        level = load_level(self.asset_root / "levels" / f"{name}{PACK_SUFFIX}")
         world = GameWorld(level, self._models(), seed=self.seed, inventory=inventory, level_name=name)
+        assert world.player is not None  # GameWorld raises when a level has no player_start
         if checkpoint is not None:
             world.player.checkpoint = checkpoint
             world.player.respawn()
@@ -138,7 +140,7 @@ class GameFlow:
             return
         player = world.player
         if at_checkpoint:
-            self.progress.checkpoint = tuple(player.checkpoint)
+            self.progress.checkpoint = (player.checkpoint[0], player.checkpoint[1])
         self.progress.inventory = player.inventory.to_dict()
         self.progress.lives = player.lives
         try:
@@ -324,6 +326,7 @@ class GameFlow:
         elif choice == "Resume":
             self.screen = "playing"
         elif choice == "Restart from checkpoint":
+            assert self.world is not None and self.world.player is not None  # the pause menu is shown in play
             self.world.player.respawn()
             self.screen = "playing"
         elif choice in ("Quit to title", "Back to title"):

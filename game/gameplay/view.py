@@ -155,7 +155,7 @@ class GameView:
         self.bounds = np.asarray(level.meta.get("bounds", [[-1, -1, -4], [80, 20, 4]]), dtype=np.float32)
         # entity-bound level geometry follows its entity (doors, elevators, crates)
         self.entity_items: list[tuple[Any, DrawItem, np.ndarray, tuple[float, float]]] = []
-        for batch, item in zip(level.batches, self.level_items):
+        for batch, item in zip(level.batches, self.level_items, strict=False):
             if batch.entity >= 0:
                 node = level.entities[batch.entity]
                 live = world.find(node.name)
@@ -170,6 +170,7 @@ class GameView:
         self.follow = FollowCamera(
             x_range=(float(self.bounds[0][0]), float(self.bounds[1][0])), y_max=float(self.bounds[1][1])
         )
+        assert world.player is not None  # GameWorld raises when a level has no player_start
         px, py = world.player.position
         self.follow.snap(px + LOOK_AHEAD, py)
         self.pickup_mesh = self._upload(primitives.box((0.36, 0.36, 0.36)), "pickup")
@@ -229,6 +230,7 @@ class GameView:
             for name in self.effects.reload_changed():  # a rebuilt effect pack: use it now
                 log.info("particle effect %s reloaded", name)
         player = self.world.player
+        assert player is not None  # GameWorld raises when a level has no player_start
         px, py = player.position
         vx = player.body.velocity[0]
         self.follow.update(px + player.facing * LOOK_AHEAD + vx * 0.15, py, dt)
@@ -283,7 +285,7 @@ class GameView:
             meshes = self.characters[name]
             mats = evaluate_animators([c.animator for c in chars])
             palettes = (mats @ meshes.model.skeleton.inverse_bind).astype(np.float32)
-            for char, palette in zip(chars, palettes):
+            for char, palette in zip(chars, palettes, strict=False):
                 x, y = char.interpolated(alpha)
                 yaw = -FACING_YAW if char.facing > 0 else math.pi + FACING_YAW
                 transform = yaw_matrix(x, y, 0.0, yaw)

@@ -4,11 +4,20 @@ golden images and the particle editor's viewport all come from here."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 
 from game.particles.player import EffectPlayer
 from game.particles.render_adapter import ParticleDrawer
+from game.particles.simulation import RenderBatch
+
+
+class Batches(Protocol):
+    """What a scene draws: an EffectPlayer, or one state's batches packed elsewhere (the
+    editor's simulation thread)."""
+
+    def batches(self, camera_position: tuple[float, float, float] | None = None) -> list[RenderBatch]: ...
 
 
 @dataclass
@@ -52,7 +61,7 @@ class PreviewScene:
         )
         return s
 
-    def draw(self, ctx, player: EffectPlayer, target=None, defer_particles: bool = False):
+    def draw(self, ctx, player: Batches, target=None, defer_particles: bool = False):
         """Draw the player's current state into ``target`` (a RenderTarget of this size;
         default: the scene's own HDR one) and return that target. defer_particles: see
         Renderer.render; finish with :meth:`finish`."""

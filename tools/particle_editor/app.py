@@ -102,7 +102,7 @@ class ParticleEditor(EditorLoop):
         self._fps_t0, self._fps_frames, self.fps = time.perf_counter(), 0, 0.0
         self.frame_times: list[float] = []  # seconds per UI frame, the latest last (measure.py)
         self._built_revision = -1
-        self._preview_revision = -1
+        self._preview_revision: tuple[int, int, int] | None = None  # what the preview plays
         self._texture_revision = 0  # bumps when a sprite file changed on disk
         self._pending: dict[str, Callable[[], Any]] = {}  # typed values, applied when the field is left
         self._recovery: Recovery | None = None  # the autosave the recovery dialog offers
@@ -859,10 +859,11 @@ class ParticleEditor(EditorLoop):
     def drag_handle(self, handle: gizmo.Handle, mouse: tuple[float, float]) -> None:
         """Set the handle's field so the handle sits under ``mouse`` (one undo step a drag)."""
         emitter = self._emitter()
-        value = round(gizmo.drag_value(handle, self._projector(), mouse, emitter), 3)
+        number = round(gizmo.drag_value(handle, self._projector(), mouse, emitter), 3)
+        value: float | list[float] = number
         if handle.index is not None:
             vector = list(self.doc.get(self.selected, handle.field))
-            vector[handle.index] = max(value, 0.0)
+            vector[handle.index] = max(number, 0.0)
             value = vector
         if self.set_field(handle.field, value, merge=f"gizmo:{handle.field}"):
             tag = self._tag(handle.field)
@@ -924,7 +925,7 @@ class ParticleEditor(EditorLoop):
         self.preview.seek(float(t))
 
     # ------------------------------------------------------------------ files
-    def guard(self, action: Callable[[], None], what: str | None = None) -> None:
+    def guard(self, action: Callable[[], object], what: str | None = None) -> None:
         """Run ``action`` now, or after asking when there are unsaved changes."""
         self.commit_typed(force=True)
         self.prompt.guard(action, what)
@@ -952,7 +953,12 @@ class ParticleEditor(EditorLoop):
             self.set_status("nothing to reload: the effect was never saved", error=True)
             return
         path = self.doc.path
-        self.guard(lambda: self.open_file(path) and self.set_status(f"reloaded {path}"))
+
+        def again() -> None:
+            if self.open_file(path):
+                self.set_status(f"reloaded {path}")
+
+        self.guard(again)
 
     def _remember(self, path: Path | None) -> None:
         if path is not None:
@@ -982,7 +988,7 @@ class ParticleEditor(EditorLoop):
             self._recovery = None
             dpg.configure_item("recover_prompt", show=False)
         self.selected = "emitters[0]"
-        self._preview_revision = -1
+        self._preview_revision = None
         self.set_status(f"opened {document.path}" if document.path else "new effect from a preset")
         self.refresh(full=True)
 
@@ -1112,7 +1118,7 @@ class ParticleEditor(EditorLoop):
                 self.set_status("sprite textures changed on disk: reloaded")
         revision = (self.doc.revision, self._texture_revision, id(self.doc))
         if self._preview_revision != revision:
-            fresh = self._preview_revision == -1 or self._preview_revision[2] != id(self.doc)
+            fresh = self._preview_revision is None or self._preview_revision[2] != id(self.doc)
             self._preview_revision = revision
             self.preview.set_effect(self.doc.compiled(), keep_time=not fresh)
         self.preview.advance()

@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from game.assets.fileio import atomic_write_bytes
+from game.engine.packagedata import data_dir
 from game.particles.compiled import CompiledEffect, compile_effect
 from game.particles.effect import Effect, Emitter, effect_from_dict, effect_to_dict, emitter_to_dict
 from game.particles.errors import EffectError
@@ -30,7 +31,8 @@ from tools.particle_editor.sourcetext import ListOf, Node, SourceSyntaxError, au
 
 __all__ = ["PRESETS", "EditError", "EffectDocument", "Recovery", "autosave_dir"]
 
-PRESETS_DIR = Path(__file__).resolve().parents[2] / "assets_src" / "particles"
+# package data tools/particle_editor/presets: the effects of assets_src/particles (and their textures)
+PRESETS_DIR = data_dir("tools.particle_editor", "presets", "assets_src/particles")
 PRESETS = ("fire", "smoke", "sparks", "muzzle_flash", "explosion", "bullet_impact", "steam")
 MAX_UNDO = 200
 _INDEX = re.compile(r"^(\w+)\[(\d+)\]$")
@@ -433,7 +435,7 @@ class EffectDocument:
     def texture_stamps(self) -> tuple:
         """(name, modification time, size) of each texture file the effect names: what
         :meth:`compiled` re-reads them on (an artist re-exporting a sprite sees it)."""
-        stamps = []
+        stamps: list[tuple[str, int | None, int | None]] = []
         for name in sorted({e.render.texture for _, e in self.effect.walk() if e.render.texture}):
             try:
                 st = (self.base_dir / name).stat()

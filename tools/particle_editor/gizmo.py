@@ -65,7 +65,7 @@ def outline(emitter: Emitter) -> tuple[list[np.ndarray], list[Handle]]:
     elif sh.type == "cone":
         lines = [_circle(r, "xz")]
         a = math.radians(sh.angle)
-        tip = None
+        tip = np.zeros(3)  # the first line's end (k == 0 below)
         for k in range(4):
             phi = k * math.pi / 2
             ring = np.array([math.cos(phi), 0.0, math.sin(phi)])

@@ -36,13 +36,23 @@ import math
 import threading
 import time
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from game.particles.compiled import CompiledEffect
 from game.particles.effect import Effect, Emitter
 from game.particles.player import EffectPlayer
 from game.particles.preview import PreviewScene
+from game.particles.simulation import RenderBatch
 from game.render.particles import check_scale
+
+if TYPE_CHECKING:  # imported where used: GL comes up after the window
+    import moderngl
+
+    from game.render.context import RenderTarget
+    from tools.preview_texture import PreviewTexture
+    from tools.side_context import SideContext
 
 log = logging.getLogger(__name__)
 
@@ -142,10 +152,10 @@ class Stats:
 class _Frame:
     """The batches of one simulation state, as the scene's ``player`` argument."""
 
-    def __init__(self, batches: list) -> None:
+    def __init__(self, batches: list[RenderBatch]) -> None:
         self._batches = batches
 
-    def batches(self, camera_position=None) -> list:
+    def batches(self, camera_position: tuple[float, float, float] | None = None) -> list[RenderBatch]:
         return self._batches
 
 
@@ -161,12 +171,13 @@ class Simulation:
     def __init__(self, threaded: bool = True) -> None:
         self.threaded = threaded
         self.player: EffectPlayer | None = None
-        self.compiled = None
+        self.compiled: CompiledEffect | None = None
         self.playing = True
         self.speed = 1.0
         self.eye: tuple[float, float, float] = (0.0, 1.0, 3.0)
         self.stats = Stats()
-        self.batches: tuple[int, list, float] | None = None  # (serial, batches, time): the latest asked for
+        # (serial, batches, time): the latest asked for
+        self.batches: tuple[int, list[RenderBatch], float] | None = None
         self._want_batches = False
         self._serial = 0
         self._job: _Catchup | None = None
@@ -199,7 +210,7 @@ class Simulation:
         self._commands.append(command)
         self._wake.set()
 
-    def set_effect(self, compiled, keep_time: bool = True) -> None:
+    def set_effect(self, compiled: CompiledEffect, keep_time: bool = True) -> None:
         self._asked += 1
         self._command("effect", compiled, keep_time, self._asked)
 
@@ -244,6 +255,7 @@ class Simulation:
                     self.player.seek(0.0)
 
     def _start_job(self, t: float) -> None:
+        assert self.compiled is not None  # an effect command set it
         player = EffectPlayer(self.compiled, seed=0)
         dt = player.system.dt
         self._job = _Catchup(player, round(resume_time(self.compiled.effect, t, dt) / dt), self._latest)
@@ -259,7 +271,9 @@ class Simulation:
             self.player.seek(t)
 
     def _take_job(self) -> None:
-        self.player, self._showing, self._job = self._job.player, self._job.serial, None
+        job = self._job
+        assert job is not None  # called once a catch-up is done
+        self.player, self._showing, self._job = job.player, job.serial, None
         if self._stale:
             self._start_job(self.player.time)
 
@@ -397,19 +411,27 @@ class _Bucket:
         self.left -= ms
 
 
-def _release(target) -> None:
+def _release(target: RenderTarget) -> None:
     """A RenderTarget's own GL objects (not its colour: that is a widget's texture)."""
     for item in (target.scene_fbo, target.colour_only_fbo, target.depth):
         item.release()
 
 
+def _target_of(texture: PreviewTexture) -> RenderTarget:
+    """The target an attached texture draws into (attaching always makes one)."""
+    assert texture.target is not None, "the texture is not attached yet"
+    return texture.target
+
+
 class _Surface:
     """The textures of one render size, and the targets that draw into them."""
 
-    def __init__(self, size: tuple[int, int], textures: list, targets: list | None = None) -> None:
+    def __init__(
+        self, size: tuple[int, int], textures: list[PreviewTexture], targets: list[RenderTarget] | None = None
+    ) -> None:
         self.size = size
-        self.textures = textures  # PreviewTexture, one or two
-        self.targets = targets or []  # RenderTarget per texture, in the drawing context
+        self.textures = textures  # one or two
+        self.targets = targets or []  # one per texture, in the drawing context
         self.front = 0  # the one the widget shows
 
 
@@ -436,17 +458,17 @@ class LivePreview:
         self.sim = Simulation(threaded)
         self.yaw, self.pitch, self.distance = 0.0, 12.0, 3.6
         self.target = (0.0, 0.8, 0.0)
-        self.ctx = None  # Dear PyGui's context (moderngl)
-        self.side = None  # tools.side_context.SideContext where the preview draws, if any
+        self.ctx: moderngl.Context | None = None  # Dear PyGui's context
+        self.side: SideContext | None = None  # where the preview draws, if any
         self.side_error: str | None = None
         self.error: str | None = None
         self.render_ms = 0.0
         self.fps = 0.0  # preview frames shown per second
         self.frames_shown = 0
-        self.output = None  # the PreviewTexture shown now (tests, screenshots)
+        self.output: PreviewTexture | None = None  # shown now (tests, screenshots)
         self.widget: str | None = None  # the item showing it
-        self._dpg = None
-        self._registry = None
+        self._dpg: Any = None  # dearpygui.dearpygui, once bound
+        self._registry: int | str | None = None
         self._surface: _Surface | None = None
         self._next: tuple[_Surface, int] | None = None  # a surface of a new size, frames since it was added
         self._old: list[_Surface] = []  # surfaces to delete once nothing draws into them
@@ -455,14 +477,14 @@ class LivePreview:
         self._stage = "idle"  # idle -> asked (batches) -> drawn (particles rasterizing) -> finished -> shown
         self._drawn_serial = 0
         self._drawn_key: tuple | None = None
-        self._fence = None
+        self._fence: int | None = None
         self._next_draw = 0.0
         self._interval = 0.0  # seconds between preview frames the pacing asks for
         self._last_start = 0.0
         self._ui_ms = UI_FRAME_MS * 0.5  # the UI's frame time, smoothed
         self._pace_t0 = time.perf_counter()
-        self._drawing = None  # the target of a synchronous render() not finished yet
-        self._own_target = None  # without a widget (tests): an sRGB target of our own
+        self._drawing: RenderTarget | None = None  # the target of a synchronous render() not finished yet
+        self._own_target: RenderTarget | None = None  # without a widget (tests): an sRGB target of our own
         self._fps_t0, self._fps_n = time.perf_counter(), 0
 
     # ------------------------------------------------------------------ effect and time
@@ -507,7 +529,7 @@ class LivePreview:
     def sim_ms(self) -> float:
         return self.sim.stats.step_ms
 
-    def set_effect(self, compiled, keep_time: bool = True) -> None:
+    def set_effect(self, compiled: CompiledEffect, keep_time: bool = True) -> None:
         """Play a (re)compiled effect: from its current loop position when keep_time
         (the old frame stays up while it catches up), else from 0."""
         self.sim.set_effect(compiled, keep_time)
@@ -582,27 +604,28 @@ class LivePreview:
         for texture in surface.textures:
             texture.attach(self.ctx)
         self._hand_back()
-        if self.side is None or not all(t.direct for t in surface.textures):
+        side = self.side
+        if side is None or not all(t.direct for t in surface.textures):
             for texture in surface.textures[1:]:
                 self._dpg.delete_item(texture.tag)
             surface.textures = surface.textures[:1]
-            surface.targets = [surface.textures[0].target]
+            surface.targets = [_target_of(surface.textures[0])]
             if not surface.textures[0].direct and self.widget is not None:
                 self._dpg.configure_item(self.widget, texture_tag=surface.textures[0]._raw_tag)
             return surface.textures[0].direct
-        self.side.enter()
+        side.enter()
         try:
             surface.targets = [
                 RenderTarget(
-                    self.side.ctx,
+                    side.ctx,
                     surface.size,
                     hdr=False,
-                    colour=self.side.ctx.external_texture(t.target.colour.glo, surface.size, 4, 0, "f1"),
+                    colour=side.ctx.external_texture(_target_of(t).colour.glo, surface.size, 4, 0, "f1"),
                 )
                 for t in surface.textures
             ]
         finally:
-            self.side.leave()
+            side.leave()
         return True
 
     def attach(self) -> None:
@@ -748,7 +771,8 @@ class LivePreview:
         """The batches to draw next, or None while the simulation thread packs them."""
         if not self.sim.threaded:
             with self.sim._lock:
-                return _Frame(self.player.batches(self.eye()))
+                player = self.sim.player
+                return _Frame(player.batches(self.eye())) if player is not None else None
         if self._stage == "idle":
             self.sim.want_batches()
             self._stage = "asked"
@@ -762,6 +786,7 @@ class LivePreview:
     def _issue(self, frame: _Frame, now: float) -> None:
         """Start a frame in the side context: the scene and the particles, then a fence."""
         side, surface = self.side, self._surface
+        assert side is not None and surface is not None  # update() draws here only with both
         back = 1 - surface.front if len(surface.targets) > 1 else surface.front
         t0 = time.perf_counter()
         self.scene.eye, self.scene.target = self.eye(), self.target
@@ -777,10 +802,11 @@ class LivePreview:
 
     def _continue_side(self) -> bool:
         """Composite once the particles are rasterized; show once that is done."""
-        side, surface = self.side, self._surface
+        side, surface, fence = self.side, self._surface, self._fence
+        assert side is not None and surface is not None and fence is not None  # a frame was issued
         back = 1 - surface.front if len(surface.targets) > 1 else surface.front
-        if self._stage == "drawn" and side.done(self._fence):
-            side.delete(self._fence)
+        if self._stage == "drawn" and side.done(fence):
+            side.delete(fence)
             t0 = time.perf_counter()
             side.enter()
             try:
@@ -792,8 +818,8 @@ class LivePreview:
             cost = (time.perf_counter() - t0) * 1e3
             self.render_ms += cost
             self._next_draw += cost / 1e3 / DRAW_SHARE
-        elif self._stage == "finished" and side.done(self._fence):
-            side.delete(self._fence)
+        elif self._stage == "finished" and side.done(fence):
+            side.delete(fence)
             self._fence, self._stage = None, "idle"
             surface.front = back
             self.output = surface.textures[back]
@@ -854,7 +880,8 @@ class LivePreview:
         self.scene.target = self.target
         t0 = time.perf_counter()
         if self._surface is not None:
-            self._drawing = self._surface.targets[0] if self._surface.targets else self.output.target
+            targets = self._surface.targets
+            self._drawing = targets[0] if targets else _target_of(self._surface.textures[self._surface.front])
         else:
             if self._own_target is None or self._own_target.size != self.size:
                 self._own_target = RenderTarget(self.ctx, self.size, hdr=False)
@@ -872,6 +899,7 @@ class LivePreview:
         t0 = time.perf_counter()
         self.scene.finish(self._drawing)
         self._drawing = None
+        assert self.ctx is not None  # render() drew with it
         if self.output is not None:
             self.output.present()
         elif self.ctx.screen is not None:

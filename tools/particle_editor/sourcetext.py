@@ -53,6 +53,7 @@ class Node:
 
 _NUMBER = re.compile(r"-?(?:0|[1-9]\d*)(?:\.\d+)?(?:[eE][-+]?\d+)?")
 _SPACE = re.compile(r"[ \t\n\r]*")
+_STRING = json.JSONDecoder()  # raw_decode at a '"': the string and where it ends
 
 
 class _Parser:
@@ -60,7 +61,8 @@ class _Parser:
         self.text = text
 
     def skip(self, i: int) -> int:
-        return _SPACE.match(self.text, i).end()
+        m = _SPACE.match(self.text, i)
+        return m.end() if m else i  # the pattern matches empty: always a match
 
     def value(self, i: int) -> Node:
         i = self.skip(i)
@@ -72,7 +74,7 @@ class _Parser:
         if c == "[":
             return self.array(i)
         if c == '"':
-            s, end = json.decoder.scanstring(self.text, i + 1)
+            s, end = self.string(i)
             return Node("scalar", i, end, s)
         for word, val in (("true", True), ("false", False), ("null", None)):
             if self.text.startswith(word, i):
@@ -84,6 +86,14 @@ class _Parser:
         number = float(token) if any(ch in token for ch in ".eE") else int(token)
         return Node("scalar", i, m.end(), number)
 
+    def string(self, i: int) -> tuple[str, int]:
+        """The JSON string starting at ``i`` (its opening quote) and the offset after it."""
+        try:
+            s, end = _STRING.raw_decode(self.text, i)
+        except json.JSONDecodeError as exc:
+            raise SourceSyntaxError(f"{exc.msg} at offset {exc.pos}") from None
+        return str(s), end
+
     def object(self, i: int) -> Node:
         node = Node("object", i, i, {})
         i = self.skip(i + 1)
@@ -94,7 +104,7 @@ class _Parser:
             i = self.skip(i)
             if not self.text.startswith('"', i):
                 raise SourceSyntaxError(f"expected a key at offset {i}")
-            key, after = json.decoder.scanstring(self.text, i + 1)
+            key, after = self.string(i)
             if key in node.value:
                 raise SourceSyntaxError(f"duplicate key {key!r}")
             colon = self.skip(after)
@@ -297,9 +307,9 @@ def authored(src: Any, old: Any, new: Any, default: Any) -> Any:
                     authored(src[i], old[i], new[j], element) for i, j in zip(range(i1, i2), range(j1, j2), strict=True)
                 )
             elif op in ("replace", "insert"):
-                written = [fresh(x, element) for x in old]
+                sparse = [fresh(x, element) for x in old]
                 for j in range(j1, j2):  # a moved or duplicated element keeps what its original says
-                    like = _most_like(written, fresh(new[j], element))
+                    like = _most_like(sparse, fresh(new[j], element))
                     out.append(
                         fresh(new[j], element) if like is None else authored(src[like], old[like], new[j], element)
                     )
@@ -387,7 +397,8 @@ class _Patcher:
     def line_indent(self, i: int) -> str:
         """The leading whitespace of the line holding ``i``."""
         start = self.line_start(i)
-        return _SPACE.match(self.text, start).group().split("\n")[0]
+        m = _SPACE.match(self.text, start)
+        return m.group().split("\n")[0] if m else ""
 
     def line_end(self, i: int) -> int:
         end = self.text.find("\n", i)
