@@ -53,9 +53,14 @@ class XInput:
         ]
         self.xtst.XTestFakeButtonEvent.argtypes = [ctypes.c_void_p, ctypes.c_uint, ctypes.c_int, ctypes.c_ulong]
         self.xtst.XTestFakeKeyEvent.argtypes = [ctypes.c_void_p, ctypes.c_uint, ctypes.c_int, ctypes.c_ulong]
+        self.x11.XAutoRepeatOff.argtypes = [ctypes.c_void_p]
         self.dpy = self.x11.XOpenDisplay(display.encode())
         if not self.dpy:
             raise OSError(f"cannot open display {display}")
+        # A key held past the repeat delay (a slow frame under load) would type twice: the
+        # tests' own X servers press each key exactly once.
+        self.x11.XAutoRepeatOff(self.dpy)
+        self._flush()
 
     def close(self) -> None:
         if self.dpy:

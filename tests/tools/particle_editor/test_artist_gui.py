@@ -53,6 +53,10 @@ def test_the_ui_keeps_its_frame_rate_while_a_heavy_preview_runs(display, tmp_pat
     _session(display, tmp_path, "pacing")
 
 
+def test_real_input_at_a_human_pace_lands_while_a_heavy_preview_runs(display, tmp_path: Path) -> None:
+    _session(display, tmp_path, "input-under-load")
+
+
 def test_the_preview_fills_its_pane_with_a_resolution_control(display, tmp_path: Path) -> None:
     _session(display, tmp_path, "fill")
 
@@ -232,7 +236,8 @@ def typing(tmp_path: Path) -> None:
             ui.key(key)
             assert doc.revision == revision, "a key stroke in the hex field became an edit"
         ui.key("Return")
-        assert doc.get("emitters[0]", "start.color")["min"] == [1.0, 0.0, 0.0, 1.0]
+        colour = doc.get("emitters[0]", "start.color")["min"]
+        assert colour == [1.0, 0.0, 0.0, 1.0], (colour, doc.revision - revision)
         assert doc.revision == revision + 1 and len(doc.undo_stack) == steps + 1
         ui.click(*ui.at("child_trigger", 10, 120))  # a click outside closes the picker
         # a text field left by clicking elsewhere
@@ -357,6 +362,80 @@ def pacing(tmp_path: Path) -> None:
         assert preview.effective_scale() < before or before == SCALES[-1]
     finally:
         _stop(editor)
+
+
+def input_under_load(tmp_path: Path) -> None:
+    """20,000 sparks playing; a drag on a field and a click on a section header sent at a
+    person's pace (on X's clock, from a thread, while the editor runs its frames): the drag
+    is one edit of the whole movement, the click opens the header it was aimed at."""
+    import threading
+
+    import dearpygui.dearpygui as dpg
+
+    from tests.tools.x11_input import XInput
+    from tools.particle_editor.measure import dense
+
+    editor = _start(dense("sparks", 20000))
+    try:
+        _until(editor, lambda: editor.preview.player is not None, "the preview")
+        for _ in range(30):
+            editor.frame()
+        doc, field = editor.doc, "emission.duration"
+        before, steps = float(doc.get("emitters[0]", field)), len(doc.undo_stack)
+        vx, vy = dpg.get_viewport_pos()
+        fx, fy = dpg.get_item_rect_min(f"f:{field}")
+        hx, hy = dpg.get_item_rect_min(_header("Shape"))
+        assert not dpg.get_value(_header("Shape"))
+        start, pixels = (vx + fx + 40, vy + fy + 8), 120  # speed 0.01 a pixel: + 1.2 s
+        done = threading.Event()
+
+        def person() -> None:  # what a hand does, on the wall clock, whatever the frame rate
+            x = XInput(os.environ["DISPLAY"])
+            try:
+                x.move(*start)
+                time.sleep(0.3)
+                x.button(True)
+                time.sleep(0.15)
+                for i in range(1, 13):
+                    x.move(start[0] + pixels * i / 12, start[1])
+                    time.sleep(0.04)
+                time.sleep(0.15)
+                x.button(False)
+                time.sleep(0.3)
+                x.move(vx + hx + 60, vy + hy + 8)
+                time.sleep(0.3)
+                x.button(True)
+                time.sleep(0.08)
+                x.button(False)
+            finally:
+                x.close()
+                done.set()
+
+        hand = threading.Thread(target=person)
+        frames = editor._frames
+        hand.start()
+        while not done.is_set():
+            editor.frame()
+        hand.join()
+        for _ in range(10):  # the last events reach the program within a few frames
+            editor.frame()
+        after = float(doc.get("emitters[0]", field))
+        print(f"{editor._frames - frames} UI frames during the input; duration {before} -> {after}")
+        assert abs(after - before - pixels * 0.01) < 0.25, (before, after)  # the whole drag, none of it lost
+        assert len(doc.undo_stack) == steps + 1, doc.undo_stack[-3:]  # one drag, one undo step
+        assert dpg.get_value(_header("Shape")), "the click did not open the header it was aimed at"
+    finally:
+        _stop(editor)
+
+
+def _header(title: str) -> int | str:
+    """The inspector's section header of that title (found by its label: it is rebuilt)."""
+    import dearpygui.dearpygui as dpg
+
+    for item in dpg.get_item_children("inspector", 1):
+        if dpg.get_item_label(item) == title:
+            return item
+    raise AssertionError(f"no section {title!r}")
 
 
 def _ui_rate(editor, seconds: float) -> float:
@@ -644,6 +723,7 @@ if __name__ == "__main__":
         "typing": typing,
         "late-edit": late_edit,
         "pacing": pacing,
+        "input-under-load": input_under_load,
         "fill": fill,
         "save": save,
         "files": files,
