@@ -59,7 +59,6 @@ def measure(editor, seconds: float) -> dict[str, float]:
     """The editor loop for ``seconds``: UI frames/s, preview frames/s, mean live
     particles, mean draw and sim ms, and the slowest UI frame (ms)."""
     frames, shown, t0 = editor._frames, editor.preview.frames_shown, time.perf_counter()
-    start = len(editor.frame_times)
     counts, render_ms, sim_ms = [], [], []
     while time.perf_counter() - t0 < seconds:
         editor.frame()
@@ -69,7 +68,8 @@ def measure(editor, seconds: float) -> dict[str, float]:
         sim_ms.append(editor.preview.sim_ms)
     elapsed = time.perf_counter() - t0
     n = max(1, len(counts))
-    times = editor.frame_times[start:] or [0.0]
+    count = editor._frames - frames  # the window keeps its latest 600 frame times only
+    times = (editor.frame_times[-count:] if count > 0 else []) or [0.0]
     return {
         "ui": (editor._frames - frames) / elapsed,
         "preview": (editor.preview.frames_shown - shown) / elapsed,
