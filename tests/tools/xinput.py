@@ -13,15 +13,26 @@ import ctypes.util
 import os
 from collections.abc import Callable
 
+# Key names, looked up in lower case (X's own names work too: "Return", "Control_L").
 KEYSYMS = {
     "ctrl": 0xFFE3,
+    "control_l": 0xFFE3,
     "shift": 0xFFE1,
+    "shift_l": 0xFFE1,
     "return": 0xFF0D,
     "escape": 0xFF1B,
     "backspace": 0xFF08,
     "tab": 0xFF09,
     "delete": 0xFFFF,
+    "home": 0xFF50,
+    "end": 0xFF57,
+    "left": 0xFF51,
+    "right": 0xFF53,
+    "up": 0xFF52,
+    "down": 0xFF54,
     "space": 0x20,
+    "period": 0x2E,
+    "minus": 0x2D,
 }
 
 
@@ -40,6 +51,7 @@ class XInput:
         self.x11.XFlush.argtypes = [ctypes.c_void_p]
         self.x11.XSync.argtypes = [ctypes.c_void_p, ctypes.c_int]
         self.x11.XCloseDisplay.argtypes = [ctypes.c_void_p]
+        self.x11.XAutoRepeatOff.argtypes = [ctypes.c_void_p]
         self.xtst.XTestFakeKeyEvent.argtypes = [ctypes.c_void_p, ctypes.c_uint, ctypes.c_int, ctypes.c_ulong]
         self.xtst.XTestFakeButtonEvent.argtypes = [ctypes.c_void_p, ctypes.c_uint, ctypes.c_int, ctypes.c_ulong]
         self.xtst.XTestFakeMotionEvent.argtypes = [
@@ -53,6 +65,10 @@ class XInput:
         self.dpy = self.x11.XOpenDisplay(name)
         if not self.dpy:
             raise RuntimeError(f"cannot open display {name!r}")
+        # A key held past the repeat delay (a slow frame under load) would type twice: the
+        # tests' own X servers press each key exactly once.
+        self.x11.XAutoRepeatOff(self.dpy)
+        self._sync()
 
     def close(self) -> None:
         if self.dpy:

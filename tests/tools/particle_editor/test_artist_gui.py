@@ -1,5 +1,5 @@
 """The particle editor as artists use it (issue 17 items 2-6), each driven through the real
-program under Xvfb: real key strokes and mouse drags (XTEST, tests/tools/x11_input.py)
+program under Xvfb: real key strokes and mouse drags (XTEST, tests/tools/xinput.py)
 where the behaviour is about input, the Dear PyGui API elsewhere.
 
 Each session runs in a child process of its own (a headless EGL context made earlier in
@@ -124,7 +124,7 @@ class _Input:
     """Real X input aimed at Dear PyGui items of this editor."""
 
     def __init__(self, editor) -> None:
-        from tests.tools.x11_input import XInput
+        from tests.tools.xinput import XInput
 
         self.editor = editor
         self.x = XInput(os.environ["DISPLAY"])
@@ -372,7 +372,7 @@ def input_under_load(tmp_path: Path) -> None:
 
     import dearpygui.dearpygui as dpg
 
-    from tests.tools.x11_input import XInput
+    from tests.tools.xinput import XInput
     from tools.particle_editor.measure import dense
 
     editor = _start(dense("sparks", 20000))
