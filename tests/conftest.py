@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import shutil
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -12,6 +14,10 @@ from hypothesis import settings
 # failure seen once is seen again.
 settings.register_profile("sweetwater", derandomize=True, deadline=None)
 settings.load_profile("sweetwater")
+
+# Compiled animation kernels: one cache for the whole run (and the next), not one per
+# test's temporary XDG_CACHE_HOME, which would compile them again in every process.
+os.environ.setdefault("NUMBA_CACHE_DIR", str(Path(tempfile.gettempdir()) / f"sweetwater-numba-{os.getuid()}"))
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / "shared"

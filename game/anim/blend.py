@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from game.anim import jit
 from game.anim.clip import Clip, frame_coords
 from game.anim.quat import slerp
 from game.anim.skeleton import Skeleton, compose_matrices
@@ -39,6 +40,12 @@ class ClipBank:
         if self.tracks is None:
             both = np.concatenate([self.pos, self.quat], axis=-1).astype(np.float32)
             self.tracks = both.reshape(-1, 7)
+        # the kernels take owned, C-ordered arrays of these types (one compiled signature)
+        self.tracks = np.require(self.tracks, np.float32, ["C", "W"])
+        self.offset = np.require(self.offset, np.int64, ["C", "W"])
+        self.frames = np.require(self.frames, np.int64, ["C", "W"])
+        self.rate = np.require(self.rate, np.float64, ["C", "W"])
+        self.mask = np.require(self.mask, bool, ["C", "W"])
 
     @classmethod
     def from_clips(cls, clips: list[Clip]) -> ClipBank:
@@ -59,6 +66,26 @@ class ClipBank:
 
     def index(self, name: str) -> int:
         return self.names.index(name)
+
+    def key_pairs(self) -> np.ndarray:
+        """(rows, 4) float64: for each key and the same joint's key one frame later, the
+        shortest-path slerp's (theta, sin theta, cos theta, sign), computed once so that
+        sampling needs one sin/cos pair instead of an acos and three sines."""
+        pairs = self.__dict__.get("_key_pairs")
+        if pairs is None:
+            joints = self.mask.shape[1]
+            q = self.tracks[:, 3:].astype(np.float64)
+            pairs = np.zeros((len(q), 4))
+            pairs[:, 2:] = 1.0
+            if len(q) > joints:
+                dot = np.einsum("ij,ij->i", q[:-joints], q[joints:])
+                cos_theta = np.minimum(np.abs(dot), 1.0)
+                pairs[:-joints, 0] = np.arccos(cos_theta)
+                pairs[:-joints, 1] = np.sqrt(1.0 - cos_theta * cos_theta)
+                pairs[:-joints, 2] = cos_theta
+                pairs[:-joints, 3] = np.where(dot < 0.0, -1.0, 1.0)
+            pairs = self.__dict__["_key_pairs"] = pairs
+        return pairs
 
 
 def sample_layers(
@@ -162,7 +189,41 @@ def evaluate_batch(
     """Sample + blend + compose for N characters with L layers each, sorted bottom up.
 
     ``clip``, ``time``, ``weight``: (N, L). Returns model-space joint matrices
-    (N, J, 4, 4), float32.
+    (N, J, 4, 4), float32. Runs the fused numba kernel when it is loaded (in parallel
+    over characters from :data:`PARALLEL_FROM` of them), else the numpy code below.
     """
-    local_pos, local_quat = sample_blended(bank, clip, time, weight, loop)
-    return compose_matrices(skeleton.parents, skeleton.levels, local_pos, local_quat)
+    k = jit.kernels()
+    if k is None:
+        local_pos, local_quat = sample_blended(bank, clip, time, weight, loop)
+        return compose_matrices(skeleton.parents, skeleton.levels, local_pos, local_quat)
+    clip = np.ascontiguousarray(clip, dtype=np.int64)
+    count = clip.shape[0]
+    loops = bank.loop[clip] if loop is None else np.ascontiguousarray(loop, dtype=bool)
+    out = np.empty((count, skeleton.num_joints, 4, 4), np.float32)
+    kernel = k.evaluate_parallel if count >= PARALLEL_FROM else k.evaluate
+    kernel(
+        bank.tracks,
+        bank.key_pairs(),
+        bank.offset,
+        bank.frames,
+        bank.rate,
+        bank.mask,
+        _kernel_parents(skeleton),
+        clip,
+        np.ascontiguousarray(time, dtype=np.float64),
+        np.ascontiguousarray(weight, dtype=np.float64),
+        loops,
+        out,
+    )
+    return out
+
+
+PARALLEL_FROM = 8  # characters: below this, one thread is faster than waking the others
+
+
+def _kernel_parents(skeleton: Skeleton) -> np.ndarray:
+    """The skeleton's parents as the kernels take them (owned, writable int64), kept."""
+    parents = skeleton.__dict__.get("_kernel_parents")
+    if parents is None:
+        parents = skeleton.__dict__["_kernel_parents"] = np.array(skeleton.parents, dtype=np.int64)
+    return parents

@@ -1,21 +1,26 @@
-"""CPU skinning with every MD5 weight, exactly, as one sparse matrix product.
+"""CPU skinning with every MD5 weight, exactly, and normals skinned as the GPU does.
 
 A vertex is sum over its weights of bias * (joint.pos + joint.q * weight.pos), which is
 sum_w M_joint(w) @ [bias*weight.pos, bias] with M the joint's 3x4 model-space matrix.
-The bracketed vectors never change, so they form a constant sparse matrix S of shape
-(V, 4J); skinning a pose is S @ B where B (4J, 3) stacks the transposed joint matrices.
-Many characters of one model are one product: B (4J, 3N). Per-vertex normals are the
-area-weighted sum of face normals (the seed's way), also a constant sparse product.
+The bracketed vectors never change; a pose costs one pass over the weights (numba
+kernel, ``game.anim.kernels``) or, without numba, one sparse matrix product S @ B
+with S (V, 4J) constant and B (4J, 3) the stacked joint matrices.
+
+Normals and tangents are skinned like ``shaders/common/skinning.glsl`` does it: the
+bind-pose normal times the bias-blended palette rotation (model @ inverse bind), then
+renormalized; here with every weight, where the GPU keeps at most 8.
 """
 
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
+
+from game.anim import jit
 
 
 class CpuSkin:
-    """Skinning data of one mesh, prepared once; call :meth:`positions` per pose."""
+    """Skinning data of one mesh, prepared once; :meth:`positions` (exact, float64) or
+    :meth:`skin` (positions, normals, tangents; float32) per pose."""
 
     def __init__(
         self,
@@ -24,51 +29,80 @@ class CpuSkin:
         weight_joint: np.ndarray,
         weight_bias: np.ndarray,
         weight_pos: np.ndarray,
-        triangles: np.ndarray,
+        triangles: np.ndarray | None,
         num_joints: int,
+        *,
+        normals: np.ndarray | None = None,
+        tangents: np.ndarray | None = None,
+        inverse_bind: np.ndarray | None = None,
     ) -> None:
         start = np.asarray(weight_start, dtype=np.int64)
         count = np.asarray(weight_count, dtype=np.int64)
         num_verts = len(start)
         self.num_verts = num_verts
         self.num_joints = num_joints
-        # one row per (vertex, weight): which weight it is
+        # the weights in vertex order (a CSR layout): vertex v owns rows offsets[v]:offsets[v + 1]
         rows = np.repeat(np.arange(num_verts), count)
-        offsets = np.arange(len(rows)) - np.repeat(np.cumsum(count) - count, count)
-        weights = np.repeat(start, count) + offsets
-        joint = np.asarray(weight_joint, dtype=np.int64)[weights]
-        bias = np.asarray(weight_bias, dtype=np.float64)[weights]
-        wpos = np.asarray(weight_pos, dtype=np.float64)[weights]
-        homo = np.concatenate([wpos * bias[:, None], bias[:, None]], axis=1)  # (nnz, 4)
-        cols = joint[:, None] * 4 + np.arange(4)
-        matrix = sp.csr_matrix((homo.ravel(), (np.repeat(rows, 4), cols.ravel())), shape=(num_verts, 4 * num_joints))
-        matrix.sum_duplicates()
-        self.matrix = matrix
-        self.triangles = np.ascontiguousarray(triangles, dtype=np.int64)
-        tri_count = len(self.triangles)
-        if tri_count:
-            self.incidence = sp.csr_matrix(
-                (np.ones(3 * tri_count), (self.triangles.ravel(), np.repeat(np.arange(tri_count), 3))),
-                shape=(num_verts, tri_count),
-            )
-        else:
-            self.incidence = None
+        self.rows = rows
+        self.offsets = np.concatenate([[0], np.cumsum(count)]).astype(np.int64)
+        index = np.repeat(start, count) + (np.arange(len(rows)) - np.repeat(self.offsets[:-1], count))
+        self.joint = np.asarray(weight_joint, dtype=np.int32)[index]
+        bias = np.asarray(weight_bias, dtype=np.float64)[index]
+        wpos = np.asarray(weight_pos, dtype=np.float64)[index]
+        self.homo = np.ascontiguousarray(np.concatenate([wpos * bias[:, None], bias[:, None]], axis=1))  # (W, 4)
+        self.homo32 = self.homo.astype(np.float32)
+        self.bias = bias
+        self.triangles = None if triangles is None else np.ascontiguousarray(triangles, dtype=np.int64)
+        self.bind_normals = None if normals is None else np.array(normals, dtype=np.float32, order="C")
+        self.bind_tangents = (
+            None if tangents is None or len(tangents) == 0 else np.array(tangents, np.float32, order="C")
+        )
+        self.inverse_bind = None if inverse_bind is None else np.array(inverse_bind, dtype=np.float32, order="C")
+        self._matrix = None  # the sparse form, built when numpy does the work
 
     @classmethod
-    def from_pack_mesh(cls, arrays: dict, num_joints: int) -> CpuSkin:
-        """From a model pack's ``mesh.i.*`` arrays (keys without the prefix)."""
+    def from_pack_mesh(cls, arrays: dict, num_joints: int, inverse_bind: np.ndarray | None = None) -> CpuSkin:
+        """From a model pack's ``mesh.i.*`` arrays (keys without the prefix); ``normals``
+        and ``tangents`` among them, with ``inverse_bind``, enable :meth:`skin`."""
         return cls(
             arrays["weight_start"],
             arrays["weight_count"],
             arrays["weight_joint"],
             arrays["weight_bias"],
             arrays["weight_pos"],
-            arrays["triangles"],
+            arrays.get("triangles"),
             num_joints,
+            normals=arrays.get("normals"),
+            tangents=arrays.get("tangents"),
+            inverse_bind=inverse_bind,
         )
 
+    @classmethod
+    def from_mesh(cls, mesh, skeleton) -> CpuSkin:
+        """From a loaded model's mesh (``game.assets.model.MeshAsset``) and skeleton."""
+        return cls.from_pack_mesh(
+            {**mesh.weights, "triangles": mesh.triangles, "normals": mesh.normals, "tangents": mesh.tangents},
+            skeleton.num_joints,
+            skeleton.inverse_bind,
+        )
+
+    @property
+    def matrix(self):
+        """The constant sparse matrix S (V, 4J) of the numpy path (scipy, built on demand)."""
+        if self._matrix is None:
+            import scipy.sparse as sp
+
+            cols = self.joint.astype(np.int64)[:, None] * 4 + np.arange(4)
+            matrix = sp.csr_matrix(
+                (self.homo.ravel(), (np.repeat(self.rows, 4), cols.ravel())),
+                shape=(self.num_verts, 4 * self.num_joints),
+            )
+            matrix.sum_duplicates()
+            self._matrix = matrix
+        return self._matrix
+
     def positions(self, joint_matrices: np.ndarray) -> np.ndarray:
-        """Skinned positions from model-space joint matrices.
+        """Skinned positions (float64) from model-space joint matrices.
 
         ``joint_matrices``: (J, 4, 4) or (J, 3, 4) -> (V, 3); or batched (N, J, ...) ->
         (N, V, 3).
@@ -78,27 +112,74 @@ class CpuSkin:
         if not batched:
             mats = mats[None]
         count = mats.shape[0]
+        k = jit.kernels()
+        if k is not None:
+            out = np.empty((count, self.num_verts, 3))
+            k.skin_positions(self.offsets, self.joint, self.homo, np.ascontiguousarray(mats, dtype=np.float64), out)
+            return out if batched else out[0]
         # B[4j + c, 3n + r] = M[n, j, r, c]
         stacked = mats.transpose(1, 3, 0, 2).reshape(4 * self.num_joints, 3 * count)
         out = self.matrix @ stacked
         out = out.reshape(self.num_verts, count, 3).transpose(1, 0, 2)
         return out if batched else out[0]
 
-    def normals(self, positions: np.ndarray) -> np.ndarray:
-        """Unit per-vertex normals: area-weighted sums of the faces around each vertex."""
-        if self.incidence is None:
-            return np.zeros_like(positions)
-        tri = self.triangles
-        a, b, c = positions[..., tri[:, 0], :], positions[..., tri[:, 1], :], positions[..., tri[:, 2], :]
-        face = np.cross(b - a, c - a)  # length = 2 * area: area weighting for free
-        if face.ndim == 2:
-            summed = self.incidence @ face
-        else:
-            n = face.shape[0]
-            summed = self.incidence @ face.transpose(1, 0, 2).reshape(len(tri), 3 * n)
-            summed = summed.reshape(self.num_verts, n, 3).transpose(1, 0, 2)
-        length = np.linalg.norm(summed, axis=-1, keepdims=True)
-        return summed / np.where(length > 0, length, 1.0)
+    def skin(
+        self, joint_matrices: np.ndarray, parallel: bool = False
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """(V, 3) positions, (V, 3) unit normals and (V, 4) tangents (None without bind
+        tangents), float32, for model-space joint matrices (J, 4, 4) of one pose.
+
+        Positions with every weight as :meth:`positions`; normals and tangents by the
+        bias-blended palette rotation, renormalized (the GPU's formula). ``parallel``
+        spreads the vertices over the cores.
+        """
+        if self.bind_normals is None or self.inverse_bind is None:
+            raise ValueError("skin() needs the bind normals and inverse bind matrices (use CpuSkin.from_mesh)")
+        mats = np.ascontiguousarray(joint_matrices, dtype=np.float32)
+        verts = self.num_verts
+        pos = np.empty((verts, 3), np.float32)
+        nrm = np.empty((verts, 3), np.float32)
+        tangents = self.bind_tangents
+        tan = np.empty((verts, 4), np.float32) if tangents is not None else None
+        k = jit.kernels()
+        if k is not None:
+            table = np.empty((self.num_joints, 24), np.float32)
+            k.joint_table(mats, self.inverse_bind, table)
+            args = (
+                self.offsets,
+                self.joint,
+                self.homo32,
+                table,
+                self.bind_normals,
+                tangents if tangents is not None else _NO_TANGENTS,
+                pos,
+                nrm,
+                tan if tan is not None else _NO_TANGENTS,
+            )
+            if parallel:
+                k.skin_parallel(*args, SKIN_CHUNK)
+            else:
+                k.skin(*args)
+            return pos, nrm, tan
+        pos[:] = self.positions(mats)
+        rot = np.einsum("jrk,jkc->jrc", mats[:, :3, :3].astype(np.float64), self.inverse_bind[:, :3, :3])
+        blended = np.zeros((verts, 9))
+        np.add.at(blended, self.rows, self.bias[:, None] * rot.reshape(-1, 9)[self.joint])
+        blended = blended.reshape(verts, 3, 3)
+        nrm[:] = _unit(np.einsum("vrc,vc->vr", blended, self.bind_normals))
+        if tan is not None:
+            tan[:, :3] = _unit(np.einsum("vrc,vc->vr", blended, tangents[:, :3]))
+            tan[:, 3] = tangents[:, 3]
+        return pos, nrm, tan
+
+
+SKIN_CHUNK = 4096  # vertices per parallel task
+_NO_TANGENTS = np.zeros((0, 4), np.float32)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    length = np.linalg.norm(v, axis=-1, keepdims=True)
+    return v / np.where(length > 0, length, 1.0)
 
 
 def skin_gpu_form(

@@ -20,11 +20,13 @@ _DIRS = {  # kind -> (override env var, XDG env var, fallback under ~)
     "config": ("SWEETWATER_CONFIG_DIR", "XDG_CONFIG_HOME", ".config"),
     "state": ("SWEETWATER_STATE_DIR", "XDG_STATE_HOME", ".local/state"),
     "data": ("SWEETWATER_DATA_DIR", "XDG_DATA_HOME", ".local/share"),
+    "cache": ("SWEETWATER_CACHE_DIR", "XDG_CACHE_HOME", ".cache"),
 }
 
 
 def user_dir(kind: str) -> Path:
-    """The folder for ``"config"``, ``"state"`` (logs) or ``"data"`` (saves); not created."""
+    """The folder for ``"config"``, ``"state"`` (logs), ``"data"`` (saves) or ``"cache"``
+    (compiled kernels: safe to delete); not created."""
     override, xdg, fallback = _DIRS[kind]
     if os.environ.get(override):
         return Path(os.environ[override])

@@ -55,9 +55,9 @@ def skinned_meshes(model: ModelAsset, animator: Animator) -> list[tuple[str, np.
     for index, mesh in enumerate(model.meshes):
         if not mesh.visible or mesh.num_vertices == 0:
             continue
-        skin = CpuSkin.from_pack_mesh({**mesh.weights, "triangles": mesh.triangles}, model.skeleton.num_joints)
-        pos = skin.positions(mats)
-        out.append((mesh.name, pos, skin.normals(pos), index))
+        skin = CpuSkin.from_mesh(mesh, model.skeleton)
+        _, normals, _ = skin.skin(mats)  # skinned as the GPU does, every weight
+        out.append((mesh.name, skin.positions(mats), normals.astype(np.float64), index))
     return out
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from game.anim.animator import Animator
-from game.anim.quat import qrot, transform_matrices
+from game.anim.quat import qnormalize, qrot, transform_matrices
 from game.anim.skinning import CpuSkin, skin_gpu_form
 from game.assets.model import load_model
 from tests.conftest import REAL_MODELS
@@ -50,7 +50,7 @@ def test_sparse_skin_equals_loop_and_gpu_form(real_packs, name):
         np.testing.assert_allclose(gpu_pos, fast, atol=1e-4 * diag)
 
 
-def test_batched_skinning_and_normals():
+def test_batched_skinning():
     rng = np.random.default_rng(2)
     verts, joints = 40, 4
     count = rng.integers(1, 4, verts)
@@ -63,8 +63,94 @@ def test_batched_skinning_and_normals():
     batched = skin.positions(mats)
     for n in range(3):
         np.testing.assert_allclose(batched[n], skin.positions(mats[n]), atol=1e-12)
-    from tools.asset_compiler.tangents import vertex_normals
 
-    normals = skin.normals(batched)
-    for n in range(3):
-        np.testing.assert_allclose(normals[n], vertex_normals(batched[n], tris), atol=1e-9)
+
+def random_skin_case(seed: int, verts: int = 300, joints: int = 12, most: int = 9):
+    """A mesh whose vertices have 1 to ``most`` weights (more than the GPU's 8, and
+    shuffled weight order), a random pose, bind normals and tangents."""
+    rng = np.random.default_rng(seed)
+    count = rng.integers(1, most + 1, verts)
+    nw = int(count.sum())
+    order = rng.permutation(verts)  # the vertices' weight blocks stored out of vertex order
+    start = np.empty(verts, np.int64)
+    start[order] = np.concatenate([[0], np.cumsum(count[order])[:-1]])
+    joint = rng.integers(0, joints, nw)
+    bias = rng.random(nw) + 0.05
+    sums = np.zeros(verts)
+    for v in range(verts):
+        sums[v] = bias[start[v] : start[v] + count[v]].sum()
+    for v in range(verts):
+        bias[start[v] : start[v] + count[v]] /= sums[v]
+    wpos = rng.normal(size=(nw, 3))
+    bind = transform_matrices(rng.normal(size=(joints, 3)), qnormalize(rng.normal(size=(joints, 4))))
+    pose = transform_matrices(rng.normal(size=(joints, 3)), qnormalize(rng.normal(size=(joints, 4))))
+    normals = qnormalize(rng.normal(size=(verts, 3)))
+    tangents = np.concatenate([qnormalize(rng.normal(size=(verts, 3))), rng.choice([-1.0, 1.0], (verts, 1))], 1)
+    skin = CpuSkin(
+        start,
+        count,
+        joint,
+        bias,
+        wpos,
+        None,
+        joints,
+        normals=normals,
+        tangents=tangents,
+        inverse_bind=np.linalg.inv(bind),
+    )
+    return skin, (start, count, joint, bias, wpos), pose.astype(np.float32), normals, tangents, np.linalg.inv(bind)
+
+
+def test_skinned_normals_and_tangents_use_every_weight_like_the_gpu_formula():
+    """skin(): positions == positions(); normals and tangents == the GPU's formula
+    (bind normal x blended palette rotation, renormalized) with every weight."""
+    skin, (start, count, joint, bias, _), pose, normals, tangents, inv_bind = random_skin_case(5)
+    pos, nrm, tan = skin.skin(pose)
+    np.testing.assert_allclose(pos, skin.positions(pose), atol=2e-5)
+    palette = pose.astype(np.float64) @ inv_bind
+    for v in range(skin.num_verts):
+        ws = range(start[v], start[v] + count[v])
+        r = sum(bias[w] * palette[joint[w], :3, :3] for w in ws)
+        n = r @ normals[v]
+        t = r @ tangents[v, :3]
+        np.testing.assert_allclose(nrm[v], n / np.linalg.norm(n), atol=2e-6)
+        np.testing.assert_allclose(tan[v, :3], t / np.linalg.norm(t), atol=2e-6)
+        assert tan[v, 3] == tangents[v, 3]
+
+
+def test_skin_numpy_fallback_matches_the_kernels(monkeypatch):
+    from game.anim import jit
+
+    if jit.kernels() is None:
+        pytest.skip("numba is not installed")
+    skin, _, pose, *_ = random_skin_case(6)
+    fast = skin.skin(pose)
+    fast_parallel = skin.skin(pose, parallel=True)
+    exact = skin.positions(pose)
+    monkeypatch.setattr(jit, "kernels", lambda wait=True: None)
+    slow = skin.skin(pose)
+    np.testing.assert_allclose(skin.positions(pose), exact, atol=1e-12)
+    for a, b, c in zip(fast, slow, fast_parallel, strict=True):
+        np.testing.assert_allclose(a, b, atol=2e-6)
+        np.testing.assert_array_equal(a, c)
+
+
+def test_skin_without_tangents_and_without_bind_data():
+    rng = np.random.default_rng(1)
+    skin = CpuSkin([0, 1], [1, 1], [0, 0], [1.0, 1.0], rng.normal(size=(2, 3)), None, 1)
+    with pytest.raises(ValueError, match="bind normals"):
+        skin.skin(np.eye(4, dtype=np.float32)[None])
+    skin = CpuSkin(
+        [0, 1],
+        [1, 1],
+        [0, 0],
+        [1.0, 1.0],
+        rng.normal(size=(2, 3)),
+        None,
+        1,
+        normals=np.array([[0, 0, 1.0], [0, 1.0, 0]]),
+        inverse_bind=np.eye(4)[None],
+    )
+    pos, nrm, tan = skin.skin(np.eye(4, dtype=np.float32)[None])
+    assert tan is None
+    np.testing.assert_allclose(nrm, [[0, 0, 1], [0, 1, 0]])

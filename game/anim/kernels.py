@@ -1,0 +1,304 @@
+"""numba kernels: fused sample + blend + local-to-model, and skinning with normals.
+
+Imported only through :mod:`game.anim.jit`, which sets the cache folder first and
+falls back to the numpy code when numba is missing. Each kernel gives the results of
+the numpy functions it replaces (``blend.evaluate_batch``, ``CpuSkin.positions``) to
+1e-6: the same float32 sampling and slerp formulas, in the same order per joint; the
+hierarchy is composed as quaternion + translation in float64 (the numpy code
+multiplies float32 matrices: the same transform, rounded less).
+
+Why numba rather than restructured numpy: one character is about 200 small numpy calls
+(per hierarchy level, per layer), so it can never come near 30 us; and slerp needs
+acos and sin per joint, which numpy can only run as separate passes over memory.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+F0 = np.float32(0.0)
+F1 = np.float32(1.0)
+
+
+@njit(cache=True)
+def frame_pair(time, rate, frames, loop):
+    """``clip.frame_coords`` for one layer: (frame0, frame1, alpha as float32)."""
+    last = frames - 1
+    duration = last / rate
+    looped = time % duration if duration > 0 else 0.0
+    t = looped if loop else min(max(time, 0.0), duration)
+    f = t * rate
+    f0 = max(min(int(math.floor(f)), last), 0)
+    f1 = min(f0 + 1, last)
+    alpha = f - f0 if f1 > f0 else 0.0
+    return f0, f1, np.float32(alpha)
+
+
+@njit(cache=True, inline="always")
+def slerp_weights(theta, sin_theta, cos_theta, t):
+    """slerp's weights (wa, wb) for angle theta: sin((1 - t) theta) / sin theta and
+    sin(t theta) / sin theta, from one sin/cos pair of t theta; lerp's where sin theta
+    < 1e-4 (``quat.slerp``'s rule)."""
+    if sin_theta < 1e-4:
+        return 1.0 - t, t
+    st = math.sin(t * theta)
+    ct = math.cos(t * theta)
+    wb = st / sin_theta
+    return ct - cos_theta * wb, wb
+
+
+@njit(cache=True, inline="always")
+def slerp64(ax, ay, az, aw, bx, by, bz, bw, t):
+    """``quat.slerp`` in float64: shortest path, lerp where sin(theta) < 1e-4."""
+    dot = ax * bx + ay * by + az * bz + aw * bw
+    cos_theta = min(abs(dot), 1.0)
+    wa, wb = slerp_weights(math.acos(cos_theta), math.sqrt(1.0 - cos_theta * cos_theta), cos_theta, t)
+    if dot < 0.0:
+        wb = -wb
+    return wa * ax + wb * bx, wa * ay + wb * by, wa * az + wb * bz, wa * aw + wb * bw
+
+
+@njit(cache=True, inline="always")
+def _key(tracks, pairs, row0, row1, a):
+    """The local pose between two stacked key rows at alpha a: (x, y, z, qx, qy, qz, qw).
+    pairs[row0] holds the angle between row0's key and the next frame's (theta, sin,
+    cos, sign), computed once per clip bank: only one sin/cos pair is left per sample."""
+    k0 = tracks[row0]
+    if a == 0.0:  # on a key: slerp gives the key itself
+        return (
+            np.float64(k0[0]),
+            np.float64(k0[1]),
+            np.float64(k0[2]),
+            np.float64(k0[3]),
+            np.float64(k0[4]),
+            np.float64(k0[5]),
+            np.float64(k0[6]),
+        )
+    k1 = tracks[row1]
+    pair = pairs[row0]
+    wa, wb = slerp_weights(pair[0], pair[1], pair[2], a)
+    wb *= pair[3]
+    x0, y0, z0 = np.float64(k0[0]), np.float64(k0[1]), np.float64(k0[2])
+    return (
+        x0 + a * (np.float64(k1[0]) - x0),
+        y0 + a * (np.float64(k1[1]) - y0),
+        z0 + a * (np.float64(k1[2]) - z0),
+        wa * np.float64(k0[3]) + wb * np.float64(k1[3]),
+        wa * np.float64(k0[4]) + wb * np.float64(k1[4]),
+        wa * np.float64(k0[5]) + wb * np.float64(k1[5]),
+        wa * np.float64(k0[6]) + wb * np.float64(k1[6]),
+    )
+
+
+@njit(cache=True)
+def _pose(n, tracks, pairs, offset, frames, rate, mask, parents, clip, time, weight, loop, out):
+    """One character: every joint from its topmost fully-set layer, fading layers above
+    blended in (``blend.sample_blended``), then composed to model space into out[n].
+    Alphas and weights are rounded to float32 as the numpy code does, then all is float64."""
+    joints = parents.shape[0]
+    layers = clip.shape[1]
+    row0 = np.empty(layers, np.int64)
+    row1 = np.empty(layers, np.int64)
+    alpha = np.empty(layers, np.float64)
+    w32 = np.empty(layers, np.float64)
+    for layer in range(layers):
+        c = clip[n, layer]
+        f0, f1, a = frame_pair(time[n, layer], rate[c], frames[c], loop[n, layer])
+        row0[layer] = (offset[c] + f0) * joints
+        row1[layer] = (offset[c] + f1) * joints
+        alpha[layer] = np.float64(a)
+        w32[layer] = np.float64(np.float32(weight[n, layer]))
+    local = np.empty((joints, 7), np.float64)
+    for j in range(joints):
+        top = 0
+        for layer in range(layers - 1, 0, -1):
+            if weight[n, layer] >= 1.0 and mask[clip[n, layer], j]:
+                top = layer
+                break
+        x, y, z, qx, qy, qz, qw = _key(tracks, pairs, row0[top] + j, row1[top] + j, alpha[top])
+        for layer in range(top + 1, layers):
+            wt = weight[n, layer]
+            if wt > 0.0 and wt < 1.0 and mask[clip[n, layer], j]:
+                bx, by, bz, bqx, bqy, bqz, bqw = _key(tracks, pairs, row0[layer] + j, row1[layer] + j, alpha[layer])
+                w = w32[layer]
+                x += w * (bx - x)
+                y += w * (by - y)
+                z += w * (bz - z)
+                qx, qy, qz, qw = slerp64(qx, qy, qz, qw, bqx, bqy, bqz, bqw, w)
+        local[j, 0], local[j, 1], local[j, 2] = x, y, z
+        local[j, 3], local[j, 4], local[j, 5], local[j, 6] = qx, qy, qz, qw
+    compose(parents, local, out[n])
+
+
+@njit(cache=True)
+def compose(parents, local, out):
+    """Local (J, 7) poses to model-space (J, 4, 4) matrices, parents before children:
+    q = parent_q * local_q, p = parent_p + parent_q * local_p (float64)."""
+    joints = parents.shape[0]
+    model = np.empty((joints, 7), np.float64)
+    for j in range(joints):
+        lx, ly, lz = np.float64(local[j, 0]), np.float64(local[j, 1]), np.float64(local[j, 2])
+        qx, qy, qz, qw = (
+            np.float64(local[j, 3]),
+            np.float64(local[j, 4]),
+            np.float64(local[j, 5]),
+            np.float64(local[j, 6]),
+        )
+        p = parents[j]
+        if p >= 0:
+            ax, ay, az, aw = model[p, 3], model[p, 4], model[p, 5], model[p, 6]
+            # rotate the local offset by the parent: v + w t + u x t, t = 2 u x v
+            tx = 2.0 * (ay * lz - az * ly)
+            ty = 2.0 * (az * lx - ax * lz)
+            tz = 2.0 * (ax * ly - ay * lx)
+            lx, ly, lz = (
+                model[p, 0] + lx + aw * tx + (ay * tz - az * ty),
+                model[p, 1] + ly + aw * ty + (az * tx - ax * tz),
+                model[p, 2] + lz + aw * tz + (ax * ty - ay * tx),
+            )
+            qx, qy, qz, qw = (
+                aw * qx + ax * qw + ay * qz - az * qy,
+                aw * qy - ax * qz + ay * qw + az * qx,
+                aw * qz + ax * qy - ay * qx + az * qw,
+                aw * qw - ax * qx - ay * qy - az * qz,
+            )
+        model[j, 0], model[j, 1], model[j, 2] = lx, ly, lz
+        model[j, 3], model[j, 4], model[j, 5], model[j, 6] = qx, qy, qz, qw
+        xx, yy, zz = qx * qx, qy * qy, qz * qz
+        xy, xz, yz, wx, wy, wz = qx * qy, qx * qz, qy * qz, qw * qx, qw * qy, qw * qz
+        m = out[j]
+        m[0, 0] = 1.0 - 2.0 * (yy + zz)
+        m[0, 1] = 2.0 * (xy - wz)
+        m[0, 2] = 2.0 * (xz + wy)
+        m[0, 3] = lx
+        m[1, 0] = 2.0 * (xy + wz)
+        m[1, 1] = 1.0 - 2.0 * (xx + zz)
+        m[1, 2] = 2.0 * (yz - wx)
+        m[1, 3] = ly
+        m[2, 0] = 2.0 * (xz - wy)
+        m[2, 1] = 2.0 * (yz + wx)
+        m[2, 2] = 1.0 - 2.0 * (xx + yy)
+        m[2, 3] = lz
+        m[3, 0] = 0.0
+        m[3, 1] = 0.0
+        m[3, 2] = 0.0
+        m[3, 3] = 1.0
+
+
+@njit(cache=True)
+def evaluate(tracks, pairs, offset, frames, rate, mask, parents, clip, time, weight, loop, out):
+    """Sample + blend + compose N characters (N, L layers) into out (N, J, 4, 4), one thread."""
+    for n in range(clip.shape[0]):
+        _pose(n, tracks, pairs, offset, frames, rate, mask, parents, clip, time, weight, loop, out)
+
+
+@njit(cache=True, parallel=True)
+def evaluate_parallel(tracks, pairs, offset, frames, rate, mask, parents, clip, time, weight, loop, out):
+    """:func:`evaluate` with the characters spread over the cores."""
+    for n in prange(clip.shape[0]):
+        _pose(n, tracks, pairs, offset, frames, rate, mask, parents, clip, time, weight, loop, out)
+
+
+# -- skinning --------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def skin_positions(start, joint, homo, mats, out):
+    """Exact MD5 skinning in float64, every weight: out[n, v] = sum_w M[n, joint_w] @ homo_w
+    (homo = [bias * weight.pos, bias]), as ``CpuSkin``'s sparse product."""
+    for n in range(mats.shape[0]):
+        m = mats[n]
+        for v in range(start.shape[0] - 1):
+            px = py = pz = 0.0
+            for w in range(start[v], start[v + 1]):
+                j = joint[w]
+                hx, hy, hz, hb = homo[w, 0], homo[w, 1], homo[w, 2], homo[w, 3]
+                px += m[j, 0, 0] * hx + m[j, 0, 1] * hy + m[j, 0, 2] * hz + m[j, 0, 3] * hb
+                py += m[j, 1, 0] * hx + m[j, 1, 1] * hy + m[j, 1, 2] * hz + m[j, 1, 3] * hb
+                pz += m[j, 2, 0] * hx + m[j, 2, 1] * hy + m[j, 2, 2] * hz + m[j, 2, 3] * hb
+            out[n, v, 0] = px
+            out[n, v, 1] = py
+            out[n, v, 2] = pz
+
+
+@njit(cache=True)
+def joint_table(mats, inverse_bind, table):
+    """Per joint, the 3x4 model matrix by columns then the palette rotation
+    (model @ inverse bind, 3x3) by columns: table (J, 24) float32, read once per weight."""
+    for j in range(mats.shape[0]):
+        m = mats[j]
+        ib = inverse_bind[j]
+        for c in range(4):
+            for r in range(3):
+                table[j, 3 * c + r] = m[r, c]
+        for c in range(3):
+            for r in range(3):
+                table[j, 12 + 3 * c + r] = m[r, 0] * ib[0, c] + m[r, 1] * ib[1, c] + m[r, 2] * ib[2, c]
+
+
+@njit(cache=True, inline="always")
+def _skin_range(first, stop, start, joint, homo, table, normals, tangents, out_pos, out_nrm, out_tan):
+    """Vertices [first, stop): MD5 positions with every weight, and normals (tangents)
+    by the bias-blended palette rotation, renormalized: the GPU's formula, every weight."""
+    has_tangents = tangents.shape[0] > 0
+    for v in range(first, stop):
+        px = py = pz = F0
+        r0 = r1 = r2 = r3 = r4 = r5 = r6 = r7 = r8 = F0
+        for w in range(start[v], start[v + 1]):
+            t = table[joint[w]]
+            hx, hy, hz, hb = homo[w, 0], homo[w, 1], homo[w, 2], homo[w, 3]
+            px += t[0] * hx + t[3] * hy + t[6] * hz + t[9] * hb
+            py += t[1] * hx + t[4] * hy + t[7] * hz + t[10] * hb
+            pz += t[2] * hx + t[5] * hy + t[8] * hz + t[11] * hb
+            r0 += hb * t[12]
+            r1 += hb * t[13]
+            r2 += hb * t[14]
+            r3 += hb * t[15]
+            r4 += hb * t[16]
+            r5 += hb * t[17]
+            r6 += hb * t[18]
+            r7 += hb * t[19]
+            r8 += hb * t[20]
+        out_pos[v, 0] = px
+        out_pos[v, 1] = py
+        out_pos[v, 2] = pz
+        nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
+        x = r0 * nx + r3 * ny + r6 * nz
+        y = r1 * nx + r4 * ny + r7 * nz
+        z = r2 * nx + r5 * ny + r8 * nz
+        length = math.sqrt(x * x + y * y + z * z)
+        inv = F1 / length if length > F0 else F1
+        out_nrm[v, 0] = x * inv
+        out_nrm[v, 1] = y * inv
+        out_nrm[v, 2] = z * inv
+        if has_tangents:
+            nx, ny, nz = tangents[v, 0], tangents[v, 1], tangents[v, 2]
+            x = r0 * nx + r3 * ny + r6 * nz
+            y = r1 * nx + r4 * ny + r7 * nz
+            z = r2 * nx + r5 * ny + r8 * nz
+            length = math.sqrt(x * x + y * y + z * z)
+            inv = F1 / length if length > F0 else F1
+            out_tan[v, 0] = x * inv
+            out_tan[v, 1] = y * inv
+            out_tan[v, 2] = z * inv
+            out_tan[v, 3] = tangents[v, 3]
+
+
+@njit(cache=True)
+def skin(start, joint, homo, table, normals, tangents, out_pos, out_nrm, out_tan):
+    """Positions, normals and tangents of every vertex, one thread."""
+    _skin_range(0, start.shape[0] - 1, start, joint, homo, table, normals, tangents, out_pos, out_nrm, out_tan)
+
+
+@njit(cache=True, parallel=True)
+def skin_parallel(start, joint, homo, table, normals, tangents, out_pos, out_nrm, out_tan, chunk):
+    """:func:`skin` in chunks of vertices spread over the cores."""
+    count = start.shape[0] - 1
+    for c in prange((count + chunk - 1) // chunk):
+        first = c * chunk
+        _skin_range(
+            first, min(first + chunk, count), start, joint, homo, table, normals, tangents, out_pos, out_nrm, out_tan
+        )
