@@ -13,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from game.anim.blend import ClipBank, evaluate_batch
+from game.anim import jit
+from game.anim.blend import ClipBank, evaluate_batch, evaluate_layers
 from game.anim.clip import Clip
 from game.anim.quat import matrix_to_quat, transform_matrices
 from game.anim.skeleton import Skeleton
@@ -166,12 +167,17 @@ class Animator:
             clip[k], time[k], weight[k], loop[k] = inst.clip_index, inst.time, inst.weight(), inst.loop
         return clip, time, weight, loop
 
+    def layer_rows(self) -> list[tuple[float, float, float, float]]:
+        """The sorted layers as the kernels take them: (clip, time, weight, loop 1/0)."""
+        return [(i.clip_index, i.time, i.weight(), 1.0 if i.loop else 0.0) for i in self.layers()]
+
     def model_matrices(self) -> np.ndarray:
         """(J, 4, 4) float32 model-space joint matrices of the current pose (bind if idle)."""
         if not self.instances:
-            return transform_matrices(
-                np.asarray(self.skeleton.bind_pos, np.float32), np.asarray(self.skeleton.bind_quat, np.float32)
-            )
+            return bind_matrices(self.skeleton).copy()
+        k = jit.kernels()
+        if k is not None:
+            return evaluate_layers(self.bank, self.skeleton, np.array([self.layer_rows()]), k)[0]
         clip, time, weight, loop = self.layer_arrays()
         return evaluate_batch(self.bank, self.skeleton, clip[None], time[None], weight[None], loop[None])[0]
 
@@ -196,6 +202,16 @@ class Animator:
         return drivers
 
 
+def bind_matrices(skeleton: Skeleton) -> np.ndarray:
+    """(J, 4, 4) float32 bind-pose model matrices, computed once per skeleton (read-only)."""
+    mats = skeleton.__dict__.get("_bind_matrices")
+    if mats is None:
+        mats = transform_matrices(np.asarray(skeleton.bind_pos, np.float32), np.asarray(skeleton.bind_quat, np.float32))
+        mats.flags.writeable = False
+        skeleton.__dict__["_bind_matrices"] = mats
+    return mats
+
+
 def evaluate_animators(animators: Iterable[Animator]) -> np.ndarray:
     """Model-space joint matrices (N, J, 4, 4) of many characters of ONE model, batched."""
     animators = list(animators)
@@ -203,12 +219,19 @@ def evaluate_animators(animators: Iterable[Animator]) -> np.ndarray:
         raise ValueError("no animators")
     first = animators[0]
     count = max(1, max(len(a.instances) for a in animators))
-    rows = [a.layer_arrays(count) for a in animators]
-    clip, time, weight, loop = (np.stack([r[k] for r in rows]) for k in range(4))
-    mats = evaluate_batch(first.bank, first.skeleton, clip, time, weight, loop)
-    idle = np.array([not a.instances for a in animators])
-    if idle.any():
-        mats[idle] = transform_matrices(
-            np.asarray(first.skeleton.bind_pos, np.float32), np.asarray(first.skeleton.bind_quat, np.float32)
-        )
+    k = jit.kernels()
+    if k is not None:
+        layers = np.zeros((len(animators), count, 4))
+        for n, a in enumerate(animators):
+            if a.instances:
+                rows = a.layer_rows()
+                layers[n, : len(rows)] = rows
+        mats = evaluate_layers(first.bank, first.skeleton, layers, k)
+    else:
+        rows = [a.layer_arrays(count) for a in animators]
+        clip, time, weight, loop = (np.stack([r[i] for r in rows]) for i in range(4))
+        mats = evaluate_batch(first.bank, first.skeleton, clip, time, weight, loop)
+    idle = [n for n, a in enumerate(animators) if not a.instances]
+    if idle:
+        mats[idle] = bind_matrices(first.skeleton)
     return mats

@@ -46,6 +46,7 @@ class ClipBank:
         self.frames = np.require(self.frames, np.int64, ["C", "W"])
         self.rate = np.require(self.rate, np.float64, ["C", "W"])
         self.mask = np.require(self.mask, bool, ["C", "W"])
+        self.loop = np.require(self.loop, bool, ["C", "W"])
 
     @classmethod
     def from_clips(cls, clips: list[Clip]) -> ClipBank:
@@ -196,9 +197,28 @@ def evaluate_batch(
     if k is None:
         local_pos, local_quat = sample_blended(bank, clip, time, weight, loop)
         return compose_matrices(skeleton.parents, skeleton.levels, local_pos, local_quat)
-    clip = np.ascontiguousarray(clip, dtype=np.int64)
-    count = clip.shape[0]
-    loops = bank.loop[clip] if loop is None else np.ascontiguousarray(loop, dtype=bool)
+    clip = np.asarray(clip)
+    layers = np.empty(clip.shape + (4,))
+    layers[..., 0] = clip
+    layers[..., 1] = time
+    layers[..., 2] = weight
+    layers[..., 3] = -1.0 if loop is None else np.asarray(loop, dtype=bool)
+    return evaluate_layers(bank, skeleton, layers, k)
+
+
+def evaluate_layers(bank: ClipBank, skeleton: Skeleton, layers: np.ndarray, k=None) -> np.ndarray:
+    """:func:`evaluate_batch` on the kernels' packed input: ``layers`` (N, L, 4) float64
+    holding clip index, time, weight and loop (1, 0, or -1 for the clip's own) per layer.
+    Falls back to numpy when the kernels are not loaded."""
+    if k is None:
+        k = jit.kernels()
+        if k is None:
+            loop = np.where(layers[..., 3] < 0, bank.loop[layers[..., 0].astype(np.int64)], layers[..., 3] > 0)
+            local_pos, local_quat = sample_blended(
+                bank, layers[..., 0].astype(np.int64), layers[..., 1], layers[..., 2], loop
+            )
+            return compose_matrices(skeleton.parents, skeleton.levels, local_pos, local_quat)
+    count = layers.shape[0]
     out = np.empty((count, skeleton.num_joints, 4, 4), np.float32)
     kernel = k.evaluate_parallel if count >= PARALLEL_FROM else k.evaluate
     kernel(
@@ -207,12 +227,10 @@ def evaluate_batch(
         bank.offset,
         bank.frames,
         bank.rate,
+        bank.loop,
         bank.mask,
         _kernel_parents(skeleton),
-        clip,
-        np.ascontiguousarray(time, dtype=np.float64),
-        np.ascontiguousarray(weight, dtype=np.float64),
-        loops,
+        layers,
         out,
     )
     return out

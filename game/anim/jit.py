@@ -116,19 +116,17 @@ def _warm(k: ModuleType) -> None:
     f32, f64, i64 = np.float32, np.float64, np.int64
     tracks = np.zeros((2, 7), f32)
     tracks[:, 6] = 1.0
-    pairs = np.zeros((2, 4), f64)
+    layers = np.array([[[0.0, 0.5, 1.0, -1.0]]])
     args = (
         tracks,
-        pairs,
+        np.zeros((2, 4), f64),
         np.zeros(1, i64),
         np.full(1, 2, i64),
         np.ones(1, f64),
+        np.ones(1, bool),
         np.ones((1, 1), bool),
         np.full(1, -1, i64),
-        np.zeros((1, 1), i64),
-        np.zeros((1, 1), f64),
-        np.ones((1, 1), f64),
-        np.ones((1, 1), bool),
+        layers,
         np.zeros((1, 1, 4, 4), f32),
     )
     k.evaluate(*args)

@@ -37,20 +37,38 @@ def frame_pair(time, rate, frames, loop):
     return f0, f1, np.float32(alpha)
 
 
-@njit(cache=True, inline="always")
+# Taylor coefficients of sin and cos: on [0, pi/2] (slerp's t * theta on the shortest
+# path) 9 and 10 terms are exact to 5e-14, below any float32 input's rounding.
+SIN = tuple(float((-1) ** k / math.factorial(2 * k + 1)) for k in range(9))
+COS = tuple(float((-1) ** k / math.factorial(2 * k)) for k in range(10))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def sin_cos(x):
+    """sin and cos of x in [0, pi/2] by polynomials: half the time of libm's sincos."""
+    z = x * x
+    s = SIN[8]
+    for k in range(7, -1, -1):
+        s = s * z + SIN[k]
+    c = COS[9]
+    for k in range(8, -1, -1):
+        c = c * z + COS[k]
+    return s * x, c
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def slerp_weights(theta, sin_theta, cos_theta, t):
     """slerp's weights (wa, wb) for angle theta: sin((1 - t) theta) / sin theta and
     sin(t theta) / sin theta, from one sin/cos pair of t theta; lerp's where sin theta
     < 1e-4 (``quat.slerp``'s rule)."""
     if sin_theta < 1e-4:
         return 1.0 - t, t
-    st = math.sin(t * theta)
-    ct = math.cos(t * theta)
+    st, ct = sin_cos(t * theta)
     wb = st / sin_theta
     return ct - cos_theta * wb, wb
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def slerp64(ax, ay, az, aw, bx, by, bz, bw, t):
     """``quat.slerp`` in float64: shortest path, lerp where sin(theta) < 1e-4."""
     dot = ax * bx + ay * by + az * bz + aw * bw
@@ -61,92 +79,81 @@ def slerp64(ax, ay, az, aw, bx, by, bz, bw, t):
     return wa * ax + wb * bx, wa * ay + wb * by, wa * az + wb * bz, wa * aw + wb * bw
 
 
-@njit(cache=True, inline="always")
-def _key(tracks, pairs, row0, row1, a):
-    """The local pose between two stacked key rows at alpha a: (x, y, z, qx, qy, qz, qw).
-    pairs[row0] holds the angle between row0's key and the next frame's (theta, sin,
-    cos, sign), computed once per clip bank: only one sin/cos pair is left per sample."""
-    k0 = tracks[row0]
+@njit(cache=True, inline="always", error_model="numpy")
+def _key(tracks, pairs, row0, row1, a, local, j):
+    """The local pose between two stacked key rows at alpha a, into local[j] (x, y, z,
+    qx, qy, qz, qw). pairs[row0] holds the angle to the same joint's key one frame later
+    (theta, sin, cos, sign), computed once per clip bank, so one sin/cos pair is left."""
     if a == 0.0:  # on a key: slerp gives the key itself
-        return (
-            np.float64(k0[0]),
-            np.float64(k0[1]),
-            np.float64(k0[2]),
-            np.float64(k0[3]),
-            np.float64(k0[4]),
-            np.float64(k0[5]),
-            np.float64(k0[6]),
-        )
-    k1 = tracks[row1]
-    pair = pairs[row0]
-    wa, wb = slerp_weights(pair[0], pair[1], pair[2], a)
-    wb *= pair[3]
-    x0, y0, z0 = np.float64(k0[0]), np.float64(k0[1]), np.float64(k0[2])
-    return (
-        x0 + a * (np.float64(k1[0]) - x0),
-        y0 + a * (np.float64(k1[1]) - y0),
-        z0 + a * (np.float64(k1[2]) - z0),
-        wa * np.float64(k0[3]) + wb * np.float64(k1[3]),
-        wa * np.float64(k0[4]) + wb * np.float64(k1[4]),
-        wa * np.float64(k0[5]) + wb * np.float64(k1[5]),
-        wa * np.float64(k0[6]) + wb * np.float64(k1[6]),
-    )
+        for c in range(7):
+            local[j, c] = tracks[row0, c]
+        return
+    for c in range(3):
+        x0 = np.float64(tracks[row0, c])
+        local[j, c] = x0 + a * (np.float64(tracks[row1, c]) - x0)
+    wa, wb = slerp_weights(pairs[row0, 0], pairs[row0, 1], pairs[row0, 2], a)
+    wb *= pairs[row0, 3]
+    for c in range(3, 7):
+        local[j, c] = wa * np.float64(tracks[row0, c]) + wb * np.float64(tracks[row1, c])
 
 
-@njit(cache=True)
-def _pose(n, tracks, pairs, offset, frames, rate, mask, parents, clip, time, weight, loop, out):
+@njit(cache=True, error_model="numpy")
+def _pose(n, tracks, pairs, offset, frames, rate, loops, mask, parents, layers, out, local, model, rows):
     """One character: every joint from its topmost fully-set layer, fading layers above
     blended in (``blend.sample_blended``), then composed to model space into out[n].
-    Alphas and weights are rounded to float32 as the numpy code does, then all is float64."""
+    Alphas and weights are rounded to float32 as the numpy code does, then all is float64.
+    ``layers`` (N, L, 4): clip index, time, weight and loop (1, 0, or -1 for the clip's
+    own flag) of each layer, bottom up. ``local``, ``model`` (J, 7) and ``rows`` (6, L)
+    are scratch."""
     joints = parents.shape[0]
-    layers = clip.shape[1]
-    row0 = np.empty(layers, np.int64)
-    row1 = np.empty(layers, np.int64)
-    alpha = np.empty(layers, np.float64)
-    w32 = np.empty(layers, np.float64)
-    for layer in range(layers):
-        c = clip[n, layer]
-        f0, f1, a = frame_pair(time[n, layer], rate[c], frames[c], loop[n, layer])
-        row0[layer] = (offset[c] + f0) * joints
-        row1[layer] = (offset[c] + f1) * joints
-        alpha[layer] = np.float64(a)
-        w32[layer] = np.float64(np.float32(weight[n, layer]))
-    local = np.empty((joints, 7), np.float64)
+    count = layers.shape[1]
+    for layer in range(count):
+        c = int(layers[n, layer, 0])
+        flag = layers[n, layer, 3]
+        f0, f1, a = frame_pair(layers[n, layer, 1], rate[c], frames[c], loops[c] if flag < 0 else flag > 0)
+        rows[0, layer] = (offset[c] + f0) * joints
+        rows[1, layer] = (offset[c] + f1) * joints
+        rows[2, layer] = np.float64(a)
+        rows[3, layer] = np.float64(np.float32(layers[n, layer, 2]))
+        rows[4, layer] = layers[n, layer, 2]
+        rows[5, layer] = c
     for j in range(joints):
         top = 0
-        for layer in range(layers - 1, 0, -1):
-            if weight[n, layer] >= 1.0 and mask[clip[n, layer], j]:
+        for layer in range(count - 1, 0, -1):
+            if rows[4, layer] >= 1.0 and mask[int(rows[5, layer]), j]:
                 top = layer
                 break
-        x, y, z, qx, qy, qz, qw = _key(tracks, pairs, row0[top] + j, row1[top] + j, alpha[top])
-        for layer in range(top + 1, layers):
-            wt = weight[n, layer]
-            if wt > 0.0 and wt < 1.0 and mask[clip[n, layer], j]:
-                bx, by, bz, bqx, bqy, bqz, bqw = _key(tracks, pairs, row0[layer] + j, row1[layer] + j, alpha[layer])
-                w = w32[layer]
-                x += w * (bx - x)
-                y += w * (by - y)
-                z += w * (bz - z)
-                qx, qy, qz, qw = slerp64(qx, qy, qz, qw, bqx, bqy, bqz, bqw, w)
-        local[j, 0], local[j, 1], local[j, 2] = x, y, z
-        local[j, 3], local[j, 4], local[j, 5], local[j, 6] = qx, qy, qz, qw
-    compose(parents, local, out[n])
+        _key(tracks, pairs, int(rows[0, top]) + j, int(rows[1, top]) + j, rows[2, top], local, j)
+        for layer in range(top + 1, count):
+            wt = rows[4, layer]
+            if wt > 0.0 and wt < 1.0 and mask[int(rows[5, layer]), j]:
+                _key(tracks, pairs, int(rows[0, layer]) + j, int(rows[1, layer]) + j, rows[2, layer], model, j)
+                w = rows[3, layer]
+                for c in range(3):
+                    local[j, c] += w * (model[j, c] - local[j, c])
+                qx, qy, qz, qw = slerp64(
+                    local[j, 3],
+                    local[j, 4],
+                    local[j, 5],
+                    local[j, 6],
+                    model[j, 3],
+                    model[j, 4],
+                    model[j, 5],
+                    model[j, 6],
+                    w,
+                )
+                local[j, 3], local[j, 4], local[j, 5], local[j, 6] = qx, qy, qz, qw
+    compose(parents, local, model, out, n)
 
 
-@njit(cache=True)
-def compose(parents, local, out):
-    """Local (J, 7) poses to model-space (J, 4, 4) matrices, parents before children:
-    q = parent_q * local_q, p = parent_p + parent_q * local_p (float64)."""
-    joints = parents.shape[0]
-    model = np.empty((joints, 7), np.float64)
-    for j in range(joints):
-        lx, ly, lz = np.float64(local[j, 0]), np.float64(local[j, 1]), np.float64(local[j, 2])
-        qx, qy, qz, qw = (
-            np.float64(local[j, 3]),
-            np.float64(local[j, 4]),
-            np.float64(local[j, 5]),
-            np.float64(local[j, 6]),
-        )
+@njit(cache=True, error_model="numpy")
+def compose(parents, local, model, out, n):
+    """Local (J, 7) poses to model-space matrices out[n] (J, 4, 4), parents before
+    children: q = parent_q * local_q, p = parent_p + parent_q * local_p (float64).
+    ``model`` (J, 7) is scratch."""
+    for j in range(parents.shape[0]):
+        lx, ly, lz = local[j, 0], local[j, 1], local[j, 2]
+        qx, qy, qz, qw = local[j, 3], local[j, 4], local[j, 5], local[j, 6]
         p = parents[j]
         if p >= 0:
             ax, ay, az, aw = model[p, 3], model[p, 4], model[p, 5], model[p, 6]
@@ -169,37 +176,45 @@ def compose(parents, local, out):
         model[j, 3], model[j, 4], model[j, 5], model[j, 6] = qx, qy, qz, qw
         xx, yy, zz = qx * qx, qy * qy, qz * qz
         xy, xz, yz, wx, wy, wz = qx * qy, qx * qz, qy * qz, qw * qx, qw * qy, qw * qz
-        m = out[j]
-        m[0, 0] = 1.0 - 2.0 * (yy + zz)
-        m[0, 1] = 2.0 * (xy - wz)
-        m[0, 2] = 2.0 * (xz + wy)
-        m[0, 3] = lx
-        m[1, 0] = 2.0 * (xy + wz)
-        m[1, 1] = 1.0 - 2.0 * (xx + zz)
-        m[1, 2] = 2.0 * (yz - wx)
-        m[1, 3] = ly
-        m[2, 0] = 2.0 * (xz - wy)
-        m[2, 1] = 2.0 * (yz + wx)
-        m[2, 2] = 1.0 - 2.0 * (xx + yy)
-        m[2, 3] = lz
-        m[3, 0] = 0.0
-        m[3, 1] = 0.0
-        m[3, 2] = 0.0
-        m[3, 3] = 1.0
+        out[n, j, 0, 0] = 1.0 - 2.0 * (yy + zz)
+        out[n, j, 0, 1] = 2.0 * (xy - wz)
+        out[n, j, 0, 2] = 2.0 * (xz + wy)
+        out[n, j, 0, 3] = lx
+        out[n, j, 1, 0] = 2.0 * (xy + wz)
+        out[n, j, 1, 1] = 1.0 - 2.0 * (xx + zz)
+        out[n, j, 1, 2] = 2.0 * (yz - wx)
+        out[n, j, 1, 3] = ly
+        out[n, j, 2, 0] = 2.0 * (xz - wy)
+        out[n, j, 2, 1] = 2.0 * (yz + wx)
+        out[n, j, 2, 2] = 1.0 - 2.0 * (xx + yy)
+        out[n, j, 2, 3] = lz
+        out[n, j, 3, 0] = 0.0
+        out[n, j, 3, 1] = 0.0
+        out[n, j, 3, 2] = 0.0
+        out[n, j, 3, 3] = 1.0
 
 
 @njit(cache=True)
-def evaluate(tracks, pairs, offset, frames, rate, mask, parents, clip, time, weight, loop, out):
-    """Sample + blend + compose N characters (N, L layers) into out (N, J, 4, 4), one thread."""
-    for n in range(clip.shape[0]):
-        _pose(n, tracks, pairs, offset, frames, rate, mask, parents, clip, time, weight, loop, out)
+def evaluate(tracks, pairs, offset, frames, rate, loops, mask, parents, layers, out):
+    """Sample + blend + compose N characters (layers (N, L, 4), see :func:`_pose`) into
+    out (N, J, 4, 4), one thread."""
+    joints = parents.shape[0]
+    local = np.empty((joints, 7))
+    model = np.empty((joints, 7))
+    rows = np.empty((6, layers.shape[1]))
+    for n in range(layers.shape[0]):
+        _pose(n, tracks, pairs, offset, frames, rate, loops, mask, parents, layers, out, local, model, rows)
 
 
 @njit(cache=True, parallel=True)
-def evaluate_parallel(tracks, pairs, offset, frames, rate, mask, parents, clip, time, weight, loop, out):
+def evaluate_parallel(tracks, pairs, offset, frames, rate, loops, mask, parents, layers, out):
     """:func:`evaluate` with the characters spread over the cores."""
-    for n in prange(clip.shape[0]):
-        _pose(n, tracks, pairs, offset, frames, rate, mask, parents, clip, time, weight, loop, out)
+    joints = parents.shape[0]
+    for n in prange(layers.shape[0]):
+        local = np.empty((joints, 7))
+        model = np.empty((joints, 7))
+        rows = np.empty((6, layers.shape[1]))
+        _pose(n, tracks, pairs, offset, frames, rate, loops, mask, parents, layers, out, local, model, rows)
 
 
 # -- skinning --------------------------------------------------------------------------
