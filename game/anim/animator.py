@@ -188,7 +188,7 @@ class Animator:
 
     def skin_palette(self) -> np.ndarray:
         """(J, 4, 4) skinning matrices: model matrix @ inverse bind."""
-        return (self.model_matrices() @ self.skeleton.inverse_bind).astype(np.float32)
+        return skin_palettes(self.model_matrices()[None], self.skeleton)[0]
 
     def joint_drivers(self) -> list[str | None]:
         """Which animation sets each joint (the top one with weight > 0), for overlays."""
@@ -210,6 +210,19 @@ def bind_matrices(skeleton: Skeleton) -> np.ndarray:
         mats.flags.writeable = False
         skeleton.__dict__["_bind_matrices"] = mats
     return mats
+
+
+def skin_palettes(mats: np.ndarray, skeleton: Skeleton) -> np.ndarray:
+    """(N, J, 4, 4) float32 skinning palettes (model @ inverse bind) of (N, J, 4, 4) poses."""
+    inverse_bind = skeleton.__dict__.get("_inverse_bind32")
+    if inverse_bind is None:
+        inverse_bind = skeleton.__dict__["_inverse_bind32"] = np.array(skeleton.inverse_bind, np.float32, order="C")
+    k = jit.kernels()
+    if k is None or mats.dtype != np.float32 or not mats.flags.c_contiguous:
+        return np.matmul(mats, inverse_bind, dtype=np.float32)
+    out = np.empty(mats.shape, np.float32)
+    k.palettes(mats, inverse_bind, out)
+    return out
 
 
 def evaluate_animators(animators: Iterable[Animator]) -> np.ndarray:

@@ -236,7 +236,7 @@ def evaluate_layers(bank: ClipBank, skeleton: Skeleton, layers: np.ndarray, k=No
     return out
 
 
-PARALLEL_FROM = 8  # characters: below this, one thread is faster than waking the others
+PARALLEL_FROM = 64  # characters: below this one thread does it (the game's 50 guards: 0.3 ms)
 
 
 def _kernel_parents(skeleton: Skeleton) -> np.ndarray:

@@ -16,6 +16,7 @@ editors, so whichever starts first compiles for both.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import os
 import threading
@@ -88,12 +89,17 @@ def _load() -> None:
             if os.environ.get("SWEETWATER_JIT", "1").strip() in ("0", "off", "false", "no"):
                 raise ImportError("disabled by SWEETWATER_JIT")
             os.environ.setdefault("NUMBA_CACHE_DIR", str(cache_dir()))
+            if threading.current_thread() is _thread and not cache_is_warm():
+                _compile_in_subprocess()  # a first run: compiling here would hold the GIL for seconds
+                stats["compile_subprocess_s"] = time.perf_counter() - started
             import numba  # noqa: F401  (the import alone is most of the time)
 
             imported = time.perf_counter()
             from game.anim import kernels as module
 
             _warm(module)
+            with contextlib.suppress(OSError):  # a read-only cache: numba will have said so
+                _marker().write_text(_stamp(), encoding="utf-8")
             stats.update(
                 import_s=imported - started,
                 load_s=time.perf_counter() - started,
@@ -106,6 +112,48 @@ def _load() -> None:
             log.info("animation kernels unavailable, using numpy: %s", exc)
         finally:
             _done.set()
+
+
+KERNELS = Path(__file__).with_name("kernels.py")
+
+
+def _stamp() -> str:
+    """What the cached code depends on: kernels.py (path, mtime, size), numba, Python."""
+    import sys
+    from importlib.metadata import version
+
+    st = KERNELS.stat()
+    return f"{KERNELS.resolve()} {st.st_mtime_ns} {st.st_size} numba {version('numba')} {sys.version}"
+
+
+def _marker() -> Path:
+    return cache_dir() / "sweetwater-kernels.stamp"
+
+
+def cache_is_warm() -> bool:
+    """Whether a process has loaded every kernel of this kernels.py into this cache
+    folder (a stamp written after the load), so loading will not compile."""
+    try:
+        return _marker().read_text(encoding="utf-8") == _stamp()
+    except (OSError, ImportError):  # importlib.metadata's PackageNotFoundError is an ImportError
+        return False
+
+
+def _compile_in_subprocess() -> None:
+    """Fill the cache from a child process (another core, no GIL shared with the game).
+    If the game quits first, the child still finishes, for the next start."""
+    import subprocess
+    import sys
+
+    root = str(KERNELS.parents[2])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([root, os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep)}
+    code = (
+        "import os\n"
+        "if hasattr(os, 'nice'): os.nice(5)\n"
+        "from game.anim import jit\n"
+        "raise SystemExit(0 if jit.kernels(wait=True) else 1)"
+    )
+    subprocess.run([sys.executable, "-c", code], env=env, check=False, capture_output=True)
 
 
 def _warm(k: ModuleType) -> None:
@@ -131,6 +179,7 @@ def _warm(k: ModuleType) -> None:
     )
     k.evaluate(*args)
     k.evaluate_parallel(*args)
+    k.palettes(args[-1], np.zeros((1, 4, 4), f32), np.zeros((1, 1, 4, 4), f32))
     start = np.array([0, 1], i64)
     joint = np.zeros(1, np.int32)
     k.skin_positions(start, joint, np.zeros((1, 4), f64), np.zeros((1, 1, 3, 4), f64), np.zeros((1, 1, 3), f64))

@@ -217,6 +217,24 @@ def evaluate_parallel(tracks, pairs, offset, frames, rate, loops, mask, parents,
         _pose(n, tracks, pairs, offset, frames, rate, loops, mask, parents, layers, out, local, model, rows)
 
 
+@njit(cache=True, error_model="numpy")
+def palettes(mats, inverse_bind, out):
+    """Skinning palettes out[n, j] = mats[n, j] @ inverse_bind[j] (rigid 4x4 matrices:
+    the last row of mats is 0 0 0 1)."""
+    for n in range(mats.shape[0]):
+        for j in range(mats.shape[1]):
+            for r in range(3):
+                for c in range(4):
+                    out[n, j, r, c] = (
+                        mats[n, j, r, 0] * inverse_bind[j, 0, c]
+                        + mats[n, j, r, 1] * inverse_bind[j, 1, c]
+                        + mats[n, j, r, 2] * inverse_bind[j, 2, c]
+                        + mats[n, j, r, 3] * inverse_bind[j, 3, c]
+                    )
+            for c in range(4):
+                out[n, j, 3, c] = inverse_bind[j, 3, c]
+
+
 # -- skinning --------------------------------------------------------------------------
 
 

@@ -42,7 +42,13 @@ class Session:
     """The flow, its current view and the HUD overlay on one GL context."""
 
     def __init__(self, ctx, assets: Path, seed: int, start_screen: str, debug_view: bool = False) -> None:
+        from game.anim import jit
         from game.gameplay.flow import GameFlow
+
+        # numba loads on a thread after the first frame (see render); until then the
+        # numpy animation code, with the same results, so no frame waits for it
+        jit.prefer_background()
+        self._jit_started = False
         from game.gameplay.hud import HudOverlay
         from game.render.renderer import Renderer
 
@@ -106,4 +112,9 @@ class Session:
             )
         self.hud.update(self.flow.hud_state(text), target.size)
         self.hud.composite(target, self.renderer.library)
+        if not self._jit_started:
+            from game.anim import jit
+
+            jit.start_loading()
+            self._jit_started = True
         return stats

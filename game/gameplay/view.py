@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from game.anim.animator import evaluate_animators
+from game.anim.animator import evaluate_animators, skin_palettes
 from game.gameplay.entities import Character, Crate, Door, Elevator, Pickup, Projectile
 from game.gameplay.world import GameEvent, GameWorld
 from game.particles import ParticleSystem
@@ -53,6 +53,23 @@ PICKUP_COLOURS = {
     "keycard_red": (0.95, 0.2, 0.15, 1.0),
     "keycard_blue": (0.2, 0.45, 0.95, 1.0),
 }
+
+
+def yaw_matrices(positions: list[tuple[float, float]], yaws: list[float]) -> np.ndarray:
+    """(N, 4, 4) float32 :func:`yaw_matrix` of many (x, y) positions at z = 0, in one go."""
+    xy = np.asarray(positions, np.float64).reshape(-1, 2)
+    yaw = np.asarray(yaws, np.float64)
+    c, s = np.cos(yaw), np.sin(yaw)
+    m = np.zeros((len(yaw), 4, 4), np.float32)
+    m[:, 0, 0] = c
+    m[:, 0, 2] = s
+    m[:, 1, 1] = 1.0
+    m[:, 2, 0] = -s
+    m[:, 2, 2] = c
+    m[:, 0, 3] = xy[:, 0]
+    m[:, 1, 3] = xy[:, 1]
+    m[:, 3, 3] = 1.0
+    return m
 
 
 def yaw_matrix(x: float, y: float, z: float, yaw: float) -> np.ndarray:
@@ -155,7 +172,7 @@ class GameView:
         self.bounds = np.asarray(level.meta.get("bounds", [[-1, -1, -4], [80, 20, 4]]), dtype=np.float32)
         # entity-bound level geometry follows its entity (doors, elevators, crates)
         self.entity_items: list[tuple[Any, DrawItem, np.ndarray, tuple[float, float]]] = []
-        for batch, item in zip(level.batches, self.level_items):
+        for batch, item in zip(level.batches, self.level_items, strict=False):
             if batch.entity >= 0:
                 node = level.entities[batch.entity]
                 live = world.find(node.name)
@@ -282,11 +299,12 @@ class GameView:
         for name, chars in groups.items():
             meshes = self.characters[name]
             mats = evaluate_animators([c.animator for c in chars])
-            palettes = (mats @ meshes.model.skeleton.inverse_bind).astype(np.float32)
-            for char, palette in zip(chars, palettes):
-                x, y = char.interpolated(alpha)
-                yaw = -FACING_YAW if char.facing > 0 else math.pi + FACING_YAW
-                transform = yaw_matrix(x, y, 0.0, yaw)
+            palettes = skin_palettes(mats, meshes.model.skeleton)
+            transforms = yaw_matrices(
+                [c.interpolated(alpha) for c in chars],
+                [-FACING_YAW if c.facing > 0 else math.pi + FACING_YAW for c in chars],
+            )
+            for transform, palette in zip(transforms, palettes, strict=True):
                 for gpu_mesh, material in meshes.meshes:
                     items.append(DrawItem(gpu_mesh, material, transform, palette=palette))
         return items

@@ -71,11 +71,13 @@ class CharacterBody:
     # -- state -----------------------------------------------------------------
     @property
     def position(self) -> tuple[float, float]:
-        return (self.body.position.x, self.body.position.y)
+        p = self.body.position  # one pymunk call (each builds a Vec2d)
+        return (p.x, p.y)
 
     @property
     def velocity(self) -> tuple[float, float]:
-        return (self.body.velocity.x, self.body.velocity.y)
+        v = self.body.velocity
+        return (v.x, v.y)
 
     def center(self) -> tuple[float, float]:
         x, y = self.position
@@ -102,18 +104,25 @@ class CharacterBody:
         wall = 0
         ground_velocity = (0.0, 0.0)
 
+        shape = self.shape
+
         def visit(arbiter: pymunk.Arbiter) -> None:
+            # each pymunk accessor is a C call that builds new Python objects: read each once
             nonlocal grounded, wall, ground_velocity
-            other = arbiter.shapes[1] if arbiter.shapes[0] is self.shape else arbiter.shapes[0]
+            first, second = arbiter.shapes
+            mine = first is shape
+            other = second if mine else first
             if other.sensor:
                 return
-            normal = arbiter.normal if arbiter.shapes[0] is self.shape else -arbiter.normal
-            if normal.y < -0.6:  # pushing down on something: ground
+            normal = arbiter.normal
+            nx, ny = (normal.x, normal.y) if mine else (-normal.x, -normal.y)
+            if ny < -0.6:  # pushing down on something: ground
                 grounded = True
-                v = other.body.velocity
-                ground_velocity = (v.x, v.y) if other.body.body_type != pymunk.Body.DYNAMIC else (0.0, 0.0)
-            elif abs(normal.x) > 0.8:
-                wall = 1 if normal.x > 0 else -1
+                body = other.body
+                v = body.velocity
+                ground_velocity = (v.x, v.y) if body.body_type != pymunk.Body.DYNAMIC else (0.0, 0.0)
+            elif abs(nx) > 0.8:
+                wall = 1 if nx > 0 else -1
 
         self.body.each_arbiter(visit)
         self.grounded = grounded
