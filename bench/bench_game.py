@@ -1,17 +1,26 @@
-"""Game benchmarks (issue 7's targets), measured beside their baselines in one run.
+"""Game benchmarks (issues 7 and 14), measured beside their baselines in one run.
 
 - level load from packs: ``load_level`` + building the world (target <= 200 ms), beside
   the level pack open alone;
-- a frame of level 1 with 10 guards and 5k live particles at 1280x720: CPU milliseconds
-  for the update (world + particles + camera) plus render submission in Python (target
-  <= 8 ms), beside the total frame time on this machine's rasterizer (llvmpipe here).
+- cold start: process start to the first rendered level frame, today's ``game/`` and the
+  baseline's (``game/`` of BASELINE_REF, from git) alternately (target: not slower);
+- a frame of level 1 with 1, 10 and 50 guards and 5k live particles at 1280x720: the
+  main thread's CPU milliseconds for the update (world + particles + camera) plus render
+  submission (draw items, animation, the renderer's Python; GL calls left out), today vs
+  the baseline (target <= 8 ms with 50 guards). Each in a fresh process
+  (``bench/game_probe.py``).
 
-    .venv/bin/python -m bench game
+    python -m bench game
+    python -m bench.bench_game --guards 1 50 --particles 5000
 """
 
 from __future__ import annotations
 
-import statistics
+import json
+import os
+import shutil
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -47,78 +56,112 @@ def bench_load(figures: dict, assets: Path, models: dict) -> None:
     figures["level_load_with_world_ms (target <= 200)"] = min(world_times) * 1e3
 
 
-def bench_frame(figures: dict, assets: Path, models: dict) -> None:
-    from game.engine.events import PlayerInput
-    from game.gameplay.entities import Guard
-    from game.gameplay.hud import HudOverlay
-    from game.gameplay.level import load_level
-    from game.gameplay.view import GameView
-    from game.gameplay.world import GameWorld
-    from game.render.context import RenderTarget, create_headless_context
-
-    ctx = create_headless_context()
-    world = GameWorld(load_level(assets / "levels" / "cellblock.swpak"), models, level_name="cellblock")
-    world.player.body.teleport(12.0, 0.02)
-    world.intro_done = True
-    present = len(world.of_kind(Guard))
-    for k in range(10 - present):  # ten guards, on the corridor floor around the player
-        world.add(Guard(world, f"Bench_Guard_{k}", 6.5 + 1.6 * k, 0.02, {"patrol": 2.0}))
-    for guard in world.of_kind(Guard):
-        guard.sees_player = lambda: False  # no shooting: keep the scene the same each frame
-    view = GameView(ctx, world, assets)
-    k = 0
-    for _ in range(240):  # fire, smoke and steam until 5k particles live
-        if view.particles.count < 5000 and k < 400:
-            view.play_effect(("fire", "smoke", "steam")[k % 3], (4.0 + (k % 40) * 0.4, 0.2, -1.0))
-            k += 1
-        world.step(PlayerInput())
-        view.step(1 / 60)
-    target = RenderTarget(ctx, (1280, 720))
-    hud = HudOverlay(ctx)
-    from game.gameplay.hud import HudState
-
-    update_ms, python_ms, submit_ms, total_ms, particles, guards = [], [], [], [], [], []
-    for frame in range(8):
-        t0 = time.perf_counter()
-        world.step(PlayerInput())
-        view.step(1 / 60)
-        t1 = time.perf_counter()
-        stats = view.render(target, 1.0)
-        hud.update(HudState(health=100, loaded=frame), target.size)
-        hud.composite(target, view.renderer.library)
-        t2 = time.perf_counter()
-        ctx.finish()
-        t3 = time.perf_counter()
-        update_ms.append((t1 - t0) * 1e3)
-        python_ms.append(stats.python_ms)
-        submit_ms.append((t2 - t1) * 1e3)
-        total_ms.append((t3 - t0) * 1e3)
-        particles.append(stats.particles)
-        guards.append(len(world.of_kind(Guard)))
-    med = statistics.median
-    figures["frame_guards"] = guards[-1]
-    figures["frame_live_particles"] = int(med(particles))
-    figures["frame_update_ms (world + particles + camera)"] = med(update_ms)
-    figures["frame_render_submit_python_ms"] = med(python_ms)
-    figures["frame_cpu_update_plus_submit_ms (target <= 8)"] = med(update_ms) + med(python_ms)
-    figures["frame_render_call_wall_ms (incl. llvmpipe work on this thread)"] = med(submit_ms)
-    figures["frame_total_ms_on_" + ctx.info.get("GL_RENDERER", "?").split(" ")[0]] = med(total_ms)
+BASELINE_REF = os.environ.get("SWEETWATER_BENCH_BASELINE", "869aa92")  # before issue 14's work
 
 
-def run() -> dict:
+def baseline_tree() -> Path | None:
+    """``game/`` and ``shaders/`` as of BASELINE_REF, unpacked into a temporary folder (None
+    without git)."""
+    out = Path(tempfile.mkdtemp(prefix="sweetwater-baseline-"))
+    try:
+        archive = subprocess.run(
+            ["git", "-C", str(REPO), "archive", BASELINE_REF, "game", "shaders"], capture_output=True, check=True
+        ).stdout
+        subprocess.run(["tar", "-x", "-C", str(out)], input=archive, check=True)
+    except (OSError, subprocess.CalledProcessError):
+        shutil.rmtree(out, ignore_errors=True)
+        return None
+    return out
+
+
+def probe(tree: Path, *args: object, timeout: float = 600) -> str:
+    """Run bench.game_probe with ``game`` imported from ``tree``; its stdout."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tree), str(REPO)]), "SWEETWATER_AUDIO": "silent"}
+    with tempfile.TemporaryDirectory() as cwd:  # not the repository: -m puts the cwd first on sys.path
+        done = subprocess.run(
+            [sys.executable, "-m", "bench.game_probe", *map(str, args)],
+            env=env,
+            cwd=cwd,
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+        )
+    if done.returncode != 0:
+        raise RuntimeError(f"game_probe {args} failed: {done.stderr[-800:]}")
+    return done.stdout
+
+
+def bench_frame(figures: dict, assets: Path, trees: dict[str, Path], guards: tuple[int, ...], particles: int) -> None:
+    """Main-thread CPU per frame (update + render submission), today vs the baseline."""
+    for count in guards:
+        cpu = {}
+        for name, tree in trees.items():
+            result = json.loads(probe(tree, "frame", assets, count, particles).strip().splitlines()[-1])
+            cpu[name] = result["cpu_ms"]
+            tag = f"frame_{result['guards']}_guards_{result['particles']}_particles"
+            target = " (target <= 8)" if count >= 50 and name == "today" else ""
+            figures[f"{tag}: {name} cpu ms{target}"] = result["cpu_ms"]
+            figures[f"{tag}: {name} update / submit ms"] = f"{result['update_ms']:.2f} / {result['submit_ms']:.2f}"
+        if "baseline" in cpu:
+            figures[f"{tag}: baseline / today"] = cpu["baseline"] / cpu["today"]
+
+
+def bench_cold_start(figures: dict, assets: Path, trees: dict[str, Path], repeats: int = 3) -> None:
+    """Process start to the first rendered level frame, best of ``repeats``, interleaved."""
+    best: dict[str, float] = {}
+    ready = []
+    for _ in range(repeats):
+        for name, tree in trees.items():
+            t0 = time.perf_counter()
+            out = probe(tree, "coldstart", assets)
+            wall = time.perf_counter() - t0
+            lines = dict(line.split(" ", 1) for line in out.strip().splitlines())
+            first = wall - (float(lines["jit_ready"].split()[0]) if "jit_ready" in lines else 0.0)
+            best[name] = min(best.get(name, float("inf")), first)
+            if "jit_ready" in lines:
+                ready.append(float(lines["jit_ready"].split()[0]))
+    figures["cold_start_to_first_frame_s: today (target <= baseline)"] = best["today"]
+    if "baseline" in best:
+        figures["cold_start_to_first_frame_s: baseline"] = best["baseline"]
+        figures["cold_start: today / baseline"] = best["today"] / best["baseline"]
+    if ready:
+        figures["cold_start: kernels ready after the first frame s (numpy until then)"] = min(ready)
+
+
+def run(guards: tuple[int, ...] = (1, 10, 50), particles: int = 5000) -> dict:
     from game.assets.model import load_model
 
     assets = _assets()
     models = {n: load_model(assets / "models" / f"{n}.swpak") for n in ("soldier", "guard")}
     figures: dict = {}
     bench_load(figures, assets, models)
+    baseline = baseline_tree()
+    trees = {"today": REPO} if baseline is None else {"today": REPO, "baseline": baseline}
+    if baseline is None:
+        figures["baseline"] = f"skipped: no git checkout with {BASELINE_REF}"
+    else:
+        figures["baseline"] = f"game/ of {BASELINE_REF}"
     try:
-        bench_frame(figures, assets, models)
-    except Exception as exc:  # no EGL here: the load figures still stand
+        bench_cold_start(figures, assets, trees)
+        bench_frame(figures, assets, trees, guards, particles)
+    except RuntimeError as exc:  # no EGL here: the load figures still stand
         figures["frame"] = f"skipped: {exc}"
+    finally:
+        if baseline is not None:
+            shutil.rmtree(baseline, ignore_errors=True)
     return figures
 
 
+def main(argv: list[str] | None = None) -> None:
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m bench.bench_game", description=__doc__.splitlines()[0])
+    parser.add_argument("--guards", type=int, nargs="+", default=[1, 10, 50], help="guard counts to measure")
+    parser.add_argument("--particles", type=int, default=5000, help="live particles to reach")
+    args = parser.parse_args(argv)
+    for key, value in run(tuple(args.guards), args.particles).items():
+        print(f"{key:<72} {value:,.4g}" if isinstance(value, float) else f"{key:<72} {value}")
+
+
 if __name__ == "__main__":
-    for key, value in run().items():
-        print(f"{key:<64} {value:,.4g}" if isinstance(value, float) else f"{key:<64} {value}")
+    main()

@@ -183,13 +183,14 @@ def _warm(k: ModuleType) -> None:
     start = np.array([0, 1], i64)
     joint = np.zeros(1, np.int32)
     k.skin_positions(start, joint, np.zeros((1, 4), f64), np.zeros((1, 1, 3, 4), f64), np.zeros((1, 1, 3), f64))
-    table = np.zeros((1, 24), f32)
-    k.joint_table(np.zeros((1, 4, 4), f32), np.zeros((1, 4, 4), f32), table)
+    table = np.zeros((1, 12), f32)
+    k.palette_table(np.zeros((1, 4, 4), f32), np.zeros((1, 4, 4), f32), table)
     skin_args = (
         start,
-        joint,
-        np.zeros((1, 4), f32),
+        np.zeros(1, np.uint16),
+        np.zeros(1, f32),
         table,
+        np.zeros((1, 3), f32),
         np.zeros((1, 3), f32),
         np.zeros((1, 4), f32),
         np.zeros((1, 3), f32),

@@ -238,7 +238,7 @@ def palettes(mats, inverse_bind, out):
 # -- skinning --------------------------------------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def skin_positions(start, joint, homo, mats, out):
     """Exact MD5 skinning in float64, every weight: out[n, v] = sum_w M[n, joint_w] @ homo_w
     (homo = [bias * weight.pos, bias]), as ``CpuSkin``'s sparse product."""
@@ -257,81 +257,92 @@ def skin_positions(start, joint, homo, mats, out):
             out[n, v, 2] = pz
 
 
-@njit(cache=True)
-def joint_table(mats, inverse_bind, table):
-    """Per joint, the 3x4 model matrix by columns then the palette rotation
-    (model @ inverse bind, 3x3) by columns: table (J, 24) float32, read once per weight."""
+@njit(cache=True, error_model="numpy")
+def palette_table(mats, inverse_bind, table):
+    """Per joint the 3x4 skinning palette (model @ inverse bind) by columns: table
+    (J, 12) float32, the only per-joint data a weight reads."""
     for j in range(mats.shape[0]):
-        m = mats[j]
-        ib = inverse_bind[j]
         for c in range(4):
             for r in range(3):
-                table[j, 3 * c + r] = m[r, c]
-        for c in range(3):
-            for r in range(3):
-                table[j, 12 + 3 * c + r] = m[r, 0] * ib[0, c] + m[r, 1] * ib[1, c] + m[r, 2] * ib[2, c]
+                table[j, 3 * c + r] = (
+                    mats[j, r, 0] * inverse_bind[j, 0, c]
+                    + mats[j, r, 1] * inverse_bind[j, 1, c]
+                    + mats[j, r, 2] * inverse_bind[j, 2, c]
+                    + mats[j, r, 3] * inverse_bind[j, 3, c]
+                )
 
 
-@njit(cache=True, inline="always")
-def _skin_range(first, stop, start, joint, homo, table, normals, tangents, out_pos, out_nrm, out_tan):
-    """Vertices [first, stop): MD5 positions with every weight, and normals (tangents)
-    by the bias-blended palette rotation, renormalized: the GPU's formula, every weight."""
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def _rotate_unit(m0, m1, m2, m3, m4, m5, m6, m7, m8, x, y, z):
+    """The 3x3 matrix (by columns) times (x, y, z), renormalized (zero stays zero)."""
+    a = m0 * x + m3 * y + m6 * z
+    b = m1 * x + m4 * y + m7 * z
+    c = m2 * x + m5 * y + m8 * z
+    length = math.sqrt(a * a + b * b + c * c)
+    inv = F1 / length if length > F0 else F1
+    return a * inv, b * inv, c * inv
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def _skin_range(first, stop, start, joint, weight, table, positions, normals, tangents, out_pos, out_nrm, out_tan):
+    """Vertices [first, stop) by the GPU's formula (shaders/common/skinning.glsl) with
+    every weight: the weight-blended palette times the bind position; its rotation part
+    times the bind normal and tangent, renormalized."""
     has_tangents = tangents.shape[0] > 0
     for v in range(first, stop):
-        px = py = pz = F0
-        r0 = r1 = r2 = r3 = r4 = r5 = r6 = r7 = r8 = F0
+        m0 = m1 = m2 = m3 = m4 = m5 = m6 = m7 = m8 = m9 = m10 = m11 = F0
         for w in range(start[v], start[v + 1]):
-            t = table[joint[w]]
-            hx, hy, hz, hb = homo[w, 0], homo[w, 1], homo[w, 2], homo[w, 3]
-            px += t[0] * hx + t[3] * hy + t[6] * hz + t[9] * hb
-            py += t[1] * hx + t[4] * hy + t[7] * hz + t[10] * hb
-            pz += t[2] * hx + t[5] * hy + t[8] * hz + t[11] * hb
-            r0 += hb * t[12]
-            r1 += hb * t[13]
-            r2 += hb * t[14]
-            r3 += hb * t[15]
-            r4 += hb * t[16]
-            r5 += hb * t[17]
-            r6 += hb * t[18]
-            r7 += hb * t[19]
-            r8 += hb * t[20]
-        out_pos[v, 0] = px
-        out_pos[v, 1] = py
-        out_pos[v, 2] = pz
-        nx, ny, nz = normals[v, 0], normals[v, 1], normals[v, 2]
-        x = r0 * nx + r3 * ny + r6 * nz
-        y = r1 * nx + r4 * ny + r7 * nz
-        z = r2 * nx + r5 * ny + r8 * nz
-        length = math.sqrt(x * x + y * y + z * z)
-        inv = F1 / length if length > F0 else F1
-        out_nrm[v, 0] = x * inv
-        out_nrm[v, 1] = y * inv
-        out_nrm[v, 2] = z * inv
+            j = joint[w]
+            b = weight[w]
+            m0 += b * table[j, 0]
+            m1 += b * table[j, 1]
+            m2 += b * table[j, 2]
+            m3 += b * table[j, 3]
+            m4 += b * table[j, 4]
+            m5 += b * table[j, 5]
+            m6 += b * table[j, 6]
+            m7 += b * table[j, 7]
+            m8 += b * table[j, 8]
+            m9 += b * table[j, 9]
+            m10 += b * table[j, 10]
+            m11 += b * table[j, 11]
+        x, y, z = positions[v, 0], positions[v, 1], positions[v, 2]
+        out_pos[v, 0] = m0 * x + m3 * y + m6 * z + m9
+        out_pos[v, 1] = m1 * x + m4 * y + m7 * z + m10
+        out_pos[v, 2] = m2 * x + m5 * y + m8 * z + m11
+        x, y, z = _rotate_unit(m0, m1, m2, m3, m4, m5, m6, m7, m8, normals[v, 0], normals[v, 1], normals[v, 2])
+        out_nrm[v, 0], out_nrm[v, 1], out_nrm[v, 2] = x, y, z
         if has_tangents:
-            nx, ny, nz = tangents[v, 0], tangents[v, 1], tangents[v, 2]
-            x = r0 * nx + r3 * ny + r6 * nz
-            y = r1 * nx + r4 * ny + r7 * nz
-            z = r2 * nx + r5 * ny + r8 * nz
-            length = math.sqrt(x * x + y * y + z * z)
-            inv = F1 / length if length > F0 else F1
-            out_tan[v, 0] = x * inv
-            out_tan[v, 1] = y * inv
-            out_tan[v, 2] = z * inv
+            x, y, z = _rotate_unit(m0, m1, m2, m3, m4, m5, m6, m7, m8, tangents[v, 0], tangents[v, 1], tangents[v, 2])
+            out_tan[v, 0], out_tan[v, 1], out_tan[v, 2] = x, y, z
             out_tan[v, 3] = tangents[v, 3]
 
 
-@njit(cache=True)
-def skin(start, joint, homo, table, normals, tangents, out_pos, out_nrm, out_tan):
+@njit(cache=True, error_model="numpy", fastmath=True)
+def skin(start, joint, weight, table, positions, normals, tangents, out_pos, out_nrm, out_tan):
     """Positions, normals and tangents of every vertex, one thread."""
-    _skin_range(0, start.shape[0] - 1, start, joint, homo, table, normals, tangents, out_pos, out_nrm, out_tan)
+    _skin_range(
+        0, start.shape[0] - 1, start, joint, weight, table, positions, normals, tangents, out_pos, out_nrm, out_tan
+    )
 
 
-@njit(cache=True, parallel=True)
-def skin_parallel(start, joint, homo, table, normals, tangents, out_pos, out_nrm, out_tan, chunk):
+@njit(cache=True, parallel=True, error_model="numpy", fastmath=True)
+def skin_parallel(start, joint, weight, table, positions, normals, tangents, out_pos, out_nrm, out_tan, chunk):
     """:func:`skin` in chunks of vertices spread over the cores."""
     count = start.shape[0] - 1
     for c in prange((count + chunk - 1) // chunk):
         first = c * chunk
         _skin_range(
-            first, min(first + chunk, count), start, joint, homo, table, normals, tangents, out_pos, out_nrm, out_tan
+            first,
+            min(first + chunk, count),
+            start,
+            joint,
+            weight,
+            table,
+            positions,
+            normals,
+            tangents,
+            out_pos,
+            out_nrm,
+            out_tan,
         )

@@ -6,9 +6,13 @@ The bracketed vectors never change; a pose costs one pass over the weights (numb
 kernel, ``game.anim.kernels``) or, without numba, one sparse matrix product S @ B
 with S (V, 4J) constant and B (4J, 3) the stacked joint matrices.
 
-Normals and tangents are skinned like ``shaders/common/skinning.glsl`` does it: the
-bind-pose normal times the bias-blended palette rotation (model @ inverse bind), then
-renormalized; here with every weight, where the GPU keeps at most 8.
+:meth:`CpuSkin.skin`, the runtime's CPU skin, uses the formula of
+``shaders/common/skinning.glsl`` with every weight (the GPU keeps at most 8): the
+weight-blended palette (model @ inverse bind; each vertex's biases normalized, as the
+compiler does for the GPU) times the bind position, its rotation part times the bind
+normal and tangent, renormalized. For MD5 weights that agree on the bind position (as
+exporters write them) both formulas give the same positions; on the real models they
+differ by at most 6e-6 of the model's size.
 """
 
 from __future__ import annotations
@@ -35,6 +39,7 @@ class CpuSkin:
         normals: np.ndarray | None = None,
         tangents: np.ndarray | None = None,
         inverse_bind: np.ndarray | None = None,
+        bind_positions: np.ndarray | None = None,
     ) -> None:
         start = np.asarray(weight_start, dtype=np.int64)
         count = np.asarray(weight_count, dtype=np.int64)
@@ -52,18 +57,23 @@ class CpuSkin:
         self.homo = np.ascontiguousarray(np.concatenate([wpos * bias[:, None], bias[:, None]], axis=1))  # (W, 4)
         self.homo32 = self.homo.astype(np.float32)
         self.bias = bias
+        totals = np.bincount(rows, weights=bias, minlength=num_verts)
+        self.weight32 = (bias / np.where(totals > 0, totals, 1.0)[rows]).astype(np.float32)  # normalized per vertex
+        self.joint16 = self.joint.astype(np.uint16) if num_joints <= 1 << 16 else self.joint
         self.triangles = None if triangles is None else np.ascontiguousarray(triangles, dtype=np.int64)
         self.bind_normals = None if normals is None else np.array(normals, dtype=np.float32, order="C")
         self.bind_tangents = (
             None if tangents is None or len(tangents) == 0 else np.array(tangents, np.float32, order="C")
         )
         self.inverse_bind = None if inverse_bind is None else np.array(inverse_bind, dtype=np.float32, order="C")
+        self.bind_positions = None if bind_positions is None else np.array(bind_positions, np.float32, order="C")
         self._matrix = None  # the sparse form, built when numpy does the work
 
     @classmethod
     def from_pack_mesh(cls, arrays: dict, num_joints: int, inverse_bind: np.ndarray | None = None) -> CpuSkin:
         """From a model pack's ``mesh.i.*`` arrays (keys without the prefix); ``normals``
-        and ``tangents`` among them, with ``inverse_bind``, enable :meth:`skin`."""
+        (and ``positions``, ``tangents``) among them, with ``inverse_bind``, enable
+        :meth:`skin`."""
         return cls(
             arrays["weight_start"],
             arrays["weight_count"],
@@ -75,13 +85,20 @@ class CpuSkin:
             normals=arrays.get("normals"),
             tangents=arrays.get("tangents"),
             inverse_bind=inverse_bind,
+            bind_positions=arrays.get("positions"),
         )
 
     @classmethod
     def from_mesh(cls, mesh, skeleton) -> CpuSkin:
         """From a loaded model's mesh (``game.assets.model.MeshAsset``) and skeleton."""
         return cls.from_pack_mesh(
-            {**mesh.weights, "triangles": mesh.triangles, "normals": mesh.normals, "tangents": mesh.tangents},
+            {
+                **mesh.weights,
+                "triangles": mesh.triangles,
+                "positions": mesh.positions,
+                "normals": mesh.normals,
+                "tangents": mesh.tangents,
+            },
             skeleton.num_joints,
             skeleton.inverse_bind,
         )
@@ -127,14 +144,15 @@ class CpuSkin:
         self, joint_matrices: np.ndarray, parallel: bool = False
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """(V, 3) positions, (V, 3) unit normals and (V, 4) tangents (None without bind
-        tangents), float32, for model-space joint matrices (J, 4, 4) of one pose.
-
-        Positions with every weight as :meth:`positions`; normals and tangents by the
-        bias-blended palette rotation, renormalized (the GPU's formula). ``parallel``
-        spreads the vertices over the cores.
+        tangents), float32, for model-space joint matrices (J, 4, 4) of one pose: the
+        GPU's formula with every weight (see the module docstring). ``parallel`` spreads
+        the vertices over the cores.
         """
         if self.bind_normals is None or self.inverse_bind is None:
             raise ValueError("skin() needs the bind normals and inverse bind matrices (use CpuSkin.from_mesh)")
+        if self.bind_positions is None:  # the compiler's bind positions: the exact skin of the bind pose
+            bind = np.linalg.inv(self.inverse_bind.astype(np.float64))
+            self.bind_positions = self.positions(bind).astype(np.float32)
         mats = np.ascontiguousarray(joint_matrices, dtype=np.float32)
         verts = self.num_verts
         pos = np.empty((verts, 3), np.float32)
@@ -143,13 +161,14 @@ class CpuSkin:
         tan = np.empty((verts, 4), np.float32) if tangents is not None else None
         k = jit.kernels()
         if k is not None:
-            table = np.empty((self.num_joints, 24), np.float32)
-            k.joint_table(mats, self.inverse_bind, table)
+            table = np.empty((self.num_joints, 12), np.float32)
+            k.palette_table(mats, self.inverse_bind, table)
             args = (
                 self.offsets,
-                self.joint,
-                self.homo32,
+                self.joint16,
+                self.weight32,
                 table,
+                self.bind_positions,
                 self.bind_normals,
                 tangents if tangents is not None else _NO_TANGENTS,
                 pos,
@@ -161,14 +180,14 @@ class CpuSkin:
             else:
                 k.skin(*args)
             return pos, nrm, tan
-        pos[:] = self.positions(mats)
-        rot = np.einsum("jrk,jkc->jrc", mats[:, :3, :3].astype(np.float64), self.inverse_bind[:, :3, :3])
-        blended = np.zeros((verts, 9))
-        np.add.at(blended, self.rows, self.bias[:, None] * rot.reshape(-1, 9)[self.joint])
-        blended = blended.reshape(verts, 3, 3)
-        nrm[:] = _unit(np.einsum("vrc,vc->vr", blended, self.bind_normals))
+        palette = np.einsum("jrk,jkc->jrc", mats[:, :3, :].astype(np.float64), self.inverse_bind.astype(np.float64))
+        blended = np.zeros((verts, 12))
+        np.add.at(blended, self.rows, self.weight32[:, None].astype(np.float64) * palette.reshape(-1, 12)[self.joint])
+        blended = blended.reshape(verts, 3, 4)
+        pos[:] = np.einsum("vrc,vc->vr", blended[:, :, :3], self.bind_positions) + blended[:, :, 3]
+        nrm[:] = _unit(np.einsum("vrc,vc->vr", blended[:, :, :3], self.bind_normals))
         if tan is not None:
-            tan[:, :3] = _unit(np.einsum("vrc,vc->vr", blended, tangents[:, :3]))
+            tan[:, :3] = _unit(np.einsum("vrc,vc->vr", blended[:, :, :3], tangents[:, :3]))
             tan[:, 3] = tangents[:, 3]
         return pos, nrm, tan
 

@@ -101,21 +101,37 @@ def random_skin_case(seed: int, verts: int = 300, joints: int = 12, most: int = 
     return skin, (start, count, joint, bias, wpos), pose.astype(np.float32), normals, tangents, np.linalg.inv(bind)
 
 
-def test_skinned_normals_and_tangents_use_every_weight_like_the_gpu_formula():
-    """skin(): positions == positions(); normals and tangents == the GPU's formula
-    (bind normal x blended palette rotation, renormalized) with every weight."""
+def test_skin_is_the_gpu_formula_with_every_weight():
+    """skin(): the blended palette (biases normalized per vertex, all of them: up to 9
+    here, where the GPU keeps 8) times the bind position, normal and tangent."""
     skin, (start, count, joint, bias, _), pose, normals, tangents, inv_bind = random_skin_case(5)
     pos, nrm, tan = skin.skin(pose)
-    np.testing.assert_allclose(pos, skin.positions(pose), atol=2e-5)
+    bind = skin.positions(np.linalg.inv(inv_bind))
     palette = pose.astype(np.float64) @ inv_bind
     for v in range(skin.num_verts):
         ws = range(start[v], start[v] + count[v])
-        r = sum(bias[w] * palette[joint[w], :3, :3] for w in ws)
-        n = r @ normals[v]
-        t = r @ tangents[v, :3]
+        m = sum(bias[w] * palette[joint[w]] for w in ws) / sum(bias[w] for w in ws)
+        n = m[:3, :3] @ normals[v]
+        t = m[:3, :3] @ tangents[v, :3]
+        np.testing.assert_allclose(pos[v], m[:3, :3] @ bind[v] + m[:3, 3], atol=2e-5)
         np.testing.assert_allclose(nrm[v], n / np.linalg.norm(n), atol=2e-6)
         np.testing.assert_allclose(tan[v, :3], t / np.linalg.norm(t), atol=2e-6)
         assert tan[v, 3] == tangents[v, 3]
+
+
+def test_skin_positions_equal_the_exact_ones_when_weights_agree(real_packs):
+    """On a real model (its MD5 weights agree on each bind position) the GPU formula and
+    the exact MD5 one give the same positions."""
+    model = load_model(real_packs["bob"])
+    animator = Animator.from_model(model)
+    animator.play(sorted(model.clips)[0], time=0.4)
+    mats = animator.model_matrices()
+    for mesh in model.meshes:
+        if mesh.num_vertices:
+            skin = CpuSkin.from_mesh(mesh, model.skeleton)
+            exact = skin.positions(mats)
+            diag = float(np.linalg.norm(exact.max(0) - exact.min(0)))
+            assert np.abs(skin.skin(mats)[0] - exact).max() <= 1e-5 * diag
 
 
 def test_skin_numpy_fallback_matches_the_kernels(monkeypatch):

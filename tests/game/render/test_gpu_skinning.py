@@ -45,8 +45,49 @@ def test_gpu_matches_cpu_with_300_joints(ctx, k):
     gp, gn = gpu_skin(ctx, positions, normals, None, joints, weights, palette)
     cp, cn = cpu_reference(positions, normals, joints, weights, palette)
     diag = np.linalg.norm(cp.max(0) - cp.min(0))
-    assert np.abs(gp - cp).max() <= 1e-4 * diag
-    assert np.abs(gn - cn).max() <= 1e-4
+    assert np.abs(gp - cp).max() <= 1e-5 * diag
+    assert np.abs(gn - cn).max() <= 1e-5
+
+
+@pytest.mark.parametrize("k", [4, 8])
+def test_cpu_skin_equals_gpu_skin(ctx, k):
+    """game.anim.skinning.CpuSkin (numba kernel, or numpy) == the shader, to 1e-5: with an
+    identity inverse bind the model matrices are the palette and each weight's position
+    is the bind position."""
+    from game.anim.skinning import CpuSkin
+
+    rng = np.random.default_rng(10 + k)
+    v, j = 2000, 40
+    positions = rng.normal(size=(v, 3)).astype(np.float32)
+    normals = rng.normal(size=(v, 3))
+    normals = (normals / np.linalg.norm(normals, axis=1, keepdims=True)).astype(np.float32)
+    tangents = np.concatenate([rng.normal(size=(v, 3)), np.ones((v, 1))], 1).astype(np.float32)
+    tangents[:, :3] /= np.linalg.norm(tangents[:, :3], axis=1, keepdims=True)
+    joints = rng.integers(0, j, size=(v, k)).astype(np.uint16)
+    weights = rng.random((v, k)).astype(np.float32)
+    weights /= weights.sum(axis=1, keepdims=True)
+    palette = np.tile(np.eye(4, dtype=np.float32), (j, 1, 1))
+    palette[:, :3, :3] = random_rotations(rng, j)
+    palette[:, :3, 3] = rng.normal(size=(j, 3))
+    gp, gn = gpu_skin(ctx, positions, normals, tangents, joints, weights, palette)
+    skin = CpuSkin(
+        np.arange(v) * k,
+        np.full(v, k),
+        joints.ravel(),
+        weights.ravel(),
+        np.repeat(positions, k, axis=0),
+        None,
+        j,
+        normals=normals,
+        tangents=tangents,
+        inverse_bind=np.tile(np.eye(4, dtype=np.float32), (j, 1, 1)),
+    )
+    cp, cn, ct = skin.skin(palette)
+    diag = np.linalg.norm(cp.max(0) - cp.min(0))
+    assert np.abs(gp - cp).max() <= 1e-5 * diag
+    assert np.abs(gn - cn).max() <= 1e-5
+    _, want_t = cpu_reference(positions, tangents[:, :3], joints, weights, palette)
+    assert np.abs(ct[:, :3] - want_t).max() <= 1e-5
 
 
 def test_skinned_tube_pose(ctx):

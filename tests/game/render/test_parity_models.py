@@ -1,6 +1,7 @@
-"""GPU skinning (the game's mesh.vert via transform feedback) against the exact CPU
-skinning (every MD5 weight) on every real and shipped model, at several animation times:
-within 1e-4 of the posed bounding-box diagonal (issue 3)."""
+"""GPU skinning (the game's mesh.vert via transform feedback) against the CPU skinning
+(every MD5 weight) on every real and shipped model, at several animation times:
+positions within 1e-5 of the posed bounding-box diagonal (issues 3 and 14), normals
+(skinned on the CPU as on the GPU) within 1e-5."""
 
 import shutil
 import subprocess
@@ -50,12 +51,11 @@ def test_gpu_matches_exact_cpu_skinning(ctx, built, source):
     packs = list(out.rglob(f"{source.name}.swpak"))
     assert packs, f"{source.name} did not build: {result.stdout[-1500:]} {result.stderr[-1500:]}"
     model = load_model(packs[0])
-    joints = len(model.skeleton.parents)
     animator = Animator.from_model(model)
     skinners = [
         GpuSkinner(ctx, m.positions, m.normals, m.tangents, m.skin_joints, m.skin_weights) for m in model.meshes
     ]
-    cpus = [CpuSkin.from_pack_mesh({**m.weights, "triangles": m.triangles}, joints) for m in model.meshes]
+    cpus = [CpuSkin.from_mesh(m, model.skeleton) for m in model.meshes]
     poses = [("bind", 0.0)] + [(name, t) for name in list(model.clips)[:3] for t in (0.0, 0.37)]
     try:
         for clip, t in poses:
@@ -64,7 +64,7 @@ def test_gpu_matches_exact_cpu_skinning(ctx, built, source):
                 animator.play(clip)
                 animator.advance(t)
             matrices, palette = animator.model_matrices(), animator.skin_palette()
-            for mesh, skinner, cpu in zip(model.meshes, skinners, cpus):
+            for mesh, skinner, cpu in zip(model.meshes, skinners, cpus, strict=True):
                 got, normals = skinner.skin(palette)
                 if len(mesh.positions) == 0:  # real packs have empty meshes
                     assert got.shape == (0, 3)
@@ -72,8 +72,13 @@ def test_gpu_matches_exact_cpu_skinning(ctx, built, source):
                 expected = cpu.positions(matrices)
                 diag = float(np.linalg.norm(expected.max(0) - expected.min(0)))
                 err = float(np.abs(got - expected).max())
-                assert err <= 1e-4 * max(diag, 1e-6), f"{mesh.name} at {clip}@{t}: {err:.3g} > 1e-4 x {diag:.3g}"
-                assert np.allclose(np.linalg.norm(normals, axis=1), 1.0, atol=1e-4)
+                assert err <= 1e-5 * max(diag, 1e-6), f"{mesh.name} at {clip}@{t}: {err:.3g} > 1e-5 x {diag:.3g}"
+                fast, cpu_normals, _ = cpu.skin(matrices)
+                err = float(np.abs(got - fast).max())
+                assert err <= 1e-5 * max(diag, 1e-6), f"{mesh.name} at {clip}@{t}: float32 CPU skin {err:.3g}"
+                err = float(np.abs(normals - cpu_normals).max())
+                assert err <= 1e-5, f"{mesh.name} at {clip}@{t}: normals differ by {err:.3g}"
+                assert np.allclose(np.linalg.norm(normals, axis=1), 1.0, atol=1e-5)
     finally:
         for s in skinners:
             s.release()
