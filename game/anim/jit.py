@@ -16,6 +16,7 @@ editors, so whichever starts first compiles for both.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import logging
 import os
@@ -69,7 +70,22 @@ def start_loading() -> None:
         if _thread is not None or _done.is_set():
             return
         _thread = threading.Thread(target=_load, name="sweetwater-jit", daemon=True)
+        atexit.register(_at_exit)
         _thread.start()
+
+
+_phase = ["idle"]  # what the loader thread is doing: "child" (waiting for a compile) or "import"
+_exiting = [False]
+
+
+def _at_exit() -> None:
+    """Let an in-process import finish before the interpreter stops: a daemon thread
+    frozen inside an import keeps that module's lock and can hang the shutdown. A
+    child still compiling is left to finish on its own (it fills the cache)."""
+    _exiting[0] = True
+    thread = _thread
+    if thread is not None and thread.is_alive() and _phase[0] == "import":
+        thread.join(30.0)
 
 
 def wait_loaded(timeout: float | None = None) -> bool:
@@ -89,10 +105,17 @@ def _load() -> None:
             if os.environ.get("SWEETWATER_JIT", "1").strip() in ("0", "off", "false", "no"):
                 raise ImportError("disabled by SWEETWATER_JIT")
             os.environ.setdefault("NUMBA_CACHE_DIR", str(cache_dir()))
-            if threading.current_thread() is _thread and not cache_is_warm():
+            background = threading.current_thread() is _thread
+            if background and not cache_is_warm():
+                _phase[0] = "child"
                 _compile_in_subprocess()  # a first run: compiling here would hold the GIL for seconds
                 stats["compile_subprocess_s"] = time.perf_counter() - started
-            import numba  # noqa: F401  (the import alone is most of the time)
+                if _exiting[0]:
+                    raise ImportError("the game quit while the kernels compiled")
+            _phase[0] = "import"
+            import numba  # the import alone is most of the time
+
+            stats["numba"] = numba.__version__
 
             imported = time.perf_counter()
             from game.anim import kernels as module
