@@ -1,5 +1,7 @@
 """Animation and skinning (issue 14, targets 1-3), each beside its baseline in the same run.
 
+- figures marked "cpu" are this thread's CPU time (one core's cost even while other
+  processes take the cores); the others wall time, best of several runs;
 - sample + blend + local-to-model, 100 characters x 60 joints x 3 layers: the top layer
   at weight 1, and layers 1-2 fading at 0.5 (all three sampled and blended); numba on
   one core (target <= 1.5 ms), and over all cores; the baseline is today's numpy code
@@ -30,15 +32,22 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 
 
-def best_time(fn, repeats: int = 7, inner: int = 1) -> float:
-    """Best mean wall seconds per call: the least noisy estimate on a shared machine."""
+def best_time(fn, repeats: int = 7, inner: int = 1, clock=time.perf_counter) -> float:
+    """Best mean seconds per call (wall clock by default): the least noisy estimate on a
+    shared machine."""
     best = float("inf")
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = clock()
         for _ in range(inner):
             fn()
-        best = min(best, (time.perf_counter() - start) / inner)
+        best = min(best, (clock() - start) / inner)
     return best
+
+
+def cpu_time(fn, repeats: int = 7, inner: int = 1) -> float:
+    """Best mean CPU seconds of this thread per call: one core's cost even where other
+    processes take the cores (single-threaded code only)."""
+    return best_time(fn, repeats, inner, time.thread_time)
 
 
 def workload(characters: int = 100, seed: int = 3):
@@ -82,21 +91,25 @@ def bench_animation(figures: dict) -> None:
             return compose_matrices(skeleton.parents, skeleton.levels, pos, quat)
 
         t_numpy = best_time(numpy_path, 3, 2)
+        c_numpy = cpu_time(numpy_path, 3, 2)
         figures[f"anim_100x60x3_{label}: numpy baseline ms"] = t_numpy * 1e3
+        figures[f"anim_100x60x3_{label}: numpy baseline cpu ms"] = c_numpy * 1e3
         if k is None:
             continue
         saved = blend.PARALLEL_FROM
         try:
             blend.PARALLEL_FROM = 10**9
             t_one = best_time(lambda weight=weight: evaluate_batch(bank, skeleton, clip, times, weight), 9, 10)
+            c_one = cpu_time(lambda weight=weight: evaluate_batch(bank, skeleton, clip, times, weight), 9, 10)
             blend.PARALLEL_FROM = 1
             t_all = best_time(lambda weight=weight: evaluate_batch(bank, skeleton, clip, times, weight), 9, 10)
         finally:
             blend.PARALLEL_FROM = saved
         np.testing.assert_allclose(evaluate_batch(bank, skeleton, clip, times, weight), numpy_path(), atol=1e-5)
         figures[f"anim_100x60x3_{label}: numba 1 core ms (target <= 1.5)"] = t_one * 1e3
+        figures[f"anim_100x60x3_{label}: numba 1 core cpu ms (target <= 1.5)"] = c_one * 1e3
         figures[f"anim_100x60x3_{label}: numba {os.cpu_count()} cores ms"] = t_all * 1e3
-        figures[f"anim_100x60x3_{label}: speedup 1 core vs numpy"] = t_numpy / t_one
+        figures[f"anim_100x60x3_{label}: speedup 1 core vs numpy (cpu)"] = c_numpy / c_one
     # one character through the Animator (bookkeeping included): layers 1-2 half faded in
     fading = [dataclasses.replace(c, fade=1.0 if k else 0.0) for k, c in enumerate(clips)]
     animator = Animator(skeleton, fading)
@@ -106,17 +119,19 @@ def bench_animation(figures: dict) -> None:
         inst.age = 0.5
     assert [round(i.weight(), 3) for i in animator.layers()] == [1.0, 0.5, 0.5]
     t_kernel = best_time(animator.model_matrices, 9, 200)
+    c_kernel = cpu_time(animator.model_matrices, 9, 200)
     saved_kernels = jit.kernels
     try:
         jit.kernels = lambda wait=None: None
-        t_numpy_one = best_time(animator.model_matrices, 5, 20)
+        c_numpy_one = cpu_time(animator.model_matrices, 5, 20)
     finally:
         jit.kernels = saved_kernels
     if k is not None:
         figures["anim_one_character_us (Animator.model_matrices, 3 fading layers; target <= 30)"] = t_kernel * 1e6
-    figures["anim_one_character_us: numpy baseline"] = t_numpy_one * 1e6
+        figures["anim_one_character_cpu_us (target <= 30)"] = c_kernel * 1e6
+    figures["anim_one_character_cpu_us: numpy baseline"] = c_numpy_one * 1e6
     if k is not None:
-        figures["anim_one_character: speedup vs numpy"] = t_numpy_one / t_kernel
+        figures["anim_one_character: speedup vs numpy (cpu)"] = c_numpy_one / c_kernel
         skeleton, clips, bank, clip, times = workload(1024, seed=4)
         weight = np.tile([1.0, 0.5, 0.5], (1024, 1))
         t_1024 = best_time(lambda: evaluate_batch(bank, skeleton, clip, times, weight), 7, 3)
@@ -170,10 +185,12 @@ def bench_skinning(figures: dict) -> None:
     mats32 = mats.astype(np.float32)
     stacked = mats[:, :3, :].transpose(0, 2, 1).reshape(4 * joints, 3)
     matrix = skin.matrix
-    t_sparse = best_time(lambda: matrix @ stacked, 5, 3)
-    t_sparse_normals = best_time(lambda: face_normals(skin, matrix @ stacked), 3, 1)
-    figures["skin_100k_x4: sparse positions (baseline) Mverts/s"] = verts / t_sparse / 1e6
-    figures["skin_100k_x4: sparse positions + face normals (baseline) Mverts/s"] = verts / t_sparse_normals / 1e6
+    t_sparse = cpu_time(lambda: matrix @ stacked, 5, 3)
+    t_sparse_normals = cpu_time(lambda: face_normals(skin, matrix @ stacked), 3, 1)
+    figures["skin_100k_x4: sparse positions (baseline) Mverts/s per core (cpu)"] = verts / t_sparse / 1e6
+    figures["skin_100k_x4: sparse positions + face normals (baseline) Mverts/s per core (cpu)"] = (
+        verts / t_sparse_normals / 1e6
+    )
 
     j4, b4, w4, m34 = joint.reshape(verts, 4), bias.reshape(verts, 4), wpos.reshape(verts, 4, 3), mats[:, :3, :]
 
@@ -195,15 +212,19 @@ def bench_skinning(figures: dict) -> None:
     if jit.kernels() is None:
         return
     np.testing.assert_allclose(skin.positions(mats), matrix @ stacked, atol=1e-9)
-    t_exact = best_time(lambda: skin.positions(mats), 7, 3)
-    t_skin = best_time(lambda: skin.skin(mats32), 9, 5)
+    t_exact = cpu_time(lambda: skin.positions(mats), 7, 3)
+    t_skin = cpu_time(lambda: skin.skin(mats32), 9, 5)
+    t_skin_wall = best_time(lambda: skin.skin(mats32), 9, 5)
     t_skin_all = best_time(lambda: skin.skin(mats32, parallel=True), 9, 5)
-    figures["skin_100k_x4: numba exact positions (float64) Mverts/s"] = verts / t_exact / 1e6
-    figures["skin_100k_x4: numba positions + normals + tangents, 1 core Mverts/s (target >= 40)"] = verts / t_skin / 1e6
+    figures["skin_100k_x4: numba exact positions (float64) Mverts/s per core (cpu)"] = verts / t_exact / 1e6
+    figures["skin_100k_x4: numba positions + normals + tangents Mverts/s per core (cpu; target >= 40)"] = (
+        verts / t_skin / 1e6
+    )
+    figures["skin_100k_x4: numba positions + normals + tangents, 1 core wall Mverts/s"] = verts / t_skin_wall / 1e6
     figures[f"skin_100k_x4: numba positions + normals + tangents, {os.cpu_count()} cores Mverts/s"] = (
         verts / t_skin_all / 1e6
     )
-    figures["skin_100k_x4: speedup with normals vs the baseline"] = t_sparse_normals / t_skin
+    figures["skin_100k_x4: speedup with normals vs the baseline (cpu)"] = t_sparse_normals / t_skin
 
 
 def bench_jit(figures: dict) -> None:

@@ -107,17 +107,14 @@ def bench_frame(figures: dict, assets: Path, trees: dict[str, Path], guards: tup
 
 
 def bench_cold_start(figures: dict, assets: Path, trees: dict[str, Path], repeats: int = 3) -> None:
-    """Process start to the first rendered level frame, best of ``repeats``, interleaved."""
+    """From the game's first import to its first level frame finished (the interpreter's own
+    start is the same for both trees), best of ``repeats``, the trees alternating."""
     best: dict[str, float] = {}
     ready = []
     for _ in range(repeats):
         for name, tree in trees.items():
-            t0 = time.perf_counter()
-            out = probe(tree, "coldstart", assets)
-            wall = time.perf_counter() - t0
-            lines = dict(line.split(" ", 1) for line in out.strip().splitlines())
-            first = wall - (float(lines["jit_ready"].split()[0]) if "jit_ready" in lines else 0.0)
-            best[name] = min(best.get(name, float("inf")), first)
+            lines = dict(line.split(" ", 1) for line in probe(tree, "coldstart", assets).strip().splitlines())
+            best[name] = min(best.get(name, float("inf")), float(lines["first_frame"].split()[0]))
             if "jit_ready" in lines:
                 ready.append(float(lines["jit_ready"].split()[0]))
     figures["cold_start_to_first_frame_s: today (target <= baseline)"] = best["today"]
@@ -125,7 +122,7 @@ def bench_cold_start(figures: dict, assets: Path, trees: dict[str, Path], repeat
         figures["cold_start_to_first_frame_s: baseline"] = best["baseline"]
         figures["cold_start: today / baseline"] = best["today"] / best["baseline"]
     if ready:
-        figures["cold_start: kernels ready after the first frame s (numpy until then)"] = min(ready)
+        figures["cold_start: kernels loaded after the first frame s (numpy until then)"] = min(ready)
 
 
 def run(guards: tuple[int, ...] = (1, 10, 50), particles: int = 5000) -> dict:

@@ -36,9 +36,10 @@ def coldstart(assets: Path) -> None:
     ctx.finish()
     t3 = time.perf_counter()
     print(f"first_frame {t3 - t0:.4f} imports {t1 - t0:.4f} load {t2 - t1:.4f} frame {t3 - t2:.4f}", flush=True)
-    try:  # today's tree: how long after the first frame the kernels are ready (off the main thread)
+    try:  # today's tree: the game starts loading the kernels with its second frame
         from game.anim import jit
 
+        session.render(target, 1.0)
         jit.wait_loaded(120)
         print(f"jit_ready {time.perf_counter() - t3:.4f} {jit.stats.get('outcome', '?')}", flush=True)
     except ImportError:

@@ -45,10 +45,10 @@ class Session:
         from game.anim import jit
         from game.gameplay.flow import GameFlow
 
-        # numba loads on a thread after the first frame (see render); until then the
-        # numpy animation code, with the same results, so no frame waits for it
+        # numba loads on a thread once the first frame is out (see render); until then
+        # the numpy animation code, with the same results, so no frame waits for it
         jit.prefer_background()
-        self._jit_started = False
+        self._frames = 0
         from game.gameplay.hud import HudOverlay
         from game.render.renderer import Renderer
 
@@ -97,6 +97,11 @@ class Session:
                 self.soundscape.step(dt, self.view.follow)
 
     def render(self, target, alpha: float):
+        self._frames += 1
+        if self._frames == 2:  # the first frame has been shown: start loading the kernels
+            from game.anim import jit
+
+            jit.start_loading()
         stats = None
         if self.view is not None and self.flow.world is not None:
             self.view.debug = self.debug_view
@@ -112,9 +117,4 @@ class Session:
             )
         self.hud.update(self.flow.hud_state(text), target.size)
         self.hud.composite(target, self.renderer.library)
-        if not self._jit_started:
-            from game.anim import jit
-
-            jit.start_loading()
-            self._jit_started = True
         return stats
