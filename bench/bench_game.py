@@ -40,7 +40,7 @@ def _assets() -> Path:
 
 
 def bench_load(figures: dict, assets: Path, models: dict) -> None:
-    from game.gameplay.level import load_level
+    from game.assets.level import load_level
     from game.gameplay.world import GameWorld
 
     pack_times, world_times = [], []
@@ -56,7 +56,9 @@ def bench_load(figures: dict, assets: Path, models: dict) -> None:
     figures["level_load_with_world_ms (target <= 200)"] = min(world_times) * 1e3
 
 
-BASELINE_REF = os.environ.get("SWEETWATER_BENCH_BASELINE", "869aa92")  # before issue 14's work
+# main just before issue 14's animation work was merged: the same layout and pack formats,
+# the numpy animation code (869aa92, where the work began, reads packs of an older format)
+BASELINE_REF = os.environ.get("SWEETWATER_BENCH_BASELINE", "d3bb7e9")
 
 
 def baseline_tree() -> Path | None:
@@ -126,7 +128,7 @@ def bench_cold_start(figures: dict, assets: Path, trees: dict[str, Path], repeat
 
 
 def run(guards: tuple[int, ...] = (1, 10, 50), particles: int = 5000) -> dict:
-    from game.assets.model import load_model
+    from game.anim.model import load_model
 
     assets = _assets()
     models = {n: load_model(assets / "models" / f"{n}.swpak") for n in ("soldier", "guard")}

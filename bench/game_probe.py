@@ -4,7 +4,7 @@ code against today's tree and a baseline tree (``PYTHONPATH=<tree>``) in one run
     python -m bench.game_probe coldstart ASSETS     -> prints "first_frame <seconds>" ...
     python -m bench.game_probe frame ASSETS GUARDS PARTICLES -> prints one JSON line
 
-Uses only APIs that the baseline (commit 869aa92) already had.
+Uses only APIs that the baseline (bench_game.BASELINE_REF) already had.
 """
 
 from __future__ import annotations
@@ -51,10 +51,10 @@ def frame(assets: Path, guards: int, particles: int, frames: int = 8) -> None:
     """CPU milliseconds of the main thread per frame of level 1 with ``guards`` guards and
     about ``particles`` live particles: world + view update, then render submission
     (draw items, animation, the renderer's Python) less the time inside GL calls."""
-    from game.assets.model import load_model
+    from game.anim.model import load_model
+    from game.assets.level import load_level
     from game.engine.events import PlayerInput
     from game.gameplay.entities import Guard
-    from game.gameplay.level import load_level
     from game.gameplay.view import GameView
     from game.gameplay.world import GameWorld
     from game.render.context import RenderTarget, create_headless_context

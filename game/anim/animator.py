@@ -99,6 +99,7 @@ class Animator:
                 return current
             self.instances.remove(current)
         self._order += 1
+        assert self.bank is not None  # the clip was found, so the bank holds it
         inst = AnimInstance(
             clip=clip,
             clip_index=self.bank.index(name),
@@ -175,6 +176,7 @@ class Animator:
         """(J, 4, 4) float32 model-space joint matrices of the current pose (bind if idle)."""
         if not self.instances:
             return bind_matrices(self.skeleton).copy()
+        assert self.bank is not None  # instances play clips of the bank
         k = jit.kernels()
         if k is not None:
             return evaluate_layers(self.bank, self.skeleton, np.array([self.layer_rows()]), k)[0]
@@ -197,6 +199,7 @@ class Animator:
             mask = np.ones(self.skeleton.num_joints, bool) if k == 0 else inst.clip.prioritized
             if k and inst.weight() <= 0:
                 continue
+            assert mask is not None  # Clip.__post_init__ fills prioritized
             for j in np.flatnonzero(mask):
                 drivers[j] = inst.name
         return drivers
@@ -232,6 +235,7 @@ def evaluate_animators(animators: Iterable[Animator]) -> np.ndarray:
         raise ValueError("no animators")
     first = animators[0]
     count = max(1, max(len(a.instances) for a in animators))
+    assert first.bank is not None  # ClipBank.from_clips raises for a model without clips
     k = jit.kernels()
     if k is not None:
         layers = np.zeros((len(animators), count, 4))
@@ -241,8 +245,8 @@ def evaluate_animators(animators: Iterable[Animator]) -> np.ndarray:
                 layers[n, : len(rows)] = rows
         mats = evaluate_layers(first.bank, first.skeleton, layers, k)
     else:
-        rows = [a.layer_arrays(count) for a in animators]
-        clip, time, weight, loop = (np.stack([r[i] for r in rows]) for i in range(4))
+        arrays = [a.layer_arrays(count) for a in animators]
+        clip, time, weight, loop = (np.stack([r[i] for r in arrays]) for i in range(4))
         mats = evaluate_batch(first.bank, first.skeleton, clip, time, weight, loop)
     idle = [n for n, a in enumerate(animators) if not a.instances]
     if idle:

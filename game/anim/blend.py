@@ -75,6 +75,7 @@ class ClipBank:
         pairs = self.__dict__.get("_key_pairs")
         if pairs is None:
             joints = self.mask.shape[1]
+            assert self.tracks is not None  # __post_init__ fills it
             q = self.tracks[:, 3:].astype(np.float64)
             pairs = np.zeros((len(q), 4))
             pairs[:, 2:] = 1.0
@@ -172,6 +173,7 @@ def _sample_at(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Interpolated local pose of ``joint`` between stacked frames g0 and g1."""
     joints = bank.mask.shape[1]
+    assert bank.tracks is not None  # __post_init__ fills it
     k0 = bank.tracks[g0 * joints + joint]  # one flat gather: pos and quat together
     k1 = bank.tracks[g1 * joints + joint]
     a = alpha.astype(np.float32)[..., None]

@@ -17,9 +17,14 @@ differ by at most 6e-6 of the model's size.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from game.anim import jit
+
+if TYPE_CHECKING:  # scipy is imported only when the numpy path needs it
+    import scipy.sparse as sp
 
 
 class CpuSkin:
@@ -67,7 +72,7 @@ class CpuSkin:
         )
         self.inverse_bind = None if inverse_bind is None else np.array(inverse_bind, dtype=np.float32, order="C")
         self.bind_positions = None if bind_positions is None else np.array(bind_positions, np.float32, order="C")
-        self._matrix = None  # the sparse form, built when numpy does the work
+        self._matrix: sp.csr_matrix | None = None  # the sparse form, built when numpy does the work
 
     @classmethod
     def from_pack_mesh(cls, arrays: dict, num_joints: int, inverse_bind: np.ndarray | None = None) -> CpuSkin:
@@ -104,7 +109,7 @@ class CpuSkin:
         )
 
     @property
-    def matrix(self):
+    def matrix(self) -> sp.csr_matrix:
         """The constant sparse matrix S (V, 4J) of the numpy path (scipy, built on demand)."""
         if self._matrix is None:
             import scipy.sparse as sp
@@ -181,12 +186,12 @@ class CpuSkin:
                 k.skin(*args)
             return pos, nrm, tan
         palette = np.einsum("jrk,jkc->jrc", mats[:, :3, :].astype(np.float64), self.inverse_bind.astype(np.float64))
-        blended = np.zeros((verts, 12))
-        np.add.at(blended, self.rows, self.weight32[:, None].astype(np.float64) * palette.reshape(-1, 12)[self.joint])
-        blended = blended.reshape(verts, 3, 4)
+        flat = np.zeros((verts, 12))
+        np.add.at(flat, self.rows, self.weight32[:, None].astype(np.float64) * palette.reshape(-1, 12)[self.joint])
+        blended = flat.reshape(verts, 3, 4)
         pos[:] = np.einsum("vrc,vc->vr", blended[:, :, :3], self.bind_positions) + blended[:, :, 3]
         nrm[:] = _unit(np.einsum("vrc,vc->vr", blended[:, :, :3], self.bind_normals))
-        if tan is not None:
+        if tan is not None and tangents is not None:
             tan[:, :3] = _unit(np.einsum("vrc,vc->vr", blended[:, :, :3], tangents[:, :3]))
             tan[:, 3] = tangents[:, 3]
         return pos, nrm, tan

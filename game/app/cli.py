@@ -14,23 +14,26 @@ from pathlib import Path
 
 import click
 
-from game.app.session import LEVELS, GameOptions, default_assets
+from game.app.session import GameOptions
+from game.assets.fileio import PACK_SUFFIX
 from game.engine.cli import (
     CONTEXT_SETTINGS,
     SizeType,
     common_options,
     display_problem,
+    help_epilog,
     log_level,
     run,
     verbosity_options,
 )
+from game.engine.userfiles import default_assets, user_dir
 from game.errors import SweetwaterError
 
 PROG = "sweetwater"
 
 
 def check_assets(assets: Path) -> None:
-    needed = [assets / "levels" / "cellblock.swpak", assets / "models" / "soldier.swpak"]
+    needed = [assets / "levels" / f"cellblock{PACK_SUFFIX}", assets / "models" / f"soldier{PACK_SUFFIX}"]
     missing = [str(p) for p in needed if not p.exists()]
     if missing:
         raise SweetwaterError(
@@ -38,7 +41,26 @@ def check_assets(assets: Path) -> None:
         )
 
 
-@click.command(context_settings=CONTEXT_SETTINGS)
+def check_level(assets: Path, level: str | None) -> None:
+    """A --level must name a baked level pack (a designer's new level works as well)."""
+    if level is None or (assets / "levels" / f"{level}.swpak").is_file():
+        return
+    found = sorted(p.stem for p in (assets / "levels").glob("*.swpak")) if (assets / "levels").is_dir() else []
+    raise click.BadParameter(
+        f"no level {level!r} in {assets / 'levels'} (baked: {', '.join(found) or 'none'})", param_hint="'--level'"
+    )
+
+
+def _epilog() -> str:
+    return help_epilog(
+        PROG,
+        "Relative paths are relative to the working folder. Settings are read from\n"
+        f"{user_dir('config') / 'settings.toml'}, saves kept in {user_dir('data')},\n"
+        f"the log written to {user_dir('state')} ($SWEETWATER_CONFIG_DIR, _DATA_DIR, _STATE_DIR override them).",
+    )
+
+
+@click.command(context_settings=CONTEXT_SETTINGS, epilog=_epilog())
 @click.option(
     "--assets",
     type=click.Path(file_okay=False, path_type=Path),
@@ -67,7 +89,11 @@ def check_assets(assets: Path) -> None:
     show_default=True,
     help="Seconds of game time between screenshots.",
 )
-@click.option("--level", type=click.Choice(LEVELS), help="Start in this level.")
+@click.option(
+    "--level",
+    metavar="[cellblock|hangar|...]",
+    help="Start in this level (any baked one: cellblock, hangar, yours).",
+)
 @click.option(
     "--size", type=SizeType((64, 64)), default=None, help="Render size WxH (default: the settings', or 1280x720)."
 )
@@ -79,6 +105,7 @@ def check_assets(assets: Path) -> None:
 def command(verbose: int, quiet: bool, **values: object) -> int:
     """Sweet Water: escape the prison ship."""
     options = GameOptions(**values)  # type: ignore[arg-type]  # click has checked each value's type
+    check_level(options.assets, options.level)
     from game.engine.log import setup_logging
 
     setup_logging(console_level=log_level(verbose, quiet))

@@ -6,19 +6,17 @@ the HUD; the window and the headless runner both drive one.
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from game.physics.world import STEP
 
-DEFAULT_ASSETS = Path("build") / "assets"
+if TYPE_CHECKING:  # imported lazily below: the session starts before the renderer and audio load
+    from game.gameplay.soundscape import Soundscape
+    from game.gameplay.view import GameView
+
 LEVELS = ("cellblock", "hangar")
-
-
-def default_assets() -> Path:
-    """``$SWEETWATER_ASSETS``, else ``build/assets`` under the working folder."""
-    return Path(os.environ.get("SWEETWATER_ASSETS", DEFAULT_ASSETS))
 
 
 @dataclass
@@ -55,7 +53,7 @@ class Session:
         self.ctx = ctx
         self.assets = assets
         self.renderer = Renderer(ctx)
-        self.view = None
+        self.view: GameView | None = None
         self.debug_view = debug_view
         from game.gameplay import progress
 
@@ -70,14 +68,14 @@ class Session:
         self.hud = HudOverlay(ctx)
         self.show_stats = False
         self.audio = None
-        self.soundscape = None
+        self.soundscape: Soundscape | None = None
 
     def _new_world(self, world) -> None:
         from game.gameplay.view import GameView
 
         self.view = GameView(self.ctx, world, self.assets, renderer=self.renderer)
         self.view.debug = self.debug_view
-        if self.audio is not None:
+        if self.soundscape is not None:  # set with self.audio
             self.soundscape.attach(world)
 
     def attach_audio(self, audio) -> None:

@@ -35,6 +35,16 @@ def user_dir(kind: str) -> Path:
     return root / APP
 
 
+ASSETS_ENV = "SWEETWATER_ASSETS"
+DEFAULT_ASSETS = Path("build") / "assets"
+
+
+def default_assets() -> Path:
+    """Where baked packs are read (the game) and written (the editors' saves):
+    ``$SWEETWATER_ASSETS``, else ``build/assets`` under the working folder, never the checkout."""
+    return Path(os.environ.get(ASSETS_ENV) or DEFAULT_ASSETS)
+
+
 def keep_backup(path: Path, move: bool = False) -> Path:
     """Copy (or move) a bad user file to the first free ``<name>.bak-N``; returns that path."""
     n = 1

@@ -1,199 +1,20 @@
-"""A level at run time: one memory-mapped pack, read as views, never parsed or copied.
+"""A level drawn and lit through game.render: its draw items, its lights, a headless screenshot.
 
-``load_level(path)`` gives the geometry batches (zero-copy slices of one vertex and
-one index buffer), materials naming their texture packs, lights, cameras, entities
-and the play-plane collision (segments, closed polygons, open chains, the grid).
-The level's frame is the game's: x right, y up, metres; play happens at z = 0.
+The level pack itself (sections, metadata, the checked reader ``load_level``) is
+game.assets.level; this turns a loaded :class:`~game.assets.level.Level` into what the
+renderer draws. ``python -m game.gameplay.level PACK`` prints a summary or renders it.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
+import click
 import numpy as np
 
-from game.assets.pack import Pack, PackError, open_pack
-
-LEVEL_SECTIONS = (
-    "vertex.position",
-    "vertex.normal",
-    "vertex.tangent",
-    "vertex.uv",
-    "index",
-    "batches",
-    "collision.segments",
-    "collision.polygon_points",
-    "collision.polygon_ranges",
-    "collision.chain_points",
-    "collision.chain_ranges",
-    "collision.grid",
-)
-
-
-@dataclass(frozen=True)
-class GeometryBatch:
-    """One draw call: a material's triangles, static (entity -1) or an entity's own."""
-
-    material: int
-    entity: int
-    positions: np.ndarray  # (n, 3) f4
-    normals: np.ndarray  # (n, 3) f4
-    tangents: np.ndarray  # (n, 4) f4; bitangent = cross(N, T) * w points along +v (down)
-    uvs: np.ndarray  # (n, 2) f4, origin top-left (glTF)
-    indices: np.ndarray  # (m,) u4, relative to this batch's first vertex
-
-    @property
-    def triangle_count(self) -> int:
-        return len(self.indices) // 3
-
-
-@dataclass(frozen=True)
-class Entity:
-    type: str
-    name: str
-    position: tuple[float, float, float]
-    rotation: tuple[float, float, float, float]  # quaternion x, y, z, w
-    scale: tuple[float, float, float]
-    properties: dict[str, Any]
-    bounds: tuple[tuple[float, ...], tuple[float, ...]] | None  # local AABB of its mesh
-
-
-@dataclass(frozen=True)
-class Collision:
-    plane_z: float
-    segments: np.ndarray  # (s, 2, 2) every edge of the section
-    polygons: tuple[np.ndarray, ...]  # closed loops (k, 2), counter-clockwise = solid
-    chains: tuple[np.ndarray, ...]  # open polylines (k, 2)
-    grid: np.ndarray  # (rows, cols) u1, row 0 at the lowest y
-    grid_origin: tuple[float, float]
-    cell: float
-
-    def cell_of(self, x: float, y: float) -> tuple[int, int]:
-        """(row, col) of the grid cell holding world point (x, y)."""
-        return (
-            int(np.floor((y - self.grid_origin[1]) / self.cell)),
-            int(np.floor((x - self.grid_origin[0]) / self.cell)),
-        )
-
-    def solid_at(self, x: float, y: float) -> bool:
-        row, col = self.cell_of(x, y)
-        rows, cols = self.grid.shape
-        return 0 <= row < rows and 0 <= col < cols and bool(self.grid[row, col])
-
-
-@dataclass
-class Level:
-    name: str
-    path: Path
-    meta: dict[str, Any]
-    materials: list[dict[str, Any]]
-    textures: list[str]  # texture pack paths relative to the asset root
-    batches: list[GeometryBatch]
-    lights: list[dict[str, Any]]
-    cameras: list[dict[str, Any]]
-    entities: list[Entity]
-    collision: Collision
-    pack: Pack
-
-    def entities_of(self, kind: str) -> list[Entity]:
-        return [e for e in self.entities if e.type == kind]
-
-    def static_batches(self) -> list[GeometryBatch]:
-        return [b for b in self.batches if b.entity < 0]
-
-    def close(self) -> None:
-        self.pack.close()
-
-
-def _split(points: np.ndarray, ranges: np.ndarray, path: Path, what: str) -> tuple[np.ndarray, ...]:
-    out = []
-    for start, count in ranges.tolist():
-        if start < 0 or count < 0 or start + count > len(points):
-            raise PackError(f"{path}: {what} range {start}+{count} out of bounds")
-        out.append(points[start : start + count])
-    return tuple(out)
-
-
-def load_level(path: str | Path) -> Level:
-    """Open a level pack; every range read from it is checked before it is used."""
-    path = Path(path)
-    pack = open_pack(path)
-    meta = pack.meta
-    if meta.get("kind") != "level":
-        pack.close()
-        raise PackError(f"{path}: not a level pack (kind {meta.get('kind')!r})")
-    missing = [name for name in LEVEL_SECTIONS if name not in pack.sections]
-    if missing:
-        pack.close()
-        raise PackError(f"{path}: level pack lacks section {missing[0]}")
-    positions, normals = pack["vertex.position"], pack["vertex.normal"]
-    tangents, uvs, indices = pack["vertex.tangent"], pack["vertex.uv"], pack["index"]
-    n_vertices = len(positions)
-    if not (len(normals) == len(tangents) == len(uvs) == n_vertices):
-        raise PackError(f"{path}: vertex sections differ in length")
-    materials = list(meta.get("materials", []))
-    entities_meta = list(meta.get("entities", []))
-    batches = []
-    for row in pack["batches"].tolist():
-        first_index, index_count, first_vertex, vertex_count, material, entity = row
-        if (
-            first_index < 0
-            or index_count < 0
-            or first_index + index_count > len(indices)
-            or first_vertex < 0
-            or vertex_count < 0
-            or first_vertex + vertex_count > n_vertices
-            or not 0 <= material < len(materials)
-            or not -1 <= entity < len(entities_meta)
-        ):
-            raise PackError(f"{path}: batch {row} out of bounds")
-        vs = slice(first_vertex, first_vertex + vertex_count)
-        batch_indices = indices[first_index : first_index + index_count]
-        if index_count and int(batch_indices.max()) >= vertex_count:
-            raise PackError(f"{path}: batch {row} indexes past its vertices")
-        batches.append(
-            GeometryBatch(material, entity, positions[vs], normals[vs], tangents[vs], uvs[vs], batch_indices)
-        )
-    entities = [
-        Entity(
-            e["type"],
-            e["name"],
-            tuple(e["position"]),
-            tuple(e["rotation"]),
-            tuple(e["scale"]),
-            dict(e.get("properties", {})),
-            None if e.get("bounds") is None else (tuple(e["bounds"][0]), tuple(e["bounds"][1])),
-        )
-        for e in entities_meta
-    ]
-    info = meta.get("collision", {})
-    collision = Collision(
-        float(info.get("plane_z", 0.0)),
-        pack["collision.segments"],
-        _split(pack["collision.polygon_points"], pack["collision.polygon_ranges"], path, "polygon"),
-        _split(pack["collision.chain_points"], pack["collision.chain_ranges"], path, "chain"),
-        pack["collision.grid"],
-        tuple(info.get("grid_origin", (0.0, 0.0))),
-        float(info.get("cell", 0.5)),
-    )
-    return Level(
-        str(meta.get("name", path.stem)),
-        path,
-        meta,
-        materials,
-        list(meta.get("textures", [])),
-        batches,
-        list(meta.get("lights", [])),
-        list(meta.get("cameras", [])),
-        entities,
-        collision,
-        pack,
-    )
-
-
-# ---------------------------------------------------------------- drawing through game.render
+from game.assets.level import Entity, Level, load_level
+from game.engine.cli import CONTEXT_SETTINGS, common_options, console_logging, run, verbosity_options
 
 LUMENS_PER_WATT = 683.0
 """Packs keep glTF's photometric units (lux, candela); the renderer's intensity 1.0 lights
@@ -210,7 +31,7 @@ def render_lights(level: Level, shadow_distance: float = 40.0) -> list[Any]:
 
     out: list[Any] = []
     for light in level.lights:
-        colour = tuple(float(c) for c in light["color"])
+        colour = cast("tuple[float, float, float]", tuple(float(c) for c in light["color"]))  # the baker writes RGB
         power = float(light["intensity"]) / LUMENS_PER_WATT
         reach = float(light["range"]) if light.get("range") else 20.0
         if light["type"] == "directional":
@@ -282,7 +103,7 @@ def draw_items(level: Level, ctx: Any, asset_root: str | Path) -> list[Any]:
     for m in level.materials:
         materials.append(
             Material(
-                base_colour=tuple(float(c) for c in m["base_color"]),
+                base_colour=cast("tuple[float, float, float, float]", tuple(float(c) for c in m["base_color"])),  # RGBA
                 base_texture=texture(m.get("base_color_texture")),
                 normal_texture=texture(m.get("normal_texture")),
                 normal_strength=float(m.get("normal_scale", 1.0)),
@@ -356,43 +177,64 @@ def screenshot(
     return image
 
 
-def main(argv: list[str] | None = None) -> int:
-    """``python -m game.gameplay.level PACK [--screenshot OUT.png] [--assets DIR]``: summary/render."""
-    import argparse
-    import sys
+PROG = "python -m game.gameplay.level"
 
-    parser = argparse.ArgumentParser(prog="python -m game.gameplay.level", description=main.__doc__)
-    parser.add_argument("pack")
-    parser.add_argument("--screenshot")
-    parser.add_argument("--assets", help="asset root holding textures/ (default: the pack's parent's parent)")
-    parser.add_argument("--collision", action="store_true", help="draw the play-plane section")
-    parser.add_argument(
-        "--view",
-        nargs=6,
-        type=float,
-        metavar=("EX", "EY", "EZ", "TX", "TY", "TZ"),
-        help="camera eye and target (default: the whole level from the front)",
-    )
-    args = parser.parse_args(argv)
-    try:
-        level = load_level(args.pack)
-    except PackError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+
+@click.command(context_settings=CONTEXT_SETTINGS)
+@click.argument("pack", type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "--screenshot",
+    "screenshot_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Render the level to this PNG.",
+)
+@click.option(
+    "--assets",
+    type=click.Path(file_okay=False, path_type=Path),
+    help="Asset root holding textures/ (default: the pack's parent's parent).",
+)
+@click.option("--collision", is_flag=True, help="Draw the play-plane section.")
+@click.option(
+    "--view",
+    nargs=6,
+    type=float,
+    default=None,
+    metavar="EX EY EZ TX TY TZ",
+    help="Camera eye and target (default: the whole level from the front).",
+)
+@verbosity_options
+@common_options(PROG)
+def command(
+    pack: Path,
+    screenshot_path: Path | None,
+    assets: Path | None,
+    collision: bool,
+    view: tuple[float, float, float, float, float, float] | None,
+    verbose: int,
+    quiet: bool,
+) -> int:
+    """A level pack's summary (triangles, batches, lights, entities), or a render of it."""
+    console_logging(verbose, quiet)
+    level = load_level(pack)  # a bad pack is a PackError: one line, exit 1
     stats = level.meta.get("stats", {})
-    print(
+    click.echo(
         f"{level.name}: {stats.get('triangles', 0)} triangles in {len(level.batches)} batches, "
         f"{len(level.lights)} lights, {len(level.cameras)} cameras, {len(level.entities)} "
         f"entities, {len(level.collision.polygons)} collision polygons"
     )
-    if args.screenshot:
+    if screenshot_path is not None:
         from game.render.context import save_png
 
-        root = Path(args.assets) if args.assets else Path(args.pack).resolve().parent.parent
-        eye, target = (tuple(args.view[:3]), tuple(args.view[3:])) if args.view else (None, None)
-        save_png(screenshot(level, root, eye=eye, target=target, debug_collision=args.collision), args.screenshot)
-        print(f"wrote {args.screenshot}")
+        root = assets if assets is not None else pack.resolve().parent.parent
+        eye, target = (view[:3], view[3:]) if view else (None, None)
+        save_png(screenshot(level, root, eye=eye, target=target, debug_collision=collision), screenshot_path)
+        click.echo(f"wrote {screenshot_path}")
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m game.gameplay.level PACK [--screenshot OUT.png] [--assets DIR]``: summary/render."""
+    return run(command, PROG, argv)
 
 
 if __name__ == "__main__":

@@ -14,8 +14,9 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, overload
 
+from game.assets.jsontext import JsonProblem, parse_json
 from game.assets.pack import atomic_write_bytes
 from game.particles.curves import Curve, Gradient
 from game.particles.errors import EffectError
@@ -296,6 +297,24 @@ class _Reader:
             raise self.fail(key, "must be a non-empty string")
         return value
 
+    @overload
+    def vector(
+        self,
+        key: str,
+        default: tuple[float, float, float],
+        n: Literal[3] = 3,
+        lo: float | None = None,
+        hi: float | None = None,
+    ) -> tuple[float, float, float]: ...
+    @overload
+    def vector(
+        self,
+        key: str,
+        default: tuple[float, float, float, float],
+        n: Literal[4],
+        lo: float | None = None,
+        hi: float | None = None,
+    ) -> tuple[float, float, float, float]: ...
     def vector(
         self, key: str, default: tuple[float, ...], n: int = 3, lo: float | None = None, hi: float | None = None
     ) -> tuple[float, ...]:
@@ -348,7 +367,7 @@ class _Reader:
             return Gradient()
         if not isinstance(value, list) or not value:
             raise self.fail(key, "must be a non-empty list of {t, color} stops")
-        stops = []
+        stops: list[tuple[float, tuple[float, float, float, float]]] = []
         for i, item in enumerate(value):
             r = _Reader(self.path, self.at(f"{key}[{i}]"), item)
             if not r.has("t") or not r.has("color"):
@@ -377,6 +396,18 @@ def _check_number(r: _Reader, key: str, value: Any, lo: float | None, hi: float 
     return value
 
 
+@overload
+def _check_vector(
+    r: _Reader, key: str, value: Any, n: Literal[3], lo: float | None, hi: float | None
+) -> tuple[float, float, float]: ...
+@overload
+def _check_vector(
+    r: _Reader, key: str, value: Any, n: Literal[4], lo: float | None, hi: float | None
+) -> tuple[float, float, float, float]: ...
+@overload
+def _check_vector(
+    r: _Reader, key: str, value: Any, n: int, lo: float | None, hi: float | None
+) -> tuple[float, ...]: ...
 def _check_vector(r: _Reader, key: str, value: Any, n: int, lo: float | None, hi: float | None) -> tuple[float, ...]:
     if not isinstance(value, list) or len(value) != n:
         raise r.fail(key, f"must be a list of {n} numbers")
@@ -600,9 +631,10 @@ def load_effect(path: str | os.PathLike[str]) -> Effect:
     except UnicodeDecodeError:
         raise EffectError(str(path), "", "not UTF-8 text") from None
     try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise EffectError(str(path), "", f"line {exc.lineno}: invalid JSON: {exc.msg}") from None
+        data = parse_json(text)
+    except JsonProblem as exc:
+        where = f"line {exc.line}: " if exc.line is not None else ""
+        raise EffectError(str(path), "", f"{where}invalid JSON: {exc.message}") from None
     return effect_from_dict(data, str(path))
 
 

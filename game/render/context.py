@@ -49,7 +49,7 @@ def create_headless_context(shared: bool = True) -> moderngl.Context:
     if shared and _headless is not None:
         return _headless
     try:
-        ctx = moderngl.create_standalone_context(backend="egl", require=GL_REQUIRED)
+        ctx = moderngl.create_standalone_context(backend="egl", require=GL_REQUIRED)  # type: ignore[arg-type]  # stub types **settings as dicts
     except Exception as exc:  # moderngl raises plain Exception subclasses from glcontext
         raise RenderUnavailable(f"no headless OpenGL {GL_REQUIRED} context through EGL: {exc}") from exc
     _prepare(ctx)
@@ -168,7 +168,12 @@ class RenderTarget:
         return data.reshape(h, w)[::-1].copy()
 
     def release(self) -> None:
-        owned = [self.scene_fbo, self.colour_only_fbo, self.output_fbo, self.depth]
+        owned: list[moderngl.Framebuffer | moderngl.Texture] = [
+            self.scene_fbo,
+            self.colour_only_fbo,
+            self.output_fbo,
+            self.depth,
+        ]
         if self._owned_colour:
             owned += [self.colour, self.output]
         for obj in {id(o): o for o in owned}.values():  # sRGB targets: output is colour
@@ -192,15 +197,3 @@ def load_png(path: str | os.PathLike[str]) -> np.ndarray:
 
     with Image.open(path) as im:
         return np.asarray(im.convert("RGBA")).copy()
-
-
-def srgb_to_linear(c: np.ndarray | float) -> np.ndarray:
-    """sRGB-encoded [0,1] values to linear light (the exact piecewise curve)."""
-    c = np.asarray(c, dtype=np.float32)
-    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4).astype(np.float32)
-
-
-def linear_to_srgb(c: np.ndarray | float) -> np.ndarray:
-    """Linear light [0,1] to sRGB-encoded values."""
-    c = np.clip(np.asarray(c, dtype=np.float32), 0.0, 1.0)
-    return np.where(c <= 0.0031308, c * 12.92, 1.055 * c ** (1 / 2.4) - 0.055).astype(np.float32)

@@ -9,22 +9,33 @@ preview (``viewport.py``). Callbacks run on the main thread
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import click
 import dearpygui.dearpygui as dpg
 
+from game.engine.cli import (
+    CONTEXT_SETTINGS,
+    common_options,
+    console_logging,
+    help_epilog,
+    require_display,
+    run,
+    verbosity_options,
+)
+from game.engine.userfiles import DEFAULT_ASSETS, default_assets
 from tools.anim_blender.document import AnimDocument, DocumentError
 from tools.anim_blender.layout import build_model_panels, build_window, srgb255
 from tools.anim_blender.mix import Mix
 from tools.anim_blender.viewport import Viewport
 from tools.editor_loop import EditorLoop
+from tools.editor_prompts import UnsavedChangesPrompt
 
-DEFAULT_OUT = "build/assets"
+DEFAULT_OUT = DEFAULT_ASSETS  # under the working folder, like the game's --assets
 ERROR_COLOUR = (255, 110, 100, 255)
 OK_COLOUR = (170, 220, 170, 255)
 
@@ -40,7 +51,11 @@ class AnimBlender(EditorLoop):
         self.selected: str | None = None
         self.status = ""
         self.status_is_error = False
-        self._pending: Callable[[], None] | None = None
+        self.prompt = UnsavedChangesPrompt(
+            is_dirty=lambda: self.doc is not None and self.doc.dirty,
+            name=lambda: self.doc.name if self.doc is not None else "",
+            save=self.save,
+        )
         self._applied_revision = -1
         self._preview_error_shown = False
         self._frames = 0
@@ -64,6 +79,18 @@ class AnimBlender(EditorLoop):
             dpg.set_value("status", text)
             dpg.configure_item("status", color=ERROR_COLOUR if error else OK_COLOUR)
 
+    @property
+    def document(self) -> AnimDocument:
+        """The open document, for what runs only with one open (edits, mix widgets' callbacks)."""
+        assert self.doc is not None, "no model open"
+        return self.doc
+
+    @property
+    def active_mix(self) -> Mix:
+        """The open model's mix (made with the document), for what runs only with one open."""
+        assert self.mix is not None, "no model open"
+        return self.mix
+
     def refresh(self) -> None:
         """Put the document's settings into the widgets (after edits, undo, redo, open)."""
         doc = self.doc
@@ -74,7 +101,7 @@ class AnimBlender(EditorLoop):
             dpg.set_value(f"loop:{name}", s.loop)
             dpg.set_value(f"fade:{name}", s.fade)
             dpg.set_value(f"sel:{name}", name == self.selected)
-            dpg.set_value(f"mix:{name}", self.mix.tracks[name].active)
+            dpg.set_value(f"mix:{name}", self.active_mix.tracks[name].active)
         chosen = doc.settings[self.selected].prioritized if self.selected else frozenset()
         for j in range(len(doc.joint_names)):
             dpg.set_value(f"joint:{j}", j in chosen)
@@ -100,13 +127,13 @@ class AnimBlender(EditorLoop):
         return True
 
     def on_priority(self, sender, value, name) -> None:
-        self.edit(lambda: self.doc.set_priority(name, int(value)))
+        self.edit(lambda: self.document.set_priority(name, int(value)))
 
     def on_loop(self, sender, value, name) -> None:
-        self.edit(lambda: self.doc.set_loop(name, bool(value)))
+        self.edit(lambda: self.document.set_loop(name, bool(value)))
 
     def on_fade(self, sender, value, name) -> None:
-        self.edit(lambda: self.doc.set_fade(name, float(value), merge=True))
+        self.edit(lambda: self.document.set_fade(name, float(value), merge=True))
 
     def on_select(self, sender, value, name) -> None:
         self.select(name)
@@ -120,21 +147,24 @@ class AnimBlender(EditorLoop):
             self.set_status("select an animation first (click its name)", error=True)
             self.refresh()
             return
-        self.edit(lambda: self.doc.set_joint(self.selected, int(joint), bool(value)))
+        selected = self.selected
+        self.edit(lambda: self.document.set_joint(selected, int(joint), bool(value)))
 
     def on_subtree(self, sender, value, joint) -> None:
         """Toggle the joint and everything below it: all on, unless all are on already."""
         if self.selected is None:
             self.set_status("select an animation first (click its name)", error=True)
             return
-        below = self.doc.subtree(int(joint))
-        on = not all(j in self.doc.settings[self.selected].prioritized for j in below)
-        self.edit(lambda: self.doc.set_subtree(self.selected, int(joint), on))
+        selected = self.selected
+        below = self.document.subtree(int(joint))
+        on = not all(j in self.document.settings[selected].prioritized for j in below)
+        self.edit(lambda: self.document.set_subtree(selected, int(joint), on))
 
     def set_all(self, on: bool) -> None:
         if self.selected is None or self.doc is None:
             return
-        self.edit(lambda: self.doc.set_joints(self.selected, list(range(len(self.doc.joint_names))), on))
+        selected = self.selected
+        self.edit(lambda: self.document.set_joints(selected, list(range(len(self.document.joint_names))), on))
 
     def on_filter(self, sender, text) -> None:
         self.filter_joints(str(text))
@@ -170,16 +200,16 @@ class AnimBlender(EditorLoop):
         dpg.configure_item(f"track:{name}", show=on)
 
     def on_track_play(self, sender, value, name) -> None:
-        paused = not self.mix.tracks[name].paused
-        self.mix.set_paused(name, paused)
+        paused = not self.active_mix.tracks[name].paused
+        self.active_mix.set_paused(name, paused)
         dpg.configure_item(f"play:{name}", label="play" if paused else "pause")
 
     def on_scrub(self, sender, value, name) -> None:
         self.set_in_mix(name, True)
-        self.mix.scrub(name, float(value))
+        self.active_mix.scrub(name, float(value))
 
     def on_speed(self, sender, value, name) -> None:
-        self.mix.set_speed(name, float(value))
+        self.active_mix.set_speed(name, float(value))
 
     def toggle_play(self) -> None:
         if self.mix is None:
@@ -233,22 +263,12 @@ class AnimBlender(EditorLoop):
             action()
 
     # ------------------------------------------------------------------ files
-    def guard(self, action: Callable[[], None], what: str) -> None:
+    def guard(self, action: Callable[[], object], what: str) -> None:
         """Run ``action`` now, or after asking when there are unsaved changes."""
-        if self.doc is None or not self.doc.dirty:
-            action()
-            return
-        self._pending = action
-        dpg.set_value("prompt_text", f"'{self.doc.name}' has unsaved changes. Save them before {what}?")
-        dpg.configure_item("discard_prompt", show=True)
+        self.prompt.guard(action, what)
 
     def resolve_prompt(self, choice: str) -> None:
-        dpg.configure_item("discard_prompt", show=False)
-        action, self._pending = self._pending, None
-        if choice == "save" and not self.save():
-            return
-        if choice in ("save", "discard") and action is not None:
-            action()
+        self.prompt.resolve(choice)
 
     def request_quit(self) -> None:
         self.guard(dpg.stop_dearpygui, "closing")
@@ -267,7 +287,7 @@ class AnimBlender(EditorLoop):
 
     def load(self, folder: str | Path) -> bool:
         """Open a model folder now; a bad one shows its error and keeps the current model."""
-        from game.assets.model import load_model
+        from game.anim.model import load_model
         from game.assets.pack import PackError, encode_pack, load_pack_bytes
 
         try:
@@ -334,7 +354,7 @@ class AnimBlender(EditorLoop):
             self.fps, self._fps_t0, self._fps_frames = self._fps_frames / elapsed, time.perf_counter(), 0
 
     def _update_tracks(self) -> None:
-        mix = self.mix
+        mix = self.active_mix
         for name in mix.names:
             if not mix.tracks[name].active:
                 continue
@@ -344,39 +364,66 @@ class AnimBlender(EditorLoop):
             dpg.set_value(f"weight:{name}", w)
             dpg.configure_item(f"weight:{name}", overlay=f"weight {w:.2f}")
         if not dpg.is_item_active("cli_command"):
-            pack = self.out_root / "models" / f"{self.doc.name}.swpak"
+            pack = self.out_root / "models" / f"{self.document.name}.swpak"
             lines = [f"sweetwater-assets preview {pack}"] + [f"  --anim {spec}" for spec in mix.cli_specs()]
-            dpg.set_value("cli_command", " \\\n".join(lines + [f"  -o {self.doc.name}.png"]))
+            dpg.set_value("cli_command", " \\\n".join(lines + [f"  -o {self.document.name}.png"]))
         dpg.set_value(
             "stats",
             f"{self.fps:.0f} fps   preview {self.viewport.render_ms:.1f} ms   {len(mix.animator.instances)} playing",
         )
 
 
-def main(argv: list[str] | None = None) -> int:
-    """``sweetwater-anim [MODEL_DIR] [--out BUILD_ASSETS]``."""
-    parser = argparse.ArgumentParser(
-        prog="sweetwater-anim",
-        description="Edit a model's animation priorities, prioritized joints and fades, with a live preview.",
-    )
-    parser.add_argument("model_dir", nargs="?", help="a model source folder, e.g. assets_src/models/soldier")
-    parser.add_argument(
-        "--out",
-        default=DEFAULT_OUT,
-        help=f"where saving rebuilds the pack: OUT/models/NAME.swpak (default {DEFAULT_OUT})",
-    )
-    parser.add_argument("--preview-size", type=int, default=512, help="preview pixels a side (default 512)")
-    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    if not 64 <= args.preview_size <= 2048:
-        parser.error("--preview-size must be 64..2048")
-    editor = AnimBlender(args.out, (args.preview_size, args.preview_size))
+PROG = "sweetwater-anim"
+
+
+@click.command(
+    context_settings=CONTEXT_SETTINGS,
+    epilog=help_epilog(
+        PROG,
+        "Relative paths are relative to the working folder. Saving writes MODEL_DIR's\n"
+        "NAME.anim.toml and rebuilds OUT/models/NAME.swpak, where the game reads it\n"
+        "(sweetwater --assets OUT; both default to $SWEETWATER_ASSETS or build/assets).\n"
+        "Needs a display (X11 or Wayland; Xvfb works).",
+    ),
+)
+@click.argument("model_dir", required=False, type=click.Path(file_okay=False, path_type=Path))
+@click.option(
+    "--out",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=default_assets,
+    show_default="$SWEETWATER_ASSETS or build/assets",
+    help="Where saving rebuilds the pack: OUT/models/NAME.swpak.",
+)
+@click.option(
+    "--preview-size",
+    type=click.IntRange(64, 2048),
+    default=512,
+    show_default=True,
+    help="Preview pixels a side.",
+)
+@verbosity_options
+@common_options(PROG)
+def command(model_dir: Path | None, out: Path, preview_size: int, verbose: int, quiet: bool) -> int:
+    """Edit a model's animation priorities, prioritized joints and fades, with a live preview.
+
+    MODEL_DIR is a model source folder, e.g. assets_src/models/soldier (File > Open
+    picks one later). A folder that does not open shows its error in the window.
+    """
+    console_logging(verbose, quiet)
+    require_display()  # before any GLFW call: no display is one line, not an abort
+    editor = AnimBlender(out, (preview_size, preview_size))
     editor.build()
-    if args.model_dir:
-        editor.load(args.model_dir)  # a bad folder shows its error in the window
+    if model_dir is not None:
+        editor.load(model_dir)  # a bad folder shows its error in the window
     else:
         editor.set_status("open a model folder (File > Open, or O)")
     editor.run()
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``sweetwater-anim [MODEL_DIR] [--out BUILD_ASSETS]``: the shared conventions of :mod:`game.engine.cli`."""
+    return run(command, PROG, argv)
 
 
 if __name__ == "__main__":

@@ -24,7 +24,7 @@ VIEWPORT_SIZE = (1320, 860)
 
 def srgb255(linear_rgb) -> tuple[int, int, int, int]:
     """A linear overlay colour as the sRGB bytes the preview shows it with."""
-    from game.render.context import linear_to_srgb
+    from game.color import linear_to_srgb
 
     r, g, b = (int(round(float(c) * 255)) for c in linear_to_srgb(linear_rgb))
     return (r, g, b, 255)
@@ -121,21 +121,7 @@ def build_window(editor: AnimBlender) -> None:
                 dpg.add_separator()
                 dpg.add_text("The same mix from the baked pack:", color=(150, 150, 160, 255))
                 dpg.add_input_text(tag="cli_command", readonly=True, multiline=True, width=-1, height=90)
-    with dpg.window(
-        label="Unsaved changes",
-        modal=True,
-        show=False,
-        tag="discard_prompt",
-        no_close=True,
-        width=460,
-        height=130,
-        pos=(430, 300),
-    ):
-        dpg.add_text("This model has unsaved changes.", tag="prompt_text", wrap=440)
-        with dpg.group(horizontal=True):
-            dpg.add_button(label="Save", tag="prompt_save", callback=lambda: editor.resolve_prompt("save"))
-            dpg.add_button(label="Discard", tag="prompt_discard", callback=lambda: editor.resolve_prompt("discard"))
-            dpg.add_button(label="Cancel", tag="prompt_cancel", callback=lambda: editor.resolve_prompt("cancel"))
+    editor.prompt.build(width=460, height=130, pos=(430, 300))
     with dpg.handler_registry(tag="handlers"):
         dpg.add_mouse_drag_handler(
             button=dpg.mvMouseButton_Left, tag="drag_left", callback=lambda s, a: editor.on_drag("orbit", a)
@@ -212,7 +198,7 @@ def build_model_panels(editor: AnimBlender) -> None:
         with dpg.group(parent="mix_panel", tag=f"track:{name}", show=False):
             dpg.add_separator()
             with dpg.group(horizontal=True):
-                dpg.add_text(name, tag=f"track_name:{name}", color=srgb255(editor.mix.colour_of(name)))
+                dpg.add_text(name, tag=f"track_name:{name}", color=srgb255(editor.active_mix.colour_of(name)))
                 dpg.add_button(
                     label="pause", tag=f"play:{name}", user_data=name, small=True, callback=editor.on_track_play
                 )

@@ -1,7 +1,7 @@
 """Regenerate the screenshots in docs/anim_blender/ from the real editor.
 
-``DISPLAY=:99 python -m tools.anim_blender.screenshots [OUT_DIR]`` (an X display is
-needed: ``Xvfb :99 &``). Works on a temporary copy of the soldier, so the sources and
+``DISPLAY=:99 python -m tools.anim_blender.screenshots [OUT_DIR]`` from the repository
+root (an X display is needed: ``Xvfb :99 &``). Works on a temporary copy of the soldier, so the sources and
 the build folder are untouched.
 """
 
@@ -13,9 +13,14 @@ import tempfile
 import time
 from pathlib import Path
 
+import click
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[2]
+from game.engine.cli import CONTEXT_SETTINGS, common_options, console_logging, require_display, run, verbosity_options
+
+# relative to the working folder (the repository root), not to this file: an installed copy works the same
+MODEL = Path("assets_src/models/soldier")
+DOCS = Path("docs/anim_blender")
 
 
 def _settle(editor, frames: int = 3) -> None:
@@ -32,19 +37,35 @@ def _step(editor, seconds: float) -> np.ndarray:
     return editor.viewport.image()
 
 
-def main(argv: list[str] | None = None) -> int:
+PROG = "python -m tools.anim_blender.screenshots"
+
+
+@click.command(context_settings=CONTEXT_SETTINGS)
+@click.argument("out_dir", required=False, type=click.Path(file_okay=False, path_type=Path))
+@verbosity_options
+@common_options(PROG)
+def command(out_dir: Path | None, verbose: int, quiet: bool) -> int:
+    """Regenerate the animation blender's screenshots from the real editor.
+
+    Run from the repository root: OUT_DIR defaults to docs/anim_blender and the model is
+    assets_src/models/soldier, both under the working folder; the editor works on a
+    temporary copy of the soldier.
+    """
+    console_logging(verbose, quiet)
+    require_display()
+    if not MODEL.is_dir():
+        raise click.UsageError(f"no {MODEL}/ here: run from the repository root")
     import dearpygui.dearpygui as dpg
     from PIL import Image, ImageDraw
 
     from game.render.context import save_png
     from tools.anim_blender.app import AnimBlender
 
-    args = sys.argv[1:] if argv is None else argv
-    out = Path(args[0]) if args else ROOT / "docs" / "anim_blender"
+    out = out_dir or DOCS
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp) / "soldier"
-        shutil.copytree(ROOT / "assets_src" / "models" / "soldier", folder)
+        shutil.copytree(MODEL, folder)
         editor = AnimBlender(Path(tmp) / "out")
         editor.build()
         editor.show()
@@ -57,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
             editor.set_in_mix("fire", True)
             editor.select("fire")
             editor.restart()
-            editor.mix.playing = False
+            editor.active_mix.playing = False
             _step(editor, 0.0)
             _step(editor, 0.2)
             t0 = time.perf_counter()
@@ -68,13 +89,13 @@ def main(argv: list[str] | None = None) -> int:
             # the cross-fade: reload (upper body) ramping in over run with a 0.3 s fade
             editor.set_in_mix("fire", False)
             editor.set_in_mix("reload", True)
-            editor.edit(lambda: editor.doc.set_fade("reload", 0.3))
+            editor.edit(lambda: editor.document.set_fade("reload", 0.3))
             _settle(editor)
             editor.restart()
             frames, weights = [], []
             for step in (0.0, 0.1, 0.1, 0.1):
                 frames.append(_step(editor, step))
-                weights.append(editor.mix.weight("reload"))
+                weights.append(editor.active_mix.weight("reload"))
             strip = np.concatenate([f[40:470, 106:406] for f in frames], axis=1)
             image = Image.fromarray(np.ascontiguousarray(strip))
             draw = ImageDraw.Draw(image)
@@ -83,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
             image.save(out / "crossfade.png")
             editor.undo()
             # the unsaved-changes prompt
-            editor.edit(lambda: editor.doc.set_priority("fire", 2))
+            editor.edit(lambda: editor.document.set_priority("fire", 2))
             editor.request_quit()
             _settle(editor, 4)
             dpg.output_frame_buffer(file=str(out / "unsaved_prompt.png"))
@@ -106,8 +127,12 @@ def main(argv: list[str] | None = None) -> int:
         path = out / name
         if path.exists():
             save_png(np.asarray(Image.open(path).convert("RGB")), path)
-    print(f"wrote {out}/editor.png, crossfade.png, unsaved_prompt.png, error.png")
+    click.echo(f"wrote {out}/editor.png, crossfade.png, unsaved_prompt.png, error.png")
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run(command, PROG, argv)
 
 
 if __name__ == "__main__":

@@ -1,36 +1,46 @@
 """``sweetwater-assets``: build, inspect, validate and export packs.
 
-Exit codes: 0 ok, 1 bad input (one ``path:line: message`` line each), 2 usage.
-``--debug`` shows tracebacks instead of one-line errors.
+Run through :func:`game.engine.cli.run` like every program: exit 0 ok, 1 bad input
+(one ``path:line: message`` line each), 2 usage; ``--debug`` shows tracebacks instead
+of one-line errors, ``--version`` the installed version.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import sys
-import traceback
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from game.assets.fileio import PackError
-from tools.asset_compiler.errors import SourceError
+from game.engine.cli import CONTEXT_SETTINGS, SizeType, common_options, help_epilog, run, verbosity_options
+from game.errors import SweetwaterError
+
+if TYPE_CHECKING:  # imported where used: the CLI starts without numpy
+    from game.anim.animator import Animator
+    from game.anim.model import ModelAsset
+    from tools.asset_compiler.build import JobResult
+
+PROG = "sweetwater-assets"
 
 
-class Failure(Exception):
-    """An expected failure already phrased for the user (exit 1)."""
+class Failure(SweetwaterError):
+    """An expected failure already phrased for the user (exit 1, one line)."""
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
-@click.option("--debug", is_flag=True, help="Show tracebacks for errors.")
-@click.pass_context
-def cli(ctx: click.Context, debug: bool) -> None:
+@click.group(
+    context_settings=CONTEXT_SETTINGS,
+    epilog=help_epilog(
+        PROG,
+        "Paths are relative to the working folder; the game reads packs from build/assets\n"
+        "(or $SWEETWATER_ASSETS), so: sweetwater-assets build assets_src -o build/assets",
+    ),
+)
+@common_options(PROG)
+def cli() -> None:
     """Bake Sweet Water's sources (assets_src/) into packed .swpak assets."""
-    ctx.ensure_object(dict)
-    ctx.obj["debug"] = debug
-    if debug:
-        os.environ["SWEETWATER_DEBUG"] = "1"
 
 
 @cli.command()
@@ -46,8 +56,7 @@ def cli(ctx: click.Context, debug: bool) -> None:
 @click.option("-j", "--jobs", default=1, show_default=True, type=click.IntRange(1, 64), help="Parallel bake processes.")
 @click.option("--force", is_flag=True, help="Rebuild everything, even what is up to date.")
 @click.option("--dry-run", is_flag=True, help="Say what would be built; write nothing.")
-@click.option("-v", "--verbose", is_flag=True, help="A line per job, with timings.")
-@click.option("-q", "--quiet", is_flag=True, help="Only errors and warnings.")
+@verbosity_options
 @click.option("--watch", is_flag=True, help="Keep running: rebuild whenever a source changes.")
 @click.option(
     "--check-determinism", is_flag=True, help="Build twice from scratch into temporary folders and compare every byte."
@@ -58,7 +67,7 @@ def build(
     jobs: int,
     force: bool,
     dry_run: bool,
-    verbose: bool,
+    verbose: int,
     quiet: bool,
     watch: bool,
     check_determinism: bool,
@@ -74,25 +83,31 @@ def build(
             raise SystemExit(1)
         click.echo("deterministic: two clean builds gave identical bytes")
         return
-    _build_once(src, out, jobs, force, dry_run, verbose, quiet, exit_on_error=not watch)
-    if watch:
-        from tools.asset_compiler.watch import watch_sources
+    if not watch:
+        _build_once(src, out, jobs, force, dry_run, verbose, quiet)
+        return
+    from tools.asset_compiler.watch import report_failure, watch_sources
 
-        click.echo(f"watching {src} (Ctrl+C to stop)", err=True)
-        watch_sources(src, lambda: _build_once(src, out, jobs, False, False, verbose, quiet, exit_on_error=False))
+    try:
+        _build_once(src, out, jobs, force, dry_run, verbose, quiet, exit_on_error=False)
+    except Exception as exc:  # noqa: BLE001 - watch mode reports and goes on watching
+        report_failure(exc)
+    click.echo(f"watching {src} (Ctrl+C to stop); bad sources are reported and watching goes on", err=True)
+    watch_sources(src, lambda: _build_once(src, out, jobs, False, False, verbose, quiet, exit_on_error=False))
 
 
 def _build_once(
-    src: Path, out: Path, jobs: int, force: bool, dry_run: bool, verbose: bool, quiet: bool, exit_on_error: bool = True
+    src: Path, out: Path, jobs: int, force: bool, dry_run: bool, verbose: int, quiet: bool, exit_on_error: bool = True
 ) -> bool:
     from tools.asset_compiler.build import build as run_build
     from tools.asset_compiler.jobs import discover_all
 
-    total = len(discover_all(src)) if src.is_dir() else 0
+    discovered = discover_all(src) if src.is_dir() else None
+    total = len(discovered or ())
     show_bar = not quiet and not verbose and sys.stderr.isatty() and total > 1
     bar = click.progressbar(length=total, label="baking", file=sys.stderr) if show_bar else None
 
-    def progress(result) -> None:
+    def progress(result: JobResult) -> None:
         if bar is not None:
             bar.update(1)
         if verbose and result.status == "built":
@@ -101,7 +116,7 @@ def _build_once(
     if bar is not None:
         bar.__enter__()
     try:
-        report = run_build(src, out, jobs=jobs, force=force, dry_run=dry_run, progress=progress)
+        report = run_build(src, out, jobs=jobs, force=force, dry_run=dry_run, progress=progress, discovered=discovered)
     finally:
         if bar is not None:
             bar.__exit__(None, None, None)
@@ -126,16 +141,17 @@ def _build_once(
 @click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
 def inspect(pack: Path, as_json: bool) -> None:
     """Show a pack's sections, skeleton, meshes and animations."""
+    from game.assets.model import SKELETON_PARENTS
     from game.assets.pack import open_pack
 
     with open_pack(pack) as opened:
-        sections = [
+        sections: list[dict[str, Any]] = [
             {"name": s.name, "dtype": str(s.dtype), "shape": list(s.shape), "offset": s.offset, "bytes": s.nbytes}
             for s in sorted(opened.sections.values(), key=lambda s: s.offset)
         ]
-        info = {"path": str(pack), "size": opened.file_size, "meta": opened.meta, "sections": sections}
+        info: dict[str, Any] = {"path": str(pack), "size": opened.file_size, "meta": opened.meta, "sections": sections}
         if opened.kind == "model":
-            info["parents"] = opened["skeleton.parents"].tolist()
+            info["parents"] = opened[SKELETON_PARENTS].tolist()
     if as_json:
         click.echo(json.dumps(info, indent=2, sort_keys=True))
         return
@@ -181,7 +197,7 @@ def inspect(pack: Path, as_json: bool) -> None:
 @click.argument("packs", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
 def validate(packs: tuple[Path, ...]) -> None:
     """Check packs' structure and every checksum; exit 1 where any pack is bad."""
-    from game.assets.model import load_model
+    from game.assets.model import read_model
     from game.assets.pack import open_pack
 
     bad = 0
@@ -189,7 +205,7 @@ def validate(packs: tuple[Path, ...]) -> None:
         try:
             with open_pack(path, verify=True) as pack:
                 if pack.kind == "model":
-                    load_model(pack)
+                    read_model(pack)
                 kind = pack.kind
             click.echo(f"{path}: ok ({kind})")
         except PackError as exc:
@@ -225,6 +241,7 @@ def export(pack: Path, out: Path, anims: tuple[str, ...], space: str, gpu: bool)
     """Write the skinned mesh (bind pose, or posed by --anim) as Wavefront OBJ."""
     from tools.asset_compiler.export import gpu_skinned_meshes, skinned_meshes, write_obj
 
+    _refuse_overwriting_a_pack(out, pack)
     model, animator = _posed_model(pack, anims)
     if gpu:
         from game.render.context import RenderUnavailable
@@ -239,9 +256,26 @@ def export(pack: Path, out: Path, anims: tuple[str, ...], space: str, gpu: bool)
     click.echo(f"wrote {out}")
 
 
-def _posed_model(pack: Path, anims: tuple[str, ...]):
+def _refuse_overwriting_a_pack(out: Path, pack: Path) -> None:
+    """``-o`` may never name the input pack, or any other pack: those belong to a build."""
+    from game.assets.pack import MAGIC
+
+    if out.resolve() == pack.resolve() or (out.exists() and pack.exists() and out.samefile(pack)):
+        raise Failure(f"{out}: is the input pack; refusing to overwrite it (choose another -o)")
+    if out.suffix == ".swpak":
+        raise Failure(f"{out}: -o may not name a .swpak file (packs are written only by a build)")
+    try:
+        with open(out, "rb") as f:
+            head = f.read(len(MAGIC))
+    except OSError:
+        return
+    if head == MAGIC:
+        raise Failure(f"{out}: is a pack; refusing to overwrite it (choose another -o)")
+
+
+def _posed_model(pack: Path, anims: tuple[str, ...]) -> tuple[ModelAsset, Animator]:
     """Load a model pack and pose it by NAME@SECONDS specs (usage errors exit 2)."""
-    from game.assets.model import load_model
+    from game.anim.model import load_model
     from tools.asset_compiler.export import parse_anim_spec, pose_animator
 
     try:
@@ -253,16 +287,6 @@ def _posed_model(pack: Path, anims: tuple[str, ...]):
         return model, pose_animator(model, specs)
     except KeyError as exc:
         raise click.BadParameter(str(exc.args[0]), param_hint="--anim") from None
-
-
-def _size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise click.BadParameter(f"'{text}' is not WxH (e.g. 800x600)", param_hint="--size") from None
-    if not (0 < w <= 8192 and 0 < h <= 8192):
-        raise click.BadParameter(f"{text}: each side must be 1..8192", param_hint="--size")
-    return w, h
 
 
 @cli.command()
@@ -277,45 +301,26 @@ def _size(text: str) -> tuple[int, int]:
     metavar="NAME@SECONDS",
     help="Play an animation at a time; repeat to blend several by priority.",
 )
-@click.option("--size", default="800x600", show_default=True, help="Image size WxH.")
-def preview(pack: Path, out: Path, anims: tuple[str, ...], size: str) -> None:
+@click.option("--size", type=SizeType(), default="800x600", show_default=True, help="Image size WxH.")
+def preview(pack: Path, out: Path, anims: tuple[str, ...], size: tuple[int, int]) -> None:
     """Render the model lit, shadowed and normal-mapped on a floor, framed automatically."""
     from game.render.context import RenderUnavailable, save_png
     from game.render.preview import render_model_preview
 
-    w, h = _size(size)
+    _refuse_overwriting_a_pack(out, pack)
     model, animator = _posed_model(pack, anims)
     try:
-        image = render_model_preview(model, animator.skin_palette(), size=(w, h))
+        image = render_model_preview(model, animator.skin_palette(), size=size)
     except RenderUnavailable as exc:
         raise Failure(f"{pack}: preview needs OpenGL 3.3 (EGL): {exc}") from None
     save_png(image, out)
     click.echo(f"wrote {out}")
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Console entry point: one-line errors unless --debug."""
-    args = sys.argv[1:] if argv is None else argv
-    debug = "--debug" in args
-    try:
-        cli.main(args=args, prog_name="sweetwater-assets", standalone_mode=False)
-    except click.exceptions.Abort:
-        click.echo("aborted", err=True)
-        raise SystemExit(1)
-    except click.ClickException as exc:
-        exc.show()
-        raise SystemExit(exc.exit_code)
-    except (SourceError, PackError, Failure) as exc:
-        if debug:
-            traceback.print_exc()
-        click.echo(str(exc), err=True)
-        raise SystemExit(1)
-    except OSError as exc:
-        if debug:
-            traceback.print_exc()
-        click.echo(f"{exc.filename or ''}: {exc.strerror or exc}", err=True)
-        raise SystemExit(1)
+def main(argv: list[str] | None = None) -> int:
+    """Console entry point: the shared conventions of :mod:`game.engine.cli`."""
+    return run(cli, PROG, argv)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -13,10 +13,23 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import click
 import dearpygui.dearpygui as dpg
+from click.shell_completion import CompletionItem
 
+from game.engine.cli import (
+    CONTEXT_SETTINGS,
+    common_options,
+    console_logging,
+    help_epilog,
+    require_display,
+    run,
+    verbosity_options,
+)
 from game.particles.errors import EffectError
 from tools.editor_loop import EditorLoop
+from tools.editor_prompts import UnsavedChangesPrompt
+from tools.particle_editor.autosave import Recovery, resolved, summary
 from tools.particle_editor.document import PRESETS, EditError, EffectDocument
 from tools.particle_editor.preview import BACKGROUNDS, LivePreview
 from tools.particle_editor.schema import SECTIONS
@@ -46,12 +59,19 @@ class ParticleEditor(EditorLoop):
         self.selected = "emitters[0]"
         self.preview = LivePreview(preview_size)
         self.status = ""
-        self._pending: Callable[[], None] | None = None
+        self.prompt = UnsavedChangesPrompt(
+            is_dirty=lambda: self.doc.dirty,
+            name=lambda: self.doc.path.name if self.doc.path else str(self.doc.doc.get("name", "effect")),
+            save=self.save,
+            on_discard=lambda: self.doc.discard_autosave(),
+        )
         self._last_autosave = time.monotonic()
         self._frames = 0
         self._fps_t0, self._fps_frames, self.fps = time.perf_counter(), 0, 0.0
         self._built_revision = -1
         self._preview_revision = -1
+        self._recovery: Recovery | None = None  # the autosave the recovery dialog offers
+        self._recoveries: list[Recovery] = []  # more to offer after it
 
     # ------------------------------------------------------------------ building
     def build(self) -> None:
@@ -203,35 +223,27 @@ class ParticleEditor(EditorLoop):
                     dpg.add_text("", tag="status", color=(255, 120, 100), wrap=520)
                 with dpg.child_window(tag="inspector", width=-1):
                     pass
+        self.prompt.build(width=420, height=130, pos=(470, 300))
         with dpg.window(
-            label="Unsaved changes",
-            modal=True,
-            show=False,
-            tag="discard_prompt",
-            no_close=True,
-            width=360,
-            height=110,
-            pos=(480, 300),
-        ):
-            dpg.add_text("This effect has unsaved changes.")
-            with dpg.group(horizontal=True):
-                dpg.add_button(label="Save", tag="prompt_save", callback=lambda: self._resolve_prompt("save"))
-                dpg.add_button(label="Discard", tag="prompt_discard", callback=lambda: self._resolve_prompt("discard"))
-                dpg.add_button(label="Cancel", tag="prompt_cancel", callback=lambda: self._resolve_prompt("cancel"))
-        with dpg.window(
-            label="Recover",
+            label="Recover unsaved edits",
             modal=True,
             show=False,
             tag="recover_prompt",
             no_close=True,
-            width=380,
-            height=110,
-            pos=(480, 300),
+            width=640,
+            autosize=True,
+            pos=(360, 240),
         ):
-            dpg.add_text("An autosave newer than this file exists.")
+            dpg.add_text("", tag="recover_source", wrap=620)
+            dpg.add_text("", tag="recover_age")
+            dpg.add_text("", tag="recover_warning", color=(255, 200, 80), wrap=620, show=False)
+            dpg.add_text("", tag="recover_changes", wrap=620)
+            dpg.add_text(
+                "Restore: take these edits (not saved until you save). Discard: delete them.", color=(160, 160, 160)
+            )
             with dpg.group(horizontal=True):
-                dpg.add_button(label="Restore it", tag="recover_yes", callback=lambda: self._recover(True))
-                dpg.add_button(label="Ignore", tag="recover_no", callback=lambda: self._recover(False))
+                dpg.add_button(label="Restore", tag="recover_restore", callback=lambda: self._recover(True))
+                dpg.add_button(label="Discard", tag="recover_discard", callback=lambda: self._recover(False))
         with dpg.handler_registry(tag="editor_handlers"):
             dpg.add_mouse_drag_handler(button=dpg.mvMouseButton_Left, callback=self._on_drag, tag="orbit_drag")
             dpg.add_mouse_release_handler(button=dpg.mvMouseButton_Left, callback=self._end_drag)
@@ -244,6 +256,7 @@ class ParticleEditor(EditorLoop):
         dpg.set_exit_callback(lambda: self.guard(dpg.stop_dearpygui))
         self.refresh(full=True)
         self._check_recovery()
+        self._offer_untitled()
 
     # ------------------------------------------------------------------ document plumbing
     def edit(self, action: Callable[[], Any], rebuild: bool = False) -> bool:
@@ -547,7 +560,7 @@ class ParticleEditor(EditorLoop):
         tag = self._tag(field, ".bar")
         dpg.delete_item(tag, children_only=True)
         points = [(0.0, stops[0]["color"])] + [(s["t"], s["color"]) for s in stops] + [(1.0, stops[-1]["color"])]
-        for (t0, c0), (t1, c1) in zip(points, points[1:]):
+        for (t0, c0), (t1, c1) in zip(points, points[1:], strict=False):
             if t1 <= t0:
                 continue
             a, b = _c255(c0), _c255(c1)
@@ -680,23 +693,12 @@ class ParticleEditor(EditorLoop):
         self.preview.seek(float(t))
 
     # ------------------------------------------------------------------ files
-    def guard(self, action: Callable[[], None]) -> None:
+    def guard(self, action: Callable[[], None], what: str | None = None) -> None:
         """Run ``action`` now, or after asking when there are unsaved changes."""
-        if not self.doc.dirty:
-            action()
-            return
-        self._pending = action
-        dpg.configure_item("discard_prompt", show=True)
+        self.prompt.guard(action, what)
 
     def _resolve_prompt(self, choice: str) -> None:
-        dpg.configure_item("discard_prompt", show=False)
-        action, self._pending = self._pending, None
-        if choice == "save" and not self.save():
-            return
-        if choice in ("save", "discard") and action is not None:
-            if choice == "discard":
-                self.doc.discard_autosave()
-            action()
+        self.prompt.resolve(choice)
 
     def new_from_preset(self, name: str) -> None:
         self.set_document(EffectDocument.from_preset(name))
@@ -713,6 +715,11 @@ class ParticleEditor(EditorLoop):
 
     def set_document(self, document: EffectDocument) -> None:
         self.doc = document
+        # a file's autosave is offered with that file open only
+        self._recoveries = [r for r in self._recoveries if r.source is None]
+        if self._recovery is not None and self._recovery.source is not None:
+            self._recovery = None
+            dpg.configure_item("recover_prompt", show=False)
         self.selected = "emitters[0]"
         self._preview_revision = -1
         self.set_status(f"opened {document.path}" if document.path else "new effect from a preset")
@@ -754,20 +761,70 @@ class ParticleEditor(EditorLoop):
         else:
             self.open_file(path)
 
+    # ------------------------------------------------------------------ crash recovery
     def _check_recovery(self) -> None:
-        self._recovery = self.doc.recovery() if self.doc.path is not None else None
-        if self._recovery is not None:
-            dpg.configure_item("recover_prompt", show=True)
+        """Offer the autosaves of the file just opened (never one of another file)."""
+        self._recoveries[:0] = self.doc.recoveries()
+        self._offer_next()
+
+    def _offer_untitled(self) -> None:
+        """At start: offer the never-saved documents that crashed editors left behind."""
+
+        def preset_doc(name: str) -> dict | None:
+            return EffectDocument.from_preset(name, self.doc.store).doc if name in PRESETS else None
+
+        self._recoveries += self.doc.store.untitled(base_of=preset_doc)
+        self._offer_next()
+
+    def _offer_next(self) -> None:
+        if self._recovery is not None or not self._recoveries:
+            return
+        self._recovery = recovery = self._recoveries.pop(0)
+        dpg.set_value("recover_source", recovery.title())
+        when = time.strftime("%Y-%m-%d %H:%M", time.localtime(recovery.edited_at))
+        dpg.set_value("recover_age", f"Last edited {recovery.age()} ({when})")
+        warnings = recovery.warnings()
+        dpg.set_value("recover_warning", "\n".join(warnings))
+        dpg.configure_item("recover_warning", show=bool(warnings))
+        if recovery.source is not None:
+            heading = "Changes from the file:"
+        elif recovery.preset:
+            heading = f"Changes from the preset {recovery.preset}:"
+        else:
+            heading = "Changes:"
+        lines = summary(recovery.changed) or ["(none that can be listed)"]
+        dpg.set_value("recover_changes", "\n".join([heading] + [f"  {line}" for line in lines]))
+        dpg.configure_item("recover_prompt", show=True)
 
     def _recover(self, restore: bool) -> None:
+        """Restore or discard the offered autosave; either way it is not offered again."""
         dpg.configure_item("recover_prompt", show=False)
-        if restore and self._recovery is not None:
-            self.doc.restore(self._recovery)
-            self.set_status("restored the autosave")
-        elif self._recovery is not None:
-            self.doc.discard_autosave()
-        self._recovery = None
+        recovery, self._recovery = self._recovery, None
+        if recovery is None:
+            return
+        if not restore:
+            self.doc.discard(recovery)
+            self.set_status(f"discarded the autosave of {recovery.title()}")
+        elif recovery.source is None:
+
+            def take() -> None:
+                self.set_document(EffectDocument.from_recovery(recovery, self.doc.store))
+                self.set_status(f'restored the unsaved effect "{recovery.label}"')
+                self._offer_next()
+
+            if self.doc.pristine:  # a new document nobody edited yet: nothing to ask
+                self.doc.discard_autosave()
+                take()
+            else:
+                self.guard(take)
+            return
+        elif self.doc.path is None or resolved(self.doc.path) != recovery.source:
+            self.set_status(f"not restored: the autosave belongs to {recovery.source}")  # never into another file
+        else:
+            self.doc.restore(recovery)
+            self.set_status(f"restored the autosave of {recovery.source}")
         self.refresh(full=True)
+        self._offer_next()
 
     # ------------------------------------------------------------------ frame loop
     def frame(self) -> None:
@@ -810,21 +867,45 @@ class ParticleEditor(EditorLoop):
             self.fps, self._fps_t0, self._fps_frames = self._fps_frames / elapsed, time.perf_counter(), 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    """``sweetwater-particles [EFFECT | PRESET]``: edit a file, or start from a preset."""
-    args = sys.argv[1:] if argv is None else argv
-    if len(args) > 1 or (args and args[0] in ("-h", "--help")):
-        print("usage: sweetwater-particles [EFFECT.particle.json | PRESET]", file=sys.stderr)
-        print(f"presets: {', '.join(PRESETS)}", file=sys.stderr)
-        return 2
+PROG = "sweetwater-particles"
+
+
+def _complete_effect(ctx: click.Context, param: click.Parameter, incomplete: str) -> list[CompletionItem]:
+    """Shell completion for EFFECT: the presets, then the shell's own file names."""
+    presets = [CompletionItem(name) for name in PRESETS if name.startswith(incomplete)]
+    return [*presets, CompletionItem(incomplete, type="file")]
+
+
+@click.command(
+    context_settings=CONTEXT_SETTINGS,
+    epilog=help_epilog(
+        PROG,
+        f"Presets: {', '.join(PRESETS)}.",
+        "Relative paths are relative to the working folder. Unsaved edits are autosaved\n"
+        f"every {AUTOSAVE_SECONDS:g} s under $XDG_CACHE_HOME/sweetwater/particle_editor\n"
+        "(default ~/.cache/sweetwater/particle_editor), never beside the sources.\n"
+        "Needs a display (X11 or Wayland; Xvfb works).",
+    ),
+)
+@click.argument("effect", required=False, metavar="[EFFECT.particle.json | PRESET]", shell_complete=_complete_effect)
+@verbosity_options
+@common_options(PROG)
+def command(effect: str | None, verbose: int, quiet: bool) -> int:
+    """Edit a particle effect (emitters, curves, gradients) with a live preview.
+
+    EFFECT is an effect file to open, or the name of a preset to start from (default:
+    the fire preset). A file that does not open shows its error in the window.
+    """
+    console_logging(verbose, quiet)
+    require_display()  # before any GLFW call: no display is one line, not an abort
     document = None
     error = ""
-    if args:
-        if args[0] in PRESETS:
-            document = EffectDocument.from_preset(args[0])
+    if effect is not None:
+        if effect in PRESETS:
+            document = EffectDocument.from_preset(effect)
         else:
             try:
-                document = EffectDocument.open(args[0])
+                document = EffectDocument.open(effect)
             except EffectError as exc:
                 error = str(exc)  # shown in the window; start from a preset instead
     editor = ParticleEditor(document)
@@ -833,3 +914,12 @@ def main(argv: list[str] | None = None) -> int:
         editor.set_status(error)
     editor.run()
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``sweetwater-particles [EFFECT | PRESET]``: the shared conventions of :mod:`game.engine.cli`."""
+    return run(command, PROG, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

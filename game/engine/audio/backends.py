@@ -17,11 +17,10 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from game.engine.audio.sounds import Sound
 from game.engine.log import warn_bad_data
 
 log = logging.getLogger(__name__)
-
-from game.engine.audio.sounds import Sound
 
 LISTENER_Z = 8.0  # metres from the play plane: the camera's distance
 MIN_DISTANCE = 6.0  # full volume inside this (OpenAL inverse-distance clamped)
@@ -221,7 +220,7 @@ def _pcm_source(data: bytes, audio_format: Any) -> Any:
     class PCMSource(StaticSource):
         def __init__(self) -> None:  # skips StaticSource's decoding: the data is ready
             self.audio_format = audio_format
-            self._data = data
+            self._data = data  # type: ignore[assignment]  # pyglet's own __init__ (skipped here) types it None
             self._duration = len(data) / audio_format.bytes_per_second
 
     return PCMSource()
@@ -272,7 +271,7 @@ class _captured_stderr:
         self.text = ""
         self._file = tempfile.TemporaryFile()
         try:
-            self._saved = os.dup(2)
+            self._saved: int | None = os.dup(2)
         except OSError:
             self._saved = None
             return self

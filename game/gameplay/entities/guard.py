@@ -98,6 +98,8 @@ class Guard(Character):
                 self.set_state("alert")
                 self.world.emit("alert", self, position=self.center())
                 return 0.0, 0.0
+            if self.patrol_max <= self.patrol_min:
+                return 0.0, 0.0  # a sentry (patrol 0): stands facing its way, not turning on the spot each step
             x = self.position[0]
             if x >= self.patrol_max:
                 self.facing = -1
@@ -149,6 +151,7 @@ class Guard(Character):
 
     def _shoot(self) -> None:
         player = self.world.player
+        assert player is not None  # guards shoot only at a player they see
         mx, my = self.muzzle()
         px, py = player.center()
         aim = math.atan2(py + 0.2 - my, abs(px - mx))  # at the chest

@@ -224,8 +224,8 @@ def skin_case(data: dict, name: str) -> list[dict[str, np.ndarray]]:
 
 def record(assets: Path) -> None:
     """Write the reference: today's outputs on every case (see the module docstring)."""
+    from game.anim.model import load_model
     from game.anim.skinning import CpuSkin
-    from game.assets.model import load_model
 
     out: dict[str, np.ndarray] = {}
     for rig, (seed, joints, humanoid) in RIGS.items():

@@ -43,8 +43,8 @@ def built(tmp_path_factory):
 @pytest.mark.parametrize("source", MODELS, ids=[d.name for d in MODELS])
 def test_gpu_matches_exact_cpu_skinning(ctx, built, source):
     from game.anim.animator import Animator
+    from game.anim.model import load_model
     from game.anim.skinning import CpuSkin
-    from game.assets.model import load_model
     from game.render.gpu_skinning import GpuSkinner
 
     out, result = built

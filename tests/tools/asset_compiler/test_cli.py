@@ -94,7 +94,7 @@ def test_bad_source_is_one_line_exit_1_and_keeps_old_pack(src, tmp_path):
     result = run("build", src, "-o", out)
     assert result.returncode == 1
     assert "Traceback" not in result.stderr
-    error_lines = [l for l in result.stderr.splitlines() if "alpha.md5mesh" in l]
+    error_lines = [line for line in result.stderr.splitlines() if "alpha.md5mesh" in line]
     assert len(error_lines) == 1 and ":20: tri 0: vertex index out of range" in error_lines[0]
     assert "1 failed" in result.stderr
     assert (out / "models/alpha.swpak").read_bytes() == good  # nothing lost
@@ -126,7 +126,7 @@ def test_inspect_validate_export(src, tmp_path):
     exported = run("export", pack, "-o", obj, "--anim", "wave@0.02")
     assert exported.returncode == 0, exported.stderr
     lines = obj.read_text().splitlines()
-    assert sum(l.startswith("v ") for l in lines) == 3 and sum(l.startswith("f ") for l in lines) == 1
+    assert sum(x.startswith("v ") for x in lines) == 3 and sum(x.startswith("f ") for x in lines) == 1
     assert run("export", pack, "-o", obj, "--anim", "nope@1").returncode == 2
     assert run("export", pack, "-o", obj, "--anim", "wave").returncode == 2
 
@@ -205,7 +205,7 @@ def test_watch_rebuilds_on_change(src, tmp_path):
         daemon=True,
     )
     thread.start()
-    time.sleep(0.3)
+    time.sleep(1.5)  # the observer starts in the thread: give it time on a loaded machine
     (src / "models/beta/wave.md5anim").write_text(ANIM.replace("frameRate 24", "frameRate 12"))
     deadline = time.time() + 10
     while not reports and time.time() < deadline:
@@ -214,3 +214,62 @@ def test_watch_rebuilds_on_change(src, tmp_path):
     thread.join(5)
     assert reports and reports[0].count("built") == 1
     assert [r.job.name for r in reports[0].results if r.status == "built"] == ["beta"]
+
+
+def test_export_and_preview_never_overwrite_a_pack(src, tmp_path):
+    out = tmp_path / "out"
+    run("build", src, "-o", out)
+    pack, other = out / "models/alpha.swpak", out / "models/beta.swpak"
+    before = {p: p.read_bytes() for p in (pack, other)}
+    link = tmp_path / "alias.obj"
+    link.symlink_to(pack)
+    for command in ("export", "preview"):
+        for target in (pack, other, link, out / "models/new.swpak"):
+            result = run(command, pack, "-o", target)
+            assert result.returncode == 1, (command, target, result.stderr)
+            assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
+    assert {p: p.read_bytes() for p in (pack, other)} == before
+    assert run("validate", pack, other).returncode == 0
+
+
+def test_watch_survives_bad_sources(src, tmp_path):
+    """A deeply nested particle file and a new empty level folder are reported; watching goes on."""
+    import time
+
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "tools.asset_compiler.cli", "build", str(src), "-o", str(out), "--watch"],
+        stderr=subprocess.PIPE,
+        stdout=subprocess.DEVNULL,
+        text=True,
+        cwd=REPO,
+        env={**os.environ, "PYTHONPATH": str(REPO)},
+    )
+    try:
+        beta = out / "models/beta.swpak"
+        deadline = time.time() + 30
+        while not beta.exists() and time.time() < deadline:
+            time.sleep(0.1)
+        assert beta.exists()
+        time.sleep(2)  # the watcher starts after the first build
+        (src / "particles").mkdir()
+        (src / "particles/deep.particle.json").write_text('{"a": ' + "[" * 100_000 + "]" * 100_000 + "}")
+        time.sleep(2)
+        (src / "levels/empty").mkdir(parents=True)
+        time.sleep(2)
+        assert proc.poll() is None, proc.stderr.read()
+        before = beta.stat().st_mtime_ns
+        (src / "models/beta/wave.md5anim").write_text(ANIM.replace("frameRate 24", "frameRate 12"))
+        deadline = time.time() + 20
+        while beta.stat().st_mtime_ns == before and time.time() < deadline:
+            time.sleep(0.1)
+        (src / "levels/empty").rmdir()
+        (src / "particles/deep.particle.json").unlink()
+        (src / "models/beta/wave.md5anim").write_text(ANIM.replace("frameRate 24", "frameRate 12"))
+        time.sleep(1)
+        assert proc.poll() is None
+    finally:
+        proc.terminate()
+        _, err = proc.communicate(timeout=10)
+    assert "Traceback" not in err
+    assert "deep.particle.json" in err and "levels/empty" in err, err

@@ -10,18 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-
-def srgb_to_linear(values: np.ndarray) -> np.ndarray:
-    """sRGB-encoded floats in [0, 1] to linear light (the IEC 61966-2-1 curve)."""
-    v = np.asarray(values, dtype=np.float32)
-    return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4).astype(np.float32)
-
-
-def linear_to_srgb(values: np.ndarray) -> np.ndarray:
-    """Linear light in [0, 1] to sRGB-encoded floats."""
-    v = np.clip(np.asarray(values, dtype=np.float32), 0.0, 1.0)
-    return np.where(v <= 0.0031308, v * 12.92, 1.055 * np.power(v, 1.0 / 2.4) - 0.055).astype(np.float32)
-
+from game.color import linear_to_srgb, srgb_to_linear
 
 _DECODE = srgb_to_linear(np.arange(256, dtype=np.float32) / 255.0)
 _ENCODE_STEPS = 1 << 16
@@ -64,7 +53,10 @@ def _halve_axis(image: np.ndarray, axis: int) -> np.ndarray:
         shape = image.shape[:axis] + (n // 2, 2) + image.shape[axis + 1 :]
         return image.reshape(shape).mean(axis=axis + 1, dtype=np.float32)
     half = n // 2
-    take = lambda start, stop, step=1: np.take(image, np.arange(start, stop, step), axis=axis)  # noqa: E731
+
+    def take(start: int, stop: int, step: int = 1) -> np.ndarray:
+        return np.take(image, np.arange(start, stop, step), axis=axis)
+
     if n % 2 == 0:
         return (take(0, n, 2) + take(1, n, 2)) * 0.5
     # odd: a 3-tap box on the last output, 2-tap elsewhere
