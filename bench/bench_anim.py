@@ -19,6 +19,7 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import os
 import subprocess
@@ -214,9 +215,15 @@ def bench_skinning(figures: dict) -> None:
     np.testing.assert_allclose(skin.positions(mats), matrix @ stacked, atol=1e-9)
     t_exact = cpu_time(lambda: skin.positions(mats), 7, 3)
     t_skin = cpu_time(lambda: skin.skin(mats32), 9, 5)
+    no_tangents = copy.copy(skin)  # the same mesh without its tangents
+    no_tangents.bind_tangents = None
+    t_skin_normals = cpu_time(lambda: no_tangents.skin(mats32), 9, 5)
     t_skin_wall = best_time(lambda: skin.skin(mats32), 9, 5)
     t_skin_all = best_time(lambda: skin.skin(mats32, parallel=True), 9, 5)
     figures["skin_100k_x4: numba exact positions (float64) Mverts/s per core (cpu)"] = verts / t_exact / 1e6
+    figures["skin_100k_x4: numba positions + normals Mverts/s per core (cpu; target >= 40)"] = (
+        verts / t_skin_normals / 1e6
+    )
     figures["skin_100k_x4: numba positions + normals + tangents Mverts/s per core (cpu; target >= 40)"] = (
         verts / t_skin / 1e6
     )
