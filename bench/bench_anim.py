@@ -6,6 +6,8 @@
   at weight 1, and layers 1-2 fading at 0.5 (all three sampled and blended); numba on
   one core (target <= 1.5 ms), and over all cores; the baseline is today's numpy code
   (``sample_blended`` + ``compose_matrices``, still the fallback without numba);
+- local-to-model alone, 100 characters (2x ozz's 0.10 ms: <= 0.2 ms), kernel vs numpy
+  ``compose_matrices`` (blending is fused with sampling in the kernel: no figure alone);
 - one character, ``Animator.model_matrices`` (target <= 30 us), kernels vs numpy;
 - 1024 characters over all cores (ozz: about 1.6 ms on 2 cores);
 - skinning 100k vertices x 4 influences, every weight: positions, and positions +
@@ -139,6 +141,40 @@ def bench_animation(figures: dict) -> None:
         figures[f"anim_1024_characters_fading_ms ({os.cpu_count()} cores; ozz about 1.6 on 2)"] = t_1024 * 1e3
 
 
+def bench_compose(figures: dict) -> None:
+    """Local-to-model alone (the issue's third stage), 100 characters x 60 joints: the
+    kernels' quaternion-translation composition beside the numpy ``compose_matrices``."""
+    from numba import njit
+
+    from game.anim import jit, kernels
+    from game.anim.quat import qnormalize
+    from game.anim.skeleton import compose_matrices
+
+    if jit.kernels() is None:
+        return
+    skeleton = workload(1)[0]
+    rng = np.random.default_rng(5)
+    pos = rng.normal(size=(100, skeleton.num_joints, 3)).astype(np.float32)
+    quat = qnormalize(rng.normal(size=(100, skeleton.num_joints, 4))).astype(np.float32)
+    local = np.ascontiguousarray(np.concatenate([pos, quat], axis=2), np.float64)
+    parents = np.asarray(skeleton.parents, np.int64)
+    compose = kernels.compose
+
+    @njit
+    def compose_all(parents, local, out, scratch):
+        for n in range(local.shape[0]):
+            compose(parents, local[n], scratch, out, n)
+
+    out = np.empty((100, skeleton.num_joints, 4, 4))
+    scratch = np.empty((skeleton.num_joints, 7))
+    compose_all(parents, local, out, scratch)
+    np.testing.assert_allclose(out, compose_matrices(skeleton.parents, skeleton.levels, pos, quat), atol=2e-5)
+    c_numpy = cpu_time(lambda: compose_matrices(skeleton.parents, skeleton.levels, pos, quat), 5, 3)
+    c_kernel = cpu_time(lambda: compose_all(parents, local, out, scratch), 9, 20)
+    figures["local_to_model_100x60: numpy compose_matrices cpu ms (baseline)"] = c_numpy * 1e3
+    figures["local_to_model_100x60: numba cpu ms (ozz 0.10; 2x ozz: target <= 0.2)"] = c_kernel * 1e3
+
+
 def synthetic_mesh(verts: int, joints: int, influences: int, seed: int = 0):
     rng = np.random.default_rng(seed)
     count = np.full(verts, influences)
@@ -263,6 +299,7 @@ def bench_jit(figures: dict) -> None:
 def run() -> dict:
     figures: dict = {}
     bench_animation(figures)
+    bench_compose(figures)
     bench_skinning(figures)
     bench_jit(figures)
     return figures
