@@ -108,21 +108,28 @@ def bench_frame(figures: dict, assets: Path, trees: dict[str, Path], guards: tup
             figures[f"{tag}: baseline / today"] = cpu["baseline"] / cpu["today"]
 
 
-def bench_cold_start(figures: dict, assets: Path, trees: dict[str, Path], repeats: int = 3) -> None:
+def bench_cold_start(figures: dict, assets: Path, trees: dict[str, Path], repeats: int = 5) -> None:
     """From the game's first import to its first level frame finished (the interpreter's own
-    start is the same for both trees), best of ``repeats``, the trees alternating."""
+    start is the same for both trees), best of ``repeats``, the trees alternating: wall
+    time, and the process's CPU time (the steadier figure on a shared machine)."""
     best: dict[str, float] = {}
+    cpu: dict[str, float] = {}
     ready = []
     for _ in range(repeats):
         for name, tree in trees.items():
             lines = dict(line.split(" ", 1) for line in probe(tree, "coldstart", assets).strip().splitlines())
             best[name] = min(best.get(name, float("inf")), float(lines["first_frame"].split()[0]))
+            cpu[name] = min(cpu.get(name, float("inf")), float(lines["first_frame_cpu"]))
             if "jit_ready" in lines:
                 ready.append(float(lines["jit_ready"].split()[0]))
     figures["cold_start_to_first_frame_s: today (target <= baseline)"] = best["today"]
     if "baseline" in best:
         figures["cold_start_to_first_frame_s: baseline"] = best["baseline"]
         figures["cold_start: today / baseline"] = best["today"] / best["baseline"]
+    figures["cold_start_to_first_frame_cpu_s: today (all the process's threads)"] = cpu["today"]
+    if "baseline" in cpu:
+        figures["cold_start_to_first_frame_cpu_s: baseline"] = cpu["baseline"]
+        figures["cold_start cpu: today / baseline (target <= 1)"] = cpu["today"] / cpu["baseline"]
     if ready:
         figures["cold_start: kernels loaded after the first frame s (numpy until then)"] = min(ready)
 

@@ -1,7 +1,7 @@
 """Measurements of the game run in a fresh process, so that bench_game can run the same
 code against today's tree and a baseline tree (``PYTHONPATH=<tree>``) in one run.
 
-    python -m bench.game_probe coldstart ASSETS     -> prints "first_frame <seconds>" ...
+    python -m bench.game_probe coldstart ASSETS     -> prints "first_frame <seconds>" ..., "first_frame_cpu <s>"
     python -m bench.game_probe frame ASSETS GUARDS PARTICLES -> prints one JSON line
 
 Uses only APIs that the baseline (bench_game.BASELINE_REF) already had.
@@ -21,6 +21,7 @@ def coldstart(assets: Path) -> None:
     """The game's start to its first rendered level frame (what ``sweetwater --level``
     does): imports, GL context, session, level, one step, one frame, finished."""
     t0 = time.perf_counter()
+    c0 = time.process_time()
     from game.app.session import Session
     from game.engine.events import PlayerInput
     from game.render.context import RenderTarget, create_headless_context
@@ -35,7 +36,9 @@ def coldstart(assets: Path) -> None:
     session.render(target, 1.0)
     ctx.finish()
     t3 = time.perf_counter()
+    cpu = time.process_time() - c0  # all of this process's threads (llvmpipe's too): immune to other processes
     print(f"first_frame {t3 - t0:.4f} imports {t1 - t0:.4f} load {t2 - t1:.4f} frame {t3 - t2:.4f}", flush=True)
+    print(f"first_frame_cpu {cpu:.4f}", flush=True)
     try:  # today's tree: the game starts loading the kernels with its second frame
         from game.anim import jit
 
