@@ -105,6 +105,9 @@ def _load() -> None:
             if os.environ.get("SWEETWATER_JIT", "1").strip() in ("0", "off", "false", "no"):
                 raise ImportError("disabled by SWEETWATER_JIT")
             os.environ.setdefault("NUMBA_CACHE_DIR", str(cache_dir()))
+            # OpenMP first: numba probes TBB first by default and warns when the installed
+            # TBB is too old, then takes OpenMP anyway
+            os.environ.setdefault("NUMBA_THREADING_LAYER_PRIORITY", "omp workqueue tbb")
             background = threading.current_thread() is _thread
             if background and not cache_is_warm():
                 _phase[0] = "child"
