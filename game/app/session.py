@@ -44,10 +44,16 @@ class Session:
 
     def __init__(self, ctx, assets: Path, seed: int, start_screen: str, debug_view: bool = False, quality=None) -> None:
         """quality: a game.render.quality.Quality (default: full)."""
+        from game.anim import jit
         from game.gameplay.flow import GameFlow
         from game.gameplay.hud import HudOverlay
         from game.render.quality import FULL
         from game.render.renderer import Renderer
+
+        # numba loads on a thread once the first frame is out (see render); until then
+        # the numpy animation code, with the same results, so no frame waits for it
+        jit.prefer_background()
+        self._frames = 0
 
         self.ctx = ctx
         self.assets = assets
@@ -103,6 +109,11 @@ class Session:
         """Draw the frame into ``target`` with the HUD over it; with ``output`` (a
         game.render.present.ScaledOutput of the window's size) the 3D frame in ``target``
         is scaled up into it and the HUD is drawn at the output's size."""
+        self._frames += 1
+        if self._frames == 2:  # the first frame has been shown: start loading the kernels
+            from game.anim import jit
+
+            jit.start_loading()
         stats = None
         if self.view is not None and self.flow.world is not None:
             self.view.debug = self.debug_view
