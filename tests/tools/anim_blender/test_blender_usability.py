@@ -419,7 +419,8 @@ def case_budget(tmp: Path) -> None:
     slow_fps, slow_renders = rate(60)
     assert slow_renders >= 3, "the preview still plays"
     assert editor.budget.scale < 1.0, "fewer pixels when slow"
-    assert slow_fps >= 0.55 * ui_fps, (slow_fps, ui_fps)
+    # the budget aims at 30 frames/s; when the window alone is slower, at most of its own rate
+    assert slow_fps >= min(0.55 * ui_fps, 0.8 * 30), (slow_fps, ui_fps)
     print(
         f"blender: {real_fps:.1f} frames/s with the idle mix ({real_renders / 60 * real_fps:.1f} previews/s), "
         f"{ui_fps:.1f} without drawing; a 150 ms preview: {slow_fps:.1f} frames/s at scale {editor.budget.scale}"
