@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -12,14 +13,18 @@ from hypothesis import settings
 # Property tests explore the same examples on every run: CI is reproducible, and a
 # failure seen once is seen again.
 settings.register_profile("sweetwater", derandomize=True, deadline=None)
-# `make fuzz` (SWEETWATER_FUZZ=long): the fuzz suite's long run, still derandomized so that
-# its figures are reproduced by the same command (tests/fuzz/helpers.py reads the count)
-# SWEETWATER_FUZZ=long: 600 examples a test (about 10 minutes for the suite); a number: that many
+# `make fuzz` (SWEETWATER_FUZZ=600; "long" is 600 too): the fuzz suite's long run with that many
+# examples a test (about 10 minutes), still derandomized so that its figures are reproduced
+# by the same command (tests/fuzz/helpers.py reads the count)
 _FUZZ = os.environ.get("SWEETWATER_FUZZ", "")
 settings.register_profile(
     "fuzz", parent=settings.get_profile("sweetwater"), max_examples=int(_FUZZ) if _FUZZ.isdigit() else 600
 )
 settings.load_profile("fuzz" if os.environ.get("SWEETWATER_FUZZ") else "sweetwater")
+
+# Compiled animation kernels: one cache for the whole run (and the next), not one per
+# test's temporary XDG_CACHE_HOME, which would compile them again in every process.
+os.environ.setdefault("NUMBA_CACHE_DIR", str(Path(tempfile.gettempdir()) / f"sweetwater-numba-{os.getuid()}"))
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / "shared"
