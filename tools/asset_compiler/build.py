@@ -5,6 +5,12 @@ names and contents of its inputs. File contents are hashed once and remembered b
 (size, mtime) in the cache, so a no-op rebuild reads only directory entries and stats.
 Outputs are written atomically by the worker that bakes them; the manifest
 (``OUT/manifest.json``) lists every output with its hash, deterministically.
+
+Two seams let a build grow past one machine: an *executor* bakes the jobs
+(:class:`LocalExecutor`, this machine's processes, or
+:class:`tools.asset_compiler.remote.DaskExecutor`, a dask.distributed cluster), and an
+optional shared *cache* (:class:`tools.asset_compiler.cache.BuildCache`) is asked for
+each job before it is baked and given each pack after (docs/distributed-builds.md).
 """
 
 from __future__ import annotations
@@ -18,11 +24,14 @@ from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 from tools.asset_compiler import COMPILER_VERSION
-from tools.asset_compiler.errors import BuildWarnings, SourceError
-from tools.asset_compiler.jobs import BuildJob, bake_job, discover_all
+from tools.asset_compiler.errors import SourceError
+from tools.asset_compiler.jobs import BuildJob, bake_bytes, discover_all
+
+if TYPE_CHECKING:
+    from tools.asset_compiler.cache import BuildCache
 
 CACHE_NAME = ".sweetwater-cache.json"
 MANIFEST_NAME = "manifest.json"
@@ -31,7 +40,7 @@ MANIFEST_NAME = "manifest.json"
 @dataclass
 class JobResult:
     job: BuildJob
-    status: str  # "built", "up-to-date", "failed", "would-build"
+    status: str  # "built", "from-cache", "up-to-date", "failed", "would-build"
     sha256: str = ""
     size: int = 0
     error: str = ""
@@ -52,8 +61,28 @@ class BuildReport:
     def ok(self) -> bool:
         return self.count("failed") == 0
 
+    @property
+    def from_cache(self) -> int:
+        """Outputs copied from the shared cache instead of baked."""
+        return self.count("from-cache")
+
+    def counts(self) -> dict[str, Any]:
+        """The figures CI reads (``build --json``)."""
+        return {
+            "built": self.count("built"),
+            "from_cache": self.from_cache,
+            "up_to_date": self.count("up-to-date"),
+            "would_build": self.count("would-build"),
+            "failed": self.count("failed"),
+            "removed": len(self.removed),
+            "seconds": round(self.seconds, 3),
+        }
+
     def summary(self) -> str:
-        parts = [f"{self.count('built')} built", f"{self.count('up-to-date')} up to date"]
+        parts = [f"{self.count('built')} built"]
+        if self.from_cache:
+            parts.append(f"{self.from_cache} from cache")
+        parts.append(f"{self.count('up-to-date')} up to date")
         if self.count("would-build"):
             parts.append(f"{self.count('would-build')} would build")
         if self.removed:
@@ -104,31 +133,31 @@ def _relative(value: Any, root: Path) -> Any:
 def run_job(job: BuildJob, out_root: str) -> JobResult:
     """Bake one job and write its pack (runs in a worker process)."""
     started = time.perf_counter()
-    from game.assets.pack import atomic_write_bytes, encode_pack
+    from game.assets.pack import atomic_write_bytes
 
-    warnings = BuildWarnings()
+    baked = bake_bytes(job)
+    if baked.data is None:
+        return JobResult(
+            job, "failed", error=baked.error, warnings=baked.warnings, seconds=time.perf_counter() - started
+        )
     try:
-        meta, arrays = bake_job(job, warnings)
-        data = encode_pack(meta, arrays)
-        atomic_write_bytes(Path(out_root) / job.output, data)
-    except SourceError as exc:
-        return JobResult(job, "failed", error=str(exc), warnings=warnings.lines, seconds=time.perf_counter() - started)
-    except Exception as exc:  # an importer bug: report it, with a traceback under --debug
+        atomic_write_bytes(Path(out_root) / job.output, baked.data)
+    except Exception as exc:
         detail = traceback.format_exc() if os.environ.get("SWEETWATER_DEBUG") else ""
         return JobResult(
             job,
             "failed",
             error=f"{job.inputs[0] if job.inputs else job.name}: "
             f"internal error: {type(exc).__name__}: {exc}\n{detail}".rstrip(),
-            warnings=warnings.lines,
+            warnings=baked.warnings,
             seconds=time.perf_counter() - started,
         )
     return JobResult(
         job,
         "built",
-        sha256=hashlib.sha256(data).hexdigest(),
-        size=len(data),
-        warnings=warnings.lines,
+        sha256=hashlib.sha256(baked.data).hexdigest(),
+        size=len(baked.data),
+        warnings=baked.warnings,
         seconds=time.perf_counter() - started,
     )
 
@@ -149,11 +178,15 @@ def build(
     dry_run: bool = False,
     progress: Callable[[JobResult], None] | None = None,
     discovered: list[BuildJob] | None = None,
+    executor: Executor | None = None,
+    shared_cache: BuildCache | None = None,
 ) -> BuildReport:
     """Build everything under ``src_root`` into ``out_root``; see the module docstring.
 
     ``discovered``: the jobs of ``discover_all(src_root)`` when the caller has them already
-    (the CLI counts them for its progress bar), so a build discovers once.
+    (the CLI counts them for its progress bar), so a build discovers once. ``executor``:
+    who bakes (default: ``LocalExecutor(jobs)``). ``shared_cache``: a cache to read before
+    baking and fill after (``--force`` bakes anyway, and refreshes the entries).
     """
     started = time.perf_counter()
     src_root, out_root = Path(src_root), Path(out_root)
@@ -187,9 +220,16 @@ def build(
             todo.append((job, key))
 
     keys = dict((job.output, key) for job, key in todo)
-    for result in _bake_all([job for job, _ in todo], out_root, jobs, progress):
+    if shared_cache is not None:
+        todo = _from_cache(todo, src_root, out_root, shared_cache, force, results, progress)
+    baker = executor if executor is not None else LocalExecutor(jobs)
+    for result in baker.bake([job for job, _ in todo], src_root, out_root, progress):
         results.append(result)
-        if result.status == "built":
+        if shared_cache is not None and result.status == "built":
+            job = result.job
+            shared_cache.store(job, keys[job.output], out_root / job.output, result.sha256, result.warnings, src_root)
+    for result in results:
+        if result.status in ("built", "from-cache"):
             job = result.job
             outputs[job.output] = {
                 "key": keys[job.output],
@@ -212,6 +252,57 @@ def build(
         _write_state(out_root, outputs, hashes, all_jobs, src_root)
     results.sort(key=lambda r: r.job.output)
     return BuildReport(results, time.perf_counter() - started, removed)
+
+
+def _from_cache(
+    todo: list[tuple[BuildJob, str]],
+    src_root: Path,
+    out_root: Path,
+    cache: BuildCache,
+    force: bool,
+    results: list[JobResult],
+    progress: Callable[[JobResult], None] | None,
+) -> list[tuple[BuildJob, str]]:
+    """Copy the jobs the cache holds (verified) into OUT; the rest still have to be baked."""
+    from game.assets.fileio import atomic_write_bytes
+
+    found = set()
+    for job, hit in cache.lookup(todo, src_root, read=not force):
+        atomic_write_bytes(out_root / job.output, hit.data)
+        result = JobResult(job, "from-cache", sha256=hit.sha256, size=len(hit.data), warnings=hit.warnings)
+        results.append(result)
+        found.add(job.output)
+        if progress:
+            progress(result)
+    return [(job, key) for job, key in todo if job.output not in found]
+
+
+class Executor(Protocol):
+    """Who bakes a build's jobs: each result comes back (to ``progress`` too) once its pack is in OUT."""
+
+    def bake(
+        self,
+        todo: list[BuildJob],
+        src_root: Path,
+        out_root: Path,
+        progress: Callable[[JobResult], None] | None,
+    ) -> list[JobResult]: ...
+
+
+@dataclass
+class LocalExecutor:
+    """This machine's processes (``-j``): each worker writes its own pack."""
+
+    jobs: int = 1
+
+    def bake(
+        self,
+        todo: list[BuildJob],
+        src_root: Path,
+        out_root: Path,
+        progress: Callable[[JobResult], None] | None,
+    ) -> list[JobResult]:
+        return _bake_all(todo, out_root, self.jobs, progress)
 
 
 def _bake_all(

@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import json
 import sys
+import time
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -55,6 +57,37 @@ def cli() -> None:
 @click.option(
     "--check-determinism", is_flag=True, help="Build twice from scratch into temporary folders and compare every byte."
 )
+@click.option(
+    "--scheduler",
+    metavar="ADDRESS",
+    envvar="SWEETWATER_SCHEDULER",
+    help="Bake on a dask.distributed cluster: its scheduler, e.g. tcp://farm:8786 [env SWEETWATER_SCHEDULER].",
+)
+@click.option(
+    "--connect-timeout",
+    default=10.0,
+    show_default=True,
+    type=click.FloatRange(0.1, 600.0),
+    help="Seconds to wait for the scheduler to answer.",
+)
+@click.option("--fallback-local", is_flag=True, help="If the scheduler can't be reached, warn and bake here instead.")
+@click.option(
+    "--cache",
+    "cache_url",
+    metavar="URL",
+    envvar="SWEETWATER_CACHE",
+    help="A shared cache of baked packs: a folder, file://, s3://bucket/prefix, any fsspec URL [env SWEETWATER_CACHE].",
+)
+@click.option(
+    "--cache-option",
+    "cache_options",
+    multiple=True,
+    metavar="KEY=VALUE",
+    help="An fsspec storage option for --cache (repeatable), e.g. endpoint_url=http://minio:9000.",
+)
+@click.option(
+    "--json", "as_json", is_flag=True, help="End with one JSON line: built, from_cache, up_to_date, failed, seconds."
+)
 def build(
     src: Path,
     out: Path,
@@ -65,8 +98,18 @@ def build(
     quiet: bool,
     watch: bool,
     check_determinism: bool,
+    scheduler: str | None,
+    connect_timeout: float,
+    fallback_local: bool,
+    cache_url: str | None,
+    cache_options: tuple[str, ...],
+    as_json: bool,
 ) -> None:
-    """Bake every asset under SRC into OUT (incremental: unchanged sources are skipped)."""
+    """Bake every asset under SRC into OUT (incremental: unchanged sources are skipped).
+
+    With --scheduler the bakes run on a dask cluster's workers; with --cache packs
+    another build already made are copied instead of baked (docs/distributed-builds.md).
+    """
     if check_determinism:
         from tools.asset_compiler.build import check_determinism as run_check
 
@@ -77,28 +120,109 @@ def build(
             raise SystemExit(1)
         click.echo("deterministic: two clean builds gave identical bytes")
         return
-    if not watch:
-        _build_once(src, out, jobs, force, dry_run, verbose, quiet)
-        return
-    from tools.asset_compiler.watch import report_failure, watch_sources
+    status = _StatusLine(verbose, quiet)
+    setup: dict[str, Any] = {"cache": _open_cache(cache_url, cache_options), "as_json": as_json, "status": status}
+    if scheduler:
+        setup["executor"] = _connect(scheduler, connect_timeout, fallback_local, status)
+    try:
+        if not watch:
+            _build_once(src, out, jobs, force, dry_run, verbose, quiet, **setup)
+            return
+        from tools.asset_compiler.watch import report_failure, watch_sources
+
+        try:
+            _build_once(src, out, jobs, force, dry_run, verbose, quiet, exit_on_error=False, **setup)
+        except Exception as exc:  # noqa: BLE001 - watch mode reports and goes on watching
+            report_failure(exc)
+        click.echo(f"watching {src} (Ctrl+C to stop); bad sources are reported and watching goes on", err=True)
+        watch_sources(
+            src, lambda: _build_once(src, out, jobs, False, False, verbose, quiet, exit_on_error=False, **setup)
+        )
+    finally:
+        if setup.get("executor") is not None:
+            setup["executor"].close()
+
+
+def _open_cache(url: str | None, options: tuple[str, ...]):
+    """The --cache, or None; fsspec is imported only when there is one."""
+    if not url:
+        return None
+    from tools.asset_compiler.cache import BuildCache, parse_storage_options
 
     try:
-        _build_once(src, out, jobs, force, dry_run, verbose, quiet, exit_on_error=False)
-    except Exception as exc:  # noqa: BLE001 - watch mode reports and goes on watching
-        report_failure(exc)
-    click.echo(f"watching {src} (Ctrl+C to stop); bad sources are reported and watching goes on", err=True)
-    watch_sources(src, lambda: _build_once(src, out, jobs, False, False, verbose, quiet, exit_on_error=False))
+        storage_options = parse_storage_options(options)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), param_hint="--cache-option") from None
+    return BuildCache(url, storage_options, warn=lambda line: click.echo(line, err=True))
+
+
+def _connect(address: str, timeout: float, fallback_local: bool, status: _StatusLine):
+    """A connected DaskExecutor, or None (after a warning) with --fallback-local."""
+    try:
+        from tools.asset_compiler.remote import DaskExecutor, SchedulerUnreachable
+    except ImportError as exc:
+        missing = f"{exc.name} is not installed"
+        raise Failure(
+            f"--scheduler needs dask and distributed ({missing}): pip install 'sweetwater[distributed]'"
+        ) from None
+    executor = DaskExecutor(address, connect_timeout=timeout, status=status.show)
+    try:
+        executor.connect()
+    except SchedulerUnreachable as exc:
+        if not fallback_local:
+            raise Failure(str(exc)) from None
+        click.echo(f"warning: {exc}; baking here instead (--fallback-local)", err=True)
+        return None
+    return executor
+
+
+class _StatusLine:
+    """A remote build's progress (jobs done / queued / running per worker) on stderr: one
+    line rewritten in place on a terminal, else a line every few seconds."""
+
+    def __init__(self, verbose: int, quiet: bool) -> None:
+        self.quiet, self.tty = quiet, sys.stderr.isatty()
+        self.every = 0.25 if self.tty else (2.0 if verbose else 10.0)
+        self.last, self.shown, self.width = 0.0, "", 0
+
+    def show(self, status: Any) -> None:
+        now = time.monotonic()
+        line = status.line()
+        if self.quiet or line == self.shown or (now - self.last < self.every and status.done < status.total):
+            return
+        self.last, self.shown = now, line
+        if self.tty:
+            click.echo("\r" + line.ljust(self.width), nl=False, err=True)
+            self.width = len(line)
+        else:
+            click.echo(line, err=True)
+
+    def end(self) -> None:
+        if self.tty and self.width:
+            click.echo("", err=True)
+        self.width, self.shown = 0, ""
 
 
 def _build_once(
-    src: Path, out: Path, jobs: int, force: bool, dry_run: bool, verbose: bool, quiet: bool, exit_on_error: bool = True
+    src: Path,
+    out: Path,
+    jobs: int,
+    force: bool,
+    dry_run: bool,
+    verbose: bool,
+    quiet: bool,
+    exit_on_error: bool = True,
+    executor: Any = None,
+    cache: Any = None,
+    as_json: bool = False,
+    status: _StatusLine | None = None,
 ) -> bool:
     from tools.asset_compiler.build import build as run_build
     from tools.asset_compiler.jobs import discover_all
 
     discovered = discover_all(src) if src.is_dir() else None
     total = len(discovered or ())
-    show_bar = not quiet and not verbose and sys.stderr.isatty() and total > 1
+    show_bar = not quiet and not verbose and sys.stderr.isatty() and total > 1 and executor is None
     bar = click.progressbar(length=total, label="baking", file=sys.stderr) if show_bar else None
 
     def progress(result) -> None:
@@ -106,14 +230,28 @@ def _build_once(
             bar.update(1)
         if verbose and result.status == "built":
             click.echo(f"built {result.job.output} ({result.size} bytes, {result.seconds:.2f} s)")
+        elif verbose and result.status == "from-cache":
+            click.echo(f"from cache {result.job.output} ({result.size} bytes)")
 
     if bar is not None:
         bar.__enter__()
     try:
-        report = run_build(src, out, jobs=jobs, force=force, dry_run=dry_run, progress=progress, discovered=discovered)
+        report = run_build(
+            src,
+            out,
+            jobs=jobs,
+            force=force,
+            dry_run=dry_run,
+            progress=progress,
+            discovered=discovered,
+            executor=executor,
+            shared_cache=cache,
+        )
     finally:
         if bar is not None:
             bar.__exit__(None, None, None)
+        if status is not None:
+            status.end()
     for result in report.results:
         for line in result.warnings:
             click.echo(line, err=True)
@@ -124,10 +262,88 @@ def _build_once(
         elif result.status == "would-build":
             click.echo(f"would build {result.job.output}")
     if not quiet or not report.ok:
-        click.echo(report.summary(), err=not report.ok)
+        click.echo(report.summary(), err=not report.ok or as_json)
+    if as_json:
+        click.echo(json.dumps(report.counts(), sort_keys=True))
     if not report.ok and exit_on_error:
         raise SystemExit(1)
     return report.ok
+
+
+@cli.group("cache")
+def cache_group() -> None:
+    """Look after a shared build cache (the URL of build --cache; docs/distributed-builds.md)."""
+
+
+_CACHE_URL = click.argument("url", envvar="SWEETWATER_CACHE")
+_CACHE_OPTIONS = click.option(
+    "--cache-option", "cache_options", multiple=True, metavar="KEY=VALUE", help="An fsspec storage option (repeatable)."
+)
+
+
+def _strict_cache(url: str, options: tuple[str, ...]):
+    cache = _open_cache(url, options)
+    cache.open(strict=True)
+    return cache
+
+
+@cache_group.command("stats")
+@_CACHE_URL
+@_CACHE_OPTIONS
+@click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
+def cache_stats(url: str, cache_options: tuple[str, ...], as_json: bool) -> None:
+    """Entries and bytes in the cache at URL, by kind, and the oldest and newest entry."""
+    from tools.asset_compiler.cache import format_bytes
+
+    stats = _strict_cache(url, cache_options).stats()
+    if as_json:
+        click.echo(json.dumps(stats.as_dict(), indent=2, sort_keys=True))
+        return
+    click.echo(f"{url}: {stats.entries} entries, {format_bytes(stats.bytes)}")
+    for kind, figures in sorted(stats.by_kind.items()):
+        click.echo(f"  {kind:<10} {figures['entries']:>7} entries {format_bytes(figures['bytes']):>12}")
+    now = time.time()
+    if stats.oldest is not None and stats.newest is not None:
+        click.echo(f"oldest written {_age(now - stats.oldest)} ago, newest {_age(now - stats.newest)} ago")
+    if stats.temporaries:
+        click.echo(f"{stats.temporaries} unfinished writes (prune removes those over an hour old)")
+
+
+def _age(seconds: float) -> str:
+    seconds = max(0.0, seconds)
+    for unit, size in (("d", 86400), ("h", 3600), ("min", 60)):
+        if seconds >= size:
+            return f"{seconds / size:.1f} {unit}"
+    return f"{seconds:.0f} s"
+
+
+def _byte_size(ctx: click.Context, param: click.Parameter, value: str) -> int:
+    from tools.asset_compiler.cache import parse_byte_size
+
+    try:
+        return parse_byte_size(value)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc)) from None
+
+
+@cache_group.command("prune")
+@_CACHE_URL
+@_CACHE_OPTIONS
+@click.option(
+    "--max-size", required=True, callback=_byte_size, metavar="SIZE", help="Keep at most this much, e.g. 20G, 500M."
+)
+@click.option("--dry-run", is_flag=True, help="Say what would be removed; remove nothing.")
+def cache_prune(url: str, cache_options: tuple[str, ...], max_size: int, dry_run: bool) -> None:
+    """Remove the oldest entries until the cache at URL holds at most --max-size."""
+    from tools.asset_compiler.cache import format_bytes
+
+    report = _strict_cache(url, cache_options).prune(max_size, dry_run=dry_run)
+    verb = "would remove" if dry_run else "removed"
+    click.echo(
+        f"{verb} {report.removed} entries ({format_bytes(report.removed_bytes)}), "
+        f"kept {report.kept} ({format_bytes(report.kept_bytes)})"
+        + (f"; {verb} {report.temporaries} stale temporaries" if report.temporaries else "")
+    )
 
 
 @cli.command()

@@ -20,11 +20,13 @@ version; an unchanged hash means the output is up to date and is not rewritten.
 from __future__ import annotations
 
 import importlib
+import os
+import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from tools.asset_compiler.errors import BuildWarnings
+from tools.asset_compiler.errors import BuildWarnings, SourceError
 
 
 @dataclass(frozen=True)
@@ -67,6 +69,35 @@ def discover_kind(kind: str, src_root: Path) -> list[BuildJob]:
 def bake_job(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
     """Bake one job with its kind's ``bake`` (imported on first use: workers pay for what they bake)."""
     return importlib.import_module(f"{IMPORTERS[job.kind]}.bake").bake(job, warnings)
+
+
+@dataclass
+class BakedBytes:
+    """One job baked to its pack's bytes, or its one-line error; both with the warnings."""
+
+    data: bytes | None
+    error: str = ""
+    warnings: list[str] = field(default_factory=list)
+
+
+def bake_bytes(job: BuildJob) -> BakedBytes:
+    """Bake one job to the bytes of its pack, writing nothing: the one bake entry of a local
+    worker process and of a remote one (tools/asset_compiler/portable.py), so both report
+    bad input and importer bugs alike."""
+    from game.assets.pack import encode_pack
+
+    warnings = BuildWarnings()
+    try:
+        meta, arrays = bake_job(job, warnings)
+        return BakedBytes(encode_pack(meta, arrays), warnings=warnings.lines)
+    except SourceError as exc:
+        return BakedBytes(None, str(exc), warnings.lines)
+    except Exception as exc:  # an importer bug: report it, with a traceback under --debug
+        detail = traceback.format_exc() if os.environ.get("SWEETWATER_DEBUG") else ""
+        where = job.inputs[0] if job.inputs else job.name
+        return BakedBytes(
+            None, f"{where}: internal error: {type(exc).__name__}: {exc}\n{detail}".rstrip(), warnings.lines
+        )
 
 
 def discover_all(src_root: Path) -> list[BuildJob]:

@@ -1,0 +1,26 @@
+"""The bake of the test-only blocking kind: wait at the rendezvous, then pack the text."""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+from tools.asset_compiler.errors import BuildWarnings
+from tools.asset_compiler.jobs import BakeResult, BuildJob
+
+WAIT_SECONDS = 120.0
+
+
+def bake(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
+    rendezvous = job.settings.get("rendezvous")
+    if rendezvous:
+        folder = Path(rendezvous)
+        (folder / f"started-{os.getpid()}").write_text(str(os.getpid()))
+        deadline = time.monotonic() + WAIT_SECONDS
+        while not (folder / "release").exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+    data = Path(job.inputs[0]).read_bytes()
+    return {"kind": "blocking", "name": job.name}, {"text": np.frombuffer(data, dtype=np.uint8)}
