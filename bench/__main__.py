@@ -48,7 +48,7 @@ def _names(ctx: click.Context, param: click.Parameter, values: tuple[str, ...]) 
 @verbosity_options
 @common_options(PROG)
 def command(names: list[str], as_json: bool, verbose: int, quiet: bool) -> int:
-    """Run the benchmarks (NAME: md5, render, particles, levels, game; default all) and print one table.
+    """Run the benchmarks (NAME: md5, render, particles, levels, game, distributed; default all) and print one table.
 
     Each figure is measured beside its baseline in the same run. A benchmark that
     fails is one line (--debug: its traceback) and does not stop the others; the exit

@@ -264,12 +264,9 @@ def _from_cache(
     progress: Callable[[JobResult], None] | None,
 ) -> list[tuple[BuildJob, str]]:
     """Copy the jobs the cache holds (verified) into OUT; the rest still have to be baked."""
-    from game.assets.fileio import atomic_write_bytes
-
     found = set()
-    for job, hit in cache.lookup(todo, src_root, read=not force):
-        atomic_write_bytes(out_root / job.output, hit.data)
-        result = JobResult(job, "from-cache", sha256=hit.sha256, size=len(hit.data), warnings=hit.warnings)
+    for job, hit in cache.restore(todo, src_root, out_root, read=not force):
+        result = JobResult(job, "from-cache", sha256=hit.sha256, size=hit.size, warnings=hit.warnings)
         results.append(result)
         found.add(job.output)
         if progress:

@@ -35,6 +35,7 @@ import sys
 import time
 import uuid
 from collections.abc import Callable, Iterator
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
@@ -49,7 +50,8 @@ MAGIC = b"SWCACHE1\n"
 MAX_HEADER = 1 << 20
 TEMP_MARK = ".tmp-"
 STALE_TEMP_SECONDS = 3600.0  # a temporary this old belongs to a writer that died
-FETCH_BATCH = 16  # entries read at once: bounded memory, and concurrency for object stores
+FETCH_BATCH = 16  # entries in memory at once
+FETCH_THREADS = 4  # entries read, verified and written at once
 OBJECT_STORES = {"s3", "s3a", "gs", "gcs", "abfs", "abfss", "az", "adl", "oss"}  # atomic puts
 SRC_TOKEN = "\0src\0"  # the source folder in stored warnings, spelled again by the reader
 
@@ -65,11 +67,12 @@ def cache_key(job_key: str) -> str:
 
 @dataclass
 class CacheHit:
-    """A verified entry: the pack's bytes and the warnings its bake gave."""
+    """A verified entry: the pack's bytes (let go once written), size and the warnings its bake gave."""
 
     data: bytes
     sha256: str
     warnings: list[str]
+    size: int = 0
 
 
 @dataclass
@@ -136,7 +139,7 @@ def decode_entry(key: str, blob: bytes) -> CacheHit:
     warnings = header.get("warnings", [])
     if not isinstance(warnings, list) or not all(isinstance(w, str) for w in warnings):
         raise ValueError("a damaged header")
-    return CacheHit(data, sha, warnings)
+    return CacheHit(data, sha, warnings, len(data))
 
 
 def parse_byte_size(text: str) -> int:
@@ -175,6 +178,7 @@ class BuildCache:
         self._fs: Any = None
         self._base = ""
         self._broken = False
+        self._read_only = False
         self._stats: dict[str, list[tuple[int, int] | None]] = {}
 
     # -- opening ---------------------------------------------------------------------------
@@ -234,48 +238,71 @@ class BuildCache:
 
     # -- a build ---------------------------------------------------------------------------
 
-    def lookup(
-        self, todo: list[tuple[BuildJob, str]], src_root: Path, read: bool = True
-    ) -> Iterator[tuple[BuildJob, CacheHit]]:
-        """(job, verified hit) for the jobs whose entry is good, read a batch at a time.
-
-        Notes each job's input stats first, so :meth:`store` can refuse to file an output
-        under a key whose inputs changed while it baked. ``read=False`` (``--force``): only that.
-        """
+    def note_inputs(self, todo: list[tuple[BuildJob, str]]) -> None:
+        """Remember each job's input stats before it bakes, so :meth:`store` can refuse to
+        file an output under a key whose inputs changed while it baked."""
         for job, _ in todo:
             self._stats[job.output] = _input_stats(job)
+
+    def restore(
+        self, todo: list[tuple[BuildJob, str]], src_root: Path, out_root: Path, read: bool = True
+    ) -> Iterator[tuple[BuildJob, CacheHit]]:
+        """Copy each job whose entry is good into OUT (atomically) and yield it, its hit's
+        bytes already written and let go; the jobs not yielded still have to be baked.
+
+        Entries are read, verified and written by a few threads, a batch at a time: the
+        hashing and the I/O release the GIL, an object store's latency overlaps, and
+        memory stays bounded. ``read=False`` (``--force``): only :meth:`note_inputs`.
+        """
+        self.note_inputs(todo)
         if not read or not todo or not self.open():
             return iter(())
-        return self._fetch(todo, src_root)
+        return self._restore(todo, src_root, Path(out_root))
 
-    def _fetch(self, todo: list[tuple[BuildJob, str]], src_root: Path) -> Iterator[tuple[BuildJob, CacheHit]]:
-        for start in range(0, len(todo), FETCH_BATCH):
-            batch = todo[start : start + FETCH_BATCH]
-            paths = {self._path(job.kind, cache_key(key)): (job, cache_key(key)) for job, key in batch}
-            try:
-                blobs = self._fs.cat(list(paths), on_error="return")
-            except Exception as exc:  # noqa: BLE001 - unreachable mid-build: go on without it
-                self._give_up(exc)
-                return
-            for path, (job, key) in paths.items():
-                blob = blobs.get(path)
-                if isinstance(blob, FileNotFoundError) or blob is None:
-                    self.misses += 1
-                    continue
-                if isinstance(blob, BaseException):
-                    self.misses += 1
-                    self._say(f"warning: cache entry for {job.output} can't be read ({type(blob).__name__}: {blob})")
-                    continue
-                try:
-                    hit = decode_entry(key, blob)
-                except ValueError as exc:
-                    self.rejected += 1
-                    self._say(f"warning: cache entry for {job.output} refused ({exc}); baking it again")
-                    continue
-                self.hits += 1
-                self._touch(path)
-                hit.warnings = [_spell_src(line, src_root) for line in hit.warnings]
-                yield job, hit
+    def _restore(
+        self, todo: list[tuple[BuildJob, str]], src_root: Path, out_root: Path
+    ) -> Iterator[tuple[BuildJob, CacheHit]]:
+        with ThreadPoolExecutor(max_workers=FETCH_THREADS) as pool:
+            for start in range(0, len(todo), FETCH_BATCH):
+                batch = todo[start : start + FETCH_BATCH]
+                for job, outcome in zip(
+                    [job for job, _ in batch], pool.map(lambda item: self._copy(*item, out_root), batch), strict=True
+                ):
+                    if outcome is None:
+                        self.misses += 1
+                    elif isinstance(outcome, ValueError):
+                        self.rejected += 1
+                        self._say(f"warning: cache entry for {job.output} refused ({outcome}); baking it again")
+                    elif isinstance(outcome, BaseException):  # unreachable mid-build: go on without it
+                        self._give_up(outcome)
+                        return
+                    else:
+                        self.hits += 1
+                        outcome.warnings = [_spell_src(line, src_root) for line in outcome.warnings]
+                        yield job, outcome
+
+    def _copy(self, job: BuildJob, key: str, out_root: Path) -> CacheHit | BaseException | None:
+        """One entry: read, verify, write into OUT (runs in a thread). None: no entry;
+        ValueError: a bad one; another exception: the cache failed."""
+        from game.assets.fileio import atomic_write_bytes
+
+        ckey = cache_key(key)
+        path = self._path(job.kind, ckey)
+        try:
+            blob = self._fs.cat_file(path)
+        except FileNotFoundError:
+            return None
+        except Exception as exc:  # noqa: BLE001 - any backend's failure
+            return exc
+        try:
+            hit = decode_entry(ckey, blob)
+        except ValueError as exc:
+            return exc
+        del blob
+        atomic_write_bytes(out_root / job.output, hit.data)  # OUT's own errors (disk full) are the build's
+        hit.size, hit.data = len(hit.data), b""
+        self._touch(path)
+        return hit
 
     def _touch(self, path: str) -> None:
         """A hit on a local cache is used again: prune keeps what was used last."""
@@ -287,7 +314,7 @@ class BuildCache:
         self, job: BuildJob, key: str, output_path: Path, sha256: str, warnings: list[str], src_root: Path
     ) -> bool:
         """File a freshly built output under its key; False when it is not stored (and why is warned)."""
-        if self._broken or not self.open():
+        if self._broken or self._read_only or not self.open():
             return False
         before = self._stats.get(job.output)
         if before is None or before != _input_stats(job):
@@ -314,8 +341,10 @@ class BuildCache:
                 except Exception:
                     self._fs.rm(tmp)
                     raise
-        except Exception as exc:  # noqa: BLE001 - a cache that fails to write degrades to none
-            self._give_up(exc)
+        except Exception as exc:  # noqa: BLE001 - a cache we can't write to still serves what it has
+            self._read_only = True
+            reason = f"{type(exc).__name__}: {exc}".strip().splitlines()[0][:300]
+            self._say(f"warning: can't write to cache {self.url} ({reason}); using it read-only")
             return False
         self.stored += 1
         return True

@@ -66,9 +66,12 @@ def discover_kind(kind: str, src_root: Path) -> list[BuildJob]:
     return jobs
 
 
-def bake_job(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
-    """Bake one job with its kind's ``bake`` (imported on first use: workers pay for what they bake)."""
-    return importlib.import_module(f"{IMPORTERS[job.kind]}.bake").bake(job, warnings)
+def bake_job(job: BuildJob, warnings: BuildWarnings, package: str | None = None) -> BakeResult:
+    """Bake one job with its kind's ``bake`` (imported on first use: workers pay for what they bake).
+
+    ``package``: the kind's package when it is not this process's registry entry (a remote
+    worker bakes kinds the client registered)."""
+    return importlib.import_module(f"{package or IMPORTERS[job.kind]}.bake").bake(job, warnings)
 
 
 @dataclass
@@ -80,7 +83,7 @@ class BakedBytes:
     warnings: list[str] = field(default_factory=list)
 
 
-def bake_bytes(job: BuildJob) -> BakedBytes:
+def bake_bytes(job: BuildJob, package: str | None = None) -> BakedBytes:
     """Bake one job to the bytes of its pack, writing nothing: the one bake entry of a local
     worker process and of a remote one (tools/asset_compiler/portable.py), so both report
     bad input and importer bugs alike."""
@@ -88,7 +91,7 @@ def bake_bytes(job: BuildJob) -> BakedBytes:
 
     warnings = BuildWarnings()
     try:
-        meta, arrays = bake_job(job, warnings)
+        meta, arrays = bake_job(job, warnings, package)
         return BakedBytes(encode_pack(meta, arrays), warnings=warnings.lines)
     except SourceError as exc:
         return BakedBytes(None, str(exc), warnings.lines)

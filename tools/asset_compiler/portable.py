@@ -26,7 +26,7 @@ import tempfile
 import time
 from dataclasses import dataclass, field
 from functools import cache
-from pathlib import Path, PurePosixPath
+from pathlib import Path
 from typing import Any
 
 from tools.asset_compiler import COMPILER_VERSION
@@ -80,44 +80,64 @@ def portable_job(job: BuildJob, src_root: Path) -> tuple[PortableJob, list[Path]
 
     Inputs beside the source folder (``../textures/x.png``) keep their place: the mirrored
     root is as many folders above the source folder as the deepest such input climbs.
+    A setting that names an input, or a folder holding one, is rewritten on the worker.
     The digests are filled in by the caller, who reads the bytes (:func:`with_digests`).
+    String work only (no resolving per input): the client prepares every job of a build.
     """
-    src_abs = Path(os.path.abspath(src_root))
-    absolute = [Path(os.path.abspath(p)) for p in job.inputs]
-    climb = 0
-    for path in absolute:
-        parts = PurePosixPath(Path(os.path.relpath(path, src_abs)).as_posix()).parts
-        climb = max(climb, next((i for i, part in enumerate(parts) if part != ".."), len(parts)))
+    src_abs = os.path.abspath(src_root)
+    absolute = [os.path.abspath(p) for p in job.inputs]
+    climb = max((_climb(a, src_abs) for a in absolute), default=0)
     root = src_abs
     for _ in range(climb):
-        root = root.parent
-    inputs = tuple(Path(os.path.relpath(p, root)).as_posix() for p in absolute)
-    # settings that name an input or a folder holding one are rewritten on the worker
-    places: dict[str, str] = {}
-    for original, path in zip(job.inputs, absolute, strict=True):
-        places[str(original)] = Path(os.path.relpath(path, root)).as_posix()
-        folder, spelled = path.parent, Path(original).parent
-        while ".." not in Path(original).parts and folder != root.parent and folder.is_relative_to(root):
-            places.setdefault(str(spelled), Path(os.path.relpath(folder, root)).as_posix())
-            folder, spelled = folder.parent, spelled.parent
-    path_settings = {k: places[v] for k, v in job.settings.items() if isinstance(v, str) and v in places}
-    settings = {k: v for k, v in job.settings.items() if k not in path_settings}
+        root = os.path.dirname(root)
+    spelled = [str(p) for p in job.inputs]
+    path_settings = {}
+    for key, value in job.settings.items():
+        if not isinstance(value, str) or not value:
+            continue
+        folder = value.rstrip("/") + "/"
+        if value in spelled or any(s.startswith(folder) and ".." not in Path(s).parts for s in spelled):
+            target = os.path.abspath(value)
+            if _climb(target, root) == 0:
+                path_settings[key] = _relative(target, root)
     spec = PortableJob(
         kind=job.kind,
         package=IMPORTERS[job.kind],
         name=job.name,
         output=job.output,
-        inputs=inputs,
+        inputs=tuple(_relative(a, root) for a in absolute),
         digests=(),
-        settings=settings,
+        settings={k: v for k, v in job.settings.items() if k not in path_settings},
         path_settings=path_settings,
-        src=Path(os.path.relpath(src_abs, root)).as_posix(),
+        src=_relative(src_abs, root),
         client_src=str(src_root),
-        client_src_resolved=str(Path(src_root).resolve()),
-        client_root=str(root),
-        client_root_resolved=str(root.resolve()),
+        client_src_resolved=_resolved(src_abs),
+        client_root=root,
+        client_root_resolved=_resolved(root),
     )
     return spec, [Path(p) for p in job.inputs]
+
+
+def _climb(path: str, folder: str) -> int:
+    """How many folders above ``folder`` one must go to hold ``path`` (both absolute, normalized)."""
+    if path == folder or path.startswith(folder.rstrip(os.sep) + os.sep):
+        return 0
+    parts = Path(os.path.relpath(path, folder)).parts
+    return next((i for i, part in enumerate(parts) if part != ".."), len(parts))
+
+
+def _relative(path: str, root: str) -> str:
+    """``path`` under ``root`` as a POSIX relative path ("." for the root itself)."""
+    if path == root:
+        return "."
+    prefix = root.rstrip(os.sep) + os.sep
+    rel = path[len(prefix) :] if path.startswith(prefix) else os.path.relpath(path, root)
+    return Path(rel).as_posix() if os.sep != "/" else rel
+
+
+@cache
+def _resolved(path: str) -> str:
+    return str(Path(path).resolve())
 
 
 def with_digests(spec: PortableJob, digests: list[str]) -> PortableJob:
@@ -140,8 +160,6 @@ def bake_portable(spec: PortableJob, *blobs: bytes) -> PortableResult:
     for digest, blob in zip(spec.digests, blobs, strict=True):
         if hashlib.sha256(blob).hexdigest() != digest:  # damaged on the way: refuse, never bake it
             raise ValueError(f"{spec.output}: an input's bytes do not match their hash")
-    if spec.package != IMPORTERS.get(spec.kind):
-        IMPORTERS[spec.kind] = spec.package  # a kind the client registered (later kinds, tests)
     tmp = Path(tempfile.mkdtemp(prefix="sweetwater-job-"))
     try:
         root = tmp / "root"
@@ -153,7 +171,7 @@ def bake_portable(spec: PortableJob, *blobs: bytes) -> PortableResult:
         for key, rel in spec.path_settings.items():
             settings[key] = str(root / rel)
         job = BuildJob(spec.kind, spec.name, spec.output, tuple(root / rel for rel in spec.inputs), settings)
-        baked = bake_bytes(job)
+        baked = bake_bytes(job, spec.package)  # the client's registry: kinds it added bake too
         spell = _client_spelling(spec, root)
         data = baked.data
         return PortableResult(

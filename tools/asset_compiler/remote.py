@@ -122,10 +122,6 @@ class DaskExecutor:
             self.client.close()
             self.client = None
 
-    def workers(self) -> list[str]:
-        self.connect()
-        return sorted(self.client.scheduler_info(n_workers=-1)["workers"])
-
     def bake(
         self,
         todo: list[BuildJob],

@@ -150,6 +150,24 @@ def test_an_unreachable_cache_warns_once_and_builds_locally(tmp_path: Path) -> N
     assert len(lines) == 1 and lines[0].startswith("warning: cache ") and "building without it" in lines[0]
 
 
+def test_a_cache_that_refuses_writes_still_serves_its_hits(tmp_path: Path, monkeypatch) -> None:
+    src, shared = _sources(tmp_path / "src"), tmp_path / "cache"
+    build(src, tmp_path / "out1", shared_cache=_cache(shared))
+    (src / "models" / "beta" / "wave.md5anim").write_text(ANIM.replace("frameRate 24", "frameRate 30"))
+    lines: list[str] = []
+    cache = _cache(shared, lines)
+    cache.open()
+
+    def refuse(path: str, value: bytes, **kwargs) -> None:
+        raise PermissionError(13, "Permission denied", path)
+
+    monkeypatch.setattr(cache._fs, "pipe_file", refuse)  # as with read-only credentials
+    report = build(src, tmp_path / "out2", shared_cache=cache)
+    assert report.ok and report.from_cache == 3 and report.count("built") == 1
+    assert len(lines) == 1 and "using it read-only" in lines[0]
+    assert len(_entries(shared)) == 4
+
+
 def test_the_command_line_warns_and_builds_when_the_cache_is_unreachable(tmp_path: Path) -> None:
     src = _sources(tmp_path / "src", ("alpha",))
     blocker = tmp_path / "file"
@@ -177,7 +195,7 @@ def test_concurrent_writers_never_expose_a_partial_entry(tmp_path: Path) -> None
     sha = hashlib.sha256(data).hexdigest()
     writers = [_cache(shared) for _ in range(4)]
     for cache in writers:
-        list(cache.lookup([(job, "k")], tmp_path / "src", read=False))
+        cache.note_inputs([(job, "k")])
     seen: list[str] = []
     stop = threading.Event()
 
@@ -214,7 +232,7 @@ def test_an_output_whose_sources_changed_while_it_baked_is_not_cached(tmp_path: 
 
     lines: list[str] = []
     cache = _cache(tmp_path / "cache", lines)
-    list(cache.lookup([(job, "k")], tmp_path / "src"))
+    cache.note_inputs([(job, "k")])
     source.write_text("changed while baking")
     sha = hashlib.sha256(b"pack").hexdigest()
     assert not cache.store(job, "k", tmp_path / "out.swpak", sha, [], tmp_path / "src")
