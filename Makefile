@@ -29,7 +29,7 @@ assets: $(STAMP)
 	$(VENV)/bin/sweetwater-assets build assets_src -o build/assets -j 2
 
 test: $(STAMP)
-	$(VPY) -m pytest -n 2 -p no:cacheprovider
+	$(VPY) -m pytest -n 2 --dist loadgroup -p no:cacheprovider
 
 bench: $(STAMP)
 	$(VPY) -m bench

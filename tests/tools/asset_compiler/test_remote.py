@@ -25,6 +25,7 @@ from tools.asset_compiler.remote import ClusterStatus, DaskExecutor  # noqa: E40
 
 REPO = Path(__file__).resolve().parents[3]
 BLOCKING = "tests.tools.asset_compiler.blocking_kind"
+ON_THE_CLUSTER = pytest.mark.xdist_group("dask-cluster")  # one xdist worker: the cluster starts once
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +38,7 @@ def cluster():
             threads_per_worker=1,
             processes=True,
             host="127.0.0.1",
-            dashboard_address=None,
+            dashboard_address=":0",
             silence_logs=logging.CRITICAL,
         ) as local,
         Client(local, set_as_default=False) as client,
@@ -65,6 +66,7 @@ def _cli(*args: object) -> subprocess.CompletedProcess:
     )
 
 
+@ON_THE_CLUSTER
 def test_a_remote_build_equals_a_local_one(cluster, tmp_path: Path) -> None:
     _, client = cluster
     src = make_sources(tmp_path / "src")
@@ -86,6 +88,7 @@ def test_a_remote_build_equals_a_local_one(cluster, tmp_path: Path) -> None:
     assert again.count("up-to-date") == len(local.results) and again.count("built") == 0
 
 
+@ON_THE_CLUSTER
 def test_a_worker_killed_mid_job_has_it_rerun_elsewhere(cluster, tmp_path: Path, monkeypatch) -> None:
     _, client = cluster
     src = _models(tmp_path / "src")
@@ -122,6 +125,7 @@ def test_a_worker_killed_mid_job_has_it_rerun_elsewhere(cluster, tmp_path: Path,
     assert tree(tmp_path / "remote") == tree(tmp_path / "local")
 
 
+@ON_THE_CLUSTER
 def test_bad_input_fails_as_it_does_locally(cluster, tmp_path: Path) -> None:
     _, client = cluster
     src = _models(tmp_path / "src")
@@ -135,6 +139,7 @@ def test_bad_input_fails_as_it_does_locally(cluster, tmp_path: Path) -> None:
     assert tree(tmp_path / "remote") == tree(tmp_path / "local")
 
 
+@ON_THE_CLUSTER
 def test_a_worker_running_other_code_is_refused(cluster, tmp_path: Path, monkeypatch) -> None:
     _, client = cluster
     src = _models(tmp_path / "src", ("alpha",))
@@ -145,6 +150,7 @@ def test_a_worker_running_other_code_is_refused(cluster, tmp_path: Path, monkeyp
     assert not (tmp_path / "out" / "models" / "alpha.swpak").exists()
 
 
+@ON_THE_CLUSTER
 def test_the_command_line_on_the_cluster(cluster, tmp_path: Path) -> None:
     local, _ = cluster
     src = _models(tmp_path / "src", ("alpha", "beta", "gamma"))
