@@ -10,11 +10,13 @@ entry made by other compiler code or other library versions is never found.
 An entry is one object, ``<root>/sweetwater-cache-v1/<kind>/<key[:2]>/<key>``::
 
     SWCACHE1\\n
-    {"key": ..., "output": ..., "sha256": ..., "size": ..., "warnings": [...]}\\n
+    {"key": ..., "output": ..., "sha256": ..., "size": ..., "xxh3_128": ..., "warnings": [...]}\\n
     <the pack's bytes>
 
-Entries are verified before use (the magic, the key, the size and the sha256 of the
-pack): a corrupt or truncated one is refused with a warning, rebuilt and replaced.
+Entries are verified before use (the magic, the key, the size and the XXH3-128 of the
+pack, which checks a warm cache's gigabytes many times faster than sha256; the sha256
+beside it is what the manifest records): a corrupt or truncated one is refused with a
+warning, rebuilt and replaced.
 Writers never expose a partial entry: object stores (S3, GCS, Azure) put an object
 atomically; every other file system gets a temporary name and a rename. Entries are
 deterministic, so two writers of one key write the same bytes. A cache that can't be
@@ -40,6 +42,8 @@ from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
 from typing import Any
+
+import xxhash
 
 from game.errors import SweetwaterError
 from tools.asset_compiler.jobs import BuildJob
@@ -112,6 +116,7 @@ def encode_entry(key: str, output: str, data: bytes, warnings: list[str]) -> byt
         "output": output,
         "sha256": hashlib.sha256(data).hexdigest(),
         "size": len(data),
+        "xxh3_128": xxhash.xxh3_128_hexdigest(data),
         "warnings": warnings,
     }
     return MAGIC + json.dumps(header, sort_keys=True).encode() + b"\n" + data
@@ -133,9 +138,11 @@ def decode_entry(key: str, blob: bytes) -> CacheHit:
     data = blob[end + 1 :]
     if len(data) != header.get("size"):
         raise ValueError(f"{len(data)} bytes where {header.get('size')} were stored (truncated?)")
-    sha = hashlib.sha256(data).hexdigest()
-    if sha != header.get("sha256"):
-        raise ValueError("its bytes do not match their sha256")
+    if xxhash.xxh3_128_hexdigest(data) != header.get("xxh3_128"):
+        raise ValueError("its bytes do not match their hash")
+    sha = header.get("sha256")
+    if not isinstance(sha, str) or not re.fullmatch(r"[0-9a-f]{64}", sha):
+        raise ValueError("a damaged header")
     warnings = header.get("warnings", [])
     if not isinstance(warnings, list) or not all(isinstance(w, str) for w in warnings):
         raise ValueError("a damaged header")

@@ -145,17 +145,19 @@ class DaskExecutor:
 
         try:
             for job in todo:
-                try:
-                    spec, paths = portable_job(job, Path(src_root))
-                    digests = []
-                    for path in paths:
+                spec, paths = portable_job(job, Path(src_root))
+                digests = []
+                for path in paths:
+                    try:
                         data = path.read_bytes()
-                        digest = hashlib.sha256(data).hexdigest()
-                        digests.append(digest)
-                        if digest not in blobs:
-                            blobs[digest] = client.submit(_blob, data, key=f"{INPUT_PREFIX}{digest}")
-                except OSError as exc:
-                    finish(JobResult(job, "failed", error=f"{exc.filename}: cannot read: {exc.strerror}"))
+                    except OSError as exc:  # gone since discovery: the local bake would say so too
+                        finish(JobResult(job, "failed", error=f"{path}: cannot read: {exc.strerror or exc}"))
+                        break
+                    digest = hashlib.sha256(data).hexdigest()
+                    digests.append(digest)
+                    if digest not in blobs:
+                        blobs[digest] = client.submit(_blob, data, key=f"{INPUT_PREFIX}{digest}")
+                if len(digests) != len(paths):
                     continue
                 spec = with_digests(spec, digests)
                 future = client.submit(bake_portable, spec, *(blobs[d] for d in digests), key=_task_key(spec))
