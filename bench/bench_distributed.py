@@ -8,7 +8,9 @@ For 1, 10, 100 and 300 models (copies of the soldier, each its own job):
 - ``overhead_ms_per_job``: (cluster - local_j2) / jobs, the scheduling and transfer cost
   the cluster adds per job (negative: the warm workers save more than it costs);
 - ``warm_cache``: a build into an empty OUT from a folder cache holding every pack;
-- ``noop``: a no-op rebuild of an up-to-date OUT, what the warm-cache build is compared to.
+- ``noop``: a no-op rebuild of an up-to-date OUT, what the warm-cache build is compared to;
+- ``hash_inputs``: a dry run into an empty OUT (discovery and hashing every input), the part
+  of the warm-cache build that comes before copying ``warm_cache_MB`` of packs.
 
 Set ``SWEETWATER_BENCH_MODELS=1,10`` for a quicker run.
 
@@ -110,11 +112,15 @@ def run() -> dict:
                 assert warm.from_cache == count and warm.count("built") == 0
                 t_noop, noop = _timed(lambda src=src, root=root: build(src, root / "local"))
                 assert noop.count("up-to-date") == count
+                # what a build into an empty OUT pays before any pack: discovery and every input's hash
+                t_hash, _ = _timed(lambda src=src, root=root: build(src, root / "dry", dry_run=True))
                 figures[f"{count}_models_local_j2_s"] = round(t_local, 3)
                 figures[f"{count}_models_cluster_s"] = round(t_cluster, 3)
                 figures[f"{count}_models_overhead_ms_per_job"] = round(1000 * (t_cluster - t_local) / count, 1)
                 figures[f"{count}_models_warm_cache_s"] = round(t_warm, 3)
                 figures[f"{count}_models_noop_s"] = round(t_noop, 3)
+                figures[f"{count}_models_hash_inputs_s"] = round(t_hash, 3)
+                figures[f"{count}_models_warm_cache_MB"] = round(sum(r.size for r in warm.results) / 1e6, 1)
                 figures[f"{count}_models_warm_cache_vs_noop"] = round(t_warm / t_noop, 2)
                 shutil.rmtree(root, ignore_errors=True)
     finally:

@@ -208,8 +208,10 @@ class BuildCache:
         if self._broken:
             return False
         try:
-            import fsspec
-
+            try:
+                import fsspec
+            except ImportError as exc:
+                raise ImportError(f"{exc}: pip install 'sweetwater[distributed]'") from None
             fs, root = fsspec.core.url_to_fs(self.url, **self.storage_options)
             base = f"{root.rstrip('/')}/{LAYOUT}" if root.strip("/") else LAYOUT
             if self._object_store(fs):
