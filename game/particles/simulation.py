@@ -317,7 +317,10 @@ class ParticleSystem:
         d["live"][act] += count
         seed = d["seed"][slot]
         u = rng.uniforms(seed, serial, _STREAMS)
-        lerp = lambda lo, hi, k: lo[tmpl] + (hi[tmpl] - lo[tmpl]) * u[:, k]  # noqa: E731
+
+        def lerp(lo: np.ndarray, hi: np.ndarray, k: int) -> np.ndarray:
+            return lo[tmpl] + (hi[tmpl] - lo[tmpl]) * u[:, k]
+
         offset, direction = sample_shapes(
             t.shape[tmpl], t.radius[tmpl], t.angle[tmpl], t.box[tmpl], t.length[tmpl], t.surface[tmpl], u[:, 0:4]
         )
@@ -427,6 +430,7 @@ class ParticleSystem:
         else:
             p["rot"][:] += p["spin"] * dt
         if collide is not None and len(collide):
+            assert z_before is not None  # set above whenever collide is
             self._collide(collide, z_before)
 
     def _lut_index(self) -> np.ndarray:
@@ -439,8 +443,8 @@ class ParticleSystem:
             sel = np.flatnonzero(t.turb_strength[tmpl] > 0)
             if len(sel):
                 ts = tmpl[sel]
-                phase = (np.float32(self.time) * t.turb_scroll[ts])[:, None] * np.float32(
-                    [1.0, 0.7, 1.3, 0.9, 1.1, 0.8]
+                phase = (np.float32(self.time) * t.turb_scroll[ts])[:, None] * np.array(
+                    [1.0, 0.7, 1.3, 0.9, 1.1, 0.8], np.float32
                 )
                 phase += (ts.astype(np.float32) * np.float32(2.17))[:, None]
                 acc = forces.curl_noise(pos[sel], t.turb_frequency[ts], phase)

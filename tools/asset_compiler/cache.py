@@ -275,7 +275,9 @@ class BuildCache:
             for start in range(0, len(todo), FETCH_BATCH):
                 batch = todo[start : start + FETCH_BATCH]
                 for job, outcome in zip(
-                    [job for job, _ in batch], pool.map(lambda item: self._copy(*item, out_root), batch), strict=True
+                    [job for job, _ in batch],
+                    pool.map(lambda item: self._copy(item[0], item[1], out_root), batch),
+                    strict=True,
                 ):
                     if outcome is None:
                         self.misses += 1

@@ -9,15 +9,21 @@ from __future__ import annotations
 
 import json
 import sys
-import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from game.assets.fileio import PackError
 from game.engine.cli import CONTEXT_SETTINGS, SizeType, common_options, help_epilog, run, verbosity_options
 from game.errors import SweetwaterError
+from tools.asset_compiler.farm_cli import StatusLine, cache_group, connect, farm_options, open_cache
+
+if TYPE_CHECKING:  # imported where used: the CLI starts without numpy
+    from game.anim.animator import Animator
+    from game.anim.model import ModelAsset
+    from tools.asset_compiler.build import Executor, JobResult
+    from tools.asset_compiler.cache import BuildCache
 
 PROG = "sweetwater-assets"
 
@@ -57,34 +63,7 @@ def cli() -> None:
 @click.option(
     "--check-determinism", is_flag=True, help="Build twice from scratch into temporary folders and compare every byte."
 )
-@click.option(
-    "--scheduler",
-    metavar="ADDRESS",
-    envvar="SWEETWATER_SCHEDULER",
-    help="Bake on a dask.distributed cluster: its scheduler, e.g. tcp://farm:8786 [env SWEETWATER_SCHEDULER].",
-)
-@click.option(
-    "--connect-timeout",
-    default=10.0,
-    show_default=True,
-    type=click.FloatRange(0.1, 600.0),
-    help="Seconds to wait for the scheduler to answer.",
-)
-@click.option("--fallback-local", is_flag=True, help="If the scheduler can't be reached, warn and bake here instead.")
-@click.option(
-    "--cache",
-    "cache_url",
-    metavar="URL",
-    envvar="SWEETWATER_CACHE",
-    help="A shared cache of baked packs: a folder, file://, s3://bucket/prefix, any fsspec URL [env SWEETWATER_CACHE].",
-)
-@click.option(
-    "--cache-option",
-    "cache_options",
-    multiple=True,
-    metavar="KEY=VALUE",
-    help="An fsspec storage option for --cache (repeatable), e.g. endpoint_url=http://minio:9000.",
-)
+@farm_options
 @click.option(
     "--json", "as_json", is_flag=True, help="End with one JSON line: built, from_cache, up_to_date, failed, seconds."
 )
@@ -120,10 +99,10 @@ def build(
             raise SystemExit(1)
         click.echo("deterministic: two clean builds gave identical bytes")
         return
-    status = _StatusLine(verbose, quiet)
-    setup: dict[str, Any] = {"cache": _open_cache(cache_url, cache_options), "as_json": as_json, "status": status}
+    status = StatusLine(verbose, quiet)
+    setup: dict[str, Any] = {"cache": open_cache(cache_url, cache_options), "as_json": as_json, "status": status}
     if scheduler:
-        setup["executor"] = _connect(scheduler, connect_timeout, fallback_local, status)
+        setup["executor"] = connect(scheduler, connect_timeout, fallback_local, status)
     try:
         if not watch:
             _build_once(src, out, jobs, force, dry_run, verbose, quiet, **setup)
@@ -143,79 +122,19 @@ def build(
             setup["executor"].close()
 
 
-def _open_cache(url: str | None, options: tuple[str, ...]):
-    """The --cache, or None; fsspec is imported only when there is one."""
-    if not url:
-        return None
-    from tools.asset_compiler.cache import BuildCache, parse_storage_options
-
-    try:
-        storage_options = parse_storage_options(options)
-    except ValueError as exc:
-        raise click.BadParameter(str(exc), param_hint="--cache-option") from None
-    return BuildCache(url, storage_options, warn=lambda line: click.echo(line, err=True))
-
-
-def _connect(address: str, timeout: float, fallback_local: bool, status: _StatusLine):
-    """A connected DaskExecutor, or None (after a warning) with --fallback-local."""
-    try:
-        from tools.asset_compiler.remote import DaskExecutor, SchedulerUnreachable
-    except ImportError as exc:
-        missing = f"{exc.name} is not installed"
-        raise Failure(
-            f"--scheduler needs dask and distributed ({missing}): pip install 'sweetwater[distributed]'"
-        ) from None
-    executor = DaskExecutor(address, connect_timeout=timeout, status=status.show)
-    try:
-        executor.connect()
-    except SchedulerUnreachable as exc:
-        if not fallback_local:
-            raise Failure(str(exc)) from None
-        click.echo(f"warning: {exc}; baking here instead (--fallback-local)", err=True)
-        return None
-    return executor
-
-
-class _StatusLine:
-    """A remote build's progress (jobs done / queued / running per worker) on stderr: one
-    line rewritten in place on a terminal, else a line every few seconds."""
-
-    def __init__(self, verbose: int, quiet: bool) -> None:
-        self.quiet, self.tty = quiet, sys.stderr.isatty()
-        self.every = 0.25 if self.tty else (2.0 if verbose else 10.0)
-        self.last, self.shown, self.width = 0.0, "", 0
-
-    def show(self, status: Any) -> None:
-        now = time.monotonic()
-        line = status.line()
-        if self.quiet or line == self.shown or (now - self.last < self.every and status.done < status.total):
-            return
-        self.last, self.shown = now, line
-        if self.tty:
-            click.echo("\r" + line.ljust(self.width), nl=False, err=True)
-            self.width = len(line)
-        else:
-            click.echo(line, err=True)
-
-    def end(self) -> None:
-        if self.tty and self.width:
-            click.echo("", err=True)
-        self.width, self.shown = 0, ""
-
-
 def _build_once(
     src: Path,
     out: Path,
     jobs: int,
     force: bool,
     dry_run: bool,
-    verbose: bool,
+    verbose: int,
     quiet: bool,
     exit_on_error: bool = True,
-    executor: Any = None,
-    cache: Any = None,
+    executor: Executor | None = None,
+    cache: BuildCache | None = None,
     as_json: bool = False,
-    status: _StatusLine | None = None,
+    status: StatusLine | None = None,
 ) -> bool:
     from tools.asset_compiler.build import build as run_build
     from tools.asset_compiler.jobs import discover_all
@@ -225,7 +144,7 @@ def _build_once(
     show_bar = not quiet and not verbose and sys.stderr.isatty() and total > 1 and executor is None
     bar = click.progressbar(length=total, label="baking", file=sys.stderr) if show_bar else None
 
-    def progress(result) -> None:
+    def progress(result: JobResult) -> None:
         if bar is not None:
             bar.update(1)
         if verbose and result.status == "built":
@@ -270,82 +189,6 @@ def _build_once(
     return report.ok
 
 
-@cli.group("cache")
-def cache_group() -> None:
-    """Look after a shared build cache (the URL of build --cache; docs/distributed-builds.md)."""
-
-
-_CACHE_URL = click.argument("url", envvar="SWEETWATER_CACHE")
-_CACHE_OPTIONS = click.option(
-    "--cache-option", "cache_options", multiple=True, metavar="KEY=VALUE", help="An fsspec storage option (repeatable)."
-)
-
-
-def _strict_cache(url: str, options: tuple[str, ...]):
-    cache = _open_cache(url, options)
-    cache.open(strict=True)
-    return cache
-
-
-@cache_group.command("stats")
-@_CACHE_URL
-@_CACHE_OPTIONS
-@click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
-def cache_stats(url: str, cache_options: tuple[str, ...], as_json: bool) -> None:
-    """Entries and bytes in the cache at URL, by kind, and the oldest and newest entry."""
-    from tools.asset_compiler.cache import format_bytes
-
-    stats = _strict_cache(url, cache_options).stats()
-    if as_json:
-        click.echo(json.dumps(stats.as_dict(), indent=2, sort_keys=True))
-        return
-    click.echo(f"{url}: {stats.entries} entries, {format_bytes(stats.bytes)}")
-    for kind, figures in sorted(stats.by_kind.items()):
-        click.echo(f"  {kind:<10} {figures['entries']:>7} entries {format_bytes(figures['bytes']):>12}")
-    now = time.time()
-    if stats.oldest is not None and stats.newest is not None:
-        click.echo(f"oldest written {_age(now - stats.oldest)} ago, newest {_age(now - stats.newest)} ago")
-    if stats.temporaries:
-        click.echo(f"{stats.temporaries} unfinished writes (prune removes those over an hour old)")
-
-
-def _age(seconds: float) -> str:
-    seconds = max(0.0, seconds)
-    for unit, size in (("d", 86400), ("h", 3600), ("min", 60)):
-        if seconds >= size:
-            return f"{seconds / size:.1f} {unit}"
-    return f"{seconds:.0f} s"
-
-
-def _byte_size(ctx: click.Context, param: click.Parameter, value: str) -> int:
-    from tools.asset_compiler.cache import parse_byte_size
-
-    try:
-        return parse_byte_size(value)
-    except ValueError as exc:
-        raise click.BadParameter(str(exc)) from None
-
-
-@cache_group.command("prune")
-@_CACHE_URL
-@_CACHE_OPTIONS
-@click.option(
-    "--max-size", required=True, callback=_byte_size, metavar="SIZE", help="Keep at most this much, e.g. 20G, 500M."
-)
-@click.option("--dry-run", is_flag=True, help="Say what would be removed; remove nothing.")
-def cache_prune(url: str, cache_options: tuple[str, ...], max_size: int, dry_run: bool) -> None:
-    """Remove the oldest entries until the cache at URL holds at most --max-size."""
-    from tools.asset_compiler.cache import format_bytes
-
-    report = _strict_cache(url, cache_options).prune(max_size, dry_run=dry_run)
-    verb = "would remove" if dry_run else "removed"
-    click.echo(
-        f"{verb} {report.removed} entries ({format_bytes(report.removed_bytes)}), "
-        f"kept {report.kept} ({format_bytes(report.kept_bytes)})"
-        + (f"; {verb} {report.temporaries} stale temporaries" if report.temporaries else "")
-    )
-
-
 @cli.command()
 @click.argument("pack", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
@@ -355,11 +198,11 @@ def inspect(pack: Path, as_json: bool) -> None:
     from game.assets.pack import open_pack
 
     with open_pack(pack) as opened:
-        sections = [
+        sections: list[dict[str, Any]] = [
             {"name": s.name, "dtype": str(s.dtype), "shape": list(s.shape), "offset": s.offset, "bytes": s.nbytes}
             for s in sorted(opened.sections.values(), key=lambda s: s.offset)
         ]
-        info = {"path": str(pack), "size": opened.file_size, "meta": opened.meta, "sections": sections}
+        info: dict[str, Any] = {"path": str(pack), "size": opened.file_size, "meta": opened.meta, "sections": sections}
         if opened.kind == "model":
             info["parents"] = opened[SKELETON_PARENTS].tolist()
     if as_json:
@@ -483,7 +326,7 @@ def _refuse_overwriting_a_pack(out: Path, pack: Path) -> None:
         raise Failure(f"{out}: is a pack; refusing to overwrite it (choose another -o)")
 
 
-def _posed_model(pack: Path, anims: tuple[str, ...]):
+def _posed_model(pack: Path, anims: tuple[str, ...]) -> tuple[ModelAsset, Animator]:
     """Load a model pack and pose it by NAME@SECONDS specs (usage errors exit 2)."""
     from game.anim.model import load_model
     from tools.asset_compiler.export import parse_anim_spec, pose_animator
@@ -525,6 +368,9 @@ def preview(pack: Path, out: Path, anims: tuple[str, ...], size: tuple[int, int]
         raise Failure(f"{pack}: preview needs OpenGL 3.3 (EGL): {exc}") from None
     save_png(image, out)
     click.echo(f"wrote {out}")
+
+
+cli.add_command(cache_group)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -59,7 +59,7 @@ def register_importer(kind: str, package: str) -> None:
 
 def discover_kind(kind: str, src_root: Path) -> list[BuildJob]:
     """The jobs of one kind; a discoverer may make jobs of its own kind only."""
-    jobs = importlib.import_module(f"{IMPORTERS[kind]}.discover").discover(src_root)
+    jobs: list[BuildJob] = importlib.import_module(f"{IMPORTERS[kind]}.discover").discover(src_root)
     strays = sorted({job.kind for job in jobs} - {kind})
     if strays:
         raise ValueError(f"the {kind} discoverer made jobs of kind {strays[0]!r}")
@@ -71,7 +71,8 @@ def bake_job(job: BuildJob, warnings: BuildWarnings, package: str | None = None)
 
     ``package``: the kind's package when it is not this process's registry entry (a remote
     worker bakes kinds the client registered)."""
-    return importlib.import_module(f"{package or IMPORTERS[job.kind]}.bake").bake(job, warnings)
+    result: BakeResult = importlib.import_module(f"{package or IMPORTERS[job.kind]}.bake").bake(job, warnings)
+    return result
 
 
 @dataclass

@@ -24,6 +24,7 @@ import re
 import shutil
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
@@ -188,7 +189,7 @@ def bake_portable(spec: PortableJob, *blobs: bytes) -> PortableResult:
         shutil.rmtree(tmp, ignore_errors=True)
 
 
-def _client_spelling(spec: PortableJob, root: Path):
+def _client_spelling(spec: PortableJob, root: Path) -> Callable[[str], str]:
     """A function that rewrites this worker's temporary paths in a message as the client's."""
     src = root / spec.src if spec.src != "." else root
     src_prefix = "" if spec.client_src == "." else spec.client_src.rstrip("/") + "/"

@@ -104,10 +104,10 @@ class DaskExecutor:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def connect(self) -> None:
+    def connect(self) -> Client:
         """Connect to the scheduler once; SchedulerUnreachable (one line) when it does not answer."""
         if self.client is not None:
-            return
+            return self.client
         try:
             self.client = Client(self.address, timeout=self.connect_timeout, set_as_default=False)
         except (OSError, TimeoutError, ValueError) as exc:
@@ -116,6 +116,7 @@ class DaskExecutor:
                 f"{self.address}: can't reach the dask scheduler ({reason}); "
                 "start one (docs/distributed-builds.md) or build here with --fallback-local"
             ) from None
+        return self.client
 
     def close(self) -> None:
         if self._own_client and self.client is not None:
@@ -131,11 +132,10 @@ class DaskExecutor:
     ) -> list[JobResult]:
         if not todo:
             return []
-        self.connect()
-        client = self.client
+        client = self.connect()
         results: list[JobResult] = []
-        blobs: dict[str, Future] = {}
-        pending: dict[Future, BuildJob] = {}
+        blobs: dict[str, Future[bytes]] = {}
+        pending: dict[Future[Any], BuildJob] = {}
         started = time.perf_counter()
 
         def finish(result: JobResult) -> None:
@@ -174,7 +174,7 @@ class DaskExecutor:
                     job = pending.pop(future)
                     finish(self._collect(future, job, Path(out_root), fingerprint, started))
                     future.release()
-                running = self._running(pending)
+                running = self._running(client, pending)
                 if running:
                     last_worker_seen = time.monotonic()
                 elif pending and time.monotonic() - last_worker_seen > self.no_workers_timeout:
@@ -190,16 +190,19 @@ class DaskExecutor:
                 future.release()
         return results
 
-    def _running(self, pending: dict[Future, BuildJob]) -> dict[str, int]:
+    @staticmethod
+    def _running(client: Client, pending: dict[Future[Any], BuildJob]) -> dict[str, int]:
         """Jobs of this build that the scheduler has handed to each worker."""
         keys = {f.key for f in pending}
         try:
-            processing = self.client.processing()
+            processing = client.processing()
         except Exception:  # noqa: BLE001 - progress is best effort; the results decide
             return {}
         return {worker: sum(1 for k in tasks if k in keys) for worker, tasks in processing.items()}
 
-    def _collect(self, future: Future, job: BuildJob, out_root: Path, fingerprint: str, started: float) -> JobResult:
+    def _collect(
+        self, future: Future[Any], job: BuildJob, out_root: Path, fingerprint: str, started: float
+    ) -> JobResult:
         seconds = time.perf_counter() - started
         try:
             outcome: Any = future.result()

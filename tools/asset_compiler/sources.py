@@ -11,7 +11,8 @@ from pathlib import Path
 from game.assets.fileio import PACK_SUFFIX
 
 IMAGE_SUFFIXES = (".png", ".tga", ".jpg", ".jpeg")  # what Pillow reads for textures and model skins
-GLTF_SUFFIXES = (".gltf", ".glb")  # a level's one scene file
+GLTF_SUFFIXES = (".gltf", ".glb")  # glTF scene files
+LEVEL_SUFFIXES = (*GLTF_SUFFIXES, ".blend")  # a level's one scene file (.blend: exported through Blender)
 
 
 def output_for_image(src_root: Path, image: Path, level_folder: Path | None = None) -> str | None:
@@ -32,6 +33,6 @@ def output_for_image(src_root: Path, image: Path, level_folder: Path | None = No
         folders.append(levels / image.relative_to(levels).parts[0])
     for folder in folders:
         if image.is_relative_to(folder):
-            rel = image.relative_to(folder).with_suffix("").as_posix()
-            return f"textures/levels/{folder.name}/{rel}{PACK_SUFFIX}"
+            rel = image.relative_to(folder)
+            return f"textures/levels/{folder.name}/{rel.with_suffix('').as_posix()}{PACK_SUFFIX}"
     return None

@@ -231,7 +231,7 @@ def test_not_gltf_is_a_source_error(tmp_path: Path) -> None:
 
 def test_a_level_folder_needs_one_gltf(tmp_path: Path) -> None:
     (tmp_path / "levels" / "empty").mkdir(parents=True)
-    with pytest.raises(SourceError, match="exactly one .gltf or .glb"):
+    with pytest.raises(SourceError, match="exactly one .gltf, .glb or .blend"):
         level_discover.discover(tmp_path)
 
 
@@ -254,16 +254,18 @@ def test_sections_chain_into_closed_counter_clockwise_polygons() -> None:
 # ---------------------------------------------------------------- the shipped levels
 
 
-def test_shipped_levels_are_discovered_with_their_texture_inputs() -> None:
+def test_shipped_levels_are_discovered_as_blend_sources() -> None:
     jobs = {job.name: job for job in level_discover.discover(REPO / "assets_src")}
     assert set(jobs) == {"cellblock", "hangar"}
     for job in jobs.values():
-        names = {p.name for p in job.inputs}
-        assert f"{job.name}.gltf" in names and f"{job.name}.bin" in names
-        assert "metal_plate.png" in names and "metal_plate_h.png" in names
+        # the .blend's bytes, and every image it may name (a worker without the tree bakes the same)
+        textures = REPO / "assets_src" / "textures"
+        assert job.inputs[0].name == f"{job.name}.blend"
+        assert set(job.inputs[1:]) == {p for p in textures.rglob("*.png")} | set(job.inputs[0].parent.glob("*.png"))
     outputs = {job.output for job in texture_discover.discover(REPO / "assets_src")}
     for name, (meta, _) in ((n, level_bake.bake(j, BuildWarnings())) for n, j in jobs.items()):
-        assert set(meta["textures"]) <= outputs, name
+        assert meta["source"] == f"{name}.blend"
+        assert "textures/metal_plate.swpak" in meta["textures"] and set(meta["textures"]) <= outputs, name
 
 
 def test_shipped_levels_collision_is_closed(shipped) -> None:
@@ -322,19 +324,13 @@ def test_level_bake_is_deterministic() -> None:
     assert first == second
 
 
-def test_generator_reproduces_the_committed_levels(tmp_path: Path, monkeypatch) -> None:
+def test_generator_writes_the_levels_as_gltf(tmp_path: Path) -> None:
     import importlib.util
 
     spec = importlib.util.spec_from_file_location("generate_levels", REPO / "assets_src" / "generate_levels.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    monkeypatch.setattr(module, "HERE", tmp_path)
-    module.main()
-    for name in ("cellblock", "hangar"):
-        for suffix in (".gltf", ".bin"):
-            made = (tmp_path / "levels" / name / f"{name}{suffix}").read_bytes()
-            committed = (REPO / "assets_src" / "levels" / name / f"{name}{suffix}").read_bytes()
-            assert made == committed, f"{name}{suffix}: run assets_src/generate_levels.py"
+    module.main([str(tmp_path)])
     doc = json.loads((tmp_path / "levels" / "cellblock" / "cellblock.gltf").read_text())
     assert doc["extensionsRequired"] == ["KHR_lights_punctual"]
     assert math.isclose(doc["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"], 2.2 * 683)
@@ -352,6 +348,10 @@ def test_changing_a_texture_rebuilds_the_levels_that_use_it_only(tmp_path: Path)
     shutil.copytree(REAL / "khronos_Cameras", src / "levels" / "plain")
     for path in src.rglob("*"):
         path.chmod(0o755 if path.is_dir() else 0o644)
+    bricks = src / "levels" / "bricks" / "level.gltf"
+    doc = json.loads(bricks.read_text())
+    _node(doc, "Door_Red")["extras"]["key"] = "none"  # the scene has no red keycard: a level rule
+    bricks.write_text(json.dumps(doc))
     saved = dict(registry.IMPORTERS)
     registry.IMPORTERS.clear()
     registry.IMPORTERS.update(texture="tools.asset_compiler.texture", level="tools.asset_compiler.level")
