@@ -221,8 +221,13 @@ class BuildCache:
                     quick = {"connect_timeout": 5, "retries": {"max_attempts": 1}}
                     probe = fsspec.filesystem("s3", skip_instance_cache=True, config_kwargs=quick, **self._s3_options())
                 probe.ls(root.split("/", 1)[0])  # the bucket answers (listing one level, not the cache)
+            elif strict:  # the cache commands only read: a mistyped path is not made into a cache
+                if not fs.isdir(base):
+                    raise CacheError(f"{self.url}: no build cache there (no {LAYOUT}/ folder)")
             else:
                 fs.makedirs(base, exist_ok=True)
+        except CacheError:
+            raise
         except Exception as exc:  # noqa: BLE001 - any backend's error means "not reachable"
             if strict:
                 raise CacheError(f"{self.url}: can't open the cache ({type(exc).__name__}: {exc})") from None

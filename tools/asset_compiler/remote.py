@@ -44,7 +44,8 @@ class SchedulerUnreachable(SweetwaterError):
 
 @dataclass
 class ClusterStatus:
-    """Where a remote build stands: jobs done, waiting on the scheduler, running on each worker."""
+    """Where a remote build stands: jobs done, waiting (on the scheduler or in a worker's queue),
+    and running on each worker (at most its threads)."""
 
     total: int
     done: int
@@ -192,13 +193,18 @@ class DaskExecutor:
 
     @staticmethod
     def _running(client: Client, pending: dict[Future[Any], BuildJob]) -> dict[str, int]:
-        """Jobs of this build that the scheduler has handed to each worker."""
+        """Jobs of this build running on each worker: those the scheduler handed it, up to its
+        threads (the scheduler hands a worker more than it runs; the rest wait there, queued)."""
         keys = {f.key for f in pending}
         try:
             processing = client.processing()
+            threads = client.nthreads()
         except Exception:  # noqa: BLE001 - progress is best effort; the results decide
             return {}
-        return {worker: sum(1 for k in tasks if k in keys) for worker, tasks in processing.items()}
+        return {
+            worker: min(sum(1 for k in tasks if k in keys), int(threads.get(worker, 1)))
+            for worker, tasks in processing.items()
+        }
 
     def _collect(
         self, future: Future[Any], job: BuildJob, out_root: Path, fingerprint: str, started: float

@@ -296,7 +296,17 @@ def test_cache_commands_on_a_cache_that_cannot_be_opened(tmp_path: Path) -> None
     blocker.write_text("x")
     done = _cli("cache", "stats", blocker / "cache")
     assert done.returncode == 1 and len(done.stderr.strip().splitlines()) == 1
+    assert "no build cache there" in done.stderr
+    done = _cli("cache", "stats", "nosuchprotocol://bucket/cache")
+    assert done.returncode == 1 and len(done.stderr.strip().splitlines()) == 1
     assert "can't open the cache" in done.stderr
+    # a mistyped path is refused, and not made into a cache
+    typo = tmp_path / "no-such-cache"
+    for command in (["stats"], ["prune", "--max-size", "1G"]):
+        done = _cli("cache", *command, typo)
+        assert done.returncode == 1, done.stderr
+        assert done.stderr.strip().endswith("no build cache there (no sweetwater-cache-v1/ folder)")
+    assert not typo.exists()
 
 
 def test_sizes_and_storage_options() -> None:

@@ -81,6 +81,8 @@ def test_a_remote_build_equals_a_local_one(cluster, tmp_path: Path) -> None:
     # progress: jobs done / queued / running on each of the two workers
     assert seen[-1].done == seen[-1].total == len(local.results)
     assert any(sum(s.running.values()) for s in seen)
+    assert all(n <= 1 for s in seen for n in s.running.values())  # running, not handed over: one thread each
+    assert all(s.queued + sum(s.running.values()) == s.total - s.done for s in seen)
     assert set().union(*(s.running for s in seen)) <= set(client.scheduler_info()["workers"])
     assert "done" in seen[0].line() and "queued" in seen[0].line()
     # and a rebuild is a no-op, without asking the cluster for anything
