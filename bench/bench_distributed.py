@@ -7,10 +7,17 @@ For 1, 10, 100 and 300 models (copies of the soldier, each its own job):
   processes on loopback, started and warmed once, before the timings);
 - ``overhead_ms_per_job``: (cluster - local_j2) / jobs, the scheduling and transfer cost
   the cluster adds per job (negative: the warm workers save more than it costs);
+- ``cluster_idle_ms_per_job``: (slots x cluster - the workers' bake seconds) / jobs, with
+  slots = min(2, jobs): the time a worker slot spends per job not baking (scheduling,
+  transfers, the client writing OUT), which does not depend on the local baseline;
 - ``warm_cache``: a build into an empty OUT from a folder cache holding every pack;
 - ``noop``: a no-op rebuild of an up-to-date OUT, what the warm-cache build is compared to;
 - ``hash_inputs``: a dry run into an empty OUT (discovery and hashing every input), the part
-  of the warm-cache build that comes before copying ``warm_cache_MB`` of packs.
+  of the warm-cache build that comes before copying ``warm_cache_MB`` of packs;
+- ``write_floor``: writing those packs into an empty folder as a build does (atomically,
+  fsync'd, four threads as the cache does), with no cache: what any build into an empty
+  OUT pays; ``warm_cache_own_s`` = warm_cache - hash_inputs - write_floor is the cache's
+  own cost (reading and verifying the entries).
 
 Set ``SWEETWATER_BENCH_MODELS=1,10`` for a quicker run.
 
@@ -65,6 +72,17 @@ def fill_cache(src: Path, out: Path, cache) -> None:
         assert cache.store(job, key, out / job.output, hashlib.sha256(data).hexdigest(), [], src)
 
 
+def write_floor(out: Path, target: Path) -> None:
+    """Write every pack of ``out`` into ``target`` as a build writes them (the cache's four threads)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from game.assets.fileio import atomic_write_bytes
+
+    packs = sorted(out.rglob("*.swpak"))
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        list(pool.map(lambda p: atomic_write_bytes(target / p.relative_to(out), p.read_bytes()), packs))
+
+
 def _timed(fn) -> tuple[float, object]:
     start = time.perf_counter()
     value = fn()
@@ -114,12 +132,17 @@ def run() -> dict:
                 assert noop.count("up-to-date") == count
                 # what a build into an empty OUT pays before any pack: discovery and every input's hash
                 t_hash, _ = _timed(lambda src=src, root=root: build(src, root / "dry", dry_run=True))
+                t_write, _ = _timed(lambda root=root: write_floor(root / "local", root / "floor"))
+                idle = min(2, count) * t_cluster - sum(r.seconds for r in remote.results)  # slot-seconds
                 figures[f"{count}_models_local_j2_s"] = round(t_local, 3)
                 figures[f"{count}_models_cluster_s"] = round(t_cluster, 3)
                 figures[f"{count}_models_overhead_ms_per_job"] = round(1000 * (t_cluster - t_local) / count, 1)
+                figures[f"{count}_models_cluster_idle_ms_per_job"] = round(1000 * idle / count, 1)
                 figures[f"{count}_models_warm_cache_s"] = round(t_warm, 3)
                 figures[f"{count}_models_noop_s"] = round(t_noop, 3)
                 figures[f"{count}_models_hash_inputs_s"] = round(t_hash, 3)
+                figures[f"{count}_models_write_floor_s"] = round(t_write, 3)
+                figures[f"{count}_models_warm_cache_own_s"] = round(t_warm - t_hash - t_write, 3)
                 figures[f"{count}_models_warm_cache_MB"] = round(sum(r.size for r in warm.results) / 1e6, 1)
                 figures[f"{count}_models_warm_cache_vs_noop"] = round(t_warm / t_noop, 2)
                 shutil.rmtree(root, ignore_errors=True)

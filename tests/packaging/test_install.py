@@ -221,7 +221,7 @@ def test_base_install_is_the_game_alone(work, base_bin):
     """No extra's library is installed, and every game module imports without them."""
     script = (
         "import importlib, importlib.metadata as m, pkgutil, game\n"
-        "extras = ['trimesh', 'pymeshlab', 'etcpak', 'watchdog', 'dearpygui']\n"
+        "extras = ['trimesh', 'pymeshlab', 'etcpak', 'watchdog', 'dearpygui', 'dask', 'distributed', 'fsspec']\n"
         "print([d for d in extras if any(x.metadata['Name'].lower() == d for x in m.distributions())])\n"
         "for info in pkgutil.walk_packages(game.__path__, 'game.'):\n"
         "    importlib.import_module(info.name)\n"

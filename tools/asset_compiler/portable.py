@@ -34,13 +34,33 @@ from tools.asset_compiler import COMPILER_VERSION
 from tools.asset_compiler.jobs import IMPORTERS, BuildJob, bake_bytes
 
 REPO = Path(__file__).resolve().parents[2]
-# the code that decides a pack's bytes (bakes import game.assets, anim, particles), less the
-# compiler's modules that only drive the build, so editing those keeps a shared cache warm
-FINGERPRINT_SOURCES = ("tools/asset_compiler", "game/assets", "game/anim", "game/particles", "game/errors.py")
-FINGERPRINT_SKIPPED = tuple(
-    f"tools/asset_compiler/{name}.py" for name in ("build", "cache", "cli", "export", "remote", "watch")
+# the code that decides a pack's bytes (bakes import game.assets, anim, particles, color; .blend
+# levels export with the add-on's settings), less the compiler's modules that only drive the
+# build, so editing those keeps a shared cache warm
+FINGERPRINT_SOURCES = (
+    "tools/asset_compiler",
+    "tools/blender_addon",
+    "game/assets",
+    "game/anim",
+    "game/particles",
+    "game/errors.py",
+    "game/color.py",
 )
-FINGERPRINT_LIBRARIES = ("numpy", "scipy", "pillow", "etcpak", "trimesh", "pymeshlab", "tomlkit", "xxhash")
+FINGERPRINT_SKIPPED = tuple(
+    f"tools/asset_compiler/{name}.py" for name in ("build", "cache", "cli", "export", "farm_cli", "remote", "watch")
+)
+FINGERPRINT_LIBRARIES = (
+    "numpy",
+    "scipy",
+    "pillow",
+    "etcpak",
+    "trimesh",
+    "pymeshlab",
+    "tomlkit",
+    "xxhash",
+    "bpy",  # .blend levels: Blender's glTF exporter
+    "dracopy",  # Draco-compressed glTF
+)
 
 
 @dataclass(frozen=True)
