@@ -186,3 +186,40 @@ def test_an_unreachable_scheduler_is_one_line_and_exit_1(tmp_path: Path) -> None
     assert fallback.returncode == 0, fallback.stderr
     assert "warning:" in fallback.stderr and "--fallback-local" in fallback.stderr
     assert (tmp_path / "out" / "models" / "alpha.swpak").is_file()
+
+
+@pytest.mark.xdist_group("dask-cli")
+def test_the_documented_dask_commands(tmp_path: Path) -> None:
+    """docs/distributed-builds.md's `dask scheduler` and `dask worker` lines, on loopback."""
+    dask = Path(sys.executable).with_name("dask")
+    if not dask.is_file():
+        pytest.skip("no dask command beside this Python")
+    src = _models(tmp_path / "src", ("alpha", "beta", "gamma"))
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "env": env, "cwd": tmp_path}
+    scheduler = subprocess.Popen(
+        [dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"], **quiet
+    )
+    worker = subprocess.Popen(
+        [dask, "worker", address, "--nworkers", "2", "--nthreads", "1", "--no-dashboard"]
+        + ["--local-directory", str(tmp_path / "dask-worker")],
+        **quiet,
+    )
+    try:
+        done = _cli(
+            "build", src, "-o", tmp_path / "remote", "--scheduler", address, "--connect-timeout", "60", "--json"
+        )
+        assert done.returncode == 0, done.stderr
+        assert '"built": 3' in done.stdout.splitlines()[-1]
+    finally:
+        for process in (worker, scheduler):
+            process.terminate()
+            try:
+                process.wait(60)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
+    assert build(src, tmp_path / "local").ok
+    assert tree(tmp_path / "remote") == tree(tmp_path / "local")
