@@ -111,12 +111,13 @@ def _third_party_imports(folder: Path) -> dict[str, str]:
     ("folder", "allowed"),
     [
         ("game", BASE),
-        ("tools/asset_compiler", BASE | EXTRAS["compiler"]),
-        ("tools", BASE | EXTRAS["compiler"] | EXTRAS["editors"]),
+        ("tools/asset_compiler", BASE | EXTRAS["compiler"] | EXTRAS["distributed"]),
+        ("tools", BASE | EXTRAS["compiler"] | EXTRAS["editors"] | EXTRAS["distributed"]),
     ],
 )
 def test_imports_are_declared(folder: str, allowed: set[str]):
-    """game/ imports only the base install's libraries; the compiler adds only [compiler]'s."""
+    """game/ imports only the base install's libraries; the compiler adds only [compiler]'s
+    (and [distributed]'s, in the modules of builds past one machine)."""
     dists = packages_distributions()
     for module, where in _third_party_imports(REPO / folder).items():
         # the Blender add-on runs inside Blender, whose own modules come with it (bpy as a module)
@@ -149,3 +150,23 @@ def test_data_dirs_in_the_source_tree():
     assert data_dir("tools.particle_editor", "presets", "assets_src/particles") == REPO / "assets_src" / "particles"
     with pytest.raises(FileNotFoundError, match="no_such"):
         data_dir("game", "no_such", "no_such")
+
+
+def test_only_the_farm_modules_import_the_distributed_extra():
+    """[distributed] is optional: dask and distributed only in remote.py, fsspec only in cache.py
+    (docs/architecture.md), so every other module imports without the extra."""
+    homes = {"dask": "remote.py", "distributed": "remote.py", "fsspec": "cache.py", "s3fs": "cache.py"}
+    for path in sorted((REPO / "tools").rglob("*.py")):
+        for module in _third_party_imports_of(path):
+            if module in homes:
+                assert path == REPO / "tools" / "asset_compiler" / homes[module], f"{path} imports {module}"
+
+
+def _third_party_imports_of(path: Path) -> set[str]:
+    tops = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), str(path))):
+        if isinstance(node, ast.Import):
+            tops |= {a.name.partition(".")[0] for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            tops.add(node.module.partition(".")[0])
+    return tops

@@ -14,6 +14,13 @@ Outputs are written atomically by the worker that bakes them, only inside OUT
 records them; the manifest (``OUT/manifest.json``) lists every output with its hash,
 deterministically. A write that fails (a full disk) names the file; what was built
 stays built, the rest is reported as not built, and old packs stay valid.
+
+Two seams let a build grow past one machine: an *executor* bakes the jobs
+(:class:`LocalExecutor`, this machine's processes, or
+:class:`tools.asset_compiler.remote.DaskExecutor`, a dask.distributed cluster), and an
+optional shared *cache* (:class:`tools.asset_compiler.cache.BuildCache`) is asked for
+each job before it is baked and given each pack after (docs/distributed-builds.md).
+Either way the client alone writes OUT, through :func:`write_output`.
 """
 
 from __future__ import annotations
@@ -23,15 +30,14 @@ import hashlib
 import json
 import os
 import time
-import traceback
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 from tools.asset_compiler import COMPILER_VERSION
-from tools.asset_compiler.errors import BuildError, BuildWarnings, SourceError
-from tools.asset_compiler.jobs import BuildJob, bake_job, discover_all
+from tools.asset_compiler.errors import BuildError, SourceError
+from tools.asset_compiler.jobs import BuildJob, bake_bytes, discover_all
 from tools.asset_compiler.outroot import DISK_FULL, OutputRoot, Syncer
 from tools.asset_compiler.scans import ScanMemo, remembering
 from tools.asset_compiler.state import (
@@ -47,6 +53,8 @@ from tools.asset_compiler.state import (
 
 __all__ = [
     "CACHE_NAME",
+    "Executor",
+    "LocalExecutor",
     "MANIFEST_NAME",
     "BuildReport",
     "FileHashes",
@@ -58,13 +66,16 @@ __all__ = [
     "run_job",
 ]
 
+if TYPE_CHECKING:
+    from tools.asset_compiler.cache import BuildCache
+
 MANIFEST_NAME = "manifest.json"
 
 
 @dataclass
 class JobResult:
     job: BuildJob
-    status: str  # "built", "up-to-date", "failed", "would-build", "skipped" (not tried: the disk is full)
+    status: str  # "built", "from-cache", "up-to-date", "failed", "would-build", "skipped" (not tried: the disk is full)
     sha256: str = ""
     size: int = 0
     error: str = ""
@@ -90,8 +101,16 @@ class BuildReport:
     def ok(self) -> bool:
         return self.count("failed") == 0 and self.count("skipped") == 0 and not self.problems
 
+    @property
+    def from_cache(self) -> int:
+        """Outputs copied from the shared cache instead of baked."""
+        return self.count("from-cache")
+
     def summary(self) -> str:
-        parts = [f"{self.count('built')} built", f"{self.count('up-to-date')} up to date"]
+        parts = [f"{self.count('built')} built"]
+        if self.from_cache:
+            parts.append(f"{self.from_cache} from cache")
+        parts.append(f"{self.count('up-to-date')} up to date")
         if self.count("would-build"):
             parts.append(f"{self.count('would-build')} would build")
         if self.removed:
@@ -106,7 +125,7 @@ class BuildReport:
         return {
             "ok": self.ok,
             "built": self.count("built"),
-            "from_cache": 0,
+            "from_cache": self.from_cache,
             "up_to_date": self.count("up-to-date"),
             "would_build": self.count("would-build"),
             "failed": self.count("failed"),
@@ -167,32 +186,18 @@ class _Relative:
 
 def bake_to_bytes(job: BuildJob) -> tuple[JobResult, bytes | None]:
     """Bake one job into pack bytes (no file is written); a failed result has no bytes."""
-    from game.assets.pack import encode_pack
-
     started = time.perf_counter()
-    warnings = BuildWarnings()
-    source = job.inputs[0] if job.inputs else job.name
-
-    def failed(error: str) -> tuple[JobResult, None]:
+    baked = bake_bytes(job)
+    if baked.data is None:
         seconds = time.perf_counter() - started
-        return JobResult(job, "failed", error=error, warnings=warnings.lines, seconds=seconds), None
-
-    try:
-        meta, arrays = bake_job(job, warnings)
-        data = encode_pack(meta, arrays, source=source)
-    except SourceError as exc:
-        return failed(str(exc))
-    except OSError as exc:  # a source that cannot be read: one line naming it
-        return failed(f"{exc.filename if exc.filename is not None else source}: cannot read: {exc.strerror or exc}")
-    except Exception as exc:  # an importer bug: report it, with a traceback under --debug
-        detail = traceback.format_exc() if os.environ.get("SWEETWATER_DEBUG") else ""
-        return failed(f"{source}: internal error: {type(exc).__name__}: {exc}\n{detail}".rstrip())
+        return JobResult(job, "failed", error=baked.error, warnings=baked.warnings, seconds=seconds), None
+    data = baked.data
     result = JobResult(
         job,
         "built",
         sha256=hashlib.sha256(data).hexdigest(),
         size=len(data),
-        warnings=warnings.lines,
+        warnings=baked.warnings,
         seconds=time.perf_counter() - started,
         xxh3=content_hash(data),
     )
@@ -261,35 +266,46 @@ def build(
     progress: Callable[[JobResult], None] | None = None,
     discovered: list[BuildJob] | None = None,
     state: BuildState | None = None,
+    executor: Executor | None = None,
+    shared_cache: BuildCache | None = None,
 ) -> BuildReport:
     """Build everything under ``src_root`` into ``out_root``; see the module docstring.
 
     ``discovered``: the jobs of ``discover_jobs(src_root, state)`` when the caller has
     them already (the CLI counts them for its progress bar), so a build discovers once;
-    ``state``: the :func:`load_state` they were discovered with.
+    ``state``: the :func:`load_state` they were discovered with. ``executor``: who bakes
+    (default: ``LocalExecutor(jobs)``). ``shared_cache``: a cache to read before baking
+    and fill after (``--force`` bakes anyway, and refreshes the entries).
     """
     started = time.perf_counter()
     src_root, out_root = Path(src_root), Path(out_root)
     if not src_root.is_dir():
         raise SourceError(src_root, None, "source folder does not exist")
     root = OutputRoot(out_root)
+    plan = _Plan(src_root, root, executor or LocalExecutor(jobs), shared_cache, force, dry_run, progress)
     if dry_run:
-        return _build_locked(src_root, root, jobs, force, True, progress, discovered, state, started)
+        return _build_locked(plan, discovered, state, started)
     with root.locked():
-        return _build_locked(src_root, root, jobs, force, False, progress, discovered, state, started)
+        return _build_locked(plan, discovered, state, started)
+
+
+@dataclass
+class _Plan:
+    """What a build was asked to do, and by whom."""
+
+    src_root: Path
+    root: OutputRoot
+    executor: Executor
+    shared_cache: BuildCache | None
+    force: bool
+    dry_run: bool
+    progress: Callable[[JobResult], None] | None
 
 
 def _build_locked(
-    src_root: Path,
-    root: OutputRoot,
-    jobs: int,
-    force: bool,
-    dry_run: bool,
-    progress: Callable[[JobResult], None] | None,
-    discovered: list[BuildJob] | None,
-    state: BuildState | None,
-    started: float,
+    plan: _Plan, discovered: list[BuildJob] | None, state: BuildState | None, started: float
 ) -> BuildReport:
+    src_root, root, dry_run = plan.src_root, plan.root, plan.dry_run
     out_root = root.path
     if state is None:
         state = load_state(out_root, COMPILER_VERSION)
@@ -304,16 +320,27 @@ def _build_locked(
 
     input_names: dict[str, list[str]] = {}
     results, todo, outputs = _check_up_to_date(
-        all_jobs, src_root, out_root, hashes, previous, state, force, dry_run, input_names
+        all_jobs, src_root, out_root, hashes, previous, state, plan.force, dry_run, input_names
     )
     keys = {job.output: key for job, key in todo}
-    executed = _bake_all([job for job, _ in todo], out_root, jobs, progress)
+    cached: list[JobResult] = []
+    if plan.shared_cache is not None and todo:
+        todo = _from_cache(todo, plan, cached)
+    executed = plan.executor.bake([job for job, _ in todo], src_root, out_root, plan.progress)
+    if plan.shared_cache is not None:
+        for result in executed:
+            if result.status == "built":
+                job = result.job
+                plan.shared_cache.store(
+                    job, keys[job.output], out_root / job.output, result.sha256, result.warnings, src_root
+                )
+    executed = cached + executed
     results += executed
     problems: list[str] = []
     removed: list[str] = []
     if not dry_run:
         for result in executed:
-            if result.status == "built":
+            if result.status in ("built", "from-cache"):
                 outputs[result.job.output] = _output_entry(result, keys[result.job.output])
             elif result.job.output in previous:  # keep the old pack ours (for stale removal) but never fresh
                 outputs[result.job.output] = {**previous[result.job.output], "key": ""}
@@ -323,6 +350,51 @@ def _build_locked(
         problems += _write_state(out_root, outputs, hashes, input_names, state)
     results.sort(key=lambda r: r.job.output)
     return BuildReport(results, time.perf_counter() - started, removed, notes, problems)
+
+
+def _from_cache(todo: list[tuple[BuildJob, str]], plan: _Plan, cached: list[JobResult]) -> list[tuple[BuildJob, str]]:
+    """Copy the jobs the cache holds (verified) into OUT, their results into ``cached``;
+    returns the jobs that still have to be baked."""
+    assert plan.shared_cache is not None
+    found = set()
+    for job, hit in plan.shared_cache.restore(todo, plan.src_root, plan.root.path, read=not plan.force):
+        result = JobResult(
+            job, "from-cache", sha256=hit.sha256, size=hit.size, warnings=hit.warnings, xxh3=hit.xxh3, stat=hit.stat
+        )
+        cached.append(result)
+        found.add(job.output)
+        if plan.progress:
+            plan.progress(result)
+    return [(job, key) for job, key in todo if job.output not in found]
+
+
+class Executor(Protocol):
+    """Who bakes a build's jobs: each result comes back (to ``progress`` too) once its pack
+    is in OUT, written by :func:`write_output` (inside OUT only, with its stat and hash)."""
+
+    def bake(
+        self,
+        todo: list[BuildJob],
+        src_root: Path,
+        out_root: Path,
+        progress: Callable[[JobResult], None] | None,
+    ) -> list[JobResult]: ...
+
+
+@dataclass
+class LocalExecutor:
+    """This machine's processes (``-j``): each worker writes its own pack."""
+
+    jobs: int = 1
+
+    def bake(
+        self,
+        todo: list[BuildJob],
+        src_root: Path,
+        out_root: Path,
+        progress: Callable[[JobResult], None] | None,
+    ) -> list[JobResult]:
+        return _bake_all(todo, out_root, self.jobs, progress)
 
 
 def _check_up_to_date(

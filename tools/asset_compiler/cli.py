@@ -16,12 +16,14 @@ import click
 
 from game.engine.cli import CONTEXT_SETTINGS, SizeType, common_options, help_epilog, run, verbosity_options
 from game.errors import SweetwaterError
+from tools.asset_compiler.farm_cli import StatusLine, cache_group, connect, farm_options, open_cache
 
 if TYPE_CHECKING:  # imported where used: the CLI starts without numpy
     from game.anim.animator import Animator
     from game.anim.model import ModelAsset
     from game.assets.model import ModelData
-    from tools.asset_compiler.build import JobResult
+    from tools.asset_compiler.build import Executor, JobResult
+    from tools.asset_compiler.cache import BuildCache
 
 PROG = "sweetwater-assets"
 
@@ -61,6 +63,7 @@ def cli() -> None:
 @click.option(
     "--check-determinism", is_flag=True, help="Build twice from scratch into temporary folders and compare every byte."
 )
+@farm_options
 @click.option(
     "--json",
     "as_json",
@@ -77,9 +80,18 @@ def build(
     quiet: bool,
     watch: bool,
     check_determinism: bool,
+    scheduler: str | None,
+    connect_timeout: float,
+    fallback_local: bool,
+    cache_url: str | None,
+    cache_options: tuple[str, ...],
     as_json: bool,
 ) -> None:
-    """Bake every asset under SRC into OUT (incremental: unchanged sources are skipped)."""
+    """Bake every asset under SRC into OUT (incremental: unchanged sources are skipped).
+
+    With --scheduler the bakes run on a dask cluster's workers; with --cache packs
+    another build already made are copied instead of baked (docs/distributed-builds.md).
+    """
     if check_determinism:
         from tools.asset_compiler.build import check_determinism as run_check
 
@@ -90,19 +102,27 @@ def build(
             raise SystemExit(1)
         click.echo("deterministic: two clean builds gave identical bytes")
         return
-    if not watch:
-        _build_once(src, out, jobs, force, dry_run, verbose, quiet, as_json=as_json)
-        return
-    from tools.asset_compiler.watch import report_failure, watch_sources
-
+    status = StatusLine(verbose, quiet)
+    setup: dict[str, Any] = {"cache": open_cache(cache_url, cache_options), "as_json": as_json, "status": status}
+    if scheduler:
+        setup["executor"] = connect(scheduler, connect_timeout, fallback_local, status)
     try:
-        _build_once(src, out, jobs, force, dry_run, verbose, quiet, exit_on_error=False, as_json=as_json)
-    except Exception as exc:  # noqa: BLE001 - watch mode reports and goes on watching
-        report_failure(exc)
-    click.echo(f"watching {src} (Ctrl+C to stop); bad sources are reported and watching goes on", err=True)
-    watch_sources(
-        src, lambda: _build_once(src, out, jobs, False, False, verbose, quiet, exit_on_error=False, as_json=as_json)
-    )
+        if not watch:
+            _build_once(src, out, jobs, force, dry_run, verbose, quiet, **setup)
+            return
+        from tools.asset_compiler.watch import report_failure, watch_sources
+
+        try:
+            _build_once(src, out, jobs, force, dry_run, verbose, quiet, exit_on_error=False, **setup)
+        except Exception as exc:  # noqa: BLE001 - watch mode reports and goes on watching
+            report_failure(exc)
+        click.echo(f"watching {src} (Ctrl+C to stop); bad sources are reported and watching goes on", err=True)
+        watch_sources(
+            src, lambda: _build_once(src, out, jobs, False, False, verbose, quiet, exit_on_error=False, **setup)
+        )
+    finally:
+        if setup.get("executor") is not None:
+            setup["executor"].close()
 
 
 def _build_once(
@@ -114,7 +134,10 @@ def _build_once(
     verbose: int,
     quiet: bool,
     exit_on_error: bool = True,
+    executor: Executor | None = None,
+    cache: BuildCache | None = None,
     as_json: bool = False,
+    status: StatusLine | None = None,
 ) -> bool:
     from tools.asset_compiler import COMPILER_VERSION
     from tools.asset_compiler.build import build as run_build
@@ -123,7 +146,7 @@ def _build_once(
     state = load_state(out, COMPILER_VERSION)
     discovered = discover_jobs(src, state) if src.is_dir() else None
     total = len(discovered or ())
-    show_bar = not quiet and not verbose and sys.stderr.isatty() and total > 1
+    show_bar = not quiet and not verbose and sys.stderr.isatty() and total > 1 and executor is None
     bar = click.progressbar(length=total, label="baking", file=sys.stderr) if show_bar else None
 
     def progress(result: JobResult) -> None:
@@ -131,16 +154,29 @@ def _build_once(
             bar.update(1)
         if verbose and result.status == "built":
             click.echo(f"built {result.job.output} ({result.size} bytes, {result.seconds:.2f} s)")
+        elif verbose and result.status == "from-cache":
+            click.echo(f"from cache {result.job.output} ({result.size} bytes)")
 
     if bar is not None:
         bar.__enter__()
     try:
         report = run_build(
-            src, out, jobs=jobs, force=force, dry_run=dry_run, progress=progress, discovered=discovered, state=state
+            src,
+            out,
+            jobs=jobs,
+            force=force,
+            dry_run=dry_run,
+            progress=progress,
+            discovered=discovered,
+            state=state,
+            executor=executor,
+            shared_cache=cache,
         )
     finally:
         if bar is not None:
             bar.__exit__(None, None, None)
+        if status is not None:
+            status.end()
     for line in report.notes:
         click.echo(f"{PROG}: {line}", err=True)
     for result in report.results:
@@ -360,6 +396,9 @@ def preview(pack: Path, out: Path, anims: tuple[str, ...], size: tuple[int, int]
         raise Failure(f"{pack}: preview needs OpenGL 3.3 (EGL): {exc}") from None
     save_png(image, out)
     click.echo(f"wrote {out}")
+
+
+cli.add_command(cache_group)
 
 
 def main(argv: list[str] | None = None) -> int:

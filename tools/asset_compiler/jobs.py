@@ -20,6 +20,8 @@ version; an unchanged hash means the output is up to date and is not rewritten.
 from __future__ import annotations
 
 import importlib
+import os
+import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -65,18 +67,52 @@ def discover_kind(kind: str, src_root: Path) -> list[BuildJob]:
     return jobs
 
 
-def bake_job(job: BuildJob, warnings: BuildWarnings) -> BakeResult:
+def bake_job(job: BuildJob, warnings: BuildWarnings, package: str | None = None) -> BakeResult:
     """Bake one job with its kind's ``bake`` (imported on first use: workers pay for what they bake).
 
-    The result is checked by the reader the game has for its kind (tools/asset_compiler/
-    validate.py), in memory, before anything is written: a source that bakes to a pack
-    the game would refuse fails here, with one line, and its old pack stays.
+    ``package``: the kind's package when it is not this process's registry entry (a remote
+    worker bakes kinds the client registered). The result is checked by the reader the game
+    has for its kind (tools/asset_compiler/validate.py), in memory, before anything is
+    written: a source that bakes to a pack the game would refuse fails here, with one line,
+    and its old pack stays; on a remote worker too.
     """
-    result: BakeResult = importlib.import_module(f"{IMPORTERS[job.kind]}.bake").bake(job, warnings)
+    result: BakeResult = importlib.import_module(f"{package or IMPORTERS[job.kind]}.bake").bake(job, warnings)
     from tools.asset_compiler.validate import check_baked
 
     check_baked(job.inputs[0] if job.inputs else job.name, *result)
     return result
+
+
+@dataclass
+class BakedBytes:
+    """One job baked to its pack's bytes, or its one-line error; both with the warnings."""
+
+    data: bytes | None
+    error: str = ""
+    warnings: list[str] = field(default_factory=list)
+
+
+def bake_bytes(job: BuildJob, package: str | None = None) -> BakedBytes:
+    """Bake one job to the bytes of its pack, writing nothing: the one bake entry of a local
+    worker process and of a remote one (tools/asset_compiler/portable.py), so both report
+    bad input, unreadable sources and importer bugs alike, in one line."""
+    from game.assets.pack import encode_pack
+
+    warnings = BuildWarnings()
+    source = job.inputs[0] if job.inputs else job.name
+    try:
+        meta, arrays = bake_job(job, warnings, package)
+        return BakedBytes(encode_pack(meta, arrays, source=source), warnings=warnings.lines)
+    except SourceError as exc:
+        return BakedBytes(None, str(exc), warnings.lines)
+    except OSError as exc:  # a source that cannot be read: one line naming it
+        where = exc.filename if exc.filename is not None else source
+        return BakedBytes(None, f"{where}: cannot read: {exc.strerror or exc}", warnings.lines)
+    except Exception as exc:  # an importer bug: report it, with a traceback under --debug
+        detail = traceback.format_exc() if os.environ.get("SWEETWATER_DEBUG") else ""
+        return BakedBytes(
+            None, f"{source}: internal error: {type(exc).__name__}: {exc}\n{detail}".rstrip(), warnings.lines
+        )
 
 
 def discover_all(src_root: Path) -> list[BuildJob]:

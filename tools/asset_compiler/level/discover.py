@@ -18,7 +18,7 @@ from tools.asset_compiler.errors import SourceError
 from tools.asset_compiler.jobs import BuildJob
 from tools.asset_compiler.level.references import gltf_references
 from tools.asset_compiler.level.settings import DEFAULT_SETTINGS
-from tools.asset_compiler.sources import LEVEL_SUFFIXES
+from tools.asset_compiler.sources import IMAGE_SUFFIXES, LEVEL_SUFFIXES
 
 KIND = "level"
 
@@ -32,6 +32,20 @@ def level_file(folder: Path) -> Path:
     return files[0]
 
 
+def blend_images(src_root: Path, folder: Path) -> list[Path]:
+    """The images a .blend level may use: every one under textures/ and in its own folder.
+
+    Which of them it uses is known only to Blender, at bake time, and the pack names a
+    texture only when its file is there; so all are inputs. A build machine that has only
+    the job's inputs (a dask worker, docs/distributed-builds.md) then bakes the same bytes,
+    and a texture added or removed rebuilds the level and changes its shared-cache key."""
+    found: list[Path] = []
+    for top in (Path(src_root) / "textures", folder):
+        if top.is_dir():
+            found += [p for p in top.rglob("*") if p.suffix.lower() in IMAGE_SUFFIXES and p.is_file()]
+    return found
+
+
 def discover(src_root: Path) -> list[BuildJob]:
     """One job per folder under levels/; inputs are the glTF, its buffers and textures."""
     root = Path(src_root) / "levels"
@@ -41,11 +55,14 @@ def discover(src_root: Path) -> list[BuildJob]:
     for folder in sorted(p for p in root.iterdir() if p.is_dir()):
         gltf = level_file(folder)
         inputs = [gltf]
-        # a .blend is its own input: what it uses is known only to Blender, at bake time
-        references = None if gltf.suffix.lower() == ".blend" else gltf_references(gltf)
-        if references is not None:  # None: bake() reports the bad file with the real message
-            inputs += [p for p in references.buffers if p.is_file()]
-            inputs += [image for image, _ in references.images if image.is_file()]
+        if gltf.suffix.lower() == ".blend":
+            # what a .blend uses is known only to Blender, at bake time: the images beside it
+            inputs += blend_images(src_root, folder)
+        else:
+            references = gltf_references(gltf)
+            if references is not None:  # None: bake() reports the bad file with the real message
+                inputs += [p for p in references.buffers if p.is_file()]
+                inputs += [image for image, _ in references.images if image.is_file()]
         unique = sorted(set(inputs), key=lambda p: (p != gltf, str(p)))
         output = f"levels/{folder.name}{PACK_SUFFIX}"
         jobs.append(BuildJob(KIND, folder.name, output, tuple(unique), dict(DEFAULT_SETTINGS)))

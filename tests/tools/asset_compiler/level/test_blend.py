@@ -86,7 +86,9 @@ def test_one_worker_serves_every_blend_of_a_build_process(tmp_path: Path, monkey
     src = _small_level(tmp_path, ["a", "b", "c"])
     starts = _fake_worker(tmp_path, monkeypatch, f"REF_TEXTURES = {str(src / 'textures') + '/'!r}\n" + SERVE_REFERENCE)
     jobs = level_discover.discover(src)
-    assert [j.inputs for j in jobs] == [(src / "levels" / n / f"{n}.blend",) for n in "abc"]
+    # the .blend and every image it may name (textures/ and its folder: which ones only Blender knows)
+    images = tuple(sorted(p for p in (src / "textures").iterdir() if p.suffix == ".png"))
+    assert images and [j.inputs for j in jobs] == [(src / "levels" / n / f"{n}.blend", *images) for n in "abc"]
     metas = [level_bake.bake(job, BuildWarnings())[0] for job in jobs]
     assert [m["source"] for m in metas] == ["a.blend", "b.blend", "c.blend"]
     assert metas[0]["materials"][0]["base_color_texture"] == "textures/concrete.swpak"

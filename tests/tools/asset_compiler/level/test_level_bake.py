@@ -258,7 +258,10 @@ def test_shipped_levels_are_discovered_as_blend_sources() -> None:
     jobs = {job.name: job for job in level_discover.discover(REPO / "assets_src")}
     assert set(jobs) == {"cellblock", "hangar"}
     for job in jobs.values():
-        assert [p.name for p in job.inputs] == [f"{job.name}.blend"]  # the .blend bytes are the input
+        # the .blend's bytes, and every image it may name (a worker without the tree bakes the same)
+        textures = REPO / "assets_src" / "textures"
+        assert job.inputs[0].name == f"{job.name}.blend"
+        assert set(job.inputs[1:]) == {p for p in textures.rglob("*.png")} | set(job.inputs[0].parent.glob("*.png"))
     outputs = {job.output for job in texture_discover.discover(REPO / "assets_src")}
     for name, (meta, _) in ((n, level_bake.bake(j, BuildWarnings())) for n, j in jobs.items()):
         assert meta["source"] == f"{name}.blend"
