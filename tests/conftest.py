@@ -82,3 +82,13 @@ def _user_dirs(tmp_path, monkeypatch):
     """Keep settings, saves and logs of every test out of the real home folder."""
     for var in ("XDG_CONFIG_HOME", "XDG_DATA_HOME", "XDG_STATE_HOME", "XDG_CACHE_HOME"):
         monkeypatch.setenv(var, str(tmp_path / var.lower()))
+
+
+@pytest.fixture(autouse=True)
+def _game_logging():
+    """A test that runs the game's command in-process (click's runner) leaves its console
+    handler on a stream the runner closes; later log lines would fail on it."""
+    yield
+    from game.engine.log import shutdown_logging
+
+    shutdown_logging()

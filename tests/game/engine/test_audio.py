@@ -203,6 +203,7 @@ def test_open_backend_choices(monkeypatch, caplog):
         raise audio.AudioUnavailable("no OpenAL device (test)")
 
     monkeypatch.setattr(audio.OpenALBackend, "create", staticmethod(no_device))
+    caplog.clear()  # "silent, asked for" above is caught too when an earlier test left INFO on
     with caplog.at_level(logging.INFO, logger="game.engine.audio"):
         assert isinstance(open_backend("auto"), SilentBackend)
         assert isinstance(open_backend("openal"), SilentBackend)
