@@ -107,6 +107,22 @@ def render_arrays(system: ParticleSystem) -> dict[str, np.ndarray]:
     }
 
 
+def _sorted_chunk(
+    chunk: np.ndarray, mode: int, arrays: dict[str, np.ndarray], camera_position: tuple[float, float, float] | None
+) -> np.ndarray:
+    """One emitter's particle indices (ascending) in its sort mode's drawing order."""
+    if mode == 1 and camera_position is not None:
+        d = arrays["positions"][chunk] - np.asarray(camera_position, np.float32)
+        key = -(d * d).sum(axis=1)  # far to near
+    elif mode == 2:
+        key = -arrays["ages"][chunk]  # oldest drawn first
+    elif mode == 3:
+        key = arrays["ages"][chunk]  # youngest drawn first
+    else:
+        return chunk
+    return chunk[np.argsort(key, kind="stable")]
+
+
 def render_batches(
     system: ParticleSystem, camera_position: tuple[float, float, float] | None = None
 ) -> list[RenderBatch]:
@@ -115,18 +131,16 @@ def render_batches(
         return []
     arrays = system.render_arrays()
     tmpl, t = arrays["templates"], system.table
-    sort = t.sort[tmpl]
-    key = np.zeros(len(tmpl), np.float32)
-    if camera_position is not None and (sort == 1).any():
-        d = arrays["positions"] - np.asarray(camera_position, np.float32)
-        key = np.where(sort == 1, -(d * d).sum(axis=1), key)  # far to near
-    key = np.where(sort == 2, -arrays["ages"], key)  # oldest drawn first
-    key = np.where(sort == 3, arrays["ages"], key)  # youngest drawn first
-    order = np.lexsort((np.arange(len(tmpl)), key, tmpl))
-    sorted_tmpl = tmpl[order]
-    cuts = np.flatnonzero(np.diff(sorted_tmpl)) + 1
+    # one radix sort by template (stable: index order within each), then each emitter's
+    # own key sorted stably inside its chunk; the same order as a lexsort of
+    # (template, key, index), at a third of its cost
+    order = np.argsort(tmpl, kind="stable")
+    cuts = np.flatnonzero(np.diff(tmpl[order])) + 1
+    chunks = [
+        _sorted_chunk(chunk, int(t.sort[tmpl[chunk[0]]]), arrays, camera_position) for chunk in np.split(order, cuts)
+    ]
     batches = []
-    for chunk in np.split(order, cuts):
+    for chunk in chunks:
         tm = int(tmpl[chunk[0]])
         e = t.specs[tm].emitter
         batches.append(
