@@ -22,7 +22,7 @@ from game.particles import ParticleSystem
 from game.particles.library import EffectLibrary
 from game.particles.render_adapter import ParticleDrawer
 from game.render import primitives
-from game.render.camera import Camera, frustum_planes, sphere_in_frustum
+from game.render.camera import Camera, frustum_planes, spheres_in_frustum
 from game.render.debug import DebugLines
 from game.render.lights import lights_in_view
 from game.render.materials import Material
@@ -319,25 +319,26 @@ class GameView:
         return items
 
     def _character_items(self, alpha: float, planes: np.ndarray | None = None) -> list[DrawItem]:
+        chars = [e for e in self.world.of_kind(Character) if e.animator is not None and e.model_name in self.characters]
+        where = [c.interpolated(alpha) for c in chars]
+        if planes is not None and chars:
+            # far off screen: no skinning, no vertices (a software renderer shades them on
+            # the main thread, twice with the shadow pass); one test for all characters
+            centres = np.array([(x, y + 1.0, 0.0) for x, y in where], np.float64)
+            seen = spheres_in_frustum(planes, centres, CHARACTER_CULL_RADIUS).tolist()
+            chars = [c for c, keep in zip(chars, seen, strict=True) if keep]
+            where = [w for w, keep in zip(where, seen, strict=True) if keep]
+        groups: dict[str, list[tuple[Character, tuple[float, float]]]] = {}
+        for char, position in zip(chars, where, strict=True):
+            groups.setdefault(char.model_name, []).append((char, position))
         items = []
-        groups: dict[str, list[Character]] = {}
-        for entity in self.world.of_kind(Character):
-            if entity.animator is None or entity.model_name not in self.characters:
-                continue
-            if planes is not None:
-                x, y = entity.interpolated(alpha)
-                # far off screen: no skinning, no vertices (a software renderer shades them on
-                # the main thread, twice with the shadow pass)
-                if not sphere_in_frustum(planes, (x, y + 1.0, 0.0), CHARACTER_CULL_RADIUS):
-                    continue
-            groups.setdefault(entity.model_name, []).append(entity)
-        for name, chars in groups.items():
+        for name, members in groups.items():
             meshes = self.characters[name]
-            mats = evaluate_animators([c.animator for c in chars])
+            mats = evaluate_animators([c.animator for c, _ in members])
             palettes = skin_palettes(mats, meshes.model.skeleton)
             transforms = yaw_matrices(
-                [c.interpolated(alpha) for c in chars],
-                [-FACING_YAW if c.facing > 0 else math.pi + FACING_YAW for c in chars],
+                [p for _, p in members],
+                [-FACING_YAW if c.facing > 0 else math.pi + FACING_YAW for c, _ in members],
             )
             for transform, palette in zip(transforms, palettes, strict=True):
                 for gpu_mesh, material in meshes.meshes:

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from game.render.camera import Camera, frustum_planes, sphere_in_frustum
+from game.render.camera import Camera, frustum_planes, sphere_in_frustum, spheres_in_frustum
 from game.render.lights import DirectionalLight, PointLight, SpotLight, lights_in_view
 from game.render.quality import FULL, LOW, choose_quality, is_software_renderer
 
@@ -72,3 +72,19 @@ def test_sphere_culling_is_conservative() -> None:
         clip = view_proj @ p
         if clip[3] > 0 and np.all(np.abs(clip[:3]) <= clip[3]):
             assert sphere_in_frustum(planes, p[:3], 0.0)
+
+
+def test_spheres_at_once_match_one_at_a_time_bit_for_bit() -> None:
+    """The batched cull (GameView's characters) against the single test, with radii set
+    to each centre's own nearest plane distance: on the boundary, where a rounding
+    difference would flip the answer."""
+    rng = np.random.default_rng(11)
+    for trial in range(40):
+        camera = Camera(position=tuple(rng.normal(0.0, 6.0, 3)), target=(0.0, 1.0, 0.0), fov_y=50)
+        camera.aspect = 16 / 9
+        planes = frustum_planes(camera.view_proj())
+        centres = rng.normal(0.0, 20.0, (64, 3))
+        centres[::2, 2] = 0.0  # characters stand at z = 0
+        for radius in (0.0, 1.2, *(-(planes[:, :3] @ c + planes[:, 3]).min() for c in centres[:6])):
+            one = [sphere_in_frustum(planes, c, radius) for c in centres]
+            assert spheres_in_frustum(planes, centres, radius).tolist() == one, (trial, radius)
