@@ -443,12 +443,15 @@ class ParticleSystem:
             sel = np.flatnonzero(t.turb_strength[tmpl] > 0)
             if len(sel):
                 ts = tmpl[sel]
-                phase = (np.float32(self.time) * t.turb_scroll[ts])[:, None] * np.array(
+                # the phases and scales depend on the template alone: computed once per
+                # template and gathered (the same float32 operations, row for row)
+                phase = (np.float32(self.time) * t.turb_scroll)[:, None] * np.array(
                     [1.0, 0.7, 1.3, 0.9, 1.1, 0.8], np.float32
                 )
-                phase += (ts.astype(np.float32) * np.float32(2.17))[:, None]
-                acc = forces.curl_noise(pos[sel], t.turb_frequency[ts], phase)
-                vel[sel] += acc * (t.turb_strength[ts] * dt)[:, None]
+                phase += (np.arange(len(phase)).astype(np.float32) * np.float32(2.17))[:, None]
+                acc = forces.curl_noise(pos[sel], t.turb_frequency[ts], np.take(phase, ts, axis=0))
+                acc *= np.take(t.turb_strength * dt, ts)[:, None]
+                vel[sel] += acc
         if self._any_vortex:
             sel = np.flatnonzero(t.vortex_strength[tmpl] != 0)
             if len(sel):

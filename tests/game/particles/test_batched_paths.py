@@ -1,5 +1,7 @@
-"""render_batches' one-sort-per-emitter order is the order of the lexsort it replaced
-(template, then the sort mode's key, then pool index), ties and all."""
+"""The frame's cheaper particle paths give the previous paths' results bit for bit:
+render_batches' one sort per emitter is the order of the lexsort it replaced (template,
+then the sort mode's key, then pool index), ties and all; turbulence computed per
+template moves particles exactly as it did per particle."""
 
 from __future__ import annotations
 
@@ -62,3 +64,39 @@ def test_render_batches_match_the_lexsort_order(camera) -> None:
         np.testing.assert_array_equal(batch.rotations, arrays["rotations"][chunk])
         np.testing.assert_array_equal(batch.colors, arrays["colors"][chunk])
         np.testing.assert_array_equal(batch.frames, arrays["frames"][chunk])
+
+
+class _PerParticleTurbulence(ParticleSystem):
+    """The previous turbulence step: phases and scales gathered per particle first."""
+
+    def _extra_forces(self, pos, vel, tmpl, inst) -> None:
+        from game.particles import forces
+
+        t, dt = self.table, np.float32(self.dt)
+        sel = np.flatnonzero(t.turb_strength[tmpl] > 0)
+        if len(sel):
+            ts = tmpl[sel]
+            ratios = np.array([1.0, 0.7, 1.3, 0.9, 1.1, 0.8], np.float32)
+            phase = (np.float32(self.time) * t.turb_scroll[ts])[:, None] * ratios
+            phase += (ts.astype(np.float32) * np.float32(2.17))[:, None]
+            acc = forces.curl_noise(pos[sel], t.turb_frequency[ts], phase)
+            vel[sel] += acc * (t.turb_strength[ts] * dt)[:, None]
+
+
+def test_turbulence_per_template_is_the_per_particle_step() -> None:
+    from game.particles.compiled import compile_effect
+    from game.particles.effect import Turbulence
+    from tests.game.particles.helpers import Effect, Forces
+
+    emitters = [emitter(name=f"t{i}", rate=90.0, speed=1.0, shape=Shape("sphere", 0.5), lifetime=1.5) for i in range(4)]
+    for i, e in enumerate(emitters[:3]):  # the fourth has none
+        e.forces = Forces(turbulence=Turbulence(1.0 + i, 0.7 + 0.4 * i, 0.3 * i))
+    effect = compile_effect(Effect("t", emitters))
+    systems = [ParticleSystem(), _PerParticleTurbulence()]
+    for system in systems:
+        system.play(effect, (0.5, 1.0, -0.5), 5)
+        system.step(90)
+    new, old = (s.particles for s in systems)
+    assert new.n == old.n > 200
+    for column in ("pos", "vel", "age"):
+        np.testing.assert_array_equal(new[column], old[column])
