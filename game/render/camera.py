@@ -129,9 +129,10 @@ def sphere_in_frustum(planes: np.ndarray, centre, radius: float) -> bool:
     return bool(np.all(planes[:, :3] @ c + planes[:, 3] >= -float(radius)))
 
 
-def spheres_in_frustum(planes: np.ndarray, centres: np.ndarray, radius: float) -> np.ndarray:
-    """:func:`sphere_in_frustum` for (N, 3) centres at once, (N,) bools, bit for bit:
-    a stacked matmul does each centre's product as the single one does (one (N, 3) @
-    (3, 6) product rounds differently)."""
+def spheres_in_frustum(planes: np.ndarray, centres, radius) -> np.ndarray:
+    """:func:`sphere_in_frustum` for (N, 3) centres at once (``radius``: one for all, or
+    (N,)), (N,) bools, bit for bit: a stacked matmul does each centre's product as the
+    single one does (one (N, 3) @ (3, 6) product rounds differently)."""
     c = np.asarray(centres, np.float64).reshape(-1, 1, 3)
-    return np.all(np.matmul(c, planes[:, :3].T)[:, 0, :] + planes[:, 3] >= -float(radius), axis=1)
+    reach = -np.asarray(radius, np.float64).reshape(-1, 1)
+    return np.all(np.matmul(c, planes[:, :3].T)[:, 0, :] + planes[:, 3] >= reach, axis=1)

@@ -94,14 +94,12 @@ def lights_in_view(lights: list[Light], view_proj: np.ndarray) -> list[Light]:
     point and spot lights whose range (a sphere) meets the view frustum. The rest add
     nothing to any visible pixel (their attenuation is windowed to zero at the range)
     but cost every shaded pixel its loop iteration, which a software rasterizer pays."""
-    from game.render.camera import frustum_planes, sphere_in_frustum
+    from game.render.camera import frustum_planes, spheres_in_frustum
 
+    ranged = [light for light in lights if not isinstance(light, DirectionalLight)]
+    if not ranged:
+        return list(lights)
     planes = frustum_planes(view_proj)
-    kept: list[Light] = []
-    for light in lights:
-        if isinstance(light, DirectionalLight):
-            kept.append(light)
-            continue
-        if sphere_in_frustum(planes, light.position, light.range):
-            kept.append(light)
-    return kept
+    seen = spheres_in_frustum(planes, [light.position for light in ranged], [light.range for light in ranged])
+    answers = iter(seen.tolist())  # one per ranged light, in the list's order
+    return [light for light in lights if isinstance(light, DirectionalLight) or next(answers)]

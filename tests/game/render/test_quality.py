@@ -88,3 +88,7 @@ def test_spheres_at_once_match_one_at_a_time_bit_for_bit() -> None:
         for radius in (0.0, 1.2, *(-(planes[:, :3] @ c + planes[:, 3]).min() for c in centres[:6])):
             one = [sphere_in_frustum(planes, c, radius) for c in centres]
             assert spheres_in_frustum(planes, centres, radius).tolist() == one, (trial, radius)
+        radii = np.array([-(planes[:, :3] @ c + planes[:, 3]).min() for c in centres])  # each its own
+        radii[::3] = rng.uniform(0.0, 5.0, len(radii[::3]))
+        one = [sphere_in_frustum(planes, c, r) for c, r in zip(centres, radii, strict=True)]
+        assert spheres_in_frustum(planes, centres, radii).tolist() == one, trial
