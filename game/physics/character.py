@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import pymunk
 
+from game.physics import contacts
 from game.physics.world import Category, PhysicsWorld, shape_filter
 
 
@@ -72,13 +73,11 @@ class CharacterBody:
     # -- state -----------------------------------------------------------------
     @property
     def position(self) -> tuple[float, float]:
-        p = self.body.position  # one pymunk call (each builds a Vec2d)
-        return (p.x, p.y)
+        return contacts.position(self.body)  # no Vec2d: read ~160 times a frame
 
     @property
     def velocity(self) -> tuple[float, float]:
-        v = self.body.velocity
-        return (v.x, v.y)
+        return contacts.velocity(self.body)
 
     def center(self) -> tuple[float, float]:
         x, y = self.position
@@ -101,35 +100,7 @@ class CharacterBody:
 
     def sense_contacts(self) -> None:
         """Read ground and wall contact from this step's arbiters."""
-        grounded = False
-        wall = 0
-        ground_velocity = (0.0, 0.0)
-
-        shape = self.shape
-
-        def visit(arbiter: pymunk.Arbiter) -> None:
-            # each pymunk accessor is a C call that builds new Python objects: read each once
-            nonlocal grounded, wall, ground_velocity
-            first, second = arbiter.shapes
-            mine = first is shape
-            other = second if mine else first
-            if other.sensor:
-                return
-            normal = arbiter.normal
-            nx, ny = (normal.x, normal.y) if mine else (-normal.x, -normal.y)
-            if ny < -0.6:  # pushing down on something: ground
-                grounded = True
-                body = other.body
-                assert body is not None  # a colliding shape is attached to a body
-                v = body.velocity
-                ground_velocity = (v.x, v.y) if body.body_type != pymunk.Body.DYNAMIC else (0.0, 0.0)
-            elif abs(nx) > 0.8:
-                wall = 1 if nx > 0 else -1
-
-        self.body.each_arbiter(visit)
-        self.grounded = grounded
-        self.wall = wall
-        self.ground_velocity = ground_velocity
+        self.grounded, self.wall, self.ground_velocity = contacts.sense(self.body, self.shape)
 
     # -- control ---------------------------------------------------------------
     def control(self, dt: float, move: float, jump_pressed: bool, jump_held: bool, speed: float | None = None) -> None:
@@ -144,7 +115,7 @@ class CharacterBody:
         self.jump_buffered = t.jump_buffer if jump_pressed else max(0.0, self.jump_buffered - dt)
         self.jumped = False
 
-        vx, vy = self.body.velocity
+        vx, vy = contacts.velocity(self.body)
         gx, gy = self.ground_velocity
         target = move * (t.run_speed if speed is None else speed) + gx
         accel = t.ground_accel if self.grounded else t.air_accel
