@@ -33,6 +33,7 @@ from game.render.particles import ParticleBatch, ParticleRenderer, check_scale
 from game.render.shaders import ShaderLibrary, uniform
 from game.render.shadows import ShadowAtlas, fit_directional, spot_frustum
 from game.render.textures import default_textures
+from game.render.uniforms import set_uniform
 
 UNIT_BASE, UNIT_NORMAL, UNIT_PALETTE, UNIT_SHADOW = 0, 1, 2, 3
 SHADOW_FILTERS = {"pcf3x3": {}, "pcf2x2": {"SHADOW_SINGLE_TAP": None}}
@@ -174,7 +175,7 @@ class Renderer:
             ("u_palette", UNIT_PALETTE),
             ("u_shadow_atlas", UNIT_SHADOW),
         ):
-            _set(prog, name, unit)
+            set_uniform(prog, name, unit)
         if "Lights" in prog:
             cast(moderngl.UniformBlock, prog["Lights"]).binding = 0
         return prog
@@ -311,16 +312,16 @@ class Renderer:
                 current_prog = prog
                 current_material = None
                 uniform(prog, "u_view_proj").write(view_proj)
-                _set(prog, "u_camera_position", camera_position)
+                set_uniform(prog, "u_camera_position", camera_position)
             if g.material is not current_material:
                 current_material = m = g.material
                 (m.base_texture or self.defaults["white"]).use(UNIT_BASE)
                 (m.normal_texture or self.defaults["flat_normal"]).use(UNIT_NORMAL)
-                _set(prog, "u_base_colour", tuple(float(x) for x in m.base_colour))
-                _set(prog, "u_normal_strength", float(m.normal_strength))
-                _set(prog, "u_specular", float(m.specular))
-                _set(prog, "u_shininess", float(m.shininess))
-                _set(prog, "u_alpha_cutoff", float(m.alpha_cutoff))
+                set_uniform(prog, "u_base_colour", tuple(float(x) for x in m.base_colour))
+                set_uniform(prog, "u_normal_strength", float(m.normal_strength))
+                set_uniform(prog, "u_specular", float(m.specular))
+                set_uniform(prog, "u_shininess", float(m.shininess))
+                set_uniform(prog, "u_alpha_cutoff", float(m.alpha_cutoff))
                 if m.double_sided:
                     ctx.disable(moderngl.CULL_FACE)
                 else:
@@ -429,10 +430,10 @@ class Renderer:
                 m = g.material
                 if m.alpha_cutoff > 0.0:
                     (m.base_texture or self.defaults["white"]).use(UNIT_BASE)
-                    _set(prog, "u_base_colour", tuple(float(x) for x in m.base_colour))
+                    set_uniform(prog, "u_base_colour", tuple(float(x) for x in m.base_colour))
                 if m.alpha_cutoff != cutoff:
                     cutoff = m.alpha_cutoff
-                    _set(prog, "u_alpha_cutoff", float(cutoff))
+                    set_uniform(prog, "u_alpha_cutoff", float(cutoff))
                 vao = self._vao(prog, g.mesh, self._instance_buffers[("i", id(g.mesh), id(g.material), g.cast_shadow)])
                 td = time.thread_time()
                 vao.render(moderngl.TRIANGLES, vertices=g.mesh.triangle_count * 3, instances=len(g.transforms))
@@ -441,9 +442,3 @@ class Renderer:
         ctx.polygon_offset = (0.0, 0.0)
         self.atlas.fbo.viewport = (0, 0) + self.atlas.texture.size
         return calls, driver * 1000.0
-
-
-def _set(prog: moderngl.Program, name: str, value) -> None:
-    member = cast("moderngl.Uniform | None", prog.get(name, None))
-    if member is not None:
-        member.value = value
