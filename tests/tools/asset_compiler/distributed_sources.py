@@ -30,7 +30,12 @@ def make_sources(root: Path) -> Path:
     (root / "sounds").mkdir()
     for name in ("dry_fire.wav", "jump.wav"):
         shutil.copy2(ASSETS / "sounds" / name, root / "sounds")
-    for name in ("alpha", "beta"):
+    return md5_models(root)
+
+
+def md5_models(root: Path, names: tuple[str, ...] = ("alpha", "beta")) -> Path:
+    """Small MD5 models (one mesh, one animation each) under ``root/models``; returns ``root``."""
+    for name in names:
         folder = root / "models" / name
         folder.mkdir(parents=True)
         (folder / f"{name}.md5mesh").write_text(MESH)

@@ -15,7 +15,8 @@ import pytest
 
 pytest.importorskip("fsspec")
 
-from tests.tools.asset_compiler.model.md5_samples import ANIM, MESH  # noqa: E402
+from tests.tools.asset_compiler.distributed_sources import md5_models, tree  # noqa: E402
+from tests.tools.asset_compiler.model.md5_samples import ANIM  # noqa: E402
 from tools.asset_compiler import build as build_module  # noqa: E402
 from tools.asset_compiler.build import build  # noqa: E402
 from tools.asset_compiler.cache import (  # noqa: E402
@@ -34,23 +35,11 @@ NAMES = ("alpha", "beta", "gamma")
 
 
 def _sources(root: Path, names: tuple[str, ...] = NAMES) -> Path:
-    for name in names:
-        folder = root / "models" / name
-        folder.mkdir(parents=True)
-        (folder / f"{name}.md5mesh").write_text(MESH)
-        (folder / "wave.md5anim").write_text(ANIM)
+    md5_models(root, names)
     wav = REPO / "assets_src" / "sounds" / "jump.wav"
     (root / "sounds").mkdir()
     shutil.copy2(wav, root / "sounds" / wav.name)
     return root
-
-
-def _tree(out: Path) -> dict[str, bytes]:
-    return {
-        p.relative_to(out).as_posix(): p.read_bytes()
-        for p in sorted(out.rglob("*"))
-        if p.is_file() and p.name != ".sweetwater-cache.json"
-    }
 
 
 def _entries(cache_dir: Path) -> list[Path]:
@@ -83,7 +72,7 @@ def test_two_output_folders_sharing_a_cache_the_second_bakes_nothing(tmp_path: P
     baked.clear()
     second = build(src, tmp_path / "out2", shared_cache=_cache(shared))
     assert baked == [] and second.count("built") == 0 and second.from_cache == 4
-    assert _tree(tmp_path / "out2") == _tree(tmp_path / "out1")
+    assert tree(tmp_path / "out2") == tree(tmp_path / "out1")
     assert second.as_json()["from_cache"] == 4 and "4 from cache" in second.summary()
     again = build(src, tmp_path / "out2", shared_cache=_cache(shared))  # restored packs are recorded as built ones
     assert baked == [] and again.count("up-to-date") == 4 and again.from_cache == 0
@@ -92,7 +81,7 @@ def test_two_output_folders_sharing_a_cache_the_second_bakes_nothing(tmp_path: P
     shutil.copytree(src, checkout)
     third = build(checkout, tmp_path / "out3", shared_cache=_cache(f"file://{shared}"))
     assert baked == [] and third.from_cache == 4
-    assert _tree(tmp_path / "out3") == _tree(tmp_path / "out1")
+    assert tree(tmp_path / "out3") == tree(tmp_path / "out1")
     # the next build of a folder the cache filled is up to date: it asks the cache for nothing
     again = _cache(shared)
     fourth = build(src, tmp_path / "out2", shared_cache=again)
@@ -134,7 +123,7 @@ def test_a_damaged_entry_is_refused_rebuilt_and_replaced(tmp_path: Path, monkeyp
     report = build(src, tmp_path / "out2", shared_cache=_cache(shared, lines))
     assert report.ok and len(baked) == 1 and report.from_cache == 3
     assert any("refused" in line for line in lines), lines
-    assert _tree(tmp_path / "out2") == _tree(tmp_path / "out1")  # the damaged bytes never reached OUT
+    assert tree(tmp_path / "out2") == tree(tmp_path / "out1")  # the damaged bytes never reached OUT
     assert model_entry.read_bytes() == good  # replaced by the rebuilt entry
     assert len(entries) == 4
 

@@ -16,7 +16,7 @@ import pytest
 pytest.importorskip("s3fs")
 pytest.importorskip("moto.server")
 
-from tests.tools.asset_compiler.model.md5_samples import ANIM, MESH  # noqa: E402
+from tests.tools.asset_compiler.distributed_sources import md5_models, tree  # noqa: E402
 from tools.asset_compiler import build as build_module  # noqa: E402
 from tools.asset_compiler.build import build  # noqa: E402
 from tools.asset_compiler.cache import LAYOUT, BuildCache  # noqa: E402
@@ -52,26 +52,9 @@ def _options(endpoint: str) -> dict:
     return {"endpoint_url": endpoint, **CREDENTIALS}
 
 
-def _sources(root: Path) -> Path:
-    for name in ("alpha", "beta"):
-        folder = root / "models" / name
-        folder.mkdir(parents=True)
-        (folder / f"{name}.md5mesh").write_text(MESH)
-        (folder / "wave.md5anim").write_text(ANIM)
-    return root
-
-
-def _tree(out: Path) -> dict[str, bytes]:
-    return {
-        p.relative_to(out).as_posix(): p.read_bytes()
-        for p in sorted(out.rglob("*"))
-        if p.is_file() and p.name != ".sweetwater-cache.json"
-    }
-
-
 def test_a_cache_on_s3_serves_a_fresh_checkout(s3_endpoint: str, tmp_path: Path, monkeypatch) -> None:
     url = f"s3://{BUCKET}/ci"
-    src = _sources(tmp_path / "src")
+    src = md5_models(tmp_path / "src")
     first = build(src, tmp_path / "out1", shared_cache=BuildCache(url, _options(s3_endpoint)))
     assert first.count("built") == 2
     baked: list[str] = []
@@ -85,7 +68,7 @@ def test_a_cache_on_s3_serves_a_fresh_checkout(s3_endpoint: str, tmp_path: Path,
     cache = BuildCache(url, _options(s3_endpoint))
     second = build(tmp_path / "src", tmp_path / "out2", shared_cache=cache)
     assert baked == [] and second.from_cache == 2 and cache.hits == 2
-    assert _tree(tmp_path / "out2") == _tree(tmp_path / "out1")
+    assert tree(tmp_path / "out2") == tree(tmp_path / "out1")
     # a damaged object is refused, rebuilt and put back whole
     import s3fs
 
@@ -101,7 +84,7 @@ def test_a_cache_on_s3_serves_a_fresh_checkout(s3_endpoint: str, tmp_path: Path,
 
 def test_cache_stats_on_s3_from_the_command_line(s3_endpoint: str, tmp_path: Path) -> None:
     url = f"s3://{BUCKET}/stats"
-    build(_sources(tmp_path / "src"), tmp_path / "out", shared_cache=BuildCache(url, _options(s3_endpoint)))
+    build(md5_models(tmp_path / "src"), tmp_path / "out", shared_cache=BuildCache(url, _options(s3_endpoint)))
     options = [f"--cache-option=endpoint_url={s3_endpoint}", "--cache-option=key=testing"]
     options += ["--cache-option=secret=testing", "--cache-option=client_kwargs.region_name=us-east-1"]
     done = subprocess.run(
@@ -126,7 +109,7 @@ def test_an_unreachable_s3_cache_degrades_to_a_local_build(tmp_path: Path) -> No
     lines: list[str] = []
     cache = BuildCache(f"s3://{BUCKET}/x", _options(closed), warn=lines.append)
     started = time.monotonic()
-    report = build(_sources(tmp_path / "src"), tmp_path / "out", shared_cache=cache)
+    report = build(md5_models(tmp_path / "src"), tmp_path / "out", shared_cache=cache)
     assert report.ok and report.count("built") == 2
     assert len(lines) == 1 and "building without it" in lines[0]
     assert time.monotonic() - started < 60

@@ -8,12 +8,13 @@ collision at the play plane (collision), check entities (entities).
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from game.assets.level import Collision, level_pack
+from game.assets.level import MATERIAL_DEFAULTS, Collision, level_pack
 from tools.asset_compiler.errors import BuildWarnings, SourceError
 from tools.asset_compiler.jobs import BakeResult, BuildJob
 from tools.asset_compiler.level import gltf as level_gltf
@@ -77,19 +78,7 @@ class _Textures:
 def material_entry(doc: dict[str, Any], index: int | None, textures: _Textures, node: str) -> dict[str, Any]:
     """What the renderer needs of a glTF material (index None: the glTF default)."""
     if index is None:
-        return {
-            "name": "default",
-            "base_color": [1.0, 1.0, 1.0, 1.0],
-            "base_color_texture": None,
-            "normal_texture": None,
-            "normal_scale": 1.0,
-            "metallic": 1.0,
-            "roughness": 1.0,
-            "emissive": [0.0, 0.0, 0.0],
-            "double_sided": False,
-            "alpha_mode": "OPAQUE",
-            "alpha_cutoff": 0.5,
-        }
+        return {"name": "default", **copy.deepcopy(MATERIAL_DEFAULTS)}
     materials = doc.get("materials", [])
     if not isinstance(materials, list) or not 0 <= index < len(materials) or not isinstance(materials[index], dict):
         raise SourceError(textures.path, None, f"node {node}: material {index} does not exist")
