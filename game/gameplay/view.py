@@ -340,9 +340,8 @@ class GameView:
                 [p for _, p in members],
                 [-FACING_YAW if c.facing > 0 else math.pi + FACING_YAW for c, _ in members],
             )
-            for transform, palette in zip(transforms, palettes, strict=True):
-                for gpu_mesh, material in meshes.meshes:
-                    items.append(DrawItem(gpu_mesh, material, transform, palette=palette))
+            for gpu_mesh, material in meshes.meshes:  # each mesh once for the whole crowd, one palette upload
+                items.append(DrawItem(gpu_mesh, material, transforms, palette=palettes))
         return items
 
     def debug_lines(self) -> DebugLines:

@@ -6,7 +6,10 @@ One call per frame::
                             scene_bounds=None, particles=[...], debug=lines)
 
 Items sharing a mesh and material are drawn as one instanced call (skinned ones too:
-each instance carries its own palette base into one shared palette texture). Groups are
+each instance carries its own palette base into one shared palette texture). One item
+may also carry many instances at once, (N, 4, 4) transforms and (N, J, 4, 4) palettes,
+so a crowd of characters costs a few items instead of one per character and mesh; a
+palette array shared by several items (a character's meshes) is uploaded once. Groups are
 sorted by shader variant, then material, so state changes stay few. Shadow-casting
 lights (directional ``shadow=True``, spot ``shadow=True``; four at most) are rendered
 first into a depth atlas. ``FrameStats`` says what the frame cost.
@@ -42,7 +45,10 @@ _IDENTITY = np.eye(4, dtype=np.float32)
 
 @dataclass(eq=False)
 class DrawItem:
-    """One thing to draw: a mesh, its material, a model transform, a palette when skinned."""
+    """One thing to draw: a mesh, its material, a model transform, a palette when skinned.
+
+    Instanced: ``transform`` (N, 4, 4) draws the mesh N times, and a skinned one then
+    takes ``palette`` (N, J, 4, 4), one palette per instance."""
 
     mesh: GpuMesh
     material: Material
@@ -78,8 +84,10 @@ class _Group:
     mesh: GpuMesh
     material: Material
     cast_shadow: bool
-    transforms: list = field(default_factory=list)
-    bases: list = field(default_factory=list)
+    transforms: list = field(default_factory=list)  # (4, 4) or (N, 4, 4) arrays, one per item
+    bases: list = field(default_factory=list)  # per item, each instance's first palette joint
+    instanced: bool = False  # some item holds (N, 4, 4) transforms
+    count: int = 0  # instances in all
 
 
 class Renderer:
@@ -326,7 +334,7 @@ class Renderer:
                     ctx.disable(moderngl.CULL_FACE)
                 else:
                     ctx.enable(moderngl.CULL_FACE)
-            n = len(g.transforms)
+            n = g.count
             vao = self._vao(prog, g.mesh, self._instance_buffers[("i", id(g.mesh), id(g.material), g.cast_shadow)])
             td = time.thread_time()
             vao.render(moderngl.TRIANGLES, vertices=g.mesh.triangle_count * 3, instances=n)
@@ -369,34 +377,57 @@ class Renderer:
 
     def _build_groups(self, items: list[DrawItem]) -> list[_Group]:
         groups: dict[tuple, _Group] = {}
-        palettes = []
+        palettes: list[np.ndarray] = []
+        first_joint: dict[int, int] = {}  # id(palette array) -> its first joint in this frame's upload
         next_base = 0
         for item in items:
-            if item.mesh.triangle_count == 0:
+            mesh = item.mesh
+            if mesh.triangle_count == 0:
                 continue  # empty meshes (real packs have them) draw nothing
-            key = ("i", id(item.mesh), id(item.material), item.cast_shadow)
+            key = ("i", id(mesh), id(item.material), item.cast_shadow)
             g = groups.get(key)
             if g is None:
-                g = groups[key] = _Group(item.mesh, item.material, item.cast_shadow)
-            g.transforms.append(item.transform)
-            if item.mesh.skinned:
-                if item.palette is None:
-                    raise ValueError(f"draw item for skinned mesh {item.mesh.name!r} has no palette")
-                palettes.append(item.palette)
-                g.bases.append(next_base)
-                next_base += len(item.palette)
-            else:
-                g.bases.append(0)
+                g = groups[key] = _Group(mesh, item.material, item.cast_shadow)
+            transform = item.transform
+            instanced = transform.ndim == 3
+            count = len(transform) if instanced else 1
+            g.transforms.append(transform)
+            g.instanced = g.instanced or instanced
+            if not mesh.skinned:
+                g.bases.extend([0] * count)
+                continue
+            palette = item.palette
+            if palette is None:
+                raise ValueError(f"draw item for skinned mesh {mesh.name!r} has no palette")
+            joints = palette.shape[-3]
+            if (palette.ndim == 4) != instanced or (instanced and len(palette) != count):
+                raise ValueError(
+                    f"draw item for {mesh.name!r}: {count} transform(s) but palette of shape {palette.shape}"
+                )
+            base = first_joint.get(id(palette))
+            if base is None:
+                base = first_joint[id(palette)] = next_base
+                palettes.append(palette.reshape(-1, 4, 4))
+                next_base += count * joints
+            g.bases.extend(range(base, base + count * joints, joints))
         if palettes:
             data = np.concatenate(palettes) if len(palettes) > 1 else palettes[0]
             td = time.thread_time()
             self.palette.upload(data)
             self._driver += time.thread_time() - td
         for key, g in groups.items():
-            n = len(g.transforms)
+            transforms = g.transforms
+            if len(transforms) == 1:
+                matrices = transforms[0].reshape(-1, 4, 4)
+            elif g.instanced:
+                matrices = np.concatenate([t.reshape(-1, 4, 4) for t in transforms])
+            else:
+                matrices = np.asarray(transforms, np.float32)
+            n = len(matrices)
             data = np.empty((n, 17), np.float32)
-            data[:, :16] = np.asarray(g.transforms, np.float32).transpose(0, 2, 1).reshape(n, 16)
+            data[:, :16] = matrices.transpose(0, 2, 1).reshape(n, 16)
             data[:, 16] = g.bases
+            g.count = n
             self._instances(key, data)
         return sorted(groups.values(), key=lambda g: (g.material.shader, g.mesh.influences, id(g.material)))
 
@@ -436,7 +467,7 @@ class Renderer:
                     set_uniform(prog, "u_alpha_cutoff", float(cutoff))
                 vao = self._vao(prog, g.mesh, self._instance_buffers[("i", id(g.mesh), id(g.material), g.cast_shadow)])
                 td = time.thread_time()
-                vao.render(moderngl.TRIANGLES, vertices=g.mesh.triangle_count * 3, instances=len(g.transforms))
+                vao.render(moderngl.TRIANGLES, vertices=g.mesh.triangle_count * 3, instances=g.count)
                 driver += time.thread_time() - td
                 calls += 1
         ctx.polygon_offset = (0.0, 0.0)

@@ -53,6 +53,40 @@ def test_skinned_instances_each_use_their_own_palette(ctx, renderer):
     assert diff[:, 48:].max() > 50  # the right one did
 
 
+def test_instanced_items_draw_as_the_items_one_by_one(ctx, renderer):
+    """One item with (N, 4, 4) transforms and (N, J, 4, 4) palettes, its palettes shared
+    with a second mesh's item (a character's meshes), mixed with single items in the same
+    group: the same image and draw counts as one item per instance and mesh."""
+    tube = primitives.skinned_tube(joints=4, length=1.5, radius=0.15)
+    body, outline = upload(ctx, tube), upload(ctx, primitives.skinned_tube(joints=4, length=1.5, radius=0.18))
+    skin, shell = Material(base_colour=(0.9, 0.8, 0.7, 1)), Material(base_colour=(0.2, 0.3, 0.9, 0.5), matte=True)
+    poses = np.stack(
+        [primitives.bend_pose(tube["bind"], tube["parents"], a) @ tube["inverse_bind"] for a in (-30.0, 0.0, 25.0)]
+    ).astype(np.float32)
+    places = np.stack([translate(x, 0, 0) for x in (-1.2, 0.0, 1.2)]).astype(np.float32)
+    extra = DrawItem(body, skin, translate(0.0, 1.6, 0), palette=poses[2])
+    camera = Camera(position=(0, 1.2, 5), target=(0, 1.0, 0))
+    lights = [DirectionalLight(direction=(0.4, -1.0, -0.5), shadow=True)]
+    target = RenderTarget(ctx, (128, 96))
+
+    def shot(items):
+        stats = renderer.render(target, camera, items, lights)
+        return target.read(), (stats.draw_calls, stats.instances, stats.shadow_draw_calls, stats.triangles)
+
+    one_by_one = [
+        DrawItem(m, mat, t, palette=p)
+        for t, p in zip(places, poses, strict=True)
+        for m, mat in ((body, skin), (outline, shell))
+    ]
+    batched = [DrawItem(body, skin, places, palette=poses), DrawItem(outline, shell, places, palette=poses)]
+    expected, expected_stats = shot([*one_by_one, extra])
+    image, image_stats = shot([*batched, extra])
+    assert image_stats == expected_stats and expected_stats[1] == 7
+    assert np.array_equal(image, expected)
+    with pytest.raises(ValueError, match="3 transform"):
+        shot([DrawItem(body, skin, places, palette=poses[0])])
+
+
 def test_missing_palette_is_a_clear_error(ctx, renderer):
     mesh = upload(ctx, primitives.skinned_tube(joints=2))
     with pytest.raises(ValueError, match="has no palette"):
