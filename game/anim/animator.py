@@ -126,7 +126,10 @@ class Animator:
         self.instances.clear()
 
     def instance(self, name: str) -> AnimInstance | None:
-        return next((i for i in self.instances if i.name == name), None)
+        for inst in self.instances:  # a loop, not next(generator): called per character per step
+            if inst.name == name:
+                return inst
+        return None
 
     def is_playing(self, name: str) -> bool:
         inst = self.instance(name)

@@ -135,7 +135,7 @@ class CharacterBody:
         elif self.grounded and not self.jumped and move == 0.0 and vy < 0.0:
             vy = 0.0  # standing still on a slope: do not slide down it (a knock still lifts)
         vy = max(vy, -t.max_fall)
-        self.body.velocity = (vx, vy)
+        contacts.set_velocity(self.body, vx, vy)
         self._sent_vy = vy
         self._was_grounded = self.grounded
 

@@ -62,3 +62,8 @@ def velocity(body: pymunk.Body) -> tuple[float, float]:
     """``body.velocity`` as a plain tuple, without the Vec2d."""
     v = lib.cpBodyGetVelocity(body._body)
     return (v.x, v.y)
+
+
+def set_velocity(body: pymunk.Body, vx: float, vy: float) -> None:
+    """``body.velocity = (vx, vy)`` without pymunk's per-attribute ``__setattr__`` hook."""
+    lib.cpBodySetVelocity(body._body, (vx, vy))

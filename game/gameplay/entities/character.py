@@ -44,7 +44,10 @@ class Character(Entity):
 
     @property
     def position(self) -> tuple[float, float]:
-        return self.body.position if hasattr(self, "body") else self._position
+        try:  # read about 100 times a step: a try costs nothing where hasattr costs a lookup
+            return self.body.position
+        except AttributeError:  # during __init__, before the body exists
+            return self._position
 
     @position.setter
     def position(self, value: tuple[float, float]) -> None:
@@ -100,13 +103,17 @@ class Character(Entity):
 
     def set_locomotion(self, name: str) -> None:
         """Switch the priority-0/1 base animation (idle, run, jump...), keeping actions."""
-        if self.animator is None or name not in self.animator.clips:
+        animator = self.animator
+        if animator is None or name not in animator.clips:
             return
-        for inst in list(self.animator.instances):
-            if inst.priority <= 1 and inst.name != name and inst.stopping is None:
-                self.animator.stop(inst.name)
-        if not self.animator.is_playing(name):
-            self.animator.play(name, restart=False)
+        current = None  # the first instance of ``name``: what is_playing(name) looks at
+        for inst in list(animator.instances):
+            if inst.name == name:
+                current = current or inst
+            elif inst.priority <= 1 and inst.stopping is None:
+                animator.stop(inst.name)
+        if current is None or current.stopping is not None:
+            animator.play(name, restart=False)
 
     def animate(self, dt: float) -> None:
         if self.animator is not None:
