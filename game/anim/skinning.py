@@ -123,18 +123,21 @@ class CpuSkin:
             self._matrix = matrix
         return self._matrix
 
-    def positions(self, joint_matrices: np.ndarray) -> np.ndarray:
+    def positions(self, joint_matrices: np.ndarray, compiled: bool = True) -> np.ndarray:
         """Skinned positions (float64) from model-space joint matrices.
 
         ``joint_matrices``: (J, 4, 4) or (J, 3, 4) -> (V, 3); or batched (N, J, ...) ->
-        (N, V, 3).
+        (N, V, 3). ``compiled=False``: the sparse product even where numba's kernels
+        load, so numba is never imported for it: the asset compiler's bake skins whole
+        clips at once, where the product is as fast, and a build worker would otherwise
+        pay numba's import (about 100 MiB and half a second) for it.
         """
         mats = np.asarray(joint_matrices)[..., :3, :]
         batched = mats.ndim == 4
         if not batched:
             mats = mats[None]
         count = mats.shape[0]
-        k = jit.kernels()
+        k = jit.kernels() if compiled else None
         if k is not None:
             out = np.empty((count, self.num_verts, 3))
             k.skin_positions(self.offsets, self.joint, self.homo, np.ascontiguousarray(mats, dtype=np.float64), out)

@@ -9,6 +9,7 @@ import os
 import re
 import tempfile
 from pathlib import Path
+from typing import BinaryIO
 
 from game.errors import PackError
 
@@ -44,6 +45,16 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes, durable: bool 
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def read_at_most(handle: BinaryIO, size: int, limit: int) -> bytes:
+    """The bytes of an open file its stat said were ``size`` long, but never more than
+    ``limit + 1`` (one over says it grew past the limit). ``read(limit + 1)`` would
+    allocate the whole limit first, 256 MiB for an MD5 file, on every read."""
+    data = handle.read(min(size, limit) + 1)
+    if len(data) > size and len(data) <= limit:  # it grew since the stat: read on, to the limit
+        data += handle.read(limit + 1 - len(data))
+    return data
 
 
 def fsync_path(path: str | os.PathLike[str]) -> None:

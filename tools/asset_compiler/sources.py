@@ -10,7 +10,7 @@ import os
 import stat
 from pathlib import Path
 
-from game.assets.fileio import PACK_SUFFIX
+from game.assets.fileio import PACK_SUFFIX, read_at_most
 from game.errors import LimitError, SourceError
 
 IMAGE_SUFFIXES = (".png", ".tga", ".jpg", ".jpeg")  # what Pillow reads for textures and model skins
@@ -106,7 +106,7 @@ def read_source_bytes(path: str | os.PathLike[str], limit: int, what: str) -> by
                 path, None, f"{what} of {info.st_size} bytes is over the limit of {limit} (docs/limits.md)"
             )
         with open(path, "rb") as handle:
-            data = handle.read(limit + 1)
+            data = read_at_most(handle, info.st_size, limit)
     except OSError as exc:
         raise SourceError(path, None, exc.strerror or str(exc)) from None
     if len(data) > limit:  # it grew since

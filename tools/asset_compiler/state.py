@@ -27,6 +27,7 @@ from typing import Any
 
 import xxhash
 
+from game.assets.fileio import read_at_most
 from game.assets.jsontext import JsonProblem, parse_json
 from game.assets.limits import MAX_STATE_BYTES  # the one table of limits (docs/limits.md)
 from tools.asset_compiler.outroot import name_problem
@@ -63,7 +64,7 @@ def load_state(out_root: str | os.PathLike[str], compiler: str) -> BuildState:
         if st.st_size > MAX_STATE_BYTES:
             raise StateProblem(f"{st.st_size} bytes, over the limit of {MAX_STATE_BYTES >> 20} MiB")
         with open(path, "rb") as handle:
-            raw = handle.read(MAX_STATE_BYTES + 1)
+            raw = read_at_most(handle, st.st_size, MAX_STATE_BYTES)
     except FileNotFoundError:
         return BuildState(compiler=compiler)
     except OSError as exc:

@@ -10,6 +10,7 @@ without raising; anything else is one line naming the pack.
 
 from __future__ import annotations
 
+import functools
 import os
 from collections.abc import Callable
 from pathlib import Path
@@ -85,11 +86,7 @@ def baked_pack(meta: dict[str, Any], arrays: dict[str, Any], name: str = "<baked
     import numpy as np
 
     from game.assets.jsontext import parse_json
-    from game.assets.pack import DTYPES, Pack, SectionInfo, _dtype_code
-
-    class MemoryPack(Pack):
-        def __getitem__(self, section: str) -> np.ndarray:
-            return stored[section]
+    from game.assets.pack import DTYPES, SectionInfo, _dtype_code
 
     stored = {}
     for key, array in arrays.items():
@@ -101,7 +98,26 @@ def baked_pack(meta: dict[str, Any], arrays: dict[str, Any], name: str = "<baked
         for key, array in sorted(stored.items())
     }
     text = json.dumps(meta, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False)
-    return MemoryPack(Path(name), None, parse_json(text), sections, None)
+    return _memory_pack_class()(Path(name), stored, parse_json(text), sections)
+
+
+@functools.cache
+def _memory_pack_class() -> type:
+    """The Pack over arrays in memory, made once per process: a class made per call is a
+    reference cycle (a class refers to itself through its MRO) that held every array of
+    the job's pack, textures included, until the next full collection; in a build worker
+    that came every few dozen jobs, and its memory grew by a pack per job until then."""
+    from game.assets.pack import Pack
+
+    class MemoryPack(Pack):
+        def __init__(self, path: Path, stored: dict[str, Any], meta: dict[str, Any], sections: dict) -> None:
+            super().__init__(path, None, meta, sections, None)
+            self._stored = stored
+
+        def __getitem__(self, section: str) -> Any:
+            return self._stored[section]
+
+    return MemoryPack
 
 
 def check_baked(source: str | os.PathLike[str], meta: dict[str, Any], arrays: dict[str, Any]) -> None:

@@ -5,6 +5,10 @@ is in the game frame: Y up, metres. MD5 is Z up in its own units; C = scale * R 
 R: (x, y, z) -> (x, z, -y) converts every position and conjugates every rotation, so
 local and model-space transforms both convert the same way and skinning commutes with
 the conversion.
+
+Skinning (the bind positions and each clip's bounds) is the sparse product, never the
+numba kernels (``compiled=False``): a build worker does not import numba, and the
+pack's bytes are the same whether or not numba loads on the machine that bakes it.
 """
 
 from __future__ import annotations
@@ -95,7 +99,7 @@ def build_model_pack(
         skin = CpuSkin(
             mesh.weight_start, mesh.weight_count, mesh.weight_joint, mesh.weight_bias, weight_pos, triangles, num_joints
         )
-        positions = skin.positions(bind_mats)
+        positions = skin.positions(bind_mats, compiled=False)
         normals = vertex_normals(positions, triangles)
         tangents = vertex_tangents(positions, normals, mesh.uvs, triangles)
         joints, weights, clipped = gpu_influences(
@@ -157,7 +161,7 @@ def build_model_pack(
         for skin, _ in skins:
             if skin.num_verts == 0:
                 continue
-            skinned = skin.positions(mats)
+            skinned = skin.positions(mats, compiled=False)
             lo, hi = skinned.min(axis=1), skinned.max(axis=1)
             if frame_bounds is None:
                 frame_bounds = np.stack([lo, hi], axis=1)
