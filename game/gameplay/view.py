@@ -386,11 +386,12 @@ class GameView:
         if not self.quality.soft_particles:
             for batch in batches:
                 batch.soft_distance = 0.0  # a hard depth test: no depth-buffer reads per sprite
+        planes = frustum_planes(view_proj)
         stats = self.renderer.render(
             target,
             camera,
-            self.draw_items(alpha, frustum_planes(view_proj)),
-            lights_in_view(self.lights, view_proj),
+            self.draw_items(alpha, planes),
+            lights_in_view(self.lights, view_proj, planes),
             ambient=(0.05, 0.055, 0.07),
             scene_bounds=self.bounds,
             particles=batches,

@@ -92,27 +92,48 @@ class Camera:
     far: float = 100.0
     aspect: float = 16 / 9
 
+    def __setattr__(self, name: str, value: object) -> None:
+        # a frame asks for the same matrices several times (view, shadows, particles, culling):
+        # they are kept until a field is assigned (fields are replaced, never changed in place)
+        object.__setattr__(self, name, value)
+        self.__dict__.pop("_matrices", None)
+
+    def _cached(self) -> dict[str, np.ndarray]:
+        matrices = self.__dict__.get("_matrices")
+        if matrices is None:
+            matrices = self.__dict__["_matrices"] = {}
+        return matrices
+
     def view(self) -> np.ndarray:
-        return look_at(self.position, self.target, self.up)
+        """World -> view (a fresh copy: callers may change it)."""
+        m = self._cached()
+        if "view" not in m:
+            m["view"] = look_at(self.position, self.target, self.up)
+        return m["view"].copy()
 
     def projection(self) -> np.ndarray:
-        return perspective(self.fov_y, self.aspect, self.near, self.far)
+        m = self._cached()
+        if "projection" not in m:
+            m["projection"] = perspective(self.fov_y, self.aspect, self.near, self.far)
+        return m["projection"].copy()
 
     def view_proj(self) -> np.ndarray:
-        return self.projection() @ self.view()
+        m = self._cached()
+        if "view_proj" not in m:
+            m["view_proj"] = self.projection() @ self.view()
+        return m["view_proj"].copy()
 
     def frustum_corners(self, near: float | None = None, far: float | None = None) -> np.ndarray:
         """The 8 world-space corners of the view frustum between near and far (metres)."""
         near = self.near if near is None else near
         far = self.far if far is None else far
-        inv_view = np.linalg.inv(self.view())
+        view = self.view()
         t = math.tan(math.radians(self.fov_y) / 2.0)
-        pts = []
-        for d in (near, far):
-            for sy in (-1, 1):
-                for sx in (-1, 1):
-                    pts.append([sx * t * self.aspect * d, sy * t * d, -d, 1.0])
-        return (inv_view @ np.array(pts).T).T[:, :3]
+        pts = np.array(
+            [[sx * t * self.aspect * d, sy * t * d, -d] for d in (near, far) for sy in (-1, 1) for sx in (-1, 1)]
+        )
+        # look_at's matrix is rigid: its inverse is the transposed rotation (no np.linalg.inv)
+        return (pts - view[:3, 3]) @ view[:3, :3]
 
 
 def frustum_planes(view_proj: np.ndarray) -> np.ndarray:

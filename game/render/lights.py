@@ -70,14 +70,16 @@ def pack_lights(
         rec = data[base + i * 16 : base + (i + 1) * 16]
         kind = light_type(light)
         rec[3] = _TYPES[kind]
-        rec[8:11] = np.asarray(light.colour, np.float32) * light.intensity
+        rec[8:11] = light.colour
+        rec[8:11] *= light.intensity  # in float32, as before
         rec[14] = shadow_slot_of.get(i, -1)
         if not isinstance(light, DirectionalLight):  # kind != "directional"
             rec[0:3] = light.position
             rec[7] = light.range
         if not isinstance(light, PointLight):  # kind != "point"
-            d = np.asarray(light.direction, np.float64)
-            rec[4:7] = d / max(float(np.linalg.norm(d)), 1e-12)
+            dx, dy, dz = (float(x) for x in light.direction)  # plain floats: every light, every frame
+            length = max(math.sqrt(dx * dx + dy * dy + dz * dz), 1e-12)
+            rec[4:7] = (dx / length, dy / length, dz / length)
         if isinstance(light, SpotLight):  # kind == "spot"
             rec[12] = math.cos(math.radians(light.inner_angle))
             rec[13] = math.cos(math.radians(max(light.outer_angle, light.inner_angle + 1e-3)))
@@ -89,7 +91,7 @@ def pack_lights(
     return data.tobytes()
 
 
-def lights_in_view(lights: list[Light], view_proj: np.ndarray) -> list[Light]:
+def lights_in_view(lights: list[Light], view_proj: np.ndarray, planes: np.ndarray | None = None) -> list[Light]:
     """The lights that can light something the camera sees: directional ones, and the
     point and spot lights whose range (a sphere) meets the view frustum. The rest add
     nothing to any visible pixel (their attenuation is windowed to zero at the range)
@@ -99,7 +101,8 @@ def lights_in_view(lights: list[Light], view_proj: np.ndarray) -> list[Light]:
     ranged = [light for light in lights if not isinstance(light, DirectionalLight)]
     if not ranged:
         return list(lights)
-    planes = frustum_planes(view_proj)
+    if planes is None:  # the caller's, when it has them (game.render.camera.frustum_planes of view_proj)
+        planes = frustum_planes(view_proj)
     seen = spheres_in_frustum(planes, [light.position for light in ranged], [light.range for light in ranged])
     answers = iter(seen.tolist())  # one per ranged light, in the list's order
     return [light for light in lights if isinstance(light, DirectionalLight) or next(answers)]

@@ -53,23 +53,27 @@ class ShadowAtlas:
         self.texture.release()
 
 
+_CORNER_PICK = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], bool)
+
+
 def _box_corners(bounds: np.ndarray) -> np.ndarray:
+    """The 8 corners of the box (lo, hi), x slowest, z fastest."""
     lo, hi = np.asarray(bounds, np.float64)
-    return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    return np.where(_CORNER_PICK, hi, lo)
 
 
 def fit_directional(
     direction, camera: Camera | None, scene_bounds: np.ndarray | None, shadow_distance: float, resolution: int
 ) -> tuple[np.ndarray, float]:
     """(view_proj, texel size in metres) of a directional light's shadow frustum."""
-    d = np.asarray(direction, np.float64)
-    d = d / max(float(np.linalg.norm(d)), 1e-12)
+    dx, dy, dz = (float(x) for x in direction)  # plain floats: this runs every frame
+    length = max(math.sqrt(dx * dx + dy * dy + dz * dz), 1e-12)
     if camera is None and scene_bounds is None:
         raise ValueError("a directional shadow needs a camera or scene bounds to fit")
     if scene_bounds is not None:
         scene = _box_corners(scene_bounds)
     # light space anchored at the world origin, so texel snapping holds as the camera moves
-    view = look_at(-d, np.zeros(3), (0.0, 1.0, 0.0))
+    view = look_at((-dx / length, -dy / length, -dz / length), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
 
     def to_light(points: np.ndarray) -> np.ndarray:
         return (view[:3, :3] @ points.T).T + view[:3, 3]
