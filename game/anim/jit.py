@@ -211,17 +211,12 @@ def _warm(k: ModuleType) -> None:
     k.skin_positions(start, joint, np.zeros((1, 4), f64), np.zeros((1, 1, 3, 4), f64), np.zeros((1, 1, 3), f64))
     table = np.zeros((1, 12), f32)
     k.palette_table(np.zeros((1, 4, 4), f32), np.zeros((1, 4, 4), f32), table)
-    skin_args = (
-        start,
-        np.zeros(1, np.uint16),
-        np.zeros(1, f32),
-        table,
-        np.zeros((1, 3), f32),
-        np.zeros((1, 3), f32),
-        np.zeros((1, 4), f32),
-        np.zeros((1, 3), f32),
-        np.zeros((1, 3), f32),
-        np.zeros((1, 4), f32),
-    )
-    k.skin(*skin_args)
-    k.skin_parallel(*skin_args, 1)
+    # the skinning kernel for both layouts (game.anim.skinning.skin_layout): CSR with
+    # padded offsets, and dense (V', K) rows
+    csr = (np.array([0, 1, 1, 1, 1], i64), np.zeros(1, np.uint16), np.zeros(1, f32))
+    dense = (np.zeros(0, i64), np.zeros((4, 1), np.uint16), np.zeros((4, 1), f32))
+    bind = (np.zeros((1, 3), f32), np.zeros((1, 3), f32), np.zeros((1, 4), f32))
+    out = (np.zeros((1, 3), f32), np.zeros((1, 3), f32), np.zeros((1, 4), f32))
+    for layout in (csr, dense):
+        k.skin(*layout, table, *bind, *out)
+        k.skin_parallel(*layout, table, *bind, *out, 4)

@@ -17,7 +17,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from llvmlite import ir
+from numba import njit, prange, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 F0 = np.float32(0.0)
 F1 = np.float32(1.0)
@@ -272,68 +275,218 @@ def palette_table(mats, inverse_bind, table):
                 )
 
 
-@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
-def _rotate_unit(m0, m1, m2, m3, m4, m5, m6, m7, m8, x, y, z):
-    """The 3x3 matrix (by columns) times (x, y, z), renormalized (zero stays zero)."""
-    a = m0 * x + m3 * y + m6 * z
-    b = m1 * x + m4 * y + m7 * z
-    c = m2 * x + m5 * y + m8 * z
-    length = math.sqrt(a * a + b * b + c * c)
-    inv = F1 / length if length > F0 else F1
-    return a * inv, b * inv, c * inv
+# The skinning kernel blends each vertex's palette rows (12 floats: a 3x4 matrix by
+# columns) in SIMD registers, 4 vertices at a time (an 8- and a 4-float multiply-add per
+# weight where scalar code does 12), and stores the blended matrices transposed: one row
+# of BLOCK floats per matrix entry. The positions, normals and tangents of the block's
+# vertices are then loops over contiguous rows, which LLVM vectorizes across vertices
+# (8 per AVX2 register; flat slices indexed by the block's own counter, so it can bound
+# every access). numba turns LLVM's SLP vectorizer off (a miscompilation, numba #8705),
+# so the per-row blend is LLVM vector code written out in the intrinsic below. 100k
+# vertices x 4 weights, one core, in the same run: 75 M v/s with tangents, 120 without,
+# where the scalar per-vertex kernel before gave 36 and 49 (docs/anim-kernels.md).
+
+BLOCK = 64  # vertices per block: 12 rows of 64 floats (3 KB) stay in L1
+LANES = 4  # vertices blended together (the 4x4 transposes)
+_FAST = ("fast",)
+# fastmath without "afn"/"arcp": the vectorized normalization keeps sqrt and a division
+# (no reciprocal square root estimate), so the vector loop and its scalar remainder round
+# alike and a vertex's result never depends on where a block or a parallel chunk ends
+EXACT_ROOT = {"nnan", "ninf", "nsz", "contract"}
 
 
-@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def _splat(builder, value, width):
+    vec = ir.VectorType(value.type, width)
+    first = builder.insert_element(ir.Constant(vec, ir.Undefined), value, ir.Constant(ir.IntType(32), 0))
+    return builder.shuffle_vector(first, first, ir.Constant(ir.VectorType(ir.IntType(32), width), [0] * width))
+
+
+def _shuffle(builder, a, b, mask):
+    return builder.shuffle_vector(a, b, ir.Constant(ir.VectorType(ir.IntType(32), len(mask)), mask))
+
+
+def _transpose4(builder, rows):
+    """Four vectors of 4 (or 8) floats: the 4x4 transpose of each 4-float half
+    (unpacklo/hi then movlh/hl, as _MM_TRANSPOSE4_PS)."""
+    width = rows[0].type.count
+
+    def mask(base):  # base indexes 0-3 in the first vector, 4-7 in the second
+        return [m + h if m < 4 else width + m - 4 + h for h in range(0, width, 4) for m in base]
+
+    lo, hi = mask([0, 4, 1, 5]), mask([2, 6, 3, 7])
+    ml, mh = mask([0, 1, 4, 5]), mask([2, 3, 6, 7])
+    r0, r1, r2, r3 = rows
+    t0, t1 = _shuffle(builder, r0, r1, lo), _shuffle(builder, r0, r1, hi)
+    t2, t3 = _shuffle(builder, r2, r3, lo), _shuffle(builder, r2, r3, hi)
+    return [
+        _shuffle(builder, t0, t2, ml),
+        _shuffle(builder, t0, t2, mh),
+        _shuffle(builder, t1, t3, ml),
+        _shuffle(builder, t1, t3, mh),
+    ]
+
+
+@intrinsic
+def _blend4(typingctx, start, joint, weight, table, v, blk, i):
+    """Vertices v..v+3: sum over their weights of weight * table[joint] (12 floats),
+    stored transposed: blk[c * BLOCK + i + lane] = entry c of vertex v + lane.
+
+    ``joint`` and ``weight`` either (V, K), every vertex K slots (zero weights pad),
+    one loop over k for the 4 vertices; or flat (W,) with ``start`` (V + 1,) the CSR
+    offsets, one loop per vertex. Rows v..v+3 must exist (the layouts are padded)."""
+    sig = types.void(start, joint, weight, table, v, blk, i)
+    dense = joint.ndim == 2
+
+    def codegen(context, builder, sig, args):
+        sa, ja, wa, ta = (
+            context.make_array(t)(context, builder, a) for t, a in zip(sig.args[:4], args[:4], strict=True)
+        )
+        ba = context.make_array(sig.args[5])(context, builder, args[5])
+        v, i = args[4], args[6]
+        i64, f32 = ir.IntType(64), ir.FloatType()
+        v8, v4 = ir.VectorType(f32, 8), ir.VectorType(f32, 4)
+        row_len = cgutils.unpack_tuple(builder, ta.shape, 2)[1]
+        jdtype = sig.args[1].dtype
+
+        def at(ptr, index):
+            return builder.gep(ptr, [index], inbounds=True)
+
+        def weight_term(w):
+            """weight[w] * table[joint[w]] as 8 + 4 floats."""
+            j = builder.load(at(ja.data, w))
+            j = builder.sext(j, i64) if jdtype.signed else builder.zext(j, i64)
+            b = builder.load(at(wa.data, w))
+            row = at(ta.data, builder.mul(j, row_len))
+            t_lo = builder.load(builder.bitcast(row, v8.as_pointer()), align=4)
+            t_hi = builder.load(builder.bitcast(at(row, ir.Constant(i64, 8)), v4.as_pointer()), align=4)
+            return builder.fmul(_splat(builder, b, 8), t_lo, flags=_FAST), builder.fmul(
+                _splat(builder, b, 4), t_hi, flags=_FAST
+            )
+
+        def loop(first, end, lanes):
+            """Accumulate weight_term over [first[l], end[l]) for each lane l in one
+            loop (all lanes the same trip count >= 1 when dense) or lane by lane."""
+            zero8, zero4 = ir.Constant(v8, None), ir.Constant(v4, None)
+            entry = builder.block
+            body = builder.append_basic_block("blend.body")
+            done = builder.append_basic_block("blend.done")
+            builder.cbranch(builder.icmp_signed("<", first[0], end[0]), body, done)
+            builder.position_at_end(body)
+            w = builder.phi(i64)
+            w.add_incoming(first[0], entry)
+            accs = []
+            for _ in range(lanes):
+                lo, hi = builder.phi(v8), builder.phi(v4)
+                lo.add_incoming(zero8, entry)
+                hi.add_incoming(zero4, entry)
+                accs.append((lo, hi))
+            new = []
+            for lane, (lo, hi) in enumerate(accs):
+                offset = builder.sub(first[lane], first[0])
+                t_lo, t_hi = weight_term(builder.add(w, offset))
+                new.append((builder.fadd(lo, t_lo, flags=_FAST), builder.fadd(hi, t_hi, flags=_FAST)))
+            w_next = builder.add(w, ir.Constant(i64, 1))
+            tail = builder.block
+            w.add_incoming(w_next, tail)
+            for (lo, hi), (n_lo, n_hi) in zip(accs, new, strict=True):
+                lo.add_incoming(n_lo, tail)
+                hi.add_incoming(n_hi, tail)
+            builder.cbranch(builder.icmp_signed("<", w_next, end[0]), body, done)
+            builder.position_at_end(done)
+            out = []
+            for n_lo, n_hi in new:
+                lo, hi = builder.phi(v8), builder.phi(v4)
+                lo.add_incoming(zero8, entry)
+                lo.add_incoming(n_lo, tail)
+                hi.add_incoming(zero4, entry)
+                hi.add_incoming(n_hi, tail)
+                out.append((lo, hi))
+            return out
+
+        if dense:
+            count = cgutils.unpack_tuple(builder, ja.shape, 2)[1]
+            firsts = [builder.mul(builder.add(v, ir.Constant(i64, lane)), count) for lane in range(LANES)]
+            rows = loop(firsts, [builder.add(firsts[0], count)], LANES)
+        else:
+            bounds = [builder.load(at(sa.data, builder.add(v, ir.Constant(i64, lane)))) for lane in range(LANES + 1)]
+            rows = [loop([bounds[lane]], [bounds[lane + 1]], 1)[0] for lane in range(LANES)]
+        cols_lo = _transpose4(builder, [lo for lo, _ in rows])  # entries c (first half) and c + 4
+        cols_hi = _transpose4(builder, [hi for _, hi in rows])  # entries 8 + c
+
+        def store(vec4, c):
+            ptr = at(ba.data, builder.add(ir.Constant(i64, c * BLOCK), i))
+            builder.store(vec4, builder.bitcast(ptr, v4.as_pointer()), align=4)
+
+        for c in range(4):
+            store(_shuffle(builder, cols_lo[c], cols_lo[c], [0, 1, 2, 3]), c)
+            store(_shuffle(builder, cols_lo[c], cols_lo[c], [4, 5, 6, 7]), c + 4)
+            store(cols_hi[c], c + 8)
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=EXACT_ROOT)
+def _rotate_rows(blk, src, dst, width, n, keep_w):
+    """dst[width * i + r] = the blended rotation of vertex i times src's (x, y, z),
+    renormalized (zero stays zero); the 4th float copied when ``keep_w``. Flat slices
+    indexed by the block's own counter: LLVM then vectorizes across vertices."""
+    for i in range(n):
+        x, y, z = src[width * i], src[width * i + 1], src[width * i + 2]
+        a = blk[i] * x + blk[3 * BLOCK + i] * y + blk[6 * BLOCK + i] * z
+        b = blk[BLOCK + i] * x + blk[4 * BLOCK + i] * y + blk[7 * BLOCK + i] * z
+        c = blk[2 * BLOCK + i] * x + blk[5 * BLOCK + i] * y + blk[8 * BLOCK + i] * z
+        length2 = a * a + b * b + c * c
+        inv = F1 / math.sqrt(length2) if length2 > F0 else F1
+        dst[width * i] = a * inv
+        dst[width * i + 1] = b * inv
+        dst[width * i + 2] = c * inv
+        if keep_w:
+            dst[width * i + 3] = src[width * i + 3]
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=EXACT_ROOT)
 def _skin_range(first, stop, start, joint, weight, table, positions, normals, tangents, out_pos, out_nrm, out_tan):
-    """Vertices [first, stop) by the GPU's formula (shaders/common/skinning.glsl) with
-    every weight: the weight-blended palette times the bind position; its rotation part
-    times the bind normal and tangent, renormalized."""
-    has_tangents = tangents.shape[0] > 0
-    one = np.uint64(1)
-    for v in range(first, stop):
-        m0 = m1 = m2 = m3 = m4 = m5 = m6 = m7 = m8 = m9 = m10 = m11 = F0
-        # unsigned weight indices: no negative-index wraparound per load (about 15% faster)
-        w, end = np.uint64(start[v]), np.uint64(start[v + 1])
-        while w < end:
-            j = joint[w]
-            b = weight[w]
-            m0 += b * table[j, 0]
-            m1 += b * table[j, 1]
-            m2 += b * table[j, 2]
-            m3 += b * table[j, 3]
-            m4 += b * table[j, 4]
-            m5 += b * table[j, 5]
-            m6 += b * table[j, 6]
-            m7 += b * table[j, 7]
-            m8 += b * table[j, 8]
-            m9 += b * table[j, 9]
-            m10 += b * table[j, 10]
-            m11 += b * table[j, 11]
-            w += one
-        x, y, z = positions[v, 0], positions[v, 1], positions[v, 2]
-        out_pos[v, 0] = m0 * x + m3 * y + m6 * z + m9
-        out_pos[v, 1] = m1 * x + m4 * y + m7 * z + m10
-        out_pos[v, 2] = m2 * x + m5 * y + m8 * z + m11
-        x, y, z = _rotate_unit(m0, m1, m2, m3, m4, m5, m6, m7, m8, normals[v, 0], normals[v, 1], normals[v, 2])
-        out_nrm[v, 0], out_nrm[v, 1], out_nrm[v, 2] = x, y, z
-        if has_tangents:
-            x, y, z = _rotate_unit(m0, m1, m2, m3, m4, m5, m6, m7, m8, tangents[v, 0], tangents[v, 1], tangents[v, 2])
-            out_tan[v, 0], out_tan[v, 1], out_tan[v, 2] = x, y, z
-            out_tan[v, 3] = tangents[v, 3]
+    """Vertices [first, stop) (first a multiple of LANES) by the GPU's formula
+    (shaders/common/skinning.glsl) with every weight: the weight-blended palette times
+    the bind position; its rotation part times the bind normal and tangent,
+    renormalized."""
+    blk = np.empty(12 * BLOCK, np.float32)
+    pos, nrm, tan = positions.reshape(-1), normals.reshape(-1), tangents.reshape(-1)
+    o_pos, o_nrm, o_tan = out_pos.reshape(-1), out_nrm.reshape(-1), out_tan.reshape(-1)
+    for v0 in range(first, stop, BLOCK):
+        n = min(BLOCK, stop - v0)
+        for i in range(0, n, LANES):
+            _blend4(start, joint, weight, table, v0 + i, blk, i)  # type: ignore[call-arg]  # numba adds typingctx
+        src, dst = pos[3 * v0 : 3 * (v0 + n)], o_pos[3 * v0 : 3 * (v0 + n)]
+        for i in range(n):
+            x, y, z = src[3 * i], src[3 * i + 1], src[3 * i + 2]
+            dst[3 * i] = blk[i] * x + blk[3 * BLOCK + i] * y + blk[6 * BLOCK + i] * z + blk[9 * BLOCK + i]
+            dst[3 * i + 1] = blk[BLOCK + i] * x + blk[4 * BLOCK + i] * y + blk[7 * BLOCK + i] * z + blk[10 * BLOCK + i]
+            dst[3 * i + 2] = (
+                blk[2 * BLOCK + i] * x + blk[5 * BLOCK + i] * y + blk[8 * BLOCK + i] * z + blk[11 * BLOCK + i]
+            )
+        _rotate_rows(blk, nrm[3 * v0 : 3 * (v0 + n)], o_nrm[3 * v0 : 3 * (v0 + n)], 3, n, False)
+        if tan.shape[0] > 0:
+            _rotate_rows(blk, tan[4 * v0 : 4 * (v0 + n)], o_tan[4 * v0 : 4 * (v0 + n)], 4, n, True)
 
 
-@njit(cache=True, error_model="numpy", fastmath=True)
+@njit(cache=True, error_model="numpy", fastmath=EXACT_ROOT)
 def skin(start, joint, weight, table, positions, normals, tangents, out_pos, out_nrm, out_tan):
-    """Positions, normals and tangents of every vertex, one thread."""
+    """Positions, normals and tangents of every vertex, one thread. ``joint`` and
+    ``weight`` dense (V', K) or CSR (W,) with ``start`` (V' + 1,), V' >= V rounded up to
+    LANES (see :func:`_blend4`); ``tangents`` and ``out_tan`` (0, 4) when there are none."""
     _skin_range(
-        0, start.shape[0] - 1, start, joint, weight, table, positions, normals, tangents, out_pos, out_nrm, out_tan
+        0, positions.shape[0], start, joint, weight, table, positions, normals, tangents, out_pos, out_nrm, out_tan
     )
 
 
-@njit(cache=True, parallel=True, error_model="numpy", fastmath=True)
+@njit(cache=True, parallel=True, error_model="numpy", fastmath=EXACT_ROOT)
 def skin_parallel(start, joint, weight, table, positions, normals, tangents, out_pos, out_nrm, out_tan, chunk):
-    """:func:`skin` in chunks of vertices spread over the cores."""
-    count = start.shape[0] - 1
+    """:func:`skin` in chunks of vertices spread over the cores (``chunk`` rounded up to
+    a multiple of LANES: each chunk starts a group of 4)."""
+    count = positions.shape[0]
+    chunk = (max(chunk, 1) + LANES - 1) // LANES * LANES
     for c in prange((count + chunk - 1) // chunk):
         first = c * chunk
         _skin_range(

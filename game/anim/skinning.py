@@ -65,6 +65,7 @@ class CpuSkin:
         totals = np.bincount(rows, weights=bias, minlength=num_verts)
         self.weight32 = (bias / np.where(totals > 0, totals, 1.0)[rows]).astype(np.float32)  # normalized per vertex
         self.joint16 = self.joint.astype(np.uint16) if num_joints <= 1 << 16 else self.joint
+        self.skin_layout = skin_layout(self.offsets, self.joint16, self.weight32)
         self.triangles = None if triangles is None else np.ascontiguousarray(triangles, dtype=np.int64)
         self.bind_normals = None if normals is None else np.array(normals, dtype=np.float32, order="C")
         self.bind_tangents = (
@@ -169,9 +170,7 @@ class CpuSkin:
             table = np.empty((self.num_joints, 12), np.float32)
             k.palette_table(mats, self.inverse_bind, table)
             args = (
-                self.offsets,
-                self.joint16,
-                self.weight32,
+                *self.skin_layout,
                 table,
                 self.bind_positions,
                 self.bind_normals,
@@ -197,7 +196,39 @@ class CpuSkin:
         return pos, nrm, tan
 
 
-SKIN_CHUNK = 4096  # vertices per parallel task
+SKIN_CHUNK = 4096  # vertices per parallel task (a multiple of the kernel's 4-vertex groups)
+DENSE_MAX_INFLUENCES = 8  # the dense layout's widest row
+DENSE_MAX_PADDING = 2.0  # ... and most slots per weight (see skin_layout)
+
+
+def skin_layout(
+    offsets: np.ndarray, joint: np.ndarray, weight: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The skinning kernel's (start, joint, weight), built once per mesh, every weight
+    kept. Dense, (V', K) rows padded with zero weights on joint 0, where that costs
+    little (K <= 8 influences, at most 2 slots per weight): one loop of K steps for 4
+    vertices at once, no per-vertex bounds, a trip count the branch predictor learns.
+    Otherwise CSR: the weights flat, ``start`` the offsets, one loop per vertex. V' is V
+    rounded up to the kernel's groups of 4 vertices (padded rows and offsets weigh
+    nothing). Measured on 100k vertices (bench_anim's mesh, counts drawn uniformly):
+    1..4 weights (1.6 slots per weight) dense 78 M v/s, CSR 56; 1..8 (1.8 slots) dense
+    62, CSR 50: a mispredicted loop exit per vertex costs more than the zero weights."""
+    verts = len(offsets) - 1
+    padded = -(-verts // 4) * 4
+    counts = np.diff(offsets)
+    most = int(counts.max(initial=0))
+    if most <= DENSE_MAX_INFLUENCES and padded * most <= DENSE_MAX_PADDING * len(joint):
+        slot = np.arange(len(joint)) - np.repeat(offsets[:-1], counts)
+        rows = np.repeat(np.arange(verts), counts)
+        dense_joint = np.zeros((padded, most), joint.dtype)
+        dense_weight = np.zeros((padded, most), np.float32)
+        dense_joint[rows, slot] = joint
+        dense_weight[rows, slot] = weight
+        return np.zeros(0, np.int64), dense_joint, dense_weight
+    start = np.concatenate([offsets, np.full(padded - verts, offsets[-1])]).astype(np.int64)
+    return start, joint, weight
+
+
 _NO_TANGENTS = np.zeros((0, 4), np.float32)
 
 

@@ -170,3 +170,112 @@ def test_skin_without_tangents_and_without_bind_data():
     pos, nrm, tan = skin.skin(np.eye(4, dtype=np.float32)[None])
     assert tan is None
     np.testing.assert_allclose(nrm, [[0, 0, 1], [0, 1, 0]])
+
+
+def counts_case(name: str, verts: int, rng) -> np.ndarray:
+    """Per-vertex weight counts: the layouts the kernel chooses between."""
+    if name == "all 4":
+        return np.full(verts, 4)
+    if name == "1..8":
+        return rng.integers(1, 9, verts)
+    if name == "1..12":  # more than the GPU's 8: CSR
+        return rng.integers(1, 13, verts)
+    counts = np.ones(verts, np.int64)  # mostly 1, a few 8: padding would cost 8x, CSR
+    counts[:: verts // 10] = 8
+    return counts
+
+
+COUNTS = {"all 4": 2, "1..8": 2, "1..12": 1, "mostly 1": 1}  # and the dense row width's ndim
+
+
+@pytest.mark.parametrize("with_tangents", [True, False])
+@pytest.mark.parametrize("name", sorted(COUNTS))
+def test_skin_layouts_equal_the_gpu_formula(monkeypatch, name, with_tangents):
+    """Dense and CSR layouts, vertex counts that are not whole 4-vertex groups or
+    64-vertex blocks, one thread and parallel chunks (small, so many chunk edges): the
+    blended palette times the bind data, every weight, to 1e-5 of skin_gpu_form in
+    float64; parallel == one thread exactly; numpy fallback == kernels."""
+    from game.anim import jit, skinning
+
+    rng = np.random.default_rng(len(name) + 7 * with_tangents)
+    verts, joints = 1003, 30
+    count = counts_case(name, verts, rng)
+    count[5] = 0  # a vertex without weights: zero position and normal, as the GPU gives
+    start = np.concatenate([[0], np.cumsum(count)[:-1]])
+    nw = int(count.sum())
+    joint = rng.integers(0, joints, nw)
+    bias = rng.random(nw) + 0.05
+    bind = transform_matrices(rng.normal(size=(joints, 3)), qnormalize(rng.normal(size=(joints, 4))))
+    pose = transform_matrices(rng.normal(size=(joints, 3)), qnormalize(rng.normal(size=(joints, 4))))
+    normals = qnormalize(rng.normal(size=(verts, 3)))
+    tangents = np.concatenate([qnormalize(rng.normal(size=(verts, 3))), rng.choice([-1.0, 1.0], (verts, 1))], 1)
+    skin = CpuSkin(
+        start,
+        count,
+        joint,
+        bias,
+        rng.normal(size=(nw, 3)),
+        None,
+        joints,
+        normals=normals,
+        tangents=tangents if with_tangents else None,
+        inverse_bind=np.linalg.inv(bind),
+    )
+    assert skin.skin_layout[1].ndim == COUNTS[name]
+    pose32 = pose.astype(np.float32)
+    pos, nrm, tan = skin.skin(pose32)
+    assert (tan is not None) == with_tangents
+    # the GPU formula in float64 on the same (normalized, all) weights, padded to K slots
+    most = int(count.max())
+    dense_joint = np.zeros((verts, most), np.int64)
+    dense_weight = np.zeros((verts, most))
+    for v in range(verts):
+        ws = slice(skin.offsets[v], skin.offsets[v + 1])
+        dense_joint[v, : count[v]] = skin.joint[ws]
+        dense_weight[v, : count[v]] = skin.weight32[ws]
+    palette = pose32.astype(np.float64) @ skin.inverse_bind.astype(np.float64)
+    bind_pos = skin.bind_positions.astype(np.float64)
+    want_pos, want_nrm = skin_gpu_form(bind_pos, normals, dense_joint, dense_weight, palette)
+    diag = float(np.linalg.norm(want_pos.max(0) - want_pos.min(0)))
+    assert np.abs(pos - want_pos).max() <= 1e-5 * diag
+    assert np.abs(nrm - want_nrm).max() <= 1e-5
+    np.testing.assert_array_equal(pos[5], 0.0)
+    np.testing.assert_array_equal(nrm[5], 0.0)
+    if tan is not None:
+        _, want_tan = skin_gpu_form(bind_pos, tangents[:, :3], dense_joint, dense_weight, palette)
+        assert np.abs(tan[:, :3] - want_tan).max() <= 1e-5
+        np.testing.assert_array_equal(tan[:, 3], tangents[:, 3].astype(np.float32))
+    if jit.kernels() is None:
+        return
+    for chunk in (6, 64, 100):  # rounded up to 4-vertex groups by the kernel
+        monkeypatch.setattr(skinning, "SKIN_CHUNK", chunk)
+        for a, b in zip(skin.skin(pose32, parallel=True), (pos, nrm, tan), strict=True):
+            np.testing.assert_array_equal(a, b)  # exact: None == None without tangents
+    monkeypatch.setattr(jit, "kernels", lambda wait=True: None)
+    slow = skin.skin(pose32)
+    np.testing.assert_allclose(slow[0], pos, atol=2e-6 * diag)
+    np.testing.assert_allclose(slow[1], nrm, atol=2e-6)
+    if tan is not None:
+        np.testing.assert_allclose(slow[2], tan, atol=2e-6)
+
+
+def test_skin_layout_keeps_every_weight():
+    """The dense rows hold each vertex's weights in order then zero-weight slots on joint
+    0; the CSR form is the weights as given with offsets padded to whole 4-vertex groups."""
+    from game.anim.skinning import skin_layout
+
+    counts = np.array([2, 1, 3, 0, 1, 3, 3, 2, 3, 3, 2])  # 23 weights; 12 rows (3 groups of 4) x 3 slots
+    offsets = np.concatenate([[0], np.cumsum(counts)])
+    joint = np.arange(1, 24, dtype=np.uint16)
+    weight = np.arange(1, 24, dtype=np.float32)
+    start, dense_joint, dense_weight = skin_layout(offsets, joint, weight)
+    assert start.shape == (0,)
+    assert dense_joint.shape == dense_weight.shape == (12, 3)
+    np.testing.assert_array_equal(dense_joint[:4], [[1, 2, 0], [3, 0, 0], [4, 5, 6], [0, 0, 0]])
+    np.testing.assert_array_equal(dense_weight[:4], [[1, 2, 0], [3, 0, 0], [4, 5, 6], [0, 0, 0]])
+    np.testing.assert_array_equal(np.sort(dense_joint[dense_weight > 0]), joint)
+    assert not dense_weight[11:].any() and not dense_joint[11:].any()
+    many = np.array([0, 9, 10, 11, 12, 13])  # one vertex of 9 weights: CSR
+    start, flat_joint, flat_weight = skin_layout(many, np.zeros(13, np.uint16), np.ones(13, np.float32))
+    np.testing.assert_array_equal(start, [0, 9, 10, 11, 12, 13, 13, 13, 13])
+    assert flat_joint.shape == flat_weight.shape == (13,)
