@@ -334,6 +334,12 @@ def _blend4(typingctx, start, joint, weight, table, v, blk, i):
     ``joint`` and ``weight`` either (V, K), every vertex K slots (zero weights pad),
     one loop over k for the 4 vertices; or flat (W,) with ``start`` (V + 1,) the CSR
     offsets, one loop per vertex. Rows v..v+3 must exist (the layouts are padded)."""
+    arrays = (start, joint, weight, table, blk)
+    if not all(isinstance(a, types.Array) and a.layout == "C" for a in arrays):
+        return None  # the codegen reads C-contiguous rows
+    floats = weight.dtype == table.dtype == blk.dtype == types.float32
+    if not (floats and isinstance(joint.dtype, types.Integer) and start.dtype == types.int64 and table.ndim == 2):
+        return None
     sig = types.void(start, joint, weight, table, v, blk, i)
     dense = joint.ndim == 2
 
