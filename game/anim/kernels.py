@@ -433,22 +433,32 @@ def _blend4(typingctx, start, joint, weight, table, v, blk, i):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=EXACT_ROOT)
-def _rotate_rows(blk, src, dst, width, n, keep_w):
-    """dst[width * i + r] = the blended rotation of vertex i times src's (x, y, z),
-    renormalized (zero stays zero); the 4th float copied when ``keep_w``. Flat slices
-    indexed by the block's own counter: LLVM then vectorizes across vertices."""
+def _rotated(blk, i, x, y, z):
+    """Vertex i's blended rotation times (x, y, z), renormalized (zero stays zero)."""
+    a = blk[i] * x + blk[3 * BLOCK + i] * y + blk[6 * BLOCK + i] * z
+    b = blk[BLOCK + i] * x + blk[4 * BLOCK + i] * y + blk[7 * BLOCK + i] * z
+    c = blk[2 * BLOCK + i] * x + blk[5 * BLOCK + i] * y + blk[8 * BLOCK + i] * z
+    length2 = a * a + b * b + c * c
+    inv = F1 / math.sqrt(length2) if length2 > F0 else F1
+    return a * inv, b * inv, c * inv
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=EXACT_ROOT)
+def _normals(blk, n, nrm, o_nrm):
+    """The block's n normals (flat slices, indexed by the block's own counter: LLVM
+    then bounds every access and vectorizes across vertices)."""
     for i in range(n):
-        x, y, z = src[width * i], src[width * i + 1], src[width * i + 2]
-        a = blk[i] * x + blk[3 * BLOCK + i] * y + blk[6 * BLOCK + i] * z
-        b = blk[BLOCK + i] * x + blk[4 * BLOCK + i] * y + blk[7 * BLOCK + i] * z
-        c = blk[2 * BLOCK + i] * x + blk[5 * BLOCK + i] * y + blk[8 * BLOCK + i] * z
-        length2 = a * a + b * b + c * c
-        inv = F1 / math.sqrt(length2) if length2 > F0 else F1
-        dst[width * i] = a * inv
-        dst[width * i + 1] = b * inv
-        dst[width * i + 2] = c * inv
-        if keep_w:
-            dst[width * i + 3] = src[width * i + 3]
+        o_nrm[3 * i], o_nrm[3 * i + 1], o_nrm[3 * i + 2] = _rotated(blk, i, nrm[3 * i], nrm[3 * i + 1], nrm[3 * i + 2])
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=EXACT_ROOT)
+def _normals_tangents(blk, n, nrm, o_nrm, tan, o_tan):
+    """:func:`_normals` and the tangents (w copied) in one loop: the block's rotation
+    rows read once (about 5% faster than two loops)."""
+    for i in range(n):
+        o_nrm[3 * i], o_nrm[3 * i + 1], o_nrm[3 * i + 2] = _rotated(blk, i, nrm[3 * i], nrm[3 * i + 1], nrm[3 * i + 2])
+        o_tan[4 * i], o_tan[4 * i + 1], o_tan[4 * i + 2] = _rotated(blk, i, tan[4 * i], tan[4 * i + 1], tan[4 * i + 2])
+        o_tan[4 * i + 3] = tan[4 * i + 3]
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=EXACT_ROOT)
@@ -472,9 +482,11 @@ def _skin_range(first, stop, start, joint, weight, table, positions, normals, ta
             dst[3 * i + 2] = (
                 blk[2 * BLOCK + i] * x + blk[5 * BLOCK + i] * y + blk[8 * BLOCK + i] * z + blk[11 * BLOCK + i]
             )
-        _rotate_rows(blk, nrm[3 * v0 : 3 * (v0 + n)], o_nrm[3 * v0 : 3 * (v0 + n)], 3, n, False)
+        normals_in, normals_out = nrm[3 * v0 : 3 * (v0 + n)], o_nrm[3 * v0 : 3 * (v0 + n)]
         if tan.shape[0] > 0:
-            _rotate_rows(blk, tan[4 * v0 : 4 * (v0 + n)], o_tan[4 * v0 : 4 * (v0 + n)], 4, n, True)
+            _normals_tangents(blk, n, normals_in, normals_out, tan[4 * v0 : 4 * (v0 + n)], o_tan[4 * v0 : 4 * (v0 + n)])
+        else:
+            _normals(blk, n, normals_in, normals_out)
 
 
 @njit(cache=True, error_model="numpy", fastmath=EXACT_ROOT)

@@ -199,6 +199,7 @@ class CpuSkin:
 SKIN_CHUNK = 4096  # vertices per parallel task (a multiple of the kernel's 4-vertex groups)
 DENSE_MAX_INFLUENCES = 8  # the dense layout's widest row
 DENSE_MAX_PADDING = 2.0  # ... and most slots per weight (see skin_layout)
+GROUP = 4  # vertices the kernel blends at once (kernels.LANES): the layouts hold whole groups
 
 
 def skin_layout(
@@ -214,7 +215,7 @@ def skin_layout(
     1..4 weights (1.6 slots per weight) dense 78 M v/s, CSR 56; 1..8 (1.8 slots) dense
     62, CSR 50: a mispredicted loop exit per vertex costs more than the zero weights."""
     verts = len(offsets) - 1
-    padded = -(-verts // 4) * 4
+    padded = -(-verts // GROUP) * GROUP
     counts = np.diff(offsets)
     most = int(counts.max(initial=0))
     if most <= DENSE_MAX_INFLUENCES and padded * most <= DENSE_MAX_PADDING * len(joint):
