@@ -283,12 +283,13 @@ def palette_table(mats, inverse_bind, table):
 # (8 per AVX2 register; flat slices indexed by the block's own counter, so it can bound
 # every access). numba turns LLVM's SLP vectorizer off (a miscompilation, numba #8705),
 # so the per-row blend is LLVM vector code written out in the intrinsic below. 100k
-# vertices x 4 weights, one core, in the same run: 75 M v/s with tangents, 120 without,
-# where the scalar per-vertex kernel before gave 36 and 49 (docs/anim-kernels.md).
+# vertices x 4 weights, one core, in the same process: 70-80 M v/s with tangents, 120-133
+# without, where the scalar per-vertex kernel before gave 35-39 and 48-54
+# (docs/anim-kernels.md).
 
 BLOCK = 64  # vertices per block: 12 rows of 64 floats (3 KB) stay in L1
 LANES = 4  # vertices blended together (the 4x4 transposes)
-_FAST = ("fast",)
+_CONTRACT = ("contract",)  # the blend's multiply-adds may fuse (FMA), nothing else
 # fastmath without "afn"/"arcp": the vectorized normalization keeps sqrt and a division
 # (no reciprocal square root estimate), so the vector loop and its scalar remainder round
 # alike and a vertex's result never depends on where a block or a parallel chunk ends
@@ -340,6 +341,8 @@ def _blend4(typingctx, start, joint, weight, table, v, blk, i):
     floats = weight.dtype == table.dtype == blk.dtype == types.float32
     if not (floats and isinstance(joint.dtype, types.Integer) and start.dtype == types.int64 and table.ndim == 2):
         return None
+    if not v == i == types.int64:  # vertex and block offsets: 64-bit indices
+        return None
     sig = types.void(start, joint, weight, table, v, blk, i)
     dense = joint.ndim == 2
 
@@ -365,8 +368,8 @@ def _blend4(typingctx, start, joint, weight, table, v, blk, i):
             row = at(ta.data, builder.mul(j, row_len))
             t_lo = builder.load(builder.bitcast(row, v8.as_pointer()), align=4)
             t_hi = builder.load(builder.bitcast(at(row, ir.Constant(i64, 8)), v4.as_pointer()), align=4)
-            return builder.fmul(_splat(builder, b, 8), t_lo, flags=_FAST), builder.fmul(
-                _splat(builder, b, 4), t_hi, flags=_FAST
+            return builder.fmul(_splat(builder, b, 8), t_lo, flags=_CONTRACT), builder.fmul(
+                _splat(builder, b, 4), t_hi, flags=_CONTRACT
             )
 
         def loop(first, end, lanes):
@@ -390,7 +393,7 @@ def _blend4(typingctx, start, joint, weight, table, v, blk, i):
             for lane, (lo, hi) in enumerate(accs):
                 offset = builder.sub(first[lane], first[0])
                 t_lo, t_hi = weight_term(builder.add(w, offset))
-                new.append((builder.fadd(lo, t_lo, flags=_FAST), builder.fadd(hi, t_hi, flags=_FAST)))
+                new.append((builder.fadd(lo, t_lo, flags=_CONTRACT), builder.fadd(hi, t_hi, flags=_CONTRACT)))
             w_next = builder.add(w, ir.Constant(i64, 1))
             tail = builder.block
             w.add_incoming(w_next, tail)
