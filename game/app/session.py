@@ -112,8 +112,10 @@ class Session:
         self._frames += 1
         if self._frames == 2:  # the first frame has been shown: start loading the kernels
             from game.anim import jit
+            from game.particles import jit as particle_jit
 
             jit.start_loading()
+            particle_jit.start_loading()
         stats = None
         if self.view is not None and self.flow.world is not None:
             self.view.debug = self.debug_view

@@ -132,6 +132,17 @@ def render_batches(
         return []
     arrays = system.render_arrays()
     tmpl, t = arrays["templates"], system.table
+    k = system._kernels()
+    if k is not None:  # the order in one kernel pass; then one gather per array, split per emitter
+        has_camera = camera_position is not None
+        camera = np.asarray(camera_position if has_camera else (0.0, 0.0, 0.0), np.float32)
+        order, starts = k.batch_order(tmpl, t.count, t.sort, arrays["positions"], arrays["ages"], camera, has_camera)
+        gathered = [
+            np.take(arrays[name], order, axis=0) for name in ("positions", "sizes", "rotations", "colors", "frames")
+        ]
+        bounds = starts.tolist()
+        spans = [(tm, bounds[tm], bounds[tm + 1]) for tm in range(t.count) if bounds[tm + 1] > bounds[tm]]
+        return [_batch(system, tm, *(g[a:b] for g in gathered)) for tm, a, b in spans]
     # one radix sort by template (stable: index order within each), then each emitter's
     # own key sorted stably inside its chunk; the same order as a lexsort of
     # (template, key, index), at a third of its cost
@@ -141,24 +152,41 @@ def render_batches(
     chunks = [
         _sorted_chunk(chunk, int(t.sort[tmpl[chunk[0]]]), arrays, camera_position) for chunk in np.split(order, cuts)
     ]
-    batches = []
-    for chunk in chunks:
-        tm = int(tmpl[chunk[0]])
-        e = t.specs[tm].emitter
-        batches.append(
-            RenderBatch(
-                tm,
-                e.name,
-                np.ascontiguousarray(np.take(arrays["positions"], chunk, axis=0), np.float32),
-                np.take(arrays["sizes"], chunk),  # take: twice as fast as indexing
-                np.take(arrays["rotations"], chunk),
-                np.take(arrays["colors"], chunk, axis=0),
-                np.take(arrays["frames"], chunk),
-                e.render.texture,
-                system._texture_images[tm],
-                BLENDS[t.blend[tm]],
-                (e.flipbook.rows, e.flipbook.cols),
-                e.render.soft_fade,
-            )
+    return [
+        _batch(
+            system,
+            int(tmpl[chunk[0]]),
+            np.take(arrays["positions"], chunk, axis=0),
+            np.take(arrays["sizes"], chunk),  # take: twice as fast as indexing
+            np.take(arrays["rotations"], chunk),
+            np.take(arrays["colors"], chunk, axis=0),
+            np.take(arrays["frames"], chunk),
         )
-    return batches
+        for chunk in chunks
+    ]
+
+
+def _batch(
+    system: ParticleSystem,
+    tm: int,
+    positions: np.ndarray,
+    sizes: np.ndarray,
+    rotations: np.ndarray,
+    colors: np.ndarray,
+    frames: np.ndarray,
+) -> RenderBatch:
+    e = system.table.specs[tm].emitter
+    return RenderBatch(
+        tm,
+        e.name,
+        positions,
+        sizes,
+        rotations,
+        colors,
+        frames,
+        e.render.texture,
+        system._texture_images[tm],
+        BLENDS[system.table.blend[tm]],
+        (e.flipbook.rows, e.flipbook.cols),
+        e.render.soft_fade,
+    )

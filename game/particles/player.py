@@ -10,7 +10,7 @@ from __future__ import annotations
 import bisect
 
 from game.particles.compiled import CompiledEffect
-from game.particles.simulation import DEFAULT_DT, ParticleSystem, RenderBatch
+from game.particles.simulation import DEFAULT_DT, KernelChoice, ParticleSystem, RenderBatch
 
 
 class EffectPlayer:
@@ -22,9 +22,11 @@ class EffectPlayer:
         position: tuple[float, float, float] = (0.0, 0.0, 0.0),
         snapshot_every: int = 30,
         max_snapshots: int = 64,
+        kernels: KernelChoice = "auto",
     ) -> None:
+        """kernels: which step code the system runs (see ParticleSystem)."""
         self.compiled, self.seed, self.position = compiled, seed, position
-        self.system = ParticleSystem(dt)
+        self.system = ParticleSystem(dt, kernels=kernels)
         self.snapshot_every, self.max_snapshots = snapshot_every, max_snapshots
         self._snaps: dict[int, dict] = {}
         self.restart()

@@ -7,13 +7,21 @@ vectorized pass (per shape type or force kind at most, never per emitter or per
 particle). Random values come from a counter-based hash (game.particles.rng), so
 the same effect and seed give the same particles bit for bit, and replaying from
 step 0 (or from a snapshot) reproduces any time exactly.
+
+Where the numba kernels are loaded (game.particles.jit) the spawn, the forces and the
+motion are each one kernel pass instead (game.particles.kernels): the same integer
+results (which particles exist, their serials and ages), positions and velocities equal
+to float32 rounding. ``kernels=None`` keeps a system on numpy.
 """
 
 from __future__ import annotations
 
+from types import ModuleType
+from typing import Literal
+
 import numpy as np
 
-from game.particles import forces, output, rng
+from game.particles import forces, jit, output, rng
 from game.particles.columns import Columns
 from game.particles.compiled import CompiledEffect, EmitterSpec
 from game.particles.curves import LUT_SIZE
@@ -22,6 +30,7 @@ from game.particles.shapes import sample_shapes, spread_directions
 from game.particles.templates import TRIGGER_IDS, TemplateTable
 
 DEFAULT_DT = 1.0 / 60.0
+KernelChoice = ModuleType | None | Literal["auto", "ready"]
 NEVER = np.iinfo(np.int64).max // 4
 _L = LUT_SIZE
 _STREAMS = 13  # random values per new particle (see _spawn)
@@ -106,8 +115,12 @@ class _Slots:
 class ParticleSystem:
     """Every playing effect's particles in one pool, advanced in fixed steps."""
 
-    def __init__(self, dt: float = DEFAULT_DT, capacity: int = 1024) -> None:
+    def __init__(self, dt: float = DEFAULT_DT, capacity: int = 1024, kernels: KernelChoice = "auto") -> None:
+        """kernels: "auto" (game.particles.jit.kernels(): loads them on the first step
+        unless background loading is preferred), "ready" (the kernels once some thread has
+        loaded them, numpy until then: never waits), None (numpy always) or the module."""
         self.dt = float(dt)
+        self.kernels = kernels
         self.step_index = 0
         self.particles = Columns(PARTICLE_COLUMNS, capacity)
         self.instances = _Slots()
@@ -152,6 +165,23 @@ class ParticleSystem:
         self._any_local = bool(t.local.any())
         self._any_flipbook = bool((t.frames > 1).any())
         self._any_children = {k: bool(v.any()) for k, v in t.has_children.items()}
+        # the template arrays the spawn kernel reads, in its order
+        self._spawn_tables = tuple(
+            np.ascontiguousarray(a)
+            for a in (
+                t.shape, t.radius, t.angle, t.box, t.length, t.surface, t.frame, t.spread,
+                t.speed_lo, t.speed_hi, t.life_lo, t.life_hi, t.size_lo, t.size_hi, t.rot_lo, t.rot_hi,
+                t.spin_lo, t.spin_hi, t.color_lo, t.color_hi, t.local, t.frames, t.fps_mode, t.fps,
+                t.random_start, t.decay, t.phi, t.psi, t.accel,
+            )
+        )  # fmt: skip
+
+    def _kernels(self) -> ModuleType | None:
+        if self.kernels == "auto":
+            return jit.kernels()
+        if self.kernels == "ready":
+            return jit.kernels(wait=False)
+        return self.kernels
 
     def play(
         self, compiled: CompiledEffect, position: tuple[float, float, float] = (0.0, 0.0, 0.0), seed: int = 0
@@ -219,7 +249,7 @@ class ParticleSystem:
 
     def _prewarm(self, slots: np.ndarray) -> None:
         """Run these instances alone for one loop so they start full, then adopt the result."""
-        warm = ParticleSystem(self.dt, 256)
+        warm = ParticleSystem(self.dt, 256, self.kernels)
         warm._specs, warm._children = self._specs, self._children
         warm._texture_images = self._texture_images
         warm._local_ids = self._local_ids
@@ -308,6 +338,20 @@ class ParticleSystem:
 
     def _spawn(self, act: np.ndarray, tm: np.ndarray, count: np.ndarray, total: int) -> None:
         d, t = self.instances.data, self.table
+        k = self._kernels()
+        if k is not None:
+            p = self.particles
+            n0 = p.n
+            p.reserve(n0 + total)
+            columns = tuple(p.data[name] for name in PARTICLE_COLUMNS)
+            k.spawn(act, tm, count, n0, (d["serial"], d["live"], d["seed"], d["origin"]), self._spawn_tables, columns)
+            p.n = n0 + total
+            if self._any_children[TRIGGER_IDS["birth"]]:
+                new = slice(n0, n0 + total)
+                slot, tmpl = p["inst"][new], p["tmpl"][new]
+                world = self._world(p["pos"][new], slot, tmpl)
+                self._fire(TRIGGER_IDS["birth"], tmpl, world, p["seed"][new], p["serial"][new], d["handle"][slot])
+            return
         owner = np.repeat(np.arange(len(act)), count)
         slot = act[owner]
         tmpl = tm[owner]
@@ -404,14 +448,42 @@ class ParticleSystem:
         if self._scratch.shape[0] < n:
             self._scratch = np.zeros((p.capacity, 3), np.float32)
         pos, vel, age = p["pos"], p["vel"], p["age"]
-        age += dt
-        if self._any_turbulence or self._any_vortex or t.attractors:
-            self._extra_forces(pos, vel, p["tmpl"], p["inst"])
-        tmp = self._scratch[:n]
+        k = self._kernels()
+        if k is None:
+            age += dt
+            if self._any_turbulence or self._any_vortex or t.attractors:
+                self._extra_forces(pos, vel, p["tmpl"], p["inst"])
+        else:
+            if self._any_turbulence or self._any_vortex:
+                k.forces(
+                    pos, vel, age, p["tmpl"], p["inst"], dt,
+                    self._any_turbulence, t.turb_strength * dt, t.turb_frequency, self._turbulence_phase(),
+                    self._any_vortex, t.vortex_strength, t.vortex_axis, t.vortex_center, t.local,
+                    self.instances.data["origin"],
+                )  # fmt: skip
+            else:
+                age += dt
+            if t.attractors:
+                self._attractors(pos, vel, p["tmpl"], p["inst"])
         collide = np.flatnonzero(t.collide[p["tmpl"]]) if self._any_collision else None
         z_before = None
         if collide is not None:
             z_before = pos[:, 2].copy() if len(collide) == n else pos[collide, 2]
+        if k is not None:
+            k.motion(
+                pos, vel, p["rot"], p["spin"], p["phi3"], p["dpos"], p["decay3"], p["dvel"], age, p["inv_life"],
+                p["lut"], t.lut_speed, t.lut_spin, dt, self._any_speed_curve, self._any_spin_curve,
+            )  # fmt: skip
+        else:
+            self._motion(self._scratch[:n])
+        if collide is not None and len(collide):
+            assert z_before is not None  # set above whenever collide is
+            self._collide(collide, z_before)
+
+    def _motion(self, tmp: np.ndarray) -> None:
+        """The closed-form drag step in numpy: positions, velocities, rotations."""
+        p, t, dt = self.particles, self.table, np.float32(self.dt)
+        pos, vel = p["pos"], p["vel"]
         phi3, dpos = p["phi3"], p["dpos"]
         if self._any_speed_curve:
             mult = t.lut_speed[self._lut_index()][:, None]
@@ -429,26 +501,26 @@ class ParticleSystem:
             p["rot"][:] += p["spin"] * (dt * t.lut_spin[self._lut_index()])
         else:
             p["rot"][:] += p["spin"] * dt
-        if collide is not None and len(collide):
-            assert z_before is not None  # set above whenever collide is
-            self._collide(collide, z_before)
 
     def _lut_index(self) -> np.ndarray:
         return output.lut_index(self.particles)
 
+    def _turbulence_phase(self) -> np.ndarray:
+        """(templates, 6) float32 phases of the curl noise potential at this step."""
+        t = self.table
+        phase = (np.float32(self.time) * t.turb_scroll)[:, None] * np.array([1.0, 0.7, 1.3, 0.9, 1.1, 0.8], np.float32)
+        phase += (np.arange(len(phase)).astype(np.float32) * np.float32(2.17))[:, None]
+        return phase
+
     def _extra_forces(self, pos: np.ndarray, vel: np.ndarray, tmpl: np.ndarray, inst: np.ndarray) -> None:
         t, dt = self.table, np.float32(self.dt)
-        origin = None
         if self._any_turbulence:
             sel = np.flatnonzero(t.turb_strength[tmpl] > 0)
             if len(sel):
                 ts = tmpl[sel]
                 # the phases and scales depend on the template alone: computed once per
                 # template and gathered (the same float32 operations, row for row)
-                phase = (np.float32(self.time) * t.turb_scroll)[:, None] * np.array(
-                    [1.0, 0.7, 1.3, 0.9, 1.1, 0.8], np.float32
-                )
-                phase += (np.arange(len(phase)).astype(np.float32) * np.float32(2.17))[:, None]
+                phase = self._turbulence_phase()
                 acc = forces.curl_noise(pos[sel], t.turb_frequency[ts], np.take(phase, ts, axis=0))
                 acc *= np.take(t.turb_strength * dt, ts)[:, None]
                 vel[sel] += acc
@@ -459,6 +531,10 @@ class ParticleSystem:
                 origin = self.instances.data["origin"][inst[sel]].astype(np.float32)
                 center = np.where(t.local[ts][:, None], 0.0, origin) + t.vortex_center[ts]
                 vel[sel] += forces.vortex_accel(pos[sel], t.vortex_axis[ts], center, t.vortex_strength[ts]) * dt
+        self._attractors(pos, vel, tmpl, inst)
+
+    def _attractors(self, pos: np.ndarray, vel: np.ndarray, tmpl: np.ndarray, inst: np.ndarray) -> None:
+        t, dt = self.table, np.float32(self.dt)
         for tm, position, strength, radius in t.attractors:
             sel = np.flatnonzero(tmpl == tm)
             if len(sel):

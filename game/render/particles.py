@@ -62,6 +62,7 @@ import numpy as np
 
 from game.render.camera import Camera, gl_matrix
 from game.render.shaders import uniform
+from game.render.uniforms import set_uniform
 
 BLEND_MODES = {"additive": 0, "alpha": 1, "premultiplied": 2}
 _FLOATS = 10  # centre 3, size 1, rotation 1, colour 4, frame 1
@@ -159,8 +160,12 @@ def point_sprite_rows(data: np.ndarray, view_proj: np.ndarray, projection: np.nd
         inside &= np.abs(p @ m[axis, :3] + m[axis, 3]) <= w
     pixels = data[:, 3] * (float(projection[1, 1]) * 0.5 * height) / np.maximum(w, 1e-6)
     rotation = data[:, 4]
-    if rotation.any():  # the rotated square's bound
-        pixels *= np.abs(np.cos(rotation)) + np.abs(np.sin(rotation))
+    if rotation.any():  # the rotated square's bound, |cos| + |sin| in [1, sqrt 2]: needed
+        # only where it can decide (the rest pass or fail whatever their rotation)
+        band = np.flatnonzero(inside & (pixels <= MAX_POINT_PIXELS) & (pixels * np.float32(1.415) > MAX_POINT_PIXELS))
+        if len(band):
+            r = rotation[band]
+            pixels[band] *= np.abs(np.cos(r)) + np.abs(np.sin(r))
     return inside & (pixels <= MAX_POINT_PIXELS)
 
 
@@ -408,6 +413,8 @@ class ParticleRenderer:
         calls = total = 0
         driver = time.thread_time() - td
         current = None
+        additive, over = (moderngl.ONE, moderngl.ONE), (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
+        blend_now = None
         for batch, parts in prepared:
             for part, points in parts:
                 td = time.thread_time()
@@ -420,23 +427,18 @@ class ParticleRenderer:
                     current = prog
                     uniform(prog, "u_view").write(view_matrix)
                     uniform(prog, "u_proj").write(proj_matrix)
-                    if "u_near_far" in prog:
-                        uniform(prog, "u_near_far").value = (camera.near, camera.far)
-                    uniform(prog, "u_scene_depth").value = 5
-                    if "u_texture" in prog:
-                        uniform(prog, "u_texture").value = 6
-                    if "u_viewport_height" in prog:
-                        uniform(prog, "u_viewport_height").value = float(size[1])
+                    # the rest through set_uniform: only values that changed reach GL
+                    # (membership tests on a Program walk all its members)
+                    set_uniform(prog, "u_near_far", (camera.near, camera.far))
+                    set_uniform(prog, "u_scene_depth", 5)
+                    set_uniform(prog, "u_texture", 6)
+                    set_uniform(prog, "u_viewport_height", float(size[1]))
                 vao = self._vertex_array(prog, points)
-                ctx.blend_func = (
-                    (moderngl.ONE, moderngl.ONE)
-                    if batch.blend == "additive"
-                    else (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
-                )
-                if "u_soft_distance" in prog:
-                    uniform(prog, "u_soft_distance").value = float(batch.soft_distance)
-                if "u_flipbook" in prog:  # untextured programs have no uv
-                    uniform(prog, "u_flipbook").value = (int(batch.flipbook[0]), int(batch.flipbook[1]))
+                blend = additive if batch.blend == "additive" else over
+                if blend is not blend_now:
+                    ctx.blend_func = blend_now = blend
+                set_uniform(prog, "u_soft_distance", float(batch.soft_distance))
+                set_uniform(prog, "u_flipbook", (int(batch.flipbook[0]), int(batch.flipbook[1])))
                 if batch.texture is not None:
                     batch.texture.use(6)
                 td = time.thread_time()

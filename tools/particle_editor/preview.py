@@ -36,16 +36,21 @@ import math
 import threading
 import time
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Final
 
 import numpy as np
 
+from game.particles import jit
 from game.particles.compiled import CompiledEffect
 from game.particles.effect import Effect, Emitter
 from game.particles.player import EffectPlayer
 from game.particles.preview import PreviewScene
 from game.particles.simulation import RenderBatch
 from game.render.particles import check_scale
+
+# the numba step once loaded (on a thread the preview starts), numpy until then: a first
+# run's compile never holds up the preview
+KERNELS: Final = "ready"
 
 if TYPE_CHECKING:  # imported where used: GL comes up after the window
     import moderngl
@@ -170,6 +175,7 @@ class Simulation:
 
     def __init__(self, threaded: bool = True) -> None:
         self.threaded = threaded
+        jit.start_loading()
         self.player: EffectPlayer | None = None
         self.compiled: CompiledEffect | None = None
         self.playing = True
@@ -240,7 +246,7 @@ class Simulation:
                 self.compiled, self._latest = compiled, serial
                 if self.player is None or not keep_time:
                     self._job, self._stale = None, False
-                    self.player, self._showing = EffectPlayer(compiled, seed=0), serial
+                    self.player, self._showing = EffectPlayer(compiled, seed=0, kernels=KERNELS), serial
                 elif self._job is not None:
                     self._stale = True  # the running catch-up finishes first: no restart per keystroke
                 else:
@@ -250,13 +256,13 @@ class Simulation:
             elif kind == "restart":
                 self._job, self._stale = None, False
                 if self.compiled is not None and (self.player is None or self.player.compiled is not self.compiled):
-                    self.player, self._showing = EffectPlayer(self.compiled, seed=0), self._latest
+                    self.player, self._showing = EffectPlayer(self.compiled, seed=0, kernels=KERNELS), self._latest
                 elif self.player is not None:
                     self.player.seek(0.0)
 
     def _start_job(self, t: float) -> None:
         assert self.compiled is not None  # an effect command set it
-        player = EffectPlayer(self.compiled, seed=0)
+        player = EffectPlayer(self.compiled, seed=0, kernels=KERNELS)
         dt = player.system.dt
         self._job = _Catchup(player, round(resume_time(self.compiled.effect, t, dt) / dt), self._latest)
         self._stale = False
