@@ -20,6 +20,8 @@ KERNELS = Path(__file__).with_name("kernels.py")
 def _warm(k: ModuleType) -> None:
     """Step a small system through every kernel with the argument types the game passes,
     so each one is read from the cache (or compiled) now rather than on a frame."""
+    import numpy as np
+
     from game.particles.compiled import compile_effect
     from game.particles.curves import Curve
     from game.particles.effect import Effect, Emission, Emitter, Forces, OverLifetime, Turbulence, Vortex
@@ -34,7 +36,14 @@ def _warm(k: ModuleType) -> None:
     system = ParticleSystem(kernels=k)
     system.play(compile_effect(Effect(name="warm", emitters=[emitter])))
     system.step(2)
-    system.render_batches((0.0, 0.0, 5.0))
+    batches = system.render_batches((0.0, 0.0, 5.0))
+    b = batches[0]
+    f32 = np.float32
+    for depth_sort in (False, True):
+        k.pack_sprites(
+            b.positions, b.sizes, b.rotations, b.colors, b.frames, depth_sort,
+            np.zeros(3, f32), np.eye(4, dtype=f32), f32(100.0), f32(48.0),
+        )  # fmt: skip
     k.uniforms(system.particles["seed"], system.particles["serial"], 13)
 
 

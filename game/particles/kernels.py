@@ -398,6 +398,43 @@ def spawn(act, tm, count, n0, inst, tab, col):
         i_live[slot] += c
 
 
+@njit(cache=True)
+def _radix_order(keys, passes):
+    """The stable ascending order of unsigned integer ``keys`` (the low ``8 * passes``
+    bits): LSD radix sort, 8 bits a pass, so numpy's stable argsort's permutation."""
+    n = len(keys)
+    order = np.arange(n)
+    other = np.empty(n, np.int64)
+    counts = np.empty(257, np.int64)
+    for p in range(passes):
+        shift = np.uint64(8 * p)
+        counts[:] = 0
+        for i in range(n):
+            counts[((np.uint64(keys[i]) >> shift) & np.uint64(255)) + 1] += 1
+        for b in range(256):
+            counts[b + 1] += counts[b]
+        for j in range(n):
+            i = order[j]
+            bucket = (np.uint64(keys[i]) >> shift) & np.uint64(255)
+            other[counts[bucket]] = i
+            counts[bucket] += 1
+        order, other = other, order
+    return order
+
+
+@njit(cache=True)
+def _float_order(key):
+    """numpy's stable argsort of float32 ``key`` (no NaNs; -0.0 equals 0.0): a radix sort
+    of the IEEE bits turned into unsigned integers that sort as the floats do."""
+    n = len(key)
+    bits = np.empty(n, np.uint32)
+    for i in range(n):
+        v = key[i] + F0  # -0.0 becomes 0.0
+        u = np.uint32(np.array([v]).view(np.uint32)[0])
+        bits[i] = ~u if u & np.uint32(0x80000000) else u | np.uint32(0x80000000)
+    return _radix_order(bits, 4)
+
+
 @njit(cache=True, error_model="numpy")
 def batch_order(tmpl, templates, sort, pos, age, camera, has_camera):
     """output.render_batches' order: pool rows grouped by template (stably), each group
@@ -430,6 +467,114 @@ def batch_order(tmpl, templates, sort, pos, age, camera, has_camera):
                 key[j - a] = -age[i]
             else:
                 key[j - a] = age[i]
-        chunk = order[a:b][np.argsort(key, kind="mergesort")]
+        chunk = order[a:b][_float_order(key)]
         order[a:b] = chunk
     return order, starts
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _emitted(m, te, duration, looping, rate_cum, rate_per_loop, b_start, b_time, b_interval, b_per_loop, b_count):
+    """simulation._emitted for one instance of template ``m`` at emitter time ``te``."""
+    last = rate_cum.shape[1] - 1
+    dur = duration[m]
+    loops = math.floor(te / dur) if looping[m] else 0.0
+    x = min(te - loops * dur, dur)
+    p = x / dur * last
+    i = min(np.int64(p), last - 1)
+    f = p - i
+    cum = rate_cum[m, i] * (1.0 - f) + rate_cum[m, i + 1] * f
+    total = np.int64(math.floor(loops * rate_per_loop[m] + cum + 1e-6))
+    for row in range(b_start[m], b_start[m + 1]):
+        per = b_per_loop[row]
+        fired = 0.0
+        if x > b_time[row]:
+            fired = math.ceil((x - b_time[row]) / b_interval[row])
+        fired = min(max(fired, 0.0), np.float64(per))
+        total += (np.int64(fired) + np.int64(loops) * per) * b_count[row]
+    return total
+
+
+@njit(cache=True, error_model="numpy")
+def emit_counts(step, dt, never, slots, table):
+    """simulation._emit's counting: for each active instance, the particles it emits this
+    step (rate and bursts, capped by max_particles); returns (slots, templates, counts)
+    of those that emit any."""
+    i_tmpl, i_start, i_stop, i_live, i_active, n = slots
+    (
+        delay,
+        looping,
+        duration,
+        max_particles,
+        rate_cum,
+        rate_per_loop,
+        b_start,
+        b_time,
+        b_interval,
+        b_per_loop,
+        b_count,
+    ) = table
+    act = np.empty(n, np.int64)
+    tms = np.empty(n, np.int64)
+    counts = np.empty(n, np.int64)
+    out = 0
+    for s in range(n):
+        if i_active[s] != 1:
+            continue
+        m = i_tmpl[s]
+        since = np.float64(step - i_start[s])
+        stop_t = np.inf if i_stop[s] >= never else np.float64(i_stop[s] - i_start[s]) * dt - delay[m]
+        end_t = min(np.inf if looping[m] else duration[m], stop_t)
+        te0 = min(max(since * dt - delay[m], 0.0), end_t)
+        te1 = min(max((since + 1.0) * dt - delay[m], 0.0), end_t)
+        if not te1 > te0:
+            continue
+        c = _emitted(
+            m, te1, duration, looping, rate_cum, rate_per_loop, b_start, b_time, b_interval, b_per_loop, b_count
+        )
+        c -= _emitted(
+            m, te0, duration, looping, rate_cum, rate_per_loop, b_start, b_time, b_interval, b_per_loop, b_count
+        )
+        c = max(min(c, max_particles[m] - i_live[s]), 0)
+        if c > 0:
+            act[out], tms[out], counts[out] = s, m, c
+            out += 1
+    return act[:out], tms[:out], counts[:out]
+
+
+@njit(cache=True, error_model="numpy")
+def pack_sprites(positions, sizes, rotations, colours, frames, depth_sort, view_z, clip, pixel_scale, max_pixels):
+    """game.render.particles.pack_instances + point_sprite_rows in one pass: (N, 10)
+    float32 instance rows (far to near by 16-bit view-depth keys when ``depth_sort``,
+    stable) and which of them may be point sprites. The same float32 formulas; sums
+    of products may round differently from numpy's (a particle on a depth-key or
+    frustum boundary may land on the other side)."""
+    n = len(sizes)
+    data = np.empty((n, 10), np.float32)
+    for i in range(n):
+        data[i, 0], data[i, 1], data[i, 2] = positions[i, 0], positions[i, 1], positions[i, 2]
+        data[i, 3], data[i, 4] = sizes[i], rotations[i]
+        data[i, 5], data[i, 6], data[i, 7], data[i, 8] = colours[i, 0], colours[i, 1], colours[i, 2], colours[i, 3]
+        data[i, 9] = frames[i]
+    if depth_sort and n > 1:
+        depth = np.empty(n, np.float32)
+        for i in range(n):
+            depth[i] = data[i, 0] * view_z[0] + data[i, 1] * view_z[1] + data[i, 2] * view_z[2]
+        lo, hi = np.float64(depth.min()), np.float64(depth.max())
+        scale = 65535.0 / max(hi - lo, 1e-12)
+        keys = np.empty(n, np.uint16)
+        for i in range(n):
+            keys[i] = np.uint16(np.float32(np.float32(depth[i] - np.float32(lo)) * np.float32(scale)))
+        data = data[_radix_order(keys, 2)]
+    points = np.empty(n, np.bool_)
+    for i in range(n):
+        x, y, z = data[i, 0], data[i, 1], data[i, 2]
+        w = x * clip[3, 0] + y * clip[3, 1] + z * clip[3, 2] + clip[3, 3]
+        inside = w > F0
+        for a in range(3):
+            inside = inside and abs(x * clip[a, 0] + y * clip[a, 1] + z * clip[a, 2] + clip[a, 3]) <= w
+        pixels = data[i, 3] * pixel_scale / max(w, _TINY)
+        r = data[i, 4]
+        if r != F0:
+            pixels *= abs(np.float32(math.cos(r))) + abs(np.float32(math.sin(r)))
+        points[i] = inside and pixels <= max_pixels
+    return data, points

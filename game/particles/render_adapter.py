@@ -3,6 +3,8 @@
 Converts each :class:`RenderBatch` into a ``game.render.particles.ParticleBatch``:
 uploads each sprite image once (cached by identity), premultiplies colours for the
 premultiplied blend mode, and passes the flipbook as the renderer's (cols, rows).
+Once the particle kernels are loaded each batch brings the kernel that packs its
+instance rows and picks its point sprites in one pass (``ParticleBatch.packer``).
 """
 
 from __future__ import annotations
@@ -11,7 +13,28 @@ from typing import Any
 
 import numpy as np
 
+from game.particles import jit
 from game.particles.simulation import RenderBatch
+
+
+def _pack(batch, view: np.ndarray, view_proj: np.ndarray, projection: np.ndarray, height: int):
+    """The renderer's pack_instances + point_sprite_rows in one kernel pass."""
+    from game.render.particles import MAX_POINT_PIXELS
+
+    k = jit.kernels(wait=False)
+    assert k is not None  # set as a batch's packer only once loaded
+    return k.pack_sprites(
+        batch.positions,
+        batch.sizes,
+        batch.rotations,
+        batch.colours,
+        batch.frames,
+        batch.blend != "additive",
+        np.ascontiguousarray(view[2, :3], np.float32),
+        np.ascontiguousarray(view_proj, np.float32),
+        np.float32(float(projection[1, 1]) * 0.5 * height),
+        np.float32(MAX_POINT_PIXELS),
+    )
 
 
 class ParticleDrawer:
@@ -36,6 +59,7 @@ class ParticleDrawer:
     def convert(self, batches: list[RenderBatch]) -> list:
         from game.render.particles import ParticleBatch
 
+        packer = _pack if jit.kernels(wait=False) is not None else None
         out = []
         for b in batches:
             colours = b.colors
@@ -53,6 +77,7 @@ class ParticleDrawer:
                     self._texture(b.texture_image),
                     (b.flipbook[1], b.flipbook[0]),
                     b.soft_fade,
+                    packer,
                 )
             )
         return out

@@ -176,6 +176,15 @@ class ParticleSystem:
             )
         )  # fmt: skip
 
+        # and those the emission kernel reads
+        self._emit_tables = tuple(
+            np.ascontiguousarray(a)
+            for a in (
+                t.delay, t.looping, t.duration, t.max_particles, t.rate_cum, t.rate_per_loop,
+                t.burst_start, t.burst_time, t.burst_interval, t.burst_per_loop, t.burst_count,
+            )
+        )  # fmt: skip
+
     def _kernels(self) -> ModuleType | None:
         if self.kernels == "auto":
             return jit.kernels()
@@ -316,6 +325,15 @@ class ParticleSystem:
 
     def _emit(self) -> None:
         inst = self.instances
+        k = self._kernels()
+        if k is not None:
+            d = inst.data
+            slots = (d["tmpl"], d["start"], d["stop"], d["live"], d["active"], inst.n)
+            act, tm, count = k.emit_counts(self.step_index, self.dt, NEVER, slots, self._emit_tables)
+            total = int(count.sum())
+            if total:
+                self._spawn(act, tm, count, total)
+            return
         act = np.flatnonzero(inst["active"] == 1)
         if not len(act):
             return

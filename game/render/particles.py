@@ -14,6 +14,7 @@ per blend mode each frame::
         texture=None,         # moderngl.Texture (RGBA, sRGB colour map) or None: soft round dot
         flipbook=(1, 1),      # (columns, rows) of the sprite sheet, frame 0 top-left, row-major
         soft_distance=0.25,   # metres over which particles fade in front of scene geometry; 0 = hard
+        packer=None,          # optional: its own pack_instances + point_sprite_rows (one numba pass)
     )
 
 ``Renderer.render(..., particles=[batch, ...])`` draws them after opaque geometry:
@@ -55,6 +56,7 @@ softer at half resolution. The composite is scissored to the sprites' rectangle.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import moderngl
@@ -113,6 +115,11 @@ class ParticleBatch:
     texture: moderngl.Texture | None = None
     flipbook: tuple[int, int] = (1, 1)
     soft_distance: float = 0.25
+    # optional: does pack_instances + point_sprite_rows itself, (batch, view, view_proj,
+    # projection, height) -> (rows, as points); the particle simulation's one-pass kernel
+    packer: Callable[[ParticleBatch, np.ndarray, np.ndarray, np.ndarray, int], tuple[np.ndarray, np.ndarray]] | None = (
+        None
+    )
 
     def __post_init__(self) -> None:
         if self.blend not in BLEND_MODES:
@@ -383,8 +390,11 @@ class ParticleRenderer:
         view_proj = projection @ view
         prepared = []
         for batch in order:
-            data = pack_instances(batch, view)
-            rows = point_sprite_rows(data, view_proj, projection, size[1])
+            if batch.packer is not None:
+                data, rows = batch.packer(batch, view, view_proj, projection, size[1])
+            else:
+                data = pack_instances(batch, view)
+                rows = point_sprite_rows(data, view_proj, projection, size[1])
             if batch.blend == "additive":  # order-free: points where they may, quads elsewhere
                 parts = [(data[~rows], False), (data[rows], True)] if rows.any() else [(data, False)]
             else:  # sorted: one kind, or the order would break

@@ -58,6 +58,9 @@ def _everything() -> Effect:
             size=Range(0.1, 0.3), rotation=Range(0.0, 90.0), angular_velocity=Range(-30.0, 30.0),
         )  # fmt: skip
         e.render.space = "local" if i == 5 else "world"
+        e.emission.start_delay = 0.05 * i
+        e.emission.looping = i != 6
+        e.emission.duration = 1.0 if i != 6 else 2.5
         emitters.append(e)
     return Effect("everything", emitters)
 
@@ -68,6 +71,9 @@ def _compare(compiled, kernels, steps: int) -> None:
         system.play(compiled, (1.0, 0.5, -0.5), seed=7)
         system.play(compiled, (-2.0, 0.0, 0.0), seed=11)
     for step in range(steps):
+        if step == steps // 3:  # a stopped instance: emission ends, its particles live on
+            a.stop(2)
+            b.stop(2)
         a.step()
         b.step()
         assert a.count == b.count, f"step {step}"
@@ -108,6 +114,45 @@ def test_render_batches_order_matches_numpy(kernels, camera) -> None:
     for a, b in zip(expected, got, strict=True):
         for name in ("positions", "sizes", "rotations", "colors", "frames"):
             np.testing.assert_array_equal(getattr(b, name), getattr(a, name), err_msg=f"{a.emitter} {name}")
+
+
+def test_the_radix_sorts_are_numpys_stable_argsort(kernels) -> None:
+    generator = np.random.default_rng(1)
+    for scale in (1.0, 0.5, 1e-3):
+        key = generator.integers(-5, 5, 1000).astype(np.float32) * np.float32(scale)  # many ties
+        key[::7] = -0.0
+        np.testing.assert_array_equal(kernels._float_order(key), np.argsort(key, kind="stable"))
+    for div in (1, 300):
+        keys = (generator.integers(0, 65536, 1000) // div).astype(np.uint16)
+        np.testing.assert_array_equal(kernels._radix_order(keys, 2), np.argsort(keys, kind="stable"))
+
+
+@pytest.mark.parametrize("blend", ["additive", "alpha"])
+def test_pack_sprites_is_pack_instances_and_point_sprite_rows(kernels, blend) -> None:
+    """The batch packer the adapter hands the renderer gives its rows, order and flags."""
+    from game.particles.render_adapter import _pack
+    from game.render import particles as rp
+    from game.render.camera import Camera
+
+    generator = np.random.default_rng(5)
+    n = 3000
+    batch = rp.ParticleBatch(
+        generator.uniform(-6, 6, (n, 3)).astype(np.float32),
+        generator.uniform(0.01, 2.0, n).astype(np.float32),
+        generator.uniform(0, 1, (n, 4)).astype(np.float32),
+        np.where(generator.uniform(size=n) < 0.5, 0.0, generator.uniform(-3, 3, n)).astype(np.float32),
+        np.floor(generator.uniform(0, 4, n)).astype(np.float32),
+        blend=blend,
+    )
+    camera = Camera(position=(0.5, 1.5, 9.0), target=(0.0, 0.5, 0.0), aspect=16 / 9)
+    view, projection = camera.view(), camera.projection()
+    view_proj = projection @ view
+    rows = rp.pack_instances(batch, view)
+    points = rp.point_sprite_rows(rows, view_proj, projection, 540)
+    got_rows, got_points = _pack(batch, view, view_proj, projection, 540)
+    np.testing.assert_array_equal(got_rows, rows)
+    np.testing.assert_array_equal(got_points, points)
+    assert 0 < points.sum() < n  # both kinds, and sprites outside the view
 
 
 def test_uniforms_are_the_counter_hash(kernels) -> None:

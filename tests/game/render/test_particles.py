@@ -178,3 +178,30 @@ def test_point_sprites_draw_like_quads_rotated_and_flipbooked(ctx, renderer, mon
     as_quads = _sprites(ctx, renderer, tex, rotations)
     differ = np.abs(as_points - as_quads).max(axis=2) > 24
     assert as_points.std() > 5 and differ.mean() < 0.02  # edge pixels only
+
+
+def test_point_sprite_rows_rotation_band_is_the_full_bound():
+    """Only sprites whose rotation can decide get the |cos| + |sin| factor: the same
+    flags as applying it to every sprite."""
+    from game.render.camera import Camera
+    from game.render.particles import MAX_POINT_PIXELS, point_sprite_rows
+
+    generator = np.random.default_rng(3)
+    n = 5000
+    data = np.zeros((n, 10), np.float32)
+    data[:, 0:3] = generator.uniform(-5, 5, (n, 3))
+    data[:, 3] = generator.uniform(0.05, 1.5, n)
+    data[:, 4] = generator.uniform(-4, 4, n)
+    camera = Camera(position=(0.0, 1.0, 8.0), target=(0.0, 0.0, 0.0))
+    view_proj, projection = camera.view_proj(), camera.projection()
+    got = point_sprite_rows(data, view_proj, projection, 720)
+    m = np.asarray(view_proj, np.float32)
+    p = data[:, 0:3]
+    w = p @ m[3, :3] + m[3, 3]
+    inside = w > 0
+    for axis in range(3):
+        inside &= np.abs(p @ m[axis, :3] + m[axis, 3]) <= w
+    pixels = data[:, 3] * (float(projection[1, 1]) * 0.5 * 720) / np.maximum(w, 1e-6)
+    pixels *= np.abs(np.cos(data[:, 4])) + np.abs(np.sin(data[:, 4]))
+    np.testing.assert_array_equal(got, inside & (pixels <= MAX_POINT_PIXELS))
+    assert 0 < got.sum() < inside.sum()
