@@ -12,7 +12,7 @@ import pytest
 
 from game.particles import jit, rng
 from game.particles.compiled import compile_effect
-from game.particles.effect import Collision, OverLifetime, Range, Turbulence, Vortex, load_effect
+from game.particles.effect import Collision, OverLifetime, Range, SubEmitter, Turbulence, Vortex, load_effect
 from game.particles.simulation import PARTICLE_COLUMNS, ParticleSystem
 from tests.game.particles.helpers import Burst, Curve, Effect, Forces, Shape, Start, emitter
 
@@ -62,6 +62,10 @@ def _everything() -> Effect:
         e.emission.looping = i != 6
         e.emission.duration = 1.0 if i != 6 else 2.5
         emitters.append(e)
+    for parent, trigger in ((0, "birth"), (1, "death"), (3, "collision")):
+        child = emitter(name=f"{trigger}_child", bursts=[Burst(0.0, 2, 1, 0.1)], lifetime=0.3, speed=1.0, looping=False)
+        child.shape = Shape(type="sphere", radius=0.1)
+        emitters[parent].children = [SubEmitter(trigger, child)]
     return Effect("everything", emitters)
 
 
