@@ -578,3 +578,40 @@ def pack_sprites(positions, sizes, rotations, colours, frames, depth_sort, view_
             pixels *= abs(np.float32(math.cos(r))) + abs(np.float32(math.sin(r)))
         points[i] = inside and pixels <= max_pixels
     return data, points
+
+
+@njit(cache=True, error_model="numpy")
+def render_rows(particles, world, table, flipbook, camera, has_camera):
+    """output.render_batches in one pass: each particle's colour, size and frame from the
+    lookup tables (output.render_arrays' float32 formulas), world position, then every
+    array gathered in batch_order's order; returns (positions, sizes, rotations, colours,
+    frames, starts)."""
+    pos, inst, tmpl, age, inv_life, lut, color0, size0, rot, fps, frame0, nframes = particles
+    local, origin = world
+    templates, sort, lut_color, lut_size = table
+    n = len(age)
+    wpos = np.empty((n, 3), np.float32)
+    for i in range(n):
+        for a in range(3):
+            wpos[i, a] = pos[i, a] + np.float32(origin[inst[i], a]) if local[tmpl[i]] else pos[i, a]
+    order, starts = batch_order(tmpl, templates, sort, wpos, age, camera, has_camera)
+    positions = np.empty((n, 3), np.float32)
+    sizes = np.empty(n, np.float32)
+    rotations = np.empty(n, np.float32)
+    colours = np.empty((n, 4), np.float32)
+    frames = np.empty(n, np.float32)
+    for j in range(n):
+        i = order[j]
+        t = min(age[i] * inv_life[i], F1) * _LAST
+        k = np.int32(t) + lut[i]
+        for a in range(3):
+            positions[j, a] = wpos[i, a]
+        for a in range(4):
+            colours[j, a] = lut_color[k, a] * color0[i, a]
+        sizes[j] = lut_size[k] * size0[i]
+        rotations[j] = rot[i]
+        if flipbook:
+            frames[j] = np.fmod(np.floor(age[i] * fps[i] + frame0[i]), nframes[i])
+        else:
+            frames[j] = F0
+    return positions, sizes, rotations, colours, frames, starts

@@ -124,25 +124,37 @@ def _sorted_chunk(
     return chunk[np.argsort(key, kind="stable")]
 
 
+# the pool columns render_rows reads, in its order
+_RENDER_COLUMNS = (
+    *("pos", "inst", "tmpl", "age", "inv_life", "lut"),
+    *("color0", "size0", "rot", "fps", "frame0", "nframes"),
+)
+
+
 def render_batches(
     system: ParticleSystem, camera_position: tuple[float, float, float] | None = None
 ) -> list[RenderBatch]:
     """One batch per emitter with live particles, each sorted by its sort mode."""
     if not system.particles.n:
         return []
-    arrays = system.render_arrays()
-    tmpl, t = arrays["templates"], system.table
     k = system._kernels()
-    if k is not None:  # the order in one kernel pass; then one gather per array, split per emitter
+    if k is not None:  # colours, sizes, frames, the order and the gathers in one kernel pass
+        p, t = system.particles, system.table
         has_camera = camera_position is not None
         camera = np.asarray(camera_position if has_camera else (0.0, 0.0, 0.0), np.float32)
-        order, starts = k.batch_order(tmpl, t.count, t.sort, arrays["positions"], arrays["ages"], camera, has_camera)
-        gathered = [
-            np.take(arrays[name], order, axis=0) for name in ("positions", "sizes", "rotations", "colors", "frames")
-        ]
+        *arrays, starts = k.render_rows(
+            tuple(p[name] for name in _RENDER_COLUMNS),
+            (t.local, system.instances.data["origin"]),
+            (t.count, t.sort, t.lut_color, t.lut_size),
+            system._any_flipbook,
+            camera,
+            has_camera,
+        )
         bounds = starts.tolist()
         spans = [(tm, bounds[tm], bounds[tm + 1]) for tm in range(t.count) if bounds[tm + 1] > bounds[tm]]
-        return [_batch(system, tm, *(g[a:b] for g in gathered)) for tm, a, b in spans]
+        return [_batch(system, tm, *(g[a:b] for g in arrays)) for tm, a, b in spans]
+    arrays = system.render_arrays()
+    tmpl, t = arrays["templates"], system.table
     # one radix sort by template (stable: index order within each), then each emitter's
     # own key sorted stably inside its chunk; the same order as a lexsort of
     # (template, key, index), at a third of its cost

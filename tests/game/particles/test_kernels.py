@@ -12,7 +12,7 @@ import pytest
 
 from game.particles import jit, rng
 from game.particles.compiled import compile_effect
-from game.particles.effect import Collision, OverLifetime, Range, SubEmitter, Turbulence, Vortex, load_effect
+from game.particles.effect import Collision, Flipbook, OverLifetime, Range, SubEmitter, Turbulence, Vortex, load_effect
 from game.particles.simulation import PARTICLE_COLUMNS, ParticleSystem
 from tests.game.particles.helpers import Burst, Curve, Effect, Forces, Shape, Start, emitter
 
@@ -21,9 +21,9 @@ EFFECTS = sorted((Path(__file__).parents[3] / "assets_src" / "particles").glob("
 
 @pytest.fixture(scope="module")
 def kernels():
+    pytest.importorskip("numba")
     k = jit.kernels(wait=True)
-    if k is None:
-        pytest.skip(f"numba kernels unavailable: {jit.stats.get('outcome')}")
+    assert k is not None, f"numba is installed but the particle kernels did not load: {jit.stats.get('outcome')}"
     return k
 
 
@@ -107,6 +107,7 @@ def test_render_batches_order_matches_numpy(kernels, camera) -> None:
     for i, e in enumerate(effect.emitters):
         e.render.sort = ("none", "distance", "oldest_first", "youngest_first")[i % 4]
         e.emission.bursts = [Burst(0.0, 40, 3, 0.25)]  # ties: particles born together
+        e.flipbook = Flipbook(rows=2, cols=3, mode=("lifetime", "fps")[i % 2], fps=7.0, random_start=i % 3 == 0)
     compiled = compile_effect(effect)
     system = ParticleSystem(kernels=None)
     system.play(compiled, (1.0, 0.5, -0.5), seed=7)
