@@ -1,15 +1,18 @@
-"""numba kernels for the particle step: forces, motion and spawning, each one pass.
+"""numba kernels for the particle frame: emission counts, spawn, forces, motion, the
+render batches and the renderer's sprite packing, each one pass.
 
 Imported only through :mod:`game.particles.jit`, which sets the cache folder first and
 falls back to the numpy code when numba is missing. Each kernel does the float32
-operations of the numpy code it replaces (simulation.py, forces.py, shapes.py, rng.py)
-in the same order, particle by particle, so results agree to float32 rounding (libm's
-sin and cos against numpy's: tested to 1e-5 over hundreds of steps); the integer parts
-(random hashes, counts, serials, ages) are exact, so the same particles live and die.
+operations of the numpy code it replaces (simulation.py, forces.py, shapes.py, rng.py,
+output.py, game/render/particles.py) in the same order, particle by particle, so
+results agree to float32 rounding (sin and cos against numpy's: tested to 1e-5 over
+hundreds of steps); the integer parts (random hashes, emission counts, serials, ages,
+sort orders) are exact, so the same particles live, die and draw in the same order.
 
 Why numba: a step of ~5k particles from ~100 emitters is a few hundred small numpy
 calls (the spawn alone ~120 on ~60 new particles, the curl noise 12 passes of sin and
-cos), so numpy's per-call cost, not the arithmetic, is most of the time.
+cos, the render output ~60 gathers and sorts), so numpy's per-call cost, not the
+arithmetic, was most of the time.
 """
 
 from __future__ import annotations
