@@ -23,6 +23,8 @@ EFFECTS = sorted((Path(__file__).parents[3] / "assets_src" / "particles").glob("
 def kernels():
     pytest.importorskip("numba")
     k = jit.kernels(wait=True)
+    if k is None and "SWEETWATER_JIT" in str(jit.stats.get("outcome")):
+        pytest.skip("the kernels are switched off (SWEETWATER_JIT=0)")
     assert k is not None, f"numba is installed but the particle kernels did not load: {jit.stats.get('outcome')}"
     return k
 
