@@ -124,12 +124,35 @@ def _sorted_chunk(
     return chunk[np.argsort(key, kind="stable")]
 
 
+# the pool columns render_rows reads, in its order
+_RENDER_COLUMNS = (
+    *("pos", "inst", "tmpl", "age", "inv_life", "lut"),
+    *("color0", "size0", "rot", "fps", "frame0", "nframes"),
+)
+
+
 def render_batches(
     system: ParticleSystem, camera_position: tuple[float, float, float] | None = None
 ) -> list[RenderBatch]:
     """One batch per emitter with live particles, each sorted by its sort mode."""
     if not system.particles.n:
         return []
+    k = system._kernels()
+    if k is not None:  # colours, sizes, frames, the order and the gathers in one kernel pass
+        p, t = system.particles, system.table
+        has_camera = camera_position is not None
+        camera = np.asarray(camera_position if has_camera else (0.0, 0.0, 0.0), np.float32)
+        *arrays, starts = k.render_rows(
+            tuple(p[name] for name in _RENDER_COLUMNS),
+            (t.local, system.instances.data["origin"]),
+            (t.count, t.sort, t.lut_color, t.lut_size),
+            system._any_flipbook,
+            camera,
+            has_camera,
+        )
+        bounds = starts.tolist()
+        spans = [(tm, bounds[tm], bounds[tm + 1]) for tm in range(t.count) if bounds[tm + 1] > bounds[tm]]
+        return [_batch(system, tm, *(g[a:b] for g in arrays)) for tm, a, b in spans]
     arrays = system.render_arrays()
     tmpl, t = arrays["templates"], system.table
     # one radix sort by template (stable: index order within each), then each emitter's
@@ -141,24 +164,41 @@ def render_batches(
     chunks = [
         _sorted_chunk(chunk, int(t.sort[tmpl[chunk[0]]]), arrays, camera_position) for chunk in np.split(order, cuts)
     ]
-    batches = []
-    for chunk in chunks:
-        tm = int(tmpl[chunk[0]])
-        e = t.specs[tm].emitter
-        batches.append(
-            RenderBatch(
-                tm,
-                e.name,
-                np.ascontiguousarray(np.take(arrays["positions"], chunk, axis=0), np.float32),
-                np.take(arrays["sizes"], chunk),  # take: twice as fast as indexing
-                np.take(arrays["rotations"], chunk),
-                np.take(arrays["colors"], chunk, axis=0),
-                np.take(arrays["frames"], chunk),
-                e.render.texture,
-                system._texture_images[tm],
-                BLENDS[t.blend[tm]],
-                (e.flipbook.rows, e.flipbook.cols),
-                e.render.soft_fade,
-            )
+    return [
+        _batch(
+            system,
+            int(tmpl[chunk[0]]),
+            np.take(arrays["positions"], chunk, axis=0),
+            np.take(arrays["sizes"], chunk),  # take: twice as fast as indexing
+            np.take(arrays["rotations"], chunk),
+            np.take(arrays["colors"], chunk, axis=0),
+            np.take(arrays["frames"], chunk),
         )
-    return batches
+        for chunk in chunks
+    ]
+
+
+def _batch(
+    system: ParticleSystem,
+    tm: int,
+    positions: np.ndarray,
+    sizes: np.ndarray,
+    rotations: np.ndarray,
+    colors: np.ndarray,
+    frames: np.ndarray,
+) -> RenderBatch:
+    e = system.table.specs[tm].emitter
+    return RenderBatch(
+        tm,
+        e.name,
+        positions,
+        sizes,
+        rotations,
+        colors,
+        frames,
+        e.render.texture,
+        system._texture_images[tm],
+        BLENDS[system.table.blend[tm]],
+        (e.flipbook.rows, e.flipbook.cols),
+        e.render.soft_fade,
+    )
