@@ -74,6 +74,8 @@ def test_an_edit_costs_the_same_at_1_s_and_at_600_s() -> None:
 def test_edits_during_a_catch_up_do_not_restart_it() -> None:
     """A drag edits every frame: the running catch-up finishes, then one more starts for
     the latest edit (never one per keystroke)."""
+    import time
+
     doc = EffectDocument.from_preset("fire")
     sim = Simulation(threaded=False)
     sim.set_effect(doc.compiled())
@@ -82,10 +84,20 @@ def test_edits_during_a_catch_up_do_not_restart_it() -> None:
     started = []
     original = sim._start_job
     sim._start_job = lambda t: (started.append(t), original(t))[1]
-    for rate in (50.0, 51.0, 52.0, 53.0):
-        doc.set("emitters[0]", "emission.rate", rate, merge="drag")
-        sim.set_effect(doc.compiled())
-        sim.work()
+    step = EffectPlayer.step
+
+    def slow(self: EffectPlayer, steps: int = 1) -> None:
+        time.sleep(0.001 * steps)  # 1 ms a step: the catch-up (~170 steps) outlasts a frame's budget
+        step(self, steps)
+
+    EffectPlayer.step = slow  # type: ignore[method-assign]
+    try:
+        for rate in (50.0, 51.0, 52.0, 53.0):
+            doc.set("emitters[0]", "emission.rate", rate, merge="drag")
+            sim.set_effect(doc.compiled())
+            sim.work()
+    finally:
+        EffectPlayer.step = step  # type: ignore[method-assign]
     sim.settle()
     assert len(started) == 2
     assert sim.player.compiled.effect.emitters[0].emission.rate.keys == [(0.0, 53.0)]
