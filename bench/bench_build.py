@@ -35,7 +35,6 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
@@ -64,21 +63,37 @@ def _env(cache: Path) -> dict[str, str]:
     return env
 
 
+# A small process runs and reaps each measured one: a child's ru_maxrss starts from the
+# memory of the process that forked it (the kernel carries the high-water mark across
+# fork and exec), so a child of this benchmark process, which may hold other benchmarks'
+# hundreds of MiB, would report those as its own peak.
+_LAUNCHER = """
+import json, os, subprocess, sys, time
+started = time.perf_counter()
+child = subprocess.Popen(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+errors = child.stderr.read().decode(errors="replace")
+_, status, usage = os.wait4(child.pid, 0)
+wall = time.perf_counter() - started
+cpu = usage.ru_utime + usage.ru_stime
+print(json.dumps([wall, cpu, usage.ru_maxrss, os.waitstatus_to_exitcode(status), errors[-500:]]))
+"""
+
+
 def measure(args: list[str], env: dict[str, str]) -> Process:
-    """Run ``python args...`` once; its figures from the kernel's own accounting."""
-    started = time.perf_counter()
-    child = subprocess.Popen(
-        [sys.executable, *args], cwd=REPO, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
+    """Run ``python args...`` once; its figures from the kernel's own accounting (through
+    the small launcher above, so this process's own memory is not counted)."""
+    launched = subprocess.run(
+        [sys.executable, "-S", "-c", _LAUNCHER, sys.executable, *args],
+        cwd=REPO,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
     )
-    _, status, usage = os.wait4(child.pid, 0)
-    wall = time.perf_counter() - started
-    child.returncode = os.waitstatus_to_exitcode(status)
-    errors = child.stderr.read().decode(errors="replace") if child.stderr else ""
-    if child.stderr:
-        child.stderr.close()
-    if child.returncode != 0:
-        raise RuntimeError(f"{' '.join(args)} exited {child.returncode}: {errors.strip()[-500:]}")
-    return Process(wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024.0, child.returncode)
+    wall, cpu, maxrss_kib, code, errors = json.loads(launched.stdout)
+    if code != 0:
+        raise RuntimeError(f"{' '.join(args)} exited {code}: {errors.strip()}")
+    return Process(wall, cpu, maxrss_kib / 1024.0, code)
 
 
 def median(runs: list[Process], field: str) -> float:
