@@ -137,8 +137,10 @@ class KernelLoader:
             except Exception as exc:  # numba missing or unusable here: numpy does the work
                 self.stats.update(load_s=time.perf_counter() - started, outcome=f"numpy fallback: {exc}")
                 log.info("%s unavailable, using numpy: %s", self.module, exc)
-            finally:
-                self._done.set()
+            except BaseException:  # interrupted (Ctrl+C, a time limit's signal): not an answer
+                self._phase = "idle"
+                raise  # not done: the next call loads again
+            self._done.set()
 
     def _stamp(self) -> str:
         """What the cached code depends on: the kernel file (path, mtime, size), numba, Python."""

@@ -34,6 +34,17 @@ class Samples(dict):
         return f"<{len(self)} good packs: {', '.join(sorted(self))}>"
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _kernels_loaded() -> None:
+    """The numba kernels loaded (compiled, on a machine with an empty cache) before any
+    case runs: a case's time limit is for the reader and the simulation, not the JIT."""
+    from game.anim import jit as anim_jit
+    from game.particles import jit as particle_jit
+
+    anim_jit.kernels(wait=True)
+    particle_jit.kernels(wait=True)
+
+
 @pytest.fixture(scope="session")
 def good_packs(built_assets: Path, real_packs: dict[str, Path]) -> Samples:
     """name -> (metadata, arrays) of good packs, copied out of their files."""
